@@ -1,0 +1,149 @@
+//! What each command does.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use crate::cli::{BenchArgs, Cli, Command, MeasureArgs, RunArgs, SceneArgs};
+use crate::{bench, measure, output, run, scene};
+
+pub fn main(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        None => run_cmd(RunArgs {
+            scene: SceneArgs {
+                scene: PathBuf::from("scenes/paper-default.toml"),
+                sets: vec![],
+            },
+            backend: crate::cli::Backend::Cpu,
+            out: None,
+            threads: None,
+            quiet: false,
+        }),
+        Some(Command::Run(a)) => run_cmd(a),
+        Some(Command::Check(a)) => check_cmd(a),
+        Some(Command::Measure(a)) => measure_cmd(a),
+        Some(Command::Bench(a)) => bench_cmd(a),
+    }
+}
+
+fn threads(n: Option<usize>) -> anyhow::Result<()> {
+    if let Some(n) = n {
+        anyhow::ensure!(n >= 1, "--threads must be at least 1");
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .context("cannot set the thread count")?;
+    }
+    Ok(())
+}
+
+fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
+    threads(a.threads)?;
+    let (sc, params) = scene::load(&a.scene.scene, &a.scene.sets)?;
+    let out_dir = a.out.unwrap_or_else(|| run::default_out_dir(&a.scene.scene));
+    eprintln!(
+        "repose: {} -> {} (backend cpu, {} threads, dt = {:.3e} s = {:.3} T_R)",
+        a.scene.scene.display(),
+        out_dir.display(),
+        rayon::current_num_threads(),
+        params.dt_s,
+        params.dt_s / params.rayleigh_time_s
+    );
+    let r = run::run(
+        &sc,
+        params,
+        &run::RunOptions {
+            out_dir: out_dir.clone(),
+            progress: !a.quiet,
+        },
+    )?;
+    println!("scene            {}", r.scene_name);
+    match (r.angle_deg, r.angle_spread_deg) {
+        (Some(m), Some(s)) => println!(
+            "angle of repose  {m:.2} +- {s:.2} deg (equal-area, {} azimuths, pixel {} mm)",
+            r.azimuths.len(),
+            r.pixel_mm
+        ),
+        _ => println!("angle of repose  (not measured: the scene has no base or measure.enabled = false)"),
+    }
+    if let Some(p) = r.angle_profile_deg {
+        println!(
+            "profile angle    {p:.2} +- {:.2} deg (flank line fits, 20-80% of the radius)",
+            r.angle_profile_spread_deg.unwrap_or(0.0)
+        );
+    }
+    println!(
+        "particles        {} -> {} ({} removed)",
+        r.particles_initial, r.particles_final, r.particles_removed
+    );
+    println!(
+        "simulated        {:.4} s in {} steps of {:.3e} s",
+        r.sim_time_s, r.steps, r.dt_s
+    );
+    println!(
+        "wall time        {:.1} s, {:.3e} particle-steps/s",
+        r.wall_s, r.particle_steps_per_s
+    );
+    println!("result           {}", out_dir.join("result.json").display());
+    Ok(())
+}
+
+fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
+    let (_, p) = scene::load(&a.scene, &a.sets)?;
+    println!("{}: ok", a.scene.display());
+    println!(
+        "dt = {:.3e} s, Rayleigh time = {:.3e} s (dt = {:.3} T_R)",
+        p.dt_s,
+        p.rayleigh_time_s,
+        p.dt_s / p.rayleigh_time_s
+    );
+    let n = p.explicit.len() + p.fill.as_ref().map_or(0, |f| f.count);
+    println!("{} particles, {} walls, {} stages", n, p.walls.len(), p.stages.len());
+    Ok(())
+}
+
+fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
+    let m = measure::measure_png(
+        &a.image,
+        &measure::PngOptions {
+            pixel_m: a.pixel_mm * 1e-3,
+            base_diameter_m: a.base_mm * 1e-3,
+            invert: a.invert,
+            threshold: a.threshold,
+            base_row: a.base_row,
+            centre_col: a.centre_col,
+        },
+    )?;
+    println!("{}", serde_json::to_string_pretty(&m)?);
+    Ok(())
+}
+
+fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
+    threads(a.threads)?;
+    let root = scene::shipped("");
+    let cases = vec![
+        bench::bench_case(
+            "paper-default (1,500, dense column)",
+            &root.join("scenes/paper-default.toml"),
+            &["fill.packing=\"lattice\"".into()],
+            200,
+            a.steps,
+            a.repeats,
+        )?,
+        bench::bench_case(
+            "box-20k (20,000, settling)",
+            &root.join("scenes/bench/box-20k.toml"),
+            &[],
+            50,
+            (a.steps / 10).max(20),
+            a.repeats,
+        )?,
+    ];
+    print!("{}", bench::table(&cases));
+    if let Some(dir) = a.out.parent() {
+        std::fs::create_dir_all(dir).ok();
+    }
+    output::write_json(&a.out, &cases)?;
+    println!("written {}", a.out.display());
+    Ok(())
+}

@@ -1,0 +1,90 @@
+//! `repose bench`: particle-steps per second, median of repeats. A benchmark, not a test.
+//!
+//! Cases: the paper-default heap (its scene, filled as a dense lattice so that every repeat
+//! starts from a column with contacts, the costliest phase of the run), and a
+//! 20,000-particle packing settling in a box (scenes/bench/box-20k.toml).
+
+use std::path::Path;
+use std::time::Instant;
+
+use serde::Serialize;
+
+use crate::physics::Solver;
+use crate::scene;
+
+#[derive(Clone, Debug, Serialize)]
+pub struct BenchCase {
+    pub case: String,
+    pub backend: String,
+    pub threads: usize,
+    pub particles: usize,
+    pub steps_per_repeat: u64,
+    pub repeats: usize,
+    pub contacts_per_particle: f64,
+    pub particle_steps_per_s_median: f64,
+    pub particle_steps_per_s_min: f64,
+    pub particle_steps_per_s_max: f64,
+}
+
+/// Run one case: `warmup` untimed steps, then `steps` timed, `repeats` times from fresh.
+pub fn bench_case(
+    case: &str,
+    scene_file: &Path,
+    sets: &[String],
+    warmup: u64,
+    steps: u64,
+    repeats: usize,
+) -> anyhow::Result<BenchCase> {
+    let (_, params) = scene::load(scene_file, sets)?;
+    let mut rates = Vec::new();
+    let mut n = 0;
+    let mut cpp = 0.0;
+    for _ in 0..repeats.max(1) {
+        let mut s = Solver::new(params.clone()).map_err(|e| anyhow::anyhow!(e))?;
+        for _ in 0..warmup {
+            s.step()?;
+        }
+        n = s.particles.len();
+        let t = Instant::now();
+        for _ in 0..steps {
+            s.step()?;
+        }
+        let el = t.elapsed().as_secs_f64();
+        rates.push(n as f64 * steps as f64 / el);
+        cpp = 2.0 * s.pair_contact_count() as f64 / n as f64;
+    }
+    rates.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    Ok(BenchCase {
+        case: case.into(),
+        backend: "cpu".into(),
+        threads: rayon::current_num_threads(),
+        particles: n,
+        steps_per_repeat: steps,
+        repeats: rates.len(),
+        contacts_per_particle: cpp,
+        particle_steps_per_s_median: rates[rates.len() / 2],
+        particle_steps_per_s_min: rates[0],
+        particle_steps_per_s_max: *rates.last().unwrap(),
+    })
+}
+
+/// Markdown table of cases.
+pub fn table(cases: &[BenchCase]) -> String {
+    let mut s = String::from(
+        "| case | backend | threads | particles | contacts/particle | particle-steps/s (median) | min | max |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for c in cases {
+        s += &format!(
+            "| {} | {} | {} | {} | {:.2} | {:.3e} | {:.3e} | {:.3e} |\n",
+            c.case,
+            c.backend,
+            c.threads,
+            c.particles,
+            c.contacts_per_particle,
+            c.particle_steps_per_s_median,
+            c.particle_steps_per_s_min,
+            c.particle_steps_per_s_max
+        );
+    }
+    s
+}

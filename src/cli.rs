@@ -1,0 +1,102 @@
+//! Command-line definitions (clap) only.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// repose: DEM simulation of granular heaps and their angle of repose.
+///
+/// With no command, runs scenes/paper-default.toml into renders/paper-default/.
+#[derive(Parser, Debug)]
+#[command(version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run a scene: fill, settle, release, run off, settle, measure.
+    Run(RunArgs),
+    /// Validate a scene and print its derived constants (time step, Rayleigh time).
+    Check(SceneArgs),
+    /// Measure the angle of repose of any binarised image (a photograph of a heap included).
+    Measure(MeasureArgs),
+    /// Particle-steps per second on the paper-default heap and a 20,000-particle box.
+    Bench(BenchArgs),
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Backend {
+    /// The rayon/f64 reference solver.
+    Cpu,
+}
+
+#[derive(Args, Debug)]
+pub struct SceneArgs {
+    /// Scene file (TOML).
+    #[arg(default_value = "scenes/paper-default.toml")]
+    pub scene: PathBuf,
+    /// Override any scene field: --set materials.particle.sliding_friction=1.0
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub sets: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    pub backend: Backend,
+    /// Output folder. Default: renders/<scene file stem>/
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct MeasureArgs {
+    /// A PNG: heap bright on dark (or --invert), the base at the bottom of the heap.
+    pub image: PathBuf,
+    /// Pixel edge, mm.
+    #[arg(long)]
+    pub pixel_mm: f64,
+    /// Base diameter, mm.
+    #[arg(long)]
+    pub base_mm: f64,
+    /// The heap is dark on a bright background.
+    #[arg(long)]
+    pub invert: bool,
+    /// Luminance threshold (0-255) between background and heap.
+    #[arg(long, default_value_t = 127)]
+    pub threshold: u8,
+    /// Row of the base surface (pixels below it are ignored). Default: under the lowest heap row.
+    #[arg(long)]
+    pub base_row: Option<usize>,
+    /// Column of the base centre. Default: the middle of the heap's foot.
+    #[arg(long)]
+    pub centre_col: Option<f64>,
+}
+
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    pub backend: Backend,
+    /// Repeats per case (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    pub repeats: usize,
+    /// Timed steps per repeat (scaled down for large cases).
+    #[arg(long, default_value_t = 1000)]
+    pub steps: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Where to write the JSON table.
+    #[arg(long, default_value = "renders/bench/bench.json")]
+    pub out: PathBuf,
+}

@@ -1,0 +1,14 @@
+//! repose: a DEM simulator of granular heaps that measures the angle of repose.
+//!
+//! Data flow of one run (see ARCHITECTURE.md): `scene` (TOML -> validated `SimParams`)
+//! -> `physics` (the CPU reference solver) driven by `run` (the stage machine)
+//! -> `measure` (silhouette -> area -> angle) -> `output` (result.json, trace.csv).
+
+pub mod app;
+pub mod bench;
+pub mod cli;
+pub mod measure;
+pub mod output;
+pub mod physics;
+pub mod run;
+pub mod scene;

@@ -1,0 +1,71 @@
+//! Output files: written whole or not at all (a temporary file in the same folder, then a
+//! rename), JSON for results and checkpoints, CSV for traces.
+
+pub mod trace;
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use serde::{Deserialize, Serialize};
+
+use crate::physics::{Contact, Particle, Solver};
+
+/// Write `bytes` to `path` atomically.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let tmp = tmp_path(path);
+    {
+        let mut f = std::fs::File::create(&tmp)
+            .with_context(|| format!("cannot create {}", tmp.display()))?;
+        f.write_all(bytes)
+            .with_context(|| format!("cannot write {}", tmp.display()))?;
+        f.sync_all().ok();
+    }
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename to {}", path.display()))
+}
+
+/// Serialize as pretty JSON and write atomically.
+pub fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
+    let mut s = serde_json::to_string_pretty(value)?;
+    s.push('\n');
+    write_atomic(path, s.as_bytes())
+}
+
+/// `DIR/.name.tmp` beside `DIR/name`.
+pub fn tmp_path(path: &Path) -> PathBuf {
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp"))
+}
+
+/// Everything needed to look at (and later restart or render) a state.
+#[derive(Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub scene_name: String,
+    pub stage: String,
+    pub time_s: f64,
+    pub steps: u64,
+    pub removed: usize,
+    pub wall_active: Vec<bool>,
+    pub lift_start_s: Option<f64>,
+    pub particles: Vec<Particle>,
+    /// Touching particle pairs: (id a, id b, history), a < b.
+    pub contacts: Vec<(u32, u32, Contact)>,
+    pub wall_contacts: Vec<Vec<Contact>>,
+}
+
+impl Checkpoint {
+    pub fn of(s: &Solver, stage: &str) -> Self {
+        Checkpoint {
+            scene_name: s.params.name.clone(),
+            stage: stage.to_string(),
+            time_s: s.time_s,
+            steps: s.steps,
+            removed: s.removed,
+            wall_active: s.wall_active.clone(),
+            lift_start_s: s.lift_start_s,
+            particles: s.particles.clone(),
+            contacts: s.nb.pairs(&s.particles),
+            wall_contacts: s.wall_contacts.clone(),
+        }
+    }
+}

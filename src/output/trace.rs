@@ -1,0 +1,78 @@
+//! trace.csv: chosen particles (and their contacts) every N steps.
+//!
+//! One row per particle (`kind = particle`) with position, velocity, angular velocity,
+//! force, torque, temperature and net heat rate; one row per contact of a traced particle
+//! (`kind = contact`, `partner` = the other particle's id, or `wall<N>`) with overlap,
+//! normal and tangential force. Columns that do not apply are empty.
+
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+
+use crate::physics::Solver;
+
+pub const HEADER: &str = "t_s,kind,id,partner,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,\
+fx_n,fy_n,fz_n,tx_n_m,ty_n_m,tz_n_m,temperature_k,heat_w,heat_density_w_m3,overlap_m,normal_force_n,tangential_force_n";
+
+pub struct Trace {
+    w: BufWriter<std::fs::File>,
+    tmp: PathBuf,
+    path: PathBuf,
+    ids: Option<Vec<u32>>,
+    contacts: bool,
+}
+
+impl Trace {
+    pub fn create(path: &Path, ids: Option<Vec<u32>>, contacts: bool) -> anyhow::Result<Self> {
+        let tmp = super::tmp_path(path);
+        let f = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let mut w = BufWriter::new(f);
+        writeln!(w, "{HEADER}")?;
+        Ok(Trace { w, tmp, path: path.to_path_buf(), ids, contacts })
+    }
+
+    pub fn record(&mut self, s: &Solver) -> anyhow::Result<()> {
+        let t = s.time_s;
+        let indices: Vec<usize> = match &self.ids {
+            Some(ids) => ids.iter().filter_map(|&id| s.index_of(id)).collect(),
+            None => (0..s.particles.len()).collect(),
+        };
+        for i in indices {
+            let p = &s.particles[i];
+            let l = &s.loads[i];
+            let vol = 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3);
+            writeln!(
+                self.w,
+                "{t:.9e},particle,{},,{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},,,",
+                p.id, p.pos.x, p.pos.y, p.pos.z, p.vel.x, p.vel.y, p.vel.z, p.omega.x, p.omega.y, p.omega.z,
+                l.force.x, l.force.y, l.force.z, l.torque.x, l.torque.y, l.torque.z, p.temp, l.heat_w, l.heat_w / vol
+            )?;
+            if self.contacts {
+                for c in &s.contacts_of(i) {
+                    writeln!(
+                        self.w,
+                        "{t:.9e},contact,{},{},,,,,,,,,,,,,,,,,,,{:e},{:e},{:e}",
+                        p.id, c.partner, c.overlap_m, c.normal_n, c.tangential_n
+                    )?;
+                }
+                for c in &s.wall_contacts[i] {
+                    writeln!(
+                        self.w,
+                        "{t:.9e},contact,{},wall{},,,,,,,,,,,,,,,,,,,{:e},{:e},{:e}",
+                        p.id, c.partner, c.overlap_m, c.normal_n, c.tangential_n
+                    )?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Flush and move into place.
+    pub fn finish(mut self) -> anyhow::Result<()> {
+        self.w.flush()?;
+        drop(self.w);
+        std::fs::rename(&self.tmp, &self.path)
+            .with_context(|| format!("cannot rename to {}", self.path.display()))
+    }
+}

@@ -1,0 +1,586 @@
+//! The CPU reference solver (rayon, f64): the executable spec of every GPU kernel.
+//!
+//! One step (`Solver::step`) is a list of labelled passes:
+//! 1. `kick_drift`   half kick with the old loads, then drift (velocity Verlet);
+//! 2. `remove`       particles fallen below the removal height leave, counted;
+//! 3. `neighbours`   Verlet list of half pairs from a cell grid, rebuilt only when some
+//!                   particle moved more than half the skin (history carried by id);
+//! 4. `pairs`        each listed pair once, in parallel: Hertz-Mindlin, EPSD rolling,
+//!                   conduction, its history updated (canonical orientation: lower id = a);
+//! 5. `gather`       each particle sums its pairs in a fixed order, then its walls;
+//! 6. `kick_heat`    second half kick, explicit Euler for temperature.
+//!
+//! Forces of a pair are equal and opposite to the bit, and no sum depends on the thread
+//! count: the same scene gives the same bits with any number of threads.
+
+pub mod contact;
+pub mod fill;
+pub mod grid;
+pub mod heat;
+pub mod neighbours;
+pub mod rolling;
+pub mod walls;
+
+use glam::DVec3;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::scene::{SimParams, WallKind};
+use contact::{Geometry, Side};
+
+/// One particle's state and constants.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+pub struct Particle {
+    /// Stable id: creation order (explicit particles first, then the fill).
+    pub id: u32,
+    pub material: u32,
+    pub fixed: bool,
+    pub radius: f64,
+    pub mass: f64,
+    pub inertia: f64,
+    pub pos: DVec3,
+    pub vel: DVec3,
+    pub omega: DVec3,
+    pub temp: f64,
+}
+
+/// What acts on a particle this step.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct Load {
+    pub force: DVec3,
+    pub torque: DVec3,
+    /// Net heat rate into the particle, W.
+    pub heat_w: f64,
+    /// Largest overlap / smaller radius over its contacts.
+    pub max_overlap_ratio: f64,
+}
+
+impl Contact {
+    /// A fresh history (no spring yet).
+    pub fn empty(partner: u32) -> Self {
+        Contact {
+            partner,
+            xi: DVec3::ZERO,
+            mk: DVec3::ZERO,
+            overlap_m: 0.0,
+            normal_n: 0.0,
+            tangential_n: 0.0,
+        }
+    }
+}
+
+/// History of one contact, kept from step to step. For a particle pair the springs are those
+/// of the canonical orientation (lower id as side a), identical in both particles' lists.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+pub struct Contact {
+    /// Partner id (particle contacts) or wall index (wall contacts).
+    pub partner: u32,
+    /// Tangential spring, m.
+    pub xi: DVec3,
+    /// Rolling spring torque, N m.
+    pub mk: DVec3,
+    /// Last overlap (m), normal force magnitude (N), tangential force magnitude (N).
+    pub overlap_m: f64,
+    pub normal_n: f64,
+    pub tangential_n: f64,
+}
+
+/// A numerical blow-up or a capacity problem that stops the run.
+#[derive(Debug, thiserror::Error)]
+pub enum StepError {
+    #[error(
+        "numerical blow-up at t = {time_s:.6} s (step {step}): {what}. The time step dt = {dt_s:.3e} s \
+         is {ratio:.2} of the Rayleigh time T_R = {rayleigh_s:.3e} s and {ratio_c:.3} of the Hertz contact \
+         time t_c = {hertz_s:.3e} s at 1 m/s; use dt <= 0.2 T_R and dt <= t_c / 20 (e.g. --set simulation.dt_rayleigh=0.1), \
+         or a stiffer material"
+    )]
+    BlowUp {
+        time_s: f64,
+        step: u64,
+        what: String,
+        dt_s: f64,
+        ratio: f64,
+        rayleigh_s: f64,
+        ratio_c: f64,
+        hertz_s: f64,
+    },
+}
+
+/// The solver: state, contact history and the walls' stage (cylinder present or released).
+pub struct Solver {
+    pub params: SimParams,
+    pub particles: Vec<Particle>,
+    pub loads: Vec<Load>,
+    /// Particle pairs and their histories.
+    pub nb: neighbours::Neighbours,
+    /// Wall contact histories per particle.
+    pub wall_contacts: Vec<Vec<Contact>>,
+    next_wall_contacts: Vec<Vec<Contact>>,
+    cell: f64,
+    pub time_s: f64,
+    pub steps: u64,
+    /// Walls that take part (the cylinder drops out when released instantly).
+    pub wall_active: Vec<bool>,
+    /// Time the cylinder started lifting.
+    pub lift_start_s: Option<f64>,
+    pub removed: usize,
+    pub max_overlap_ratio: f64,
+    /// Heat capacity per material, J/(kg K) (cached).
+    cp: Vec<f64>,
+}
+
+impl Solver {
+    /// Create the particles (explicit, then the fill) and the initial loads.
+    pub fn new(params: SimParams) -> Result<Self, String> {
+        let mut inits: Vec<(DVec3, DVec3, DVec3, f64, usize, f64, bool)> = params
+            .explicit
+            .iter()
+            .map(|p| {
+                (
+                    p.position.into(),
+                    if p.fixed { DVec3::ZERO } else { p.velocity.into() },
+                    if p.fixed { DVec3::ZERO } else { p.omega.into() },
+                    p.radius,
+                    p.material,
+                    p.temperature_k,
+                    p.fixed,
+                )
+            })
+            .collect();
+        if let Some(f) = &params.fill {
+            for (q, r) in fill::generate(&params, f)? {
+                inits.push((q, DVec3::ZERO, DVec3::ZERO, r, f.material, f.temperature_k, false));
+            }
+        }
+        let particles: Vec<Particle> = inits
+            .iter()
+            .enumerate()
+            .map(|(i, &(pos, vel, omega, radius, m, temp, fixed))| {
+                let rho = params.materials[m].density_kg_m3;
+                let mass = rho * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
+                Particle {
+                    id: i as u32,
+                    material: m as u32,
+                    fixed,
+                    radius,
+                    mass,
+                    inertia: 0.4 * mass * radius * radius,
+                    pos,
+                    vel,
+                    omega,
+                    temp,
+                }
+            })
+            .collect();
+        let n = particles.len();
+        let max_d = particles.iter().map(|p| 2.0 * p.radius).fold(0.0, f64::max);
+        let cp = params.materials.iter().map(|m| m.heat_capacity_j_kg_k).collect();
+        let mut s = Solver {
+            wall_active: vec![true; params.walls.len()],
+            params,
+            particles,
+            loads: vec![Load::default(); n],
+            nb: neighbours::Neighbours::new(0.1 * max_d),
+            wall_contacts: vec![Vec::new(); n],
+            next_wall_contacts: vec![Vec::new(); n],
+            cell: max_d,
+            time_s: 0.0,
+            steps: 0,
+            lift_start_s: None,
+            removed: 0,
+            max_overlap_ratio: 0.0,
+            cp,
+        };
+        // Loads at t = 0 for the first half kick; the springs are not advanced.
+        s.update_neighbours();
+        s.compute_loads(false);
+        Ok(s)
+    }
+
+    /// Release the cylinder: remove it at once, or start lifting it.
+    pub fn release_cylinder(&mut self) {
+        if let Some(c) = self.params.cylinder_wall {
+            match self.params.walls[c].kind {
+                WallKind::Cylinder { lift_speed, .. } if lift_speed > 0.0 => {
+                    self.lift_start_s = Some(self.time_s)
+                }
+                _ => self.wall_active[c] = false,
+            }
+        }
+    }
+
+    /// One velocity-Verlet step.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        let dt = self.params.dt_s;
+        self.kick_drift(dt);
+        self.remove_fallen();
+        self.update_neighbours();
+        self.compute_loads(true);
+        self.kick_heat(dt);
+        self.time_s += dt;
+        self.steps += 1;
+        self.check()
+    }
+
+    /// Pass 1: v += dt/2 F/m, w += dt/2 T/I, x += v dt.
+    fn kick_drift(&mut self, dt: f64) {
+        self.particles
+            .par_iter_mut()
+            .zip(self.loads.par_iter())
+            .with_min_len(256)
+            .for_each(|(p, l)| {
+                if p.fixed {
+                    return;
+                }
+                p.vel += 0.5 * dt * l.force / p.mass;
+                p.omega += 0.5 * dt * l.torque / p.inertia;
+                p.pos += p.vel * dt;
+            });
+    }
+
+    /// Pass 5: second half kick; explicit Euler for temperature (heat on only).
+    fn kick_heat(&mut self, dt: f64) {
+        let heat = self.params.heat;
+        let cp = &self.cp;
+        self.particles
+            .par_iter_mut()
+            .zip(self.loads.par_iter())
+            .with_min_len(256)
+            .for_each(|(p, l)| {
+                if heat {
+                    p.temp += dt * l.heat_w / (cp[p.material as usize] * p.mass);
+                }
+                if p.fixed {
+                    return;
+                }
+                p.vel += 0.5 * dt * l.force / p.mass;
+                p.omega += 0.5 * dt * l.torque / p.inertia;
+            });
+    }
+
+    /// Pass 2: particles below the removal height leave (order kept, counted).
+    fn remove_fallen(&mut self) {
+        let Some(zmin) = self.params.removal_z_m else {
+            return;
+        };
+        if !self.particles.iter().any(|p| p.pos.z < zmin) {
+            return;
+        }
+        let keep: Vec<bool> = self.particles.iter().map(|p| p.pos.z >= zmin).collect();
+        let before = self.particles.len();
+        retain_by(&mut self.particles, &keep);
+        retain_by(&mut self.loads, &keep);
+        retain_by(&mut self.wall_contacts, &keep);
+        retain_by(&mut self.next_wall_contacts, &keep);
+        self.removed += before - self.particles.len();
+    }
+
+    /// Pass 3: rebuild the Verlet list when it is stale.
+    fn update_neighbours(&mut self) {
+        if self.nb.stale(&self.particles) {
+            self.nb.rebuild(&self.particles, self.cell.max(1e-9));
+        }
+    }
+
+    /// Passes 4 and 5. With `commit` false (t = 0) the springs are evaluated but not kept.
+    fn compute_loads(&mut self, commit: bool) {
+        let dt = self.params.dt_s;
+        let params = &self.params;
+        let parts = &self.particles;
+        let saved = (!commit).then(|| (self.nb.hist.clone(), self.nb.touching.clone()));
+        // Pass 4: every listed pair once.
+        {
+            let nb = &mut self.nb;
+            nb.hist
+                .par_iter_mut()
+                .zip(nb.touching.par_iter_mut())
+                .zip(nb.out.par_iter_mut())
+                .zip(nb.owner.par_iter().zip(nb.partner.par_iter()))
+                .with_min_len(128)
+                .for_each(|(((h, touching), out), (&a, &b))| {
+                    let pa = &parts[a as usize];
+                    let pb = &parts[b as usize];
+                    let reach = pa.radius + pb.radius;
+                    if (pa.pos - pb.pos).length_squared() >= reach * reach {
+                        if *touching {
+                            *h = Contact::empty(pb.id);
+                            *touching = false;
+                        }
+                        return;
+                    }
+                    let prev = if *touching { Some(&*h) } else { None };
+                    let (o, hist) = pair(params, pa, pb, prev, dt);
+                    *out = o;
+                    *h = Contact { partner: pb.id, ..hist };
+                    *touching = true;
+                });
+        }
+        // Pass 5: each particle gathers its pairs (owned, then as side b), then its walls.
+        let nb = &self.nb;
+        let old_w = &self.wall_contacts;
+        let wall_active = &self.wall_active;
+        let lift_dt = self.lift_start_s.map(|t0| self.time_s + dt - t0);
+        let g = DVec3::from(params.gravity);
+        self.loads
+            .par_iter_mut()
+            .zip(self.next_wall_contacts.par_iter_mut())
+            .enumerate()
+            .with_min_len(64)
+            .for_each(|(i, (load, next_w))| {
+                let p = &parts[i];
+                let mut acc = Load {
+                    force: p.mass * g,
+                    ..Load::default()
+                };
+                for s in nb.start[i] as usize..nb.start[i + 1] as usize {
+                    if nb.touching[s] {
+                        let o = &nb.out[s];
+                        acc.force += o.force_a;
+                        acc.torque += o.torque_a;
+                        acc.heat_w += o.heat_a;
+                        acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
+                    }
+                }
+                for &s in &nb.rev_slot[nb.rev_start[i] as usize..nb.rev_start[i + 1] as usize] {
+                    let s = s as usize;
+                    if nb.touching[s] {
+                        let o = &nb.out[s];
+                        acc.force -= o.force_a;
+                        acc.torque += o.torque_b;
+                        acc.heat_w -= o.heat_a;
+                        acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
+                    }
+                }
+                next_w.clear();
+                for (w, wall) in params.walls.iter().enumerate() {
+                    if !wall_active[w] {
+                        continue;
+                    }
+                    let Some(hit) = walls::wall_contact(&wall.kind, p.pos, p.radius, lift_dt) else {
+                        continue;
+                    };
+                    let prev = old_w[i].iter().find(|c| c.partner == w as u32);
+                    let (out, hist) = wall_pair(params, p, w, &hit, prev, dt);
+                    acc.force += out.force_a;
+                    acc.torque += out.torque_a;
+                    acc.heat_w += out.heat_a;
+                    acc.max_overlap_ratio = acc.max_overlap_ratio.max(out.overlap_ratio);
+                    next_w.push(hist);
+                }
+                *load = acc;
+            });
+        if commit {
+            std::mem::swap(&mut self.wall_contacts, &mut self.next_wall_contacts);
+        } else if let Some((h, t)) = saved {
+            self.nb.hist = h;
+            self.nb.touching = t;
+        }
+        self.max_overlap_ratio = self
+            .loads
+            .iter()
+            .map(|l| l.max_overlap_ratio)
+            .fold(0.0, f64::max);
+    }
+
+    fn check(&self) -> Result<(), StepError> {
+        let bad_state = self
+            .particles
+            .iter()
+            .find(|p| !(p.pos.is_finite() && p.vel.is_finite() && p.omega.is_finite()));
+        let what = if let Some(p) = bad_state {
+            Some(format!("particle {} has a non-finite position or velocity", p.id))
+        } else if self.max_overlap_ratio > 0.5 {
+            Some(format!(
+                "an overlap reached {:.0}% of a radius",
+                100.0 * self.max_overlap_ratio
+            ))
+        } else {
+            None
+        };
+        match what {
+            None => Ok(()),
+            Some(what) => {
+                let hertz = self.hertz_time_s(1.0);
+                Err(StepError::BlowUp {
+                    time_s: self.time_s,
+                    step: self.steps,
+                    what,
+                    dt_s: self.params.dt_s,
+                    ratio: self.params.dt_s / self.params.rayleigh_time_s,
+                    rayleigh_s: self.params.rayleigh_time_s,
+                    ratio_c: self.params.dt_s / hertz,
+                    hertz_s: hertz,
+                })
+            }
+        }
+    }
+
+    /// Hertz contact duration of two of the smallest particles meeting at `v` m/s (SPEC 1.5).
+    pub fn hertz_time_s(&self, v: f64) -> f64 {
+        let Some(p) = self
+            .particles
+            .iter()
+            .min_by(|a, b| a.radius.partial_cmp(&b.radius).unwrap())
+        else {
+            return f64::INFINITY;
+        };
+        let m = p.material as usize;
+        let pp = self.params.pair(m, m);
+        contact::hertz_impact(0.5 * p.mass, 0.5 * p.radius, pp.e_star, v).2
+    }
+
+    /// Kinetic energy, translation plus rotation, J (summed in index order).
+    pub fn kinetic_energy(&self) -> f64 {
+        self.particles
+            .iter()
+            .map(|p| 0.5 * p.mass * p.vel.length_squared() + 0.5 * p.inertia * p.omega.length_squared())
+            .sum()
+    }
+
+    /// Sum of C_i T_i, J (insulated systems conserve it).
+    pub fn heat_content(&self) -> f64 {
+        self.particles
+            .iter()
+            .map(|p| self.cp[p.material as usize] * p.mass * p.temp)
+            .sum()
+    }
+
+    /// Total momentum, kg m/s.
+    pub fn momentum(&self) -> DVec3 {
+        self.particles.iter().map(|p| p.mass * p.vel).sum()
+    }
+
+    /// Number of particle-particle contacts (each counted once).
+    pub fn pair_contact_count(&self) -> usize {
+        self.nb.touching.iter().filter(|&&t| t).count()
+    }
+
+    /// The touching particle contacts of particle index i (partner = the other's id).
+    pub fn contacts_of(&self, i: usize) -> Vec<Contact> {
+        self.nb.contacts_of(i, &self.particles)
+    }
+
+    /// Index of the particle with this id (ids are sorted).
+    pub fn index_of(&self, id: u32) -> Option<usize> {
+        self.particles.binary_search_by_key(&id, |p| p.id).ok()
+    }
+}
+
+fn retain_by<T>(v: &mut Vec<T>, keep: &[bool]) {
+    let mut k = keep.iter();
+    v.retain(|_| *k.next().unwrap());
+}
+
+/// What a contact does to side a (and to b's spin).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairOut {
+    pub force_a: DVec3,
+    pub torque_a: DVec3,
+    pub torque_b: DVec3,
+    /// Heat rate into a, W.
+    pub heat_a: f64,
+    pub overlap_ratio: f64,
+}
+
+/// A particle pair in canonical orientation (a.id < b.id): forces, torques, heat and the
+/// updated history (its `partner` field is left for the caller).
+#[inline]
+pub fn pair(params: &SimParams, a: &Particle, b: &Particle, prev: Option<&Contact>, dt: f64) -> (PairOut, Contact) {
+    let pp = params.pair(a.material as usize, b.material as usize);
+    let d = a.pos - b.pos;
+    let dist = d.length();
+    let n = d / dist;
+    let delta = a.radius + b.radius - dist;
+    let r_star = a.radius * b.radius / (a.radius + b.radius);
+    let m_star = a.mass * b.mass / (a.mass + b.mass);
+    let geom = Geometry { n, delta, r_star, m_star };
+    let mut xi = prev.map_or(DVec3::ZERO, |c| c.xi);
+    let mut mk = prev.map_or(DVec3::ZERO, |c| c.mk);
+    let sa = Side { vel: a.vel, omega: a.omega, lever: a.radius };
+    let sb = Side { vel: b.vel, omega: b.omega, lever: b.radius };
+    let f = contact::hertz_mindlin(&geom, &sa, &sb, pp, &mut xi, dt, params.clamp_normal);
+    let fn_mag = f.normal.length();
+    let mut torque_a = contact::tangential_torque(n, a.radius, f.tangential);
+    let mut torque_b = contact::tangential_torque(n, b.radius, f.tangential);
+    if params.rolling {
+        let ia = a.inertia + a.mass * a.radius * a.radius;
+        let ib = b.inertia + b.mass * b.radius * b.radius;
+        let i_r = ia * ib / (ia + ib);
+        let m = rolling::epsd(n, f.k_n, fn_mag, r_star, i_r, a.omega, b.omega, pp, &mut mk, dt);
+        torque_a += m;
+        torque_b -= m;
+    }
+    let heat_a = if params.heat {
+        let h = heat::conductance(pp, params.heat_area, r_star, delta, heat::lens_radius2(a.radius, b.radius, dist));
+        h * (b.temp - a.temp)
+    } else {
+        0.0
+    };
+    (
+        PairOut {
+            force_a: f.normal + f.tangential,
+            torque_a,
+            torque_b,
+            heat_a,
+            overlap_ratio: delta / a.radius.min(b.radius),
+        },
+        Contact {
+            partner: 0,
+            xi,
+            mk,
+            overlap_m: delta,
+            normal_n: fn_mag,
+            tangential_n: f.tangential.length(),
+        },
+    )
+}
+
+/// A particle against wall `w` (R_j, m_j -> inf; the wall does not spin).
+#[inline]
+pub fn wall_pair(
+    params: &SimParams,
+    p: &Particle,
+    w: usize,
+    hit: &walls::WallHit,
+    prev: Option<&Contact>,
+    dt: f64,
+) -> (PairOut, Contact) {
+    let wall = &params.walls[w];
+    let pp = params.pair(p.material as usize, wall.material);
+    let geom = Geometry { n: hit.n, delta: hit.delta, r_star: p.radius, m_star: p.mass };
+    let mut xi = prev.map_or(DVec3::ZERO, |c| c.xi);
+    let mut mk = prev.map_or(DVec3::ZERO, |c| c.mk);
+    let sa = Side { vel: p.vel, omega: p.omega, lever: p.radius };
+    let sb = Side { vel: hit.wall_vel, omega: DVec3::ZERO, lever: 0.0 };
+    let f = contact::hertz_mindlin(&geom, &sa, &sb, pp, &mut xi, dt, params.clamp_normal);
+    let fn_mag = f.normal.length();
+    let mut torque_a = contact::tangential_torque(hit.n, p.radius, f.tangential);
+    if params.rolling {
+        let i_r = p.inertia + p.mass * p.radius * p.radius;
+        torque_a += rolling::epsd(hit.n, f.k_n, fn_mag, p.radius, i_r, p.omega, DVec3::ZERO, pp, &mut mk, dt);
+    }
+    let heat_a = match (params.heat, wall.temperature_k) {
+        (true, Some(tw)) => {
+            let lens2 = 2.0 * p.radius * hit.delta - hit.delta * hit.delta;
+            heat::conductance(pp, params.heat_area, p.radius, hit.delta, lens2) * (tw - p.temp)
+        }
+        _ => 0.0,
+    };
+    (
+        PairOut {
+            force_a: f.normal + f.tangential,
+            torque_a,
+            torque_b: DVec3::ZERO,
+            heat_a,
+            overlap_ratio: hit.delta / p.radius,
+        },
+        Contact {
+            partner: w as u32,
+            xi,
+            mk,
+            overlap_m: hit.delta,
+            normal_n: fn_mag,
+            tangential_n: f.tangential.length(),
+        },
+    )
+}

@@ -1,0 +1,77 @@
+//! Wall geometry: the nearest point of each wall to a sphere (SPEC 1.3). Walls use the same
+//! contact laws as particles with R_j -> inf, m_j -> inf.
+
+use glam::DVec3;
+
+use crate::scene::WallKind;
+
+/// A wall contact: unit normal (wall to particle), overlap (m), wall velocity at the point.
+#[derive(Clone, Copy, Debug)]
+pub struct WallHit {
+    pub n: DVec3,
+    pub delta: f64,
+    pub wall_vel: DVec3,
+}
+
+/// The contact of a sphere (centre `x`, radius `r`) with a wall at time `t`, where the
+/// cylinder (if lifting) started at `lift_t0`. None when they do not touch.
+#[inline]
+pub fn wall_contact(kind: &WallKind, x: DVec3, r: f64, lift_dt: Option<f64>) -> Option<WallHit> {
+    let (nearest, wall_vel) = match *kind {
+        WallKind::Plane { point, normal } => {
+            let n = DVec3::from(normal);
+            let s = (x - DVec3::from(point)).dot(n);
+            if s >= r {
+                return None;
+            }
+            return Some(WallHit {
+                n,
+                delta: r - s,
+                wall_vel: DVec3::ZERO,
+            });
+        }
+        WallKind::Disk { centre, radius } => {
+            let c = DVec3::from(centre);
+            let rel = x - c;
+            if rel.z.abs() >= r {
+                return None;
+            }
+            let rxy = (rel.x * rel.x + rel.y * rel.y).sqrt();
+            let p = if rxy <= radius {
+                DVec3::new(x.x, x.y, c.z)
+            } else {
+                let s = radius / rxy;
+                DVec3::new(c.x + rel.x * s, c.y + rel.y * s, c.z)
+            };
+            (p, DVec3::ZERO)
+        }
+        WallKind::Cylinder {
+            centre,
+            radius,
+            z_top,
+            lift_speed,
+        } => {
+            let c = DVec3::from(centre);
+            let z_bottom = c.z + lift_speed * lift_dt.unwrap_or(0.0);
+            let rel = x - c;
+            let rxy = (rel.x * rel.x + rel.y * rel.y).sqrt();
+            if radius - rxy >= r || rxy == 0.0 || x.z < z_bottom - r || x.z > z_top + r {
+                return None;
+            }
+            let s = radius / rxy;
+            let z = x.z.clamp(z_bottom, z_top.max(z_bottom));
+            let vz = if lift_dt.is_some() { lift_speed } else { 0.0 };
+            (DVec3::new(c.x + rel.x * s, c.y + rel.y * s, z), DVec3::new(0.0, 0.0, vz))
+        }
+    };
+    let d = x - nearest;
+    let dist = d.length();
+    if dist >= r || dist == 0.0 {
+        return None;
+    }
+    Some(WallHit {
+        n: d / dist,
+        delta: r - dist,
+        wall_vel,
+    })
+}

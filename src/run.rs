@@ -1,0 +1,338 @@
+//! `repose run`: the heap procedure as a stage machine (SPEC section 2) on a solver, then
+//! the measurement (SPEC section 3) and result.json.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::Serialize;
+
+use crate::measure::{self, HeapMeasurement};
+use crate::output::{self, trace::Trace, Checkpoint};
+use crate::physics::Solver;
+use crate::scene::{Scene, SimParams, Stage, WallKind};
+
+/// How to run.
+pub struct RunOptions {
+    pub out_dir: PathBuf,
+    /// Draw a progress bar on stderr (hidden when stderr is not a terminal).
+    pub progress: bool,
+}
+
+/// How one stage ended.
+#[derive(Clone, Debug, Serialize)]
+pub struct StageSummary {
+    pub name: String,
+    pub kind: String,
+    /// `still` (threshold held), `time_cap`, `duration` or `instant`.
+    pub ended_by: String,
+    pub start_s: f64,
+    pub end_s: f64,
+    pub steps: u64,
+    pub particles: usize,
+    pub kinetic_energy_j: f64,
+}
+
+/// result.json.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunResult {
+    pub scene_name: String,
+    pub backend: String,
+    pub threads: usize,
+    pub angle_deg: Option<f64>,
+    pub angle_spread_deg: Option<f64>,
+    pub angle_profile_deg: Option<f64>,
+    pub angle_profile_spread_deg: Option<f64>,
+    /// |angle at pixel_mm - angle at 2 pixel_mm|: how far the pixel size still moves it.
+    pub angle_pixel_sensitivity_deg: Option<f64>,
+    pub azimuths: Vec<measure::AzimuthMeasurement>,
+    pub pixel_mm: f64,
+    pub base_diameter_mm: Option<f64>,
+    pub particles_initial: usize,
+    pub particles_final: usize,
+    pub particles_removed: usize,
+    pub steps: u64,
+    pub dt_s: f64,
+    pub rayleigh_time_s: f64,
+    pub dt_over_rayleigh: f64,
+    pub hertz_time_1m_s_s: f64,
+    pub sim_time_s: f64,
+    pub wall_s: f64,
+    pub particle_steps_per_s: f64,
+    pub max_overlap_ratio: f64,
+    pub kinetic_energy_j: f64,
+    pub normal_force_clamped: bool,
+    pub rolling_resistance: bool,
+    pub heat: bool,
+    pub mean_temperature_k: Option<f64>,
+    pub stages: Vec<StageSummary>,
+    pub scene: Scene,
+}
+
+/// Run every stage, measure, write the outputs into `opts.out_dir`.
+pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Result<RunResult> {
+    std::fs::create_dir_all(&opts.out_dir)
+        .with_context(|| format!("cannot create {}", opts.out_dir.display()))?;
+    let wall = Instant::now();
+    let mut s = Solver::new(params).map_err(|e| anyhow::anyhow!("fill: {e}"))?;
+    let n0 = s.particles.len();
+    let out = &opts.out_dir;
+    let mut trace = if s.params.output.trace_every_steps > 0 {
+        Some(Trace::create(
+            &out.join("trace.csv"),
+            s.params.output.trace_particles.clone(),
+            s.params.output.trace_contacts,
+        )?)
+    } else {
+        None
+    };
+    if let Some(t) = trace.as_mut() {
+        t.record(&s)?;
+    }
+    let pb = if opts.progress {
+        let pb = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr_with_hz(4));
+        pb.set_style(ProgressStyle::with_template("{spinner} {elapsed_precise} {msg}").unwrap());
+        pb
+    } else {
+        ProgressBar::hidden()
+    };
+    let mut particle_steps: f64 = 0.0;
+    let mut stepping_s = 0.0;
+    let mut stages = Vec::new();
+    let stage_list = s.params.stages.clone();
+    let mut result: anyhow::Result<()> = Ok(());
+    'stages: for stage in &stage_list {
+        let start = s.time_s;
+        let steps0 = s.steps;
+        let (name, kind, ended_by) = match stage {
+            Stage::Release => {
+                s.release_cylinder();
+                ("release".to_string(), "release", "instant".to_string())
+            }
+            Stage::Run { name, duration_s } => {
+                let n = (duration_s / s.params.dt_s).round() as u64;
+                let t0 = Instant::now();
+                let mut last = Instant::now();
+                for _ in 0..n {
+                    particle_steps += s.particles.len() as f64;
+                    if let Err(e) = s.step() {
+                        result = Err(e.into());
+                        break 'stages;
+                    }
+                    after_step(&s, &mut trace, &pb, name, &mut last, t0, s.steps - steps0)?;
+                }
+                stepping_s += t0.elapsed().as_secs_f64();
+                (name.clone(), "run", "duration".to_string())
+            }
+            Stage::Settle {
+                name,
+                max_time_s,
+                min_time_s,
+                hold_s,
+                ke_per_particle_j,
+                still_speed_m_s,
+            } => {
+                let mean_mass = s.particles.iter().map(|p| p.mass).sum::<f64>()
+                    / s.particles.len().max(1) as f64;
+                let threshold = ke_per_particle_j.unwrap_or(0.5 * mean_mass * still_speed_m_s.powi(2));
+                let check_every = ((1e-4 / s.params.dt_s).round() as u64).max(1);
+                let mut still_since: Option<f64> = None;
+                let t0 = Instant::now();
+                let mut last = Instant::now();
+                let ended;
+                loop {
+                    particle_steps += s.particles.len() as f64;
+                    if let Err(e) = s.step() {
+                        result = Err(e.into());
+                        break 'stages;
+                    }
+                    after_step(&s, &mut trace, &pb, name, &mut last, t0, s.steps - steps0)?;
+                    let elapsed = s.time_s - start;
+                    if (s.steps - steps0) % check_every == 0 {
+                        let ke = s.kinetic_energy() / s.particles.len().max(1) as f64;
+                        if ke < threshold {
+                            still_since.get_or_insert(s.time_s);
+                        } else {
+                            still_since = None;
+                        }
+                        if elapsed >= *min_time_s
+                            && still_since.is_some_and(|t| s.time_s - t >= *hold_s)
+                        {
+                            ended = "still";
+                            break;
+                        }
+                    }
+                    if elapsed >= *max_time_s {
+                        ended = "time_cap";
+                        break;
+                    }
+                }
+                stepping_s += t0.elapsed().as_secs_f64();
+                (name.clone(), "settle", ended.to_string())
+            }
+        };
+        let summary = StageSummary {
+            name: name.clone(),
+            kind: kind.to_string(),
+            ended_by,
+            start_s: start,
+            end_s: s.time_s,
+            steps: s.steps - steps0,
+            particles: s.particles.len(),
+            kinetic_energy_j: s.kinetic_energy(),
+        };
+        pb.println(format!(
+            "stage {:<10} ended by {:<8} at t = {:.4} s ({} steps), {} particles, KE {:.3e} J",
+            summary.name, summary.ended_by, summary.end_s, summary.steps, summary.particles, summary.kinetic_energy_j
+        ));
+        if !opts.progress {
+            eprintln!(
+                "stage {} ended by {} at t = {:.4} s, {} particles",
+                summary.name, summary.ended_by, summary.end_s, summary.particles
+            );
+        }
+        stages.push(summary);
+        if s.params.output.checkpoints {
+            output::write_json(&out.join(format!("checkpoint_{name}.json")), &Checkpoint::of(&s, &name))?;
+        }
+    }
+    pb.finish_and_clear();
+    if let Some(t) = trace {
+        t.finish()?;
+    }
+    if let Err(e) = result {
+        // The state just before the blow-up is kept for diagnosis.
+        output::write_json(&out.join("checkpoint_failed.json"), &Checkpoint::of(&s, "failed"))?;
+        return Err(e);
+    }
+
+    // Measurement (SPEC section 3).
+    let (heap, sensitivity) = match measure_solver(&s)? {
+        Some((m, sils, coarse)) => {
+            if s.params.output.silhouettes {
+                for (a, sil) in m.azimuths.iter().zip(&sils) {
+                    let path = out.join(format!("silhouette_az{:03.0}.png", a.azimuth_deg));
+                    measure::write_png(&sil.image, &path)?;
+                }
+            }
+            let sens = (m.angle_deg - coarse.angle_deg).abs();
+            (Some(m), Some(sens))
+        }
+        None => (None, None),
+    };
+    let wall_s = wall.elapsed().as_secs_f64();
+    let p = &s.params;
+    let res = RunResult {
+        scene_name: p.name.clone(),
+        backend: "cpu".into(),
+        threads: rayon::current_num_threads(),
+        angle_deg: heap.as_ref().map(|h| h.angle_deg),
+        angle_spread_deg: heap.as_ref().map(|h| h.angle_spread_deg),
+        angle_profile_deg: heap.as_ref().and_then(|h| h.angle_profile_deg),
+        angle_profile_spread_deg: heap.as_ref().and_then(|h| h.angle_profile_spread_deg),
+        angle_pixel_sensitivity_deg: sensitivity,
+        azimuths: heap.as_ref().map(|h| h.azimuths.clone()).unwrap_or_default(),
+        pixel_mm: p.measure.pixel_mm,
+        base_diameter_mm: base_disk(p).map(|(_, r)| 2e3 * r),
+        particles_initial: n0,
+        particles_final: s.particles.len(),
+        particles_removed: s.removed,
+        steps: s.steps,
+        dt_s: p.dt_s,
+        rayleigh_time_s: p.rayleigh_time_s,
+        dt_over_rayleigh: p.dt_s / p.rayleigh_time_s,
+        hertz_time_1m_s_s: s.hertz_time_s(1.0),
+        sim_time_s: s.time_s,
+        wall_s,
+        particle_steps_per_s: if stepping_s > 0.0 { particle_steps / stepping_s } else { 0.0 },
+        max_overlap_ratio: s.max_overlap_ratio,
+        kinetic_energy_j: s.kinetic_energy(),
+        normal_force_clamped: p.clamp_normal,
+        rolling_resistance: p.rolling,
+        heat: p.heat,
+        mean_temperature_k: p.heat.then(|| {
+            s.particles.iter().map(|q| q.temp).sum::<f64>() / s.particles.len().max(1) as f64
+        }),
+        stages,
+        scene: scene.clone(),
+    };
+    output::write_json(&out.join("result.json"), &res)?;
+    Ok(res)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn after_step(
+    s: &Solver,
+    trace: &mut Option<Trace>,
+    pb: &ProgressBar,
+    stage: &str,
+    last: &mut Instant,
+    t0: Instant,
+    stage_steps: u64,
+) -> anyhow::Result<()> {
+    let every = s.params.output.trace_every_steps;
+    if let Some(t) = trace.as_mut() {
+        if every > 0 && s.steps % every == 0 {
+            t.record(s)?;
+        }
+    }
+    if s.steps % 64 == 0 && last.elapsed().as_secs_f64() > 0.25 {
+        *last = Instant::now();
+        let rate = stage_steps as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+        pb.set_message(format!(
+            "stage {stage} | t = {:.4} s | {:.0} steps/s | {} particles | KE {:.3e} J",
+            s.time_s,
+            rate,
+            s.particles.len(),
+            s.kinetic_energy()
+        ));
+        pb.tick();
+    }
+    Ok(())
+}
+
+/// The base disk's top centre and radius.
+pub fn base_disk(p: &SimParams) -> Option<([f64; 3], f64)> {
+    let w = p.base_wall?;
+    match p.walls[w].kind {
+        WallKind::Disk { centre, radius } => Some((centre, radius)),
+        _ => None,
+    }
+}
+
+/// Measure the heap on the base at the scene's azimuths and pixel size, and at twice the
+/// pixel size (to report how far the pixel size still moves the angle).
+#[allow(clippy::type_complexity)]
+pub fn measure_solver(
+    s: &Solver,
+) -> anyhow::Result<Option<(HeapMeasurement, Vec<measure::Silhouette>, HeapMeasurement)>> {
+    let p = &s.params;
+    let Some((centre, radius)) = base_disk(p) else {
+        return Ok(None);
+    };
+    if !p.measure.enabled {
+        return Ok(None);
+    }
+    let spheres: Vec<[f64; 4]> = s
+        .particles
+        .iter()
+        .map(|q| [q.pos.x, q.pos.y, q.pos.z, q.radius])
+        .collect();
+    if spheres.is_empty() {
+        anyhow::bail!("no particle is left on the base: nothing to measure");
+    }
+    let px = p.measure.pixel_mm * 1e-3;
+    let (m, sils) = measure::measure_heap(&spheres, centre, 2.0 * radius, p.measure.azimuths, px)?;
+    let (coarse, _) = measure::measure_heap(&spheres, centre, 2.0 * radius, p.measure.azimuths, 2.0 * px)?;
+    Ok(Some((m, sils, coarse)))
+}
+
+/// The default output folder of a scene: renders/<file stem>.
+pub fn default_out_dir(scene_path: &Path) -> PathBuf {
+    let stem = scene_path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "run".into());
+    PathBuf::from("renders").join(stem)
+}

@@ -1,0 +1,1224 @@
+//! Scene files: TOML (serde, unknown fields rejected) -> validated [`SimParams`] in SI units.
+//!
+//! Every field carries its unit in its name (`_m`, `_s`, `_pa`, ...) and documents its default.
+//! Material defaults are the study's Table 1 (SPEC section 4), so a scene states only what differs.
+//! Errors name the file, the line (when it can be found), the field and the allowed range.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+/// Everything a run needs, as written in the scene file (after `--set` overrides).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Free text shown in the summary. Default: the file stem.
+    #[serde(default)]
+    pub name: Option<String>,
+    #[serde(default)]
+    pub simulation: Simulation,
+    #[serde(default)]
+    pub physics: Physics,
+    /// Materials by name. The shipped heaps use `particle` and `wall`.
+    pub materials: BTreeMap<String, Material>,
+    /// The flat base disk the heap stands on.
+    #[serde(default)]
+    pub base: Option<Base>,
+    /// The vertical cylinder that holds the fill until it is released.
+    #[serde(default)]
+    pub cylinder: Option<Cylinder>,
+    /// Infinite planes (verification scenes, boxes).
+    #[serde(default)]
+    pub planes: Vec<Plane>,
+    /// A generated fill (random loose packing or jittered lattice).
+    #[serde(default)]
+    pub fill: Option<Fill>,
+    /// Explicit particles, created before the fill.
+    #[serde(default)]
+    pub particles: Vec<ParticleSpec>,
+    /// What happens, in order. Default: one `run` stage of 0.1 s.
+    #[serde(default)]
+    pub stages: Vec<Stage>,
+    #[serde(default)]
+    pub removal: Removal,
+    #[serde(default)]
+    pub measure: Measure,
+    #[serde(default)]
+    pub output: Output,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Simulation {
+    /// Gravity, m/s^2. Default [0, 0, -9.81].
+    #[serde(default = "default_gravity")]
+    pub gravity_m_s2: [f64; 3],
+    /// Time step, s. Give this or `dt_rayleigh`; default: dt_rayleigh = 0.2.
+    #[serde(default)]
+    pub dt_s: Option<f64>,
+    /// Time step as a fraction of the Rayleigh time, in (0, 1).
+    #[serde(default)]
+    pub dt_rayleigh: Option<f64>,
+    /// Seed of every random choice (the fill). Default 1.
+    #[serde(default = "one_u64")]
+    pub seed: u64,
+}
+
+impl Default for Simulation {
+    fn default() -> Self {
+        Simulation {
+            gravity_m_s2: default_gravity(),
+            dt_s: None,
+            dt_rayleigh: None,
+            seed: 1,
+        }
+    }
+}
+
+/// Physics switches. A switch that is off costs nothing.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Physics {
+    /// EPSD rolling resistance (SPEC 1.2). Default true.
+    #[serde(default = "yes")]
+    pub rolling_resistance: bool,
+    /// Contact heat conduction (SPEC 1.4). Default false.
+    #[serde(default)]
+    pub heat: bool,
+    /// Clamp the normal force at zero (raises the achieved restitution). Default false.
+    #[serde(default)]
+    pub clamp_normal_force: bool,
+    /// Contact area for conduction: `hertz` (A = pi R* delta, default), `geometric`
+    /// (the lens of the two spheres, as LIGGGHTS), `radius` (sqrt(A) replaced by a, as EDEM).
+    #[serde(default)]
+    pub heat_contact_area: HeatArea,
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Physics {
+            rolling_resistance: true,
+            heat: false,
+            clamp_normal_force: false,
+            heat_contact_area: HeatArea::Hertz,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum HeatArea {
+    #[default]
+    Hertz,
+    Geometric,
+    Radius,
+}
+
+/// A material. Defaults: the study's Table 1.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Particle diameter, m. Default 0.004. Ignored for walls.
+    #[serde(default)]
+    pub diameter_m: Option<f64>,
+    /// Size distribution: diameters uniform in [min, max], m. Replaces `diameter_m`.
+    #[serde(default)]
+    pub diameter_range_m: Option<[f64; 2]>,
+    /// Young's modulus, Pa, > 0. Default 1e8.
+    #[serde(default = "d_e")]
+    pub youngs_modulus_pa: f64,
+    /// The real material's Young's modulus when `youngs_modulus_pa` was reduced for speed:
+    /// corrects the conduction contact radius (SPEC 1.4). Default: none (no correction).
+    #[serde(default)]
+    pub youngs_modulus_real_pa: Option<f64>,
+    /// Poisson ratio, in [0, 0.5). Default 0.25.
+    #[serde(default = "d_nu")]
+    pub poisson_ratio: f64,
+    /// Coefficient of restitution, in [0, 1]. Default 0.3.
+    #[serde(default = "d_rest")]
+    pub restitution: f64,
+    /// Density, kg/m^3, > 0. Default 1137.
+    #[serde(default = "d_rho")]
+    pub density_kg_m3: f64,
+    /// Sliding (Coulomb) friction coefficient, >= 0. Default 0.35.
+    #[serde(default = "d_mus")]
+    pub sliding_friction: f64,
+    /// Rolling friction coefficient, >= 0. Default 0.15.
+    #[serde(default = "d_mur")]
+    pub rolling_friction: f64,
+    /// EPSD rolling damping ratio, in [0, 1]. Default 0.3.
+    #[serde(default = "d_etar")]
+    pub rolling_damping: f64,
+    /// Specific heat capacity, J/(kg K), > 0. Default 1260.
+    #[serde(default = "d_cp")]
+    pub heat_capacity_j_kg_k: f64,
+    /// Thermal conductivity, W/(m K), >= 0. Default 3.0.
+    #[serde(default = "d_k")]
+    pub conductivity_w_m_k: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Base {
+    /// Radius of the base disk, m, > 0.
+    pub radius_m: f64,
+    /// Height of its top surface, m. Default 0.
+    #[serde(default)]
+    pub z_m: f64,
+    /// Material name. Default `wall`, else `particle`.
+    #[serde(default)]
+    pub material: Option<String>,
+    /// Fixed temperature, K (heat on). Default: none (adiabatic).
+    #[serde(default)]
+    pub temperature_k: Option<f64>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Cylinder {
+    /// Inner radius, m, > 0. Default: the base radius.
+    #[serde(default)]
+    pub radius_m: Option<f64>,
+    /// Height above the base, m, > 0.
+    pub height_m: f64,
+    /// Material name. Default `wall`, else `particle`.
+    #[serde(default)]
+    pub material: Option<String>,
+    /// At the `release` stage: 0 removes the cylinder at once (the study), a positive speed
+    /// lifts it, m/s. Default 0.
+    #[serde(default)]
+    pub lift_speed_m_s: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plane {
+    /// A point on the plane, m.
+    pub point_m: [f64; 3],
+    /// Normal pointing to the side where particles are (normalised on load).
+    pub normal: [f64; 3],
+    /// Material name. Default `wall`, else `particle`.
+    #[serde(default)]
+    pub material: Option<String>,
+    /// Fixed temperature, K. Default: none (adiabatic).
+    #[serde(default)]
+    pub temperature_k: Option<f64>,
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum Packing {
+    /// Random sequential addition without overlap (the study's "random loose packing").
+    #[default]
+    Loose,
+    /// A simple cubic lattice of touching spheres (overlap 1e-4 d) with seeded horizontal
+    /// jitter of 1e-4 d: dense, with contacts at once (benchmarks).
+    Lattice,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Fill {
+    /// Number of particles. Give this or `column_height_m`.
+    #[serde(default)]
+    pub count: Option<usize>,
+    /// Settled column height, m: the count is the one that fills the cylinder to this height
+    /// at a packing fraction of 0.6.
+    #[serde(default)]
+    pub column_height_m: Option<f64>,
+    /// Material name. Default `particle`.
+    #[serde(default = "d_particle")]
+    pub material: String,
+    /// Fill seed. Default: `simulation.seed`.
+    #[serde(default)]
+    pub seed: Option<u64>,
+    /// Initial temperature, K, > 0. Default 300.
+    #[serde(default = "d_t0")]
+    pub temperature_k: f64,
+    /// `loose` (default) or `lattice`.
+    #[serde(default)]
+    pub packing: Packing,
+    /// Packing fraction of the loose fill, in (0, 0.35]. Default 0.3.
+    #[serde(default = "d_phi")]
+    pub loose_packing_fraction: f64,
+    /// Fill a box [min, max] (m) instead of the cylinder.
+    #[serde(default)]
+    pub box_m: Option<[[f64; 3]; 2]>,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleSpec {
+    /// Centre, m.
+    pub position_m: [f64; 3],
+    /// Velocity, m/s. Default 0.
+    #[serde(default)]
+    pub velocity_m_s: [f64; 3],
+    /// Angular velocity, rad/s. Default 0.
+    #[serde(default)]
+    pub angular_velocity_rad_s: [f64; 3],
+    /// Temperature, K. Default 300.
+    #[serde(default = "d_t0")]
+    pub temperature_k: f64,
+    /// Material name. Default `particle`.
+    #[serde(default = "d_particle")]
+    pub material: String,
+    /// Diameter, m. Default: the material's.
+    #[serde(default)]
+    pub diameter_m: Option<f64>,
+    /// Held in place (verification scenes): it never moves but exerts contact forces.
+    #[serde(default)]
+    pub fixed: bool,
+}
+
+/// One stage of the procedure (SPEC section 2).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Stage {
+    /// Run until still: kinetic energy per particle below a threshold for `hold_s`, after
+    /// at least `min_time_s`, at most `max_time_s`.
+    Settle {
+        #[serde(default = "d_settle")]
+        name: String,
+        /// Time cap, s. Default 2.
+        #[serde(default = "d_max_t")]
+        max_time_s: f64,
+        /// Earliest stop, s. Default 0.05.
+        #[serde(default = "d_min_t")]
+        min_time_s: f64,
+        /// How long the heap must stay still, s. Default 0.02.
+        #[serde(default = "d_hold")]
+        hold_s: f64,
+        /// Threshold of mean kinetic energy (translation + rotation) per particle, J.
+        /// Default: that of the mean particle moving at `still_speed_m_s`.
+        #[serde(default)]
+        ke_per_particle_j: Option<f64>,
+        /// Speed defining the default threshold, m/s. Default 0.005.
+        #[serde(default = "d_still_v")]
+        still_speed_m_s: f64,
+    },
+    /// Remove (or start lifting) the cylinder. Takes no time.
+    Release,
+    /// Run for a fixed time.
+    Run {
+        #[serde(default = "d_run")]
+        name: String,
+        /// Duration, s.
+        duration_s: f64,
+    },
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Removal {
+    /// Remove particles that fall this far below the base surface, m.
+    /// Default: 3 of the largest diameters.
+    #[serde(default)]
+    pub below_base_m: Option<f64>,
+}
+
+#[allow(clippy::derivable_impls)]
+impl Default for Removal {
+    fn default() -> Self {
+        Removal { below_base_m: None }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Measure {
+    /// Measure the angle of repose at the end (needs a base). Default true.
+    #[serde(default = "yes")]
+    pub enabled: bool,
+    /// Number of view azimuths in [0, 180) degrees, >= 1. Default 4.
+    #[serde(default = "d_az")]
+    pub azimuths: usize,
+    /// Silhouette pixel edge, mm, > 0. Default 0.1.
+    #[serde(default = "d_px")]
+    pub pixel_mm: f64,
+}
+
+impl Default for Measure {
+    fn default() -> Self {
+        Measure {
+            enabled: true,
+            azimuths: d_az(),
+            pixel_mm: d_px(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Write trace.csv every N steps (0: no trace). Default 0.
+    #[serde(default)]
+    pub trace_every_steps: u64,
+    /// Particle ids to trace (ids are creation order, from 0). Default: all when tracing.
+    #[serde(default)]
+    pub trace_particles: Option<Vec<u32>>,
+    /// Also trace the contacts of the traced particles. Default true.
+    #[serde(default = "yes")]
+    pub trace_contacts: bool,
+    /// Write checkpoint_<stage>.json at the end of every stage. Default true.
+    #[serde(default = "yes")]
+    pub checkpoints: bool,
+    /// Write the measured silhouettes as PNG. Default true.
+    #[serde(default = "yes")]
+    pub silhouettes: bool,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output {
+            trace_every_steps: 0,
+            trace_particles: None,
+            trace_contacts: true,
+            checkpoints: true,
+            silhouettes: true,
+        }
+    }
+}
+
+fn default_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+fn one_u64() -> u64 {
+    1
+}
+fn yes() -> bool {
+    true
+}
+fn d_e() -> f64 {
+    1e8
+}
+fn d_nu() -> f64 {
+    0.25
+}
+fn d_rest() -> f64 {
+    0.3
+}
+fn d_rho() -> f64 {
+    1137.0
+}
+fn d_mus() -> f64 {
+    0.35
+}
+fn d_mur() -> f64 {
+    0.15
+}
+fn d_etar() -> f64 {
+    0.3
+}
+fn d_cp() -> f64 {
+    1260.0
+}
+fn d_k() -> f64 {
+    3.0
+}
+fn d_particle() -> String {
+    "particle".into()
+}
+fn d_t0() -> f64 {
+    300.0
+}
+fn d_phi() -> f64 {
+    0.3
+}
+fn d_settle() -> String {
+    "settle".into()
+}
+fn d_run() -> String {
+    "run".into()
+}
+fn d_max_t() -> f64 {
+    2.0
+}
+fn d_min_t() -> f64 {
+    0.05
+}
+fn d_hold() -> f64 {
+    0.02
+}
+fn d_still_v() -> f64 {
+    0.005
+}
+fn d_az() -> usize {
+    4
+}
+fn d_px() -> f64 {
+    0.1
+}
+
+/// A scene error: the file, the line when known, the field and what is allowed.
+#[derive(Debug, thiserror::Error)]
+#[error("{file}{line}: {field}: {message}", line = match .line { Some(l) => format!(":{l}"), None => String::new() })]
+pub struct SceneError {
+    pub file: String,
+    pub line: Option<usize>,
+    pub field: String,
+    pub message: String,
+}
+
+/// Load a scene file, apply `--set path=value` overrides, parse and validate.
+pub fn load(path: &Path, sets: &[String]) -> Result<(Scene, SimParams), SceneError> {
+    let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+        file: path.display().to_string(),
+        line: None,
+        field: "(file)".into(),
+        message: format!("cannot read: {e}"),
+    })?;
+    load_str(&text, &path.display().to_string(), path.parent(), sets)
+}
+
+/// As [`load`], from text; `file` names it in errors.
+pub fn load_str(
+    text: &str,
+    file: &str,
+    _dir: Option<&Path>,
+    sets: &[String],
+) -> Result<(Scene, SimParams), SceneError> {
+    let err = |line: Option<usize>, field: &str, message: String| SceneError {
+        file: file.to_string(),
+        line,
+        field: field.to_string(),
+        message,
+    };
+    let mut value: toml::Value = toml::from_str(text).map_err(|e| {
+        let line = e.span().map(|s| text[..s.start].lines().count().max(1));
+        err(line, "(syntax)", e.message().to_string())
+    })?;
+    for s in sets {
+        apply_set(&mut value, s).map_err(|m| err(None, s, m))?;
+    }
+    let scene: Scene = value.try_into().map_err(|e: toml::de::Error| {
+        // Errors after --set no longer map to the text's spans; name the field instead.
+        let msg = e.message().to_string();
+        let field = msg
+            .split('`')
+            .nth(1)
+            .map(str::to_string)
+            .unwrap_or_else(|| "(scene)".into());
+        let line = locate_key(text, &field);
+        err(line, &field, msg)
+    })?;
+    let params = SimParams::resolve(&scene).map_err(|(field, message)| {
+        let line = if sets.iter().any(|s| s.split('=').next() == Some(field.as_str())) {
+            None
+        } else {
+            locate_path(text, &field)
+        };
+        err(line, &field, message)
+    })?;
+    Ok((scene, params))
+}
+
+/// Apply one `a.b.c=value` override to the TOML tree. Numeric segments index arrays
+/// (`stages.0.duration_s=0.5`). The value is parsed as TOML, else taken as a string.
+pub fn apply_set(root: &mut toml::Value, set: &str) -> Result<(), String> {
+    let (path, raw) = set
+        .split_once('=')
+        .ok_or_else(|| format!("expected path=value, got `{set}`"))?;
+    let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.into())),
+        Err(_) => toml::Value::String(raw.to_string()),
+    };
+    let keys: Vec<&str> = path.trim().split('.').collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return Err(format!("bad path `{path}`"));
+    }
+    let mut cur = root;
+    for (i, k) in keys.iter().enumerate() {
+        let last = i + 1 == keys.len();
+        cur = match cur {
+            toml::Value::Table(t) => {
+                if last {
+                    t.insert(k.to_string(), value);
+                    return Ok(());
+                }
+                t.entry(k.to_string())
+                    .or_insert_with(|| toml::Value::Table(Default::default()))
+            }
+            toml::Value::Array(a) => {
+                let idx: usize = k
+                    .parse()
+                    .map_err(|_| format!("`{k}` indexes an array: give a number"))?;
+                let len = a.len();
+                let slot = a
+                    .get_mut(idx)
+                    .ok_or_else(|| format!("index {idx} out of range (array of {len})"))?;
+                if last {
+                    *slot = value;
+                    return Ok(());
+                }
+                slot
+            }
+            _ => return Err(format!("`{k}` is inside a value that is not a table")),
+        };
+    }
+    Ok(())
+}
+
+/// The line (1-based) where `key = ...` first appears.
+fn locate_key(text: &str, key: &str) -> Option<usize> {
+    text.lines().position(|l| {
+        let t = l.trim_start();
+        t.starts_with(key) && t[key.len()..].trim_start().starts_with('=')
+    })
+    .map(|i| i + 1)
+}
+
+/// The line of a dotted field path such as `materials.particle.poisson_ratio`: the key
+/// after the header of its table (or the header itself when the key is absent).
+fn locate_path(text: &str, path: &str) -> Option<usize> {
+    let parts: Vec<&str> = path.split('.').collect();
+    let key = *parts.last()?;
+    for n in (1..parts.len()).rev() {
+        let header = parts[..n]
+            .iter()
+            .filter(|p| p.parse::<usize>().is_err())
+            .cloned()
+            .collect::<Vec<_>>()
+            .join(".");
+        let lines: Vec<&str> = text.lines().collect();
+        if let Some(h) = lines.iter().position(|l| {
+            let t = l.trim();
+            t == format!("[{header}]") || t == format!("[[{header}]]")
+        }) {
+            for (i, l) in lines.iter().enumerate().skip(h + 1) {
+                let t = l.trim_start();
+                if t.starts_with('[') {
+                    break;
+                }
+                if t.starts_with(key) && t[key.len()..].trim_start().starts_with('=') {
+                    return Some(i + 1);
+                }
+            }
+            return Some(h + 1);
+        }
+    }
+    locate_key(text, key)
+}
+
+// ---------------------------------------------------------------------------------------
+// Resolved parameters
+
+/// A material in SI units with derived constants.
+#[derive(Clone, Debug, Serialize)]
+pub struct MaterialParams {
+    pub name: String,
+    pub youngs_modulus_pa: f64,
+    pub youngs_modulus_real_pa: f64,
+    pub poisson_ratio: f64,
+    pub shear_modulus_pa: f64,
+    pub restitution: f64,
+    pub density_kg_m3: f64,
+    pub sliding_friction: f64,
+    pub rolling_friction: f64,
+    pub rolling_damping: f64,
+    pub heat_capacity_j_kg_k: f64,
+    pub conductivity_w_m_k: f64,
+    /// [min, max] diameter, m (equal for a single size).
+    pub diameter_m: [f64; 2],
+}
+
+/// Contact constants of a material pair (SPEC 1.1-1.4). Mixed pairs take the mean of the
+/// two restitutions and friction coefficients.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct PairParams {
+    /// E*, Pa.
+    pub e_star: f64,
+    /// G*, Pa.
+    pub g_star: f64,
+    /// beta = ln e / sqrt(ln^2 e + pi^2), in [-1, 0].
+    pub beta: f64,
+    pub mu_s: f64,
+    pub mu_r: f64,
+    pub eta_r: f64,
+    /// 4 k_i k_j / (k_i + k_j), W/(m K).
+    pub k_heat: f64,
+    /// a_real / a_sim = (E*_sim / E*_real)^(1/3).
+    pub area_correction: f64,
+}
+
+impl PairParams {
+    pub fn new(a: &MaterialParams, b: &MaterialParams) -> Self {
+        let e_star = 1.0
+            / ((1.0 - a.poisson_ratio.powi(2)) / a.youngs_modulus_pa
+                + (1.0 - b.poisson_ratio.powi(2)) / b.youngs_modulus_pa);
+        let e_star_real = 1.0
+            / ((1.0 - a.poisson_ratio.powi(2)) / a.youngs_modulus_real_pa
+                + (1.0 - b.poisson_ratio.powi(2)) / b.youngs_modulus_real_pa);
+        let g_star = 1.0
+            / (2.0 * (2.0 - a.poisson_ratio) * (1.0 + a.poisson_ratio) / a.youngs_modulus_pa
+                + 2.0 * (2.0 - b.poisson_ratio) * (1.0 + b.poisson_ratio) / b.youngs_modulus_pa);
+        let e = 0.5 * (a.restitution + b.restitution);
+        let ka = a.conductivity_w_m_k;
+        let kb = b.conductivity_w_m_k;
+        PairParams {
+            e_star,
+            g_star,
+            beta: beta_of(e),
+            mu_s: 0.5 * (a.sliding_friction + b.sliding_friction),
+            mu_r: 0.5 * (a.rolling_friction + b.rolling_friction),
+            eta_r: 0.5 * (a.rolling_damping + b.rolling_damping),
+            k_heat: if ka + kb > 0.0 { 4.0 * ka * kb / (ka + kb) } else { 0.0 },
+            area_correction: (e_star / e_star_real).cbrt(),
+        }
+    }
+}
+
+/// beta = ln e / sqrt(ln^2 e + pi^2); e = 0 gives -1, e = 1 gives 0.
+pub fn beta_of(e: f64) -> f64 {
+    if e <= 0.0 {
+        -1.0
+    } else {
+        let l = e.ln();
+        l / (l * l + std::f64::consts::PI.powi(2)).sqrt()
+    }
+}
+
+/// A wall resolved to SI units.
+#[derive(Clone, Debug, Serialize)]
+pub enum WallKind {
+    /// Top surface of a thin disk at height z, centre (x, y).
+    Disk { centre: [f64; 3], radius: f64 },
+    /// Thin vertical cylindrical shell from z_bottom to z_top around (x, y) of the centre.
+    Cylinder {
+        centre: [f64; 3],
+        radius: f64,
+        z_top: f64,
+        lift_speed: f64,
+    },
+    Plane { point: [f64; 3], normal: [f64; 3] },
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct WallParams {
+    pub kind: WallKind,
+    pub material: usize,
+    pub temperature_k: Option<f64>,
+}
+
+/// One particle's initial state.
+#[derive(Clone, Debug, Serialize)]
+pub struct ParticleInit {
+    pub position: [f64; 3],
+    pub velocity: [f64; 3],
+    pub omega: [f64; 3],
+    pub radius: f64,
+    pub material: usize,
+    pub temperature_k: f64,
+    pub fixed: bool,
+}
+
+/// A validated scene in SI units.
+#[derive(Clone, Debug, Serialize)]
+pub struct SimParams {
+    pub name: String,
+    pub gravity: [f64; 3],
+    pub dt_s: f64,
+    pub rayleigh_time_s: f64,
+    pub seed: u64,
+    pub rolling: bool,
+    pub heat: bool,
+    pub clamp_normal: bool,
+    pub heat_area: HeatArea,
+    pub materials: Vec<MaterialParams>,
+    /// pairs[a * n + b]
+    pub pairs: Vec<PairParams>,
+    /// Walls; the base (if any) is walls[base_wall], the cylinder walls[cylinder_wall].
+    pub walls: Vec<WallParams>,
+    pub base_wall: Option<usize>,
+    pub cylinder_wall: Option<usize>,
+    pub explicit: Vec<ParticleInit>,
+    pub fill: Option<FillParams>,
+    pub stages: Vec<Stage>,
+    /// Remove particles below this height, m (None: never).
+    pub removal_z_m: Option<f64>,
+    pub measure: Measure,
+    pub output: Output,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct FillParams {
+    pub count: usize,
+    pub material: usize,
+    pub seed: u64,
+    pub temperature_k: f64,
+    pub packing: Packing,
+    pub loose_packing_fraction: f64,
+    /// Region: a cylinder (centre of its bottom, radius) or a box.
+    pub region: FillRegion,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub enum FillRegion {
+    Cylinder { centre: [f64; 3], radius: f64 },
+    Box { min: [f64; 3], max: [f64; 3] },
+}
+
+impl SimParams {
+    pub fn pair(&self, a: usize, b: usize) -> &PairParams {
+        &self.pairs[a * self.materials.len() + b]
+    }
+
+    /// Largest particle diameter any source can create, m.
+    pub fn max_diameter(&self) -> f64 {
+        let mut d: f64 = 0.0;
+        for p in &self.explicit {
+            d = d.max(2.0 * p.radius);
+        }
+        if let Some(f) = &self.fill {
+            d = d.max(self.materials[f.material].diameter_m[1]);
+        }
+        d
+    }
+
+    /// Resolve and validate; errors are (field path, message).
+    pub fn resolve(s: &Scene) -> Result<Self, (String, String)> {
+        let bad = |f: &str, m: String| Err((f.to_string(), m));
+        if s.materials.is_empty() {
+            return bad("materials", "at least one material is needed".into());
+        }
+        let mut materials = Vec::new();
+        for (name, m) in &s.materials {
+            let f = |x: &str| format!("materials.{name}.{x}");
+            check_pos(&f("youngs_modulus_pa"), m.youngs_modulus_pa)?;
+            let e_real = m.youngs_modulus_real_pa.unwrap_or(m.youngs_modulus_pa);
+            check_pos(&f("youngs_modulus_real_pa"), e_real)?;
+            if !(0.0..0.5).contains(&m.poisson_ratio) {
+                return bad(
+                    &f("poisson_ratio"),
+                    format!("{} is outside [0, 0.5)", m.poisson_ratio),
+                );
+            }
+            if !(0.0..=1.0).contains(&m.restitution) {
+                return bad(
+                    &f("restitution"),
+                    format!("{} is outside [0, 1]", m.restitution),
+                );
+            }
+            check_pos(&f("density_kg_m3"), m.density_kg_m3)?;
+            check_nonneg(&f("sliding_friction"), m.sliding_friction)?;
+            check_nonneg(&f("rolling_friction"), m.rolling_friction)?;
+            if !(0.0..=1.0).contains(&m.rolling_damping) {
+                return bad(
+                    &f("rolling_damping"),
+                    format!("{} is outside [0, 1]", m.rolling_damping),
+                );
+            }
+            check_pos(&f("heat_capacity_j_kg_k"), m.heat_capacity_j_kg_k)?;
+            check_nonneg(&f("conductivity_w_m_k"), m.conductivity_w_m_k)?;
+            let diameter_m = match (m.diameter_m, m.diameter_range_m) {
+                (Some(_), Some(_)) => {
+                    return bad(
+                        &f("diameter_range_m"),
+                        "give diameter_m or diameter_range_m, not both".into(),
+                    )
+                }
+                (Some(d), None) => {
+                    check_pos(&f("diameter_m"), d)?;
+                    [d, d]
+                }
+                (None, Some([lo, hi])) => {
+                    check_pos(&f("diameter_range_m"), lo)?;
+                    if !(hi >= lo) || !hi.is_finite() {
+                        return bad(
+                            &f("diameter_range_m"),
+                            format!("[{lo}, {hi}]: max must be finite and >= min > 0"),
+                        );
+                    }
+                    [lo, hi]
+                }
+                (None, None) => [0.004, 0.004],
+            };
+            materials.push(MaterialParams {
+                name: name.clone(),
+                youngs_modulus_pa: m.youngs_modulus_pa,
+                youngs_modulus_real_pa: e_real,
+                poisson_ratio: m.poisson_ratio,
+                shear_modulus_pa: m.youngs_modulus_pa / (2.0 * (1.0 + m.poisson_ratio)),
+                restitution: m.restitution,
+                density_kg_m3: m.density_kg_m3,
+                sliding_friction: m.sliding_friction,
+                rolling_friction: m.rolling_friction,
+                rolling_damping: m.rolling_damping,
+                heat_capacity_j_kg_k: m.heat_capacity_j_kg_k,
+                conductivity_w_m_k: m.conductivity_w_m_k,
+                diameter_m,
+            });
+        }
+        let nm = materials.len();
+        let mut pairs = Vec::with_capacity(nm * nm);
+        for a in &materials {
+            for b in &materials {
+                pairs.push(PairParams::new(a, b));
+            }
+        }
+        let find = |field: &str, name: &str| -> Result<usize, (String, String)> {
+            materials.iter().position(|m| m.name == name).ok_or_else(|| {
+                (
+                    field.to_string(),
+                    format!(
+                        "no material named `{name}` (have: {})",
+                        materials
+                            .iter()
+                            .map(|m| m.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                )
+            })
+        };
+        let wall_mat = |field: &str, m: &Option<String>| -> Result<usize, (String, String)> {
+            match m {
+                Some(n) => find(field, n),
+                None => find(field, "wall").or_else(|_| find(field, "particle")).or(Ok(0)),
+            }
+        };
+
+        let mut walls = Vec::new();
+        let mut base_wall = None;
+        let mut cylinder_wall = None;
+        let mut base_centre = [0.0; 3];
+        let mut base_radius = None;
+        if let Some(b) = &s.base {
+            check_pos("base.radius_m", b.radius_m)?;
+            check_finite("base.z_m", b.z_m)?;
+            if let Some(t) = b.temperature_k {
+                check_pos("base.temperature_k", t)?;
+            }
+            base_centre = [0.0, 0.0, b.z_m];
+            base_radius = Some(b.radius_m);
+            base_wall = Some(walls.len());
+            walls.push(WallParams {
+                kind: WallKind::Disk {
+                    centre: base_centre,
+                    radius: b.radius_m,
+                },
+                material: wall_mat("base.material", &b.material)?,
+                temperature_k: b.temperature_k,
+            });
+        }
+        let mut cyl_region = None;
+        if let Some(c) = &s.cylinder {
+            let r = match (c.radius_m, base_radius) {
+                (Some(r), _) => r,
+                (None, Some(r)) => r,
+                (None, None) => {
+                    return bad(
+                        "cylinder.radius_m",
+                        "needed when there is no base to take it from".into(),
+                    )
+                }
+            };
+            check_pos("cylinder.radius_m", r)?;
+            check_pos("cylinder.height_m", c.height_m)?;
+            check_nonneg("cylinder.lift_speed_m_s", c.lift_speed_m_s)?;
+            cylinder_wall = Some(walls.len());
+            cyl_region = Some((base_centre, r, c.height_m));
+            walls.push(WallParams {
+                kind: WallKind::Cylinder {
+                    centre: base_centre,
+                    radius: r,
+                    z_top: base_centre[2] + c.height_m,
+                    lift_speed: c.lift_speed_m_s,
+                },
+                material: wall_mat("cylinder.material", &c.material)?,
+                temperature_k: None,
+            });
+        }
+        for (i, p) in s.planes.iter().enumerate() {
+            let n = glam::DVec3::from(p.normal);
+            if !(n.length() > 1e-12) || !n.is_finite() {
+                return bad(&format!("planes.{i}.normal"), "must be a non-zero vector".into());
+            }
+            let n = n.normalize();
+            if let Some(t) = p.temperature_k {
+                check_pos(&format!("planes.{i}.temperature_k"), t)?;
+            }
+            walls.push(WallParams {
+                kind: WallKind::Plane {
+                    point: p.point_m,
+                    normal: n.into(),
+                },
+                material: wall_mat(&format!("planes.{i}.material"), &p.material)?,
+                temperature_k: p.temperature_k,
+            });
+        }
+
+        let mut explicit = Vec::new();
+        for (i, p) in s.particles.iter().enumerate() {
+            let f = |x: &str| format!("particles.{i}.{x}");
+            let material = find(&f("material"), &p.material)?;
+            let d = p.diameter_m.unwrap_or(materials[material].diameter_m[0]);
+            check_pos(&f("diameter_m"), d)?;
+            check_pos(&f("temperature_k"), p.temperature_k)?;
+            for (k, v) in [
+                ("position_m", p.position_m),
+                ("velocity_m_s", p.velocity_m_s),
+                ("angular_velocity_rad_s", p.angular_velocity_rad_s),
+            ] {
+                if v.iter().any(|x| !x.is_finite()) {
+                    return bad(&f(k), "must be finite".into());
+                }
+            }
+            explicit.push(ParticleInit {
+                position: p.position_m,
+                velocity: p.velocity_m_s,
+                omega: p.angular_velocity_rad_s,
+                radius: 0.5 * d,
+                material,
+                temperature_k: p.temperature_k,
+                fixed: p.fixed,
+            });
+        }
+
+        let fill = match &s.fill {
+            None => None,
+            Some(f) => {
+                let material = find("fill.material", &f.material)?;
+                check_pos("fill.temperature_k", f.temperature_k)?;
+                if !(f.loose_packing_fraction > 0.0 && f.loose_packing_fraction <= 0.35) {
+                    return bad(
+                        "fill.loose_packing_fraction",
+                        format!("{} is outside (0, 0.35]", f.loose_packing_fraction),
+                    );
+                }
+                let region = match (&f.box_m, cyl_region) {
+                    (Some([lo, hi]), _) => {
+                        if (0..3).any(|k| !(hi[k] > lo[k])) {
+                            return bad("fill.box_m", "need max > min on every axis".into());
+                        }
+                        FillRegion::Box { min: *lo, max: *hi }
+                    }
+                    (None, Some((c, r, _))) => FillRegion::Cylinder { centre: c, radius: r },
+                    (None, None) => {
+                        return bad(
+                            "fill",
+                            "a fill needs a [cylinder] to fill or a fill.box_m".into(),
+                        )
+                    }
+                };
+                let dm = materials[material].diameter_m;
+                let d_mean = 0.5 * (dm[0] + dm[1]);
+                let vp = std::f64::consts::PI / 6.0 * d_mean.powi(3);
+                let count = match (f.count, f.column_height_m) {
+                    (Some(_), Some(_)) => {
+                        return bad("fill.count", "give count or column_height_m, not both".into())
+                    }
+                    (Some(n), None) => n,
+                    (None, Some(h)) => {
+                        check_pos("fill.column_height_m", h)?;
+                        let area = match &region {
+                            FillRegion::Cylinder { radius, .. } => {
+                                std::f64::consts::PI * radius * radius
+                            }
+                            FillRegion::Box { min, max } => (max[0] - min[0]) * (max[1] - min[1]),
+                        };
+                        (0.6 * area * h / vp).round() as usize
+                    }
+                    (None, None) => {
+                        return bad("fill.count", "give count or column_height_m".into())
+                    }
+                };
+                if count == 0 || count > 5_000_000 {
+                    return bad("fill.count", format!("{count} is outside [1, 5e6]"));
+                }
+                if let FillRegion::Cylinder { radius, .. } = region {
+                    if radius <= dm[1] {
+                        return bad(
+                            "fill",
+                            format!(
+                                "the cylinder radius {radius} m is not larger than the particle diameter {} m",
+                                dm[1]
+                            ),
+                        );
+                    }
+                }
+                Some(FillParams {
+                    count,
+                    material,
+                    seed: f.seed.unwrap_or(s.simulation.seed),
+                    temperature_k: f.temperature_k,
+                    packing: f.packing,
+                    loose_packing_fraction: f.loose_packing_fraction,
+                    region,
+                })
+            }
+        };
+        if explicit.is_empty() && fill.is_none() {
+            return bad("particles", "the scene has no particles: add [fill] or [[particles]]".into());
+        }
+
+        // Rayleigh time (SPEC 1.5) over the particle materials in use, with the smallest radius.
+        let mut rayleigh = f64::INFINITY;
+        let mut used: Vec<(usize, f64)> = explicit.iter().map(|p| (p.material, p.radius)).collect();
+        if let Some(f) = &fill {
+            used.push((f.material, 0.5 * materials[f.material].diameter_m[0]));
+        }
+        for (m, r) in &used {
+            rayleigh = rayleigh.min(rayleigh_time(&materials[*m], *r));
+        }
+        let dt_s = match (s.simulation.dt_s, s.simulation.dt_rayleigh) {
+            (Some(_), Some(_)) => {
+                return bad(
+                    "simulation.dt_s",
+                    "give dt_s or dt_rayleigh, not both".into(),
+                )
+            }
+            (Some(dt), None) => {
+                check_pos("simulation.dt_s", dt)?;
+                dt
+            }
+            (None, Some(fr)) => {
+                if !(fr > 0.0 && fr < 1.0) {
+                    return bad(
+                        "simulation.dt_rayleigh",
+                        format!("{fr} is outside (0, 1)"),
+                    );
+                }
+                fr * rayleigh
+            }
+            (None, None) => 0.2 * rayleigh,
+        };
+        if dt_s >= rayleigh {
+            return bad(
+                "simulation.dt_s",
+                format!(
+                    "{dt_s:.3e} s is at or above the Rayleigh time {rayleigh:.3e} s; \
+                     allowed: dt < T_R (0.1-0.3 T_R is usual: dt_rayleigh = 0.2)"
+                ),
+            );
+        }
+        if s.simulation.gravity_m_s2.iter().any(|g| !g.is_finite()) {
+            return bad("simulation.gravity_m_s2", "must be finite".into());
+        }
+
+        for (i, st) in s.stages.iter().enumerate() {
+            match st {
+                Stage::Settle {
+                    max_time_s,
+                    min_time_s,
+                    hold_s,
+                    ke_per_particle_j,
+                    still_speed_m_s,
+                    ..
+                } => {
+                    check_pos(&format!("stages.{i}.max_time_s"), *max_time_s)?;
+                    check_nonneg(&format!("stages.{i}.min_time_s"), *min_time_s)?;
+                    check_nonneg(&format!("stages.{i}.hold_s"), *hold_s)?;
+                    check_pos(&format!("stages.{i}.still_speed_m_s"), *still_speed_m_s)?;
+                    if let Some(k) = ke_per_particle_j {
+                        check_pos(&format!("stages.{i}.ke_per_particle_j"), *k)?;
+                    }
+                }
+                Stage::Release => {
+                    if cylinder_wall.is_none() {
+                        return bad(
+                            &format!("stages.{i}.kind"),
+                            "`release` needs a [cylinder]".into(),
+                        );
+                    }
+                }
+                Stage::Run { duration_s, .. } => {
+                    check_pos(&format!("stages.{i}.duration_s"), *duration_s)?
+                }
+            }
+        }
+        let stages = if s.stages.is_empty() {
+            vec![Stage::Run {
+                name: "run".into(),
+                duration_s: 0.1,
+            }]
+        } else {
+            s.stages.clone()
+        };
+
+        if s.measure.azimuths == 0 || s.measure.azimuths > 360 {
+            return bad(
+                "measure.azimuths",
+                format!("{} is outside [1, 360]", s.measure.azimuths),
+            );
+        }
+        check_pos("measure.pixel_mm", s.measure.pixel_mm)?;
+
+        let mut p = SimParams {
+            name: s.name.clone().unwrap_or_else(|| "scene".into()),
+            gravity: s.simulation.gravity_m_s2,
+            dt_s,
+            rayleigh_time_s: rayleigh,
+            seed: s.simulation.seed,
+            rolling: s.physics.rolling_resistance,
+            heat: s.physics.heat,
+            clamp_normal: s.physics.clamp_normal_force,
+            heat_area: s.physics.heat_contact_area,
+            materials,
+            pairs,
+            walls,
+            base_wall,
+            cylinder_wall,
+            explicit,
+            fill,
+            stages,
+            removal_z_m: None,
+            measure: s.measure.clone(),
+            output: s.output.clone(),
+        };
+        if let Some(b) = &s.base {
+            let depth = match s.removal.below_base_m {
+                Some(d) => {
+                    check_pos("removal.below_base_m", d)?;
+                    d
+                }
+                None => 3.0 * p.max_diameter(),
+            };
+            p.removal_z_m = Some(b.z_m - depth);
+        }
+        if let Some(ids) = &p.output.trace_particles {
+            let n = p.explicit.len() + p.fill.as_ref().map_or(0, |f| f.count);
+            if let Some(bad_id) = ids.iter().find(|&&i| i as usize >= n) {
+                return bad(
+                    "output.trace_particles",
+                    format!("id {bad_id} is outside [0, {}]", n - 1),
+                );
+            }
+        }
+        Ok(p)
+    }
+}
+
+/// Rayleigh time (SPEC 1.5): T_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766).
+pub fn rayleigh_time(m: &MaterialParams, radius: f64) -> f64 {
+    std::f64::consts::PI * radius * (m.density_kg_m3 / m.shear_modulus_pa).sqrt()
+        / (0.1631 * m.poisson_ratio + 0.8766)
+}
+
+fn check_finite(field: &str, v: f64) -> Result<(), (String, String)> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err((field.into(), format!("{v} must be finite")))
+    }
+}
+fn check_pos(field: &str, v: f64) -> Result<(), (String, String)> {
+    if v > 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err((field.into(), format!("{v} must be positive and finite")))
+    }
+}
+fn check_nonneg(field: &str, v: f64) -> Result<(), (String, String)> {
+    if v >= 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        Err((field.into(), format!("{v} must be >= 0 and finite")))
+    }
+}
+
+/// The scene path of a shipped scene, relative to the crate root.
+pub fn shipped(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}

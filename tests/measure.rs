@@ -1,0 +1,919 @@
+//! Tests of the silhouette measurement (SPEC section 3): equal-area angle, profile fits,
+//! the exact raster, aggregation over azimuths and the PNG path.
+
+use std::f64::consts::PI;
+use std::path::PathBuf;
+
+use repose::measure::*;
+
+const MM: f64 = 1e-3;
+
+/// A silhouette of the profile `z <= f(u)` (u signed, m) over the footprint `|u| <= D/2`,
+/// drawn by pixel centres. `pad` empty columns each side beyond the footprint, `extra_rows`
+/// empty rows above the highest point, `below` rows below the base (filled when `fill_below`).
+/// `centre_on_column_centre` puts the base centre on the middle of a column instead of a
+/// column boundary.
+struct Draw {
+    d: f64,
+    p: f64,
+    hmax: f64,
+    pad: usize,
+    below: usize,
+    fill_below: bool,
+    centre_on_column_centre: bool,
+}
+
+impl Draw {
+    fn new(d: f64, p: f64, hmax: f64) -> Self {
+        Draw {
+            d,
+            p,
+            hmax,
+            pad: 20,
+            below: 0,
+            fill_below: false,
+            centre_on_column_centre: false,
+        }
+    }
+
+    fn draw(&self, f: impl Fn(f64) -> f64) -> Silhouette {
+        let r = self.d / 2.0;
+        let n = (r / self.p).ceil() as usize + self.pad;
+        let (width, centre_col) = if self.centre_on_column_centre {
+            (2 * n + 1, n as f64 + 0.5)
+        } else {
+            (2 * n, n as f64)
+        };
+        let base_row = (self.hmax / self.p).ceil() as usize + 5;
+        let height = base_row + self.below;
+        let mut image = BinaryImage::new(width, height);
+        for row in 0..height {
+            for col in 0..width {
+                let u = (col as f64 + 0.5 - centre_col) * self.p;
+                let v = if row < base_row {
+                    let z = (base_row as f64 - row as f64 - 0.5) * self.p;
+                    u.abs() <= r && z <= f(u)
+                } else {
+                    self.fill_below
+                };
+                image.set(col, row, v);
+            }
+        }
+        Silhouette {
+            image,
+            pixel_m: self.p,
+            base_row,
+            centre_col,
+        }
+    }
+}
+
+fn tan_d(deg: f64) -> f64 {
+    deg.to_radians().tan()
+}
+
+fn atan_d(x: f64) -> f64 {
+    x.atan().to_degrees()
+}
+
+/// A file path under target/measure-test/, unique per test and process.
+fn test_path(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("target")
+        .join("measure-test");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(format!("{}-{}", std::process::id(), name))
+}
+
+/// Deterministic pseudo-random numbers in [0, 1) (no extra crates).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Equal-area angle and profile fits on drawn shapes
+// ---------------------------------------------------------------------------------------
+
+#[test]
+fn isosceles_triangles_recover_base_angle() {
+    let mut worst_area: f64 = 0.0;
+    let mut worst_prof: f64 = 0.0;
+    for &(d, p) in &[(40.0 * MM, 0.05 * MM), (100.0 * MM, 0.1 * MM)] {
+        for &theta in &[10.0, 20.0, 30.0, 45.0] {
+            let r = d / 2.0;
+            let h = r * tan_d(theta);
+            let sil = Draw::new(d, p, h).draw(|u| h - u.abs() * tan_d(theta));
+            let m = measure_silhouette(&sil, d, 0.0).unwrap();
+            let e_area = (m.angle_deg - theta).abs();
+            let prof = m.profile_angle_deg.unwrap();
+            let (l, rt) = (m.profile_left_deg.unwrap(), m.profile_right_deg.unwrap());
+            let e_prof = (prof - theta)
+                .abs()
+                .max((l - theta).abs())
+                .max((rt - theta).abs());
+            eprintln!(
+                "D {:.0} mm p {:.2} mm theta {theta}: equal-area {:.3} profile {:.3} (L {:.3} R {:.3})",
+                d / MM,
+                p / MM,
+                m.angle_deg,
+                prof,
+                l,
+                rt
+            );
+            assert!(e_area < 0.5, "equal-area {} vs {theta}", m.angle_deg);
+            assert!(e_prof < 0.5, "profile {prof} ({l}, {rt}) vs {theta}");
+            // h = 2A/D is the triangle's height
+            assert!(
+                (m.height_m - h).abs() < 0.01 * h + p,
+                "h {} vs {h}",
+                m.height_m
+            );
+            worst_area = worst_area.max(e_area);
+            worst_prof = worst_prof.max(e_prof);
+        }
+    }
+    eprintln!("worst |error|: equal-area {worst_area:.4} deg, profile {worst_prof:.4} deg");
+}
+
+#[test]
+fn base_centre_on_a_column_centre_gives_the_same_angles() {
+    let (d, p, theta) = (40.0 * MM, 0.05 * MM, 30.0);
+    let h = d / 2.0 * tan_d(theta);
+    let mut dr = Draw::new(d, p, h);
+    dr.centre_on_column_centre = true;
+    let sil = dr.draw(|u| h - u.abs() * tan_d(theta));
+    assert_eq!(sil.image.width % 2, 1);
+    let m = measure_silhouette(&sil, d, 0.0).unwrap();
+    assert!((m.angle_deg - theta).abs() < 0.5, "{}", m.angle_deg);
+    assert!((m.profile_angle_deg.unwrap() - theta).abs() < 0.5);
+}
+
+/// Truncated cone of 45 deg on D = 40 mm, cut at half its height (flat top over |u| <= R/2).
+/// Equal area: A = H_t (D - H_t / tan 45) = 10 mm x 30 mm = 300 mm^2, angle atan(4A/D^2) =
+/// atan(0.75) = 36.87 deg. Profile: over |u| in [0.2R, 0.8R] the edge is flat up to 0.5R and
+/// falls at 45 deg beyond; the continuous least-squares slope is -0.5 tan 45 (cov(x, ramp) =
+/// -0.015, var(x) = 0.03 in units of R), so the profile angle is atan(0.5) = 26.57 deg.
+#[test]
+fn truncated_cone_equal_area_and_profile_differ_as_computed() {
+    let (d, p) = (40.0 * MM, 0.05 * MM);
+    let r = d / 2.0;
+    let ht = r / 2.0; // tan 45 = 1
+    let sil = Draw::new(d, p, ht).draw(|u| ht.min(r - u.abs()));
+    let m = measure_silhouette(&sil, d, 0.0).unwrap();
+    let want_area = atan_d(0.75);
+    let want_prof = atan_d(0.5);
+    eprintln!(
+        "truncated cone: equal-area {:.3} (want {want_area:.3}), profile {:.3} (want {want_prof:.3})",
+        m.angle_deg,
+        m.profile_angle_deg.unwrap()
+    );
+    assert!((m.area_m2 - 300.0 * MM * MM).abs() < 0.005 * 300.0 * MM * MM);
+    assert!((m.angle_deg - want_area).abs() < 0.5);
+    assert!((m.profile_angle_deg.unwrap() - want_prof).abs() < 0.5);
+    assert!((m.profile_left_deg.unwrap() - want_prof).abs() < 0.5);
+    assert!((m.profile_right_deg.unwrap() - want_prof).abs() < 0.5);
+}
+
+/// A 20 deg cone on a 4 mm slab (the monolayer effect of SPEC section 3): the profile sees only
+/// the slope, 20 deg; the equal-area angle is atan(tan 20 + 4 t / D) = 37.38 deg.
+#[test]
+fn cone_on_a_slab_profile_sees_slope_equal_area_sees_slab() {
+    let (d, p, theta, t) = (40.0 * MM, 0.05 * MM, 20.0, 4.0 * MM);
+    let r = d / 2.0;
+    let sil = Draw::new(d, p, t + r * tan_d(theta)).draw(|u| t + (r - u.abs()) * tan_d(theta));
+    let m = measure_silhouette(&sil, d, 0.0).unwrap();
+    let want_area = atan_d(tan_d(theta) + 4.0 * t / d);
+    eprintln!(
+        "cone on slab: equal-area {:.3} (want {want_area:.3}), profile {:.3} (want {theta})",
+        m.angle_deg,
+        m.profile_angle_deg.unwrap()
+    );
+    assert!((m.angle_deg - want_area).abs() < 0.5);
+    assert!((m.profile_angle_deg.unwrap() - theta).abs() < 0.5);
+}
+
+/// Left flank 20 deg, right flank 40 deg: each flank is fitted on its own side and the
+/// equal-area angle is atan((tan 20 + tan 40) / 2) = 30.83 deg.
+#[test]
+fn asymmetric_heap_flanks_are_fitted_separately() {
+    let (d, p) = (40.0 * MM, 0.05 * MM);
+    let r = d / 2.0;
+    let f = |u: f64| (r - u.abs()) * if u < 0.0 { tan_d(20.0) } else { tan_d(40.0) };
+    let sil = Draw::new(d, p, r * tan_d(40.0)).draw(f);
+    let m = measure_silhouette(&sil, d, 0.0).unwrap();
+    let (l, rt) = (m.profile_left_deg.unwrap(), m.profile_right_deg.unwrap());
+    eprintln!(
+        "asymmetric: L {l:.3} R {rt:.3} equal-area {:.3}",
+        m.angle_deg
+    );
+    assert!((l - 20.0).abs() < 0.5, "left {l}");
+    assert!((rt - 40.0).abs() < 0.5, "right {rt}");
+    assert!((m.profile_angle_deg.unwrap() - 30.0).abs() < 0.5);
+    let want = atan_d((tan_d(20.0) + tan_d(40.0)) / 2.0);
+    assert!(
+        (m.angle_deg - want).abs() < 0.5,
+        "{} vs {want}",
+        m.angle_deg
+    );
+}
+
+/// Rows below the base and material beyond |u| > D/2 do not count; the footprint test uses
+/// pixel centres (a column whose centre is just outside is excluded).
+#[test]
+fn only_pixels_above_base_and_inside_footprint_count() {
+    let (d, p, theta) = (40.0 * MM, 0.05 * MM, 30.0);
+    let h = d / 2.0 * tan_d(theta);
+    let plain = Draw::new(d, p, h).draw(|u| h - u.abs() * tan_d(theta));
+    let m0 = measure_silhouette(&plain, d, 0.0).unwrap();
+
+    let mut dr = Draw::new(d, p, h);
+    dr.below = 30;
+    dr.fill_below = true;
+    let mut sil = dr.draw(|u| h - u.abs() * tan_d(theta));
+    // a lump of material just outside the footprint on both sides (columns whose centre has
+    // |u| > R), full height
+    let n = sil.centre_col as usize;
+    let r_px = (d / 2.0 / p).round() as usize; // 400
+    for row in 0..sil.base_row {
+        for col in (n + r_px)..(n + r_px + 10) {
+            sil.image.set(col, row, true);
+        }
+        for col in (n - r_px - 10)..(n - r_px) {
+            sil.image.set(col, row, true);
+        }
+    }
+    let m1 = measure_silhouette(&sil, d, 0.0).unwrap();
+    assert_eq!(m0.area_m2, m1.area_m2);
+    assert_eq!(m0.angle_deg, m1.angle_deg);
+    assert_eq!(m0.profile_angle_deg, m1.profile_angle_deg);
+
+    // the count is exactly the pixels drawn above the base inside the footprint
+    let mut count = 0usize;
+    for row in 0..plain.base_row {
+        for col in 0..plain.image.width {
+            count += plain.image.get(col, row) as usize;
+        }
+    }
+    assert!((m0.area_m2 - count as f64 * p * p).abs() < 1e-18);
+}
+
+#[test]
+fn empty_view_has_zero_angle_and_no_profile() {
+    let sil = Silhouette {
+        image: BinaryImage::new(1000, 10),
+        pixel_m: 0.05 * MM,
+        base_row: 10,
+        centre_col: 500.0,
+    };
+    let m = measure_silhouette(&sil, 40.0 * MM, 0.0).unwrap();
+    assert_eq!(m.area_m2, 0.0);
+    assert_eq!(m.angle_deg, 0.0);
+    assert_eq!(m.profile_angle_deg, None);
+    assert_eq!(m.profile_left_deg, None);
+    assert_eq!(m.profile_right_deg, None);
+}
+
+/// A flank with fewer than 3 columns of material gives None; the other flank alone gives the
+/// profile angle.
+#[test]
+fn profile_needs_three_columns_per_flank() {
+    let (d, p, theta) = (40.0 * MM, 0.05 * MM, 30.0);
+    let r = d / 2.0;
+    let h = r * tan_d(theta);
+    // right flank only, plus 2 columns of material in the left fit window
+    let mut sil = Draw::new(d, p, h).draw(|u| if u > 0.0 { h - u * tan_d(theta) } else { -1.0 });
+    let n = sil.centre_col as usize;
+    for k in 0..2 {
+        let col = n - 200 - k; // |u| about 0.5 R
+        sil.image.set(col, sil.base_row - 1, true);
+    }
+    let m = measure_silhouette(&sil, d, 0.0).unwrap();
+    assert_eq!(m.profile_left_deg, None);
+    let rt = m.profile_right_deg.unwrap();
+    assert!((rt - theta).abs() < 0.5);
+    assert_eq!(m.profile_angle_deg, Some(rt));
+    // with a third column the left flank is fitted (a flat line at one pixel: 0 deg)
+    sil.image.set(n - 202, sil.base_row - 1, true);
+    let m = measure_silhouette(&sil, d, 0.0).unwrap();
+    assert!(m.profile_left_deg.unwrap().abs() < 1e-9);
+}
+
+#[test]
+fn measure_silhouette_rejects_bad_input() {
+    let (d, p) = (40.0 * MM, 0.05 * MM);
+    let good = Draw::new(d, p, 1.0 * MM).draw(|_| 0.5 * MM);
+    for bad_p in [0.0, -1e-4, f64::NAN, f64::INFINITY] {
+        let mut s = good.clone();
+        s.pixel_m = bad_p;
+        assert!(matches!(
+            measure_silhouette(&s, d, 0.0),
+            Err(MeasureError::BadPixelSize(_))
+        ));
+    }
+    assert!(matches!(
+        measure_silhouette(&good, 0.0, 0.0),
+        Err(MeasureError::BadBaseDiameter(_))
+    ));
+    // base wider than the image: 40 mm base in a 40 mm + 2 x 20 px wide image is fine, 43 mm
+    // is not
+    assert!(measure_silhouette(&good, d + 2.0 * 20.0 * p, 0.0).is_ok());
+    assert!(matches!(
+        measure_silhouette(&good, 43.0 * MM, 0.0),
+        Err(MeasureError::BaseWiderThanImage { .. })
+    ));
+    let mut s = good.clone();
+    s.centre_col = 100.0; // footprint leaves the left edge
+    assert!(matches!(
+        measure_silhouette(&s, d, 0.0),
+        Err(MeasureError::BaseWiderThanImage { .. })
+    ));
+    let mut s = good.clone();
+    s.base_row = 0;
+    assert!(matches!(
+        measure_silhouette(&s, d, 0.0),
+        Err(MeasureError::BadBaseRow { .. })
+    ));
+    s.base_row = s.image.height + 1;
+    assert!(matches!(
+        measure_silhouette(&s, d, 0.0),
+        Err(MeasureError::BadBaseRow { .. })
+    ));
+    let empty = Silhouette {
+        image: BinaryImage::new(0, 0),
+        pixel_m: p,
+        base_row: 0,
+        centre_col: 0.0,
+    };
+    assert!(matches!(
+        measure_silhouette(&empty, d, 0.0),
+        Err(MeasureError::EmptyImage { .. })
+    ));
+    let mut s = good.clone();
+    s.image.pixels.pop();
+    assert!(matches!(
+        measure_silhouette(&s, d, 0.0),
+        Err(MeasureError::MalformedImage { .. })
+    ));
+}
+
+// ---------------------------------------------------------------------------------------
+// Raster
+// ---------------------------------------------------------------------------------------
+
+/// Brute force reference: every pixel against every sphere, in metres.
+fn brute_force(sil: &Silhouette, spheres: &[[f64; 4]], c: [f64; 3], az: f64) -> BinaryImage {
+    let (s, co) = az.to_radians().sin_cos();
+    let p = sil.pixel_m;
+    let mut img = BinaryImage::new(sil.image.width, sil.image.height);
+    for row in 0..sil.image.height {
+        let z = (sil.base_row as f64 - row as f64 - 0.5) * p;
+        for col in 0..sil.image.width {
+            let u = (col as f64 + 0.5 - sil.centre_col) * p;
+            let hit = spheres.iter().any(|sp| {
+                let us = (sp[0] - c[0]) * co + (sp[1] - c[1]) * s;
+                let zs = sp[2] - c[2];
+                (u - us).powi(2) + (z - zs).powi(2) <= sp[3] * sp[3]
+            });
+            img.set(col, row, hit);
+        }
+    }
+    img
+}
+
+#[test]
+fn raster_geometry_and_brute_force_agreement() {
+    // one resting sphere r = 1 mm, D = 10 mm, pixel 0.1 mm: margin 2 mm, n = 70 columns each
+    // side, rows = 20 (sphere top at 2 mm) + 1
+    let sil = rasterise(
+        &[[0.0, 0.0, 1.0 * MM, 1.0 * MM]],
+        [0.0; 3],
+        10.0 * MM,
+        0.0,
+        0.1 * MM,
+    );
+    assert_eq!(sil.image.width, 140);
+    assert_eq!(sil.centre_col, 70.0);
+    assert_eq!(sil.image.height, 21);
+    assert_eq!(sil.base_row, 21);
+    // top row empty, bottom row covered under the sphere, symmetric about the centre
+    assert!((0..140).all(|c| !sil.image.get(c, 0)));
+    assert!(sil.image.get(69, 20) && sil.image.get(70, 20));
+    for row in 0..21 {
+        for col in 0..70 {
+            assert_eq!(sil.image.get(col, row), sil.image.get(139 - col, row));
+        }
+    }
+    // large spheres widen the margin to 2 r
+    let sil = rasterise(
+        &[[0.0, 0.0, 3.0 * MM, 3.0 * MM]],
+        [0.0; 3],
+        10.0 * MM,
+        0.0,
+        0.1 * MM,
+    );
+    assert_eq!(sil.image.width, 2 * 110);
+    assert_eq!(sil.image.height, 61);
+    // no spheres: one empty row
+    let sil = rasterise(&[], [0.0; 3], 10.0 * MM, 0.0, 0.1 * MM);
+    assert_eq!((sil.image.height, sil.image.count()), (1, 0));
+
+    // random spheres (some partly below the base, some beyond the image edge), random
+    // azimuths and an off-origin base centre: identical to the brute-force raster
+    let mut rng = Lcg(12345);
+    let c = [0.3, -0.2, 0.05];
+    for trial in 0..6 {
+        let spheres: Vec<[f64; 4]> = (0..25)
+            .map(|_| {
+                [
+                    c[0] + (rng.next() - 0.5) * 34.0 * MM,
+                    c[1] + (rng.next() - 0.5) * 34.0 * MM,
+                    c[2] + (rng.next() - 0.1) * 12.0 * MM,
+                    (0.3 + rng.next() * 2.2) * MM,
+                ]
+            })
+            .collect();
+        let az = rng.next() * 360.0;
+        let p = (0.07 + 0.05 * rng.next()) * MM;
+        let sil = rasterise(&spheres, c, 20.0 * MM, az, p);
+        let reference = brute_force(&sil, &spheres, c, az);
+        let diff = sil
+            .image
+            .pixels
+            .iter()
+            .zip(&reference.pixels)
+            .filter(|(a, b)| a != b)
+            .count();
+        assert_eq!(diff, 0, "trial {trial}: {diff} pixels differ");
+        assert!(sil.image.count() > 1000);
+    }
+}
+
+/// Five non-overlapping spheres in a row along x, all inside |u| <= D/2 and above the base:
+/// covered area = sum of pi r^2. Rotated onto the y axis and seen at azimuth 90 they give the
+/// same image; the x row seen at azimuth 90 collapses onto u = 0 (the largest disc only).
+#[test]
+fn known_packing_area_and_azimuth() {
+    let (d, p) = (40.0 * MM, 0.05 * MM);
+    let c = [0.01, 0.02, 0.0];
+    let xs = [-14.0, -8.0, 0.0, 8.0, 14.0];
+    let rs = [1.0, 1.5, 2.0, 1.5, 1.0];
+    let along_x: Vec<[f64; 4]> = xs
+        .iter()
+        .zip(&rs)
+        .map(|(&x, &r)| [c[0] + x * MM, c[1], 5.0 * MM, r * MM])
+        .collect();
+    let along_y: Vec<[f64; 4]> = xs
+        .iter()
+        .zip(&rs)
+        .map(|(&x, &r)| [c[0], c[1] + x * MM, 5.0 * MM, r * MM])
+        .collect();
+    let want: f64 = rs.iter().map(|r| PI * (r * MM).powi(2)).sum();
+
+    let sx = rasterise(&along_x, c, d, 0.0, p);
+    let mx = measure_silhouette(&sx, d, 0.0).unwrap();
+    let rel = (mx.area_m2 - want).abs() / want;
+    eprintln!(
+        "5 spheres: area {:.5e} m^2 vs sum pi r^2 {want:.5e}: rel. error {rel:.2e}",
+        mx.area_m2
+    );
+    assert!(rel < 0.005);
+    assert_eq!(sx.image.count() as f64 * p * p, mx.area_m2); // everything lies in the footprint
+
+    let sy = rasterise(&along_y, c, d, 90.0, p);
+    let my = measure_silhouette(&sy, d, 90.0).unwrap();
+    let pix_diff = (sx.image.count() as i64 - sy.image.count() as i64).abs();
+    assert!(pix_diff <= 4, "az 0 vs az 90: {pix_diff} pixels");
+    assert!((mx.angle_deg - my.angle_deg).abs() < 1e-3);
+
+    // the x row seen from azimuth 90: all discs at u = 0 and z = 5 mm, union = the r = 2 mm disc
+    let s90 = rasterise(&along_x, c, d, 90.0, p);
+    let m90 = measure_silhouette(&s90, d, 90.0).unwrap();
+    let one = PI * (2.0 * MM).powi(2);
+    eprintln!(
+        "x row at az 90: area {:.5e} vs one disc {one:.5e}",
+        m90.area_m2
+    );
+    assert!((m90.area_m2 - one).abs() / one < 0.005);
+    // (1 + 2.25 + 4 + 2.25 + 1) / 4 = 2.625 times the largest disc when apart
+    assert!((mx.area_m2 / m90.area_m2 - 2.625).abs() < 0.02);
+    // and from azimuth 180 the row is mirrored: the same area
+    let s180 = rasterise(&along_x, c, d, 180.0, p);
+    let pix_diff = (s180.image.count() as i64 - sx.image.count() as i64).abs();
+    assert!(pix_diff <= 4);
+}
+
+/// Dense hexagonal monolayer of spheres of diameter `d` resting on the base (z = r), centres
+/// on the disk |centre| <= `limit`, lattice turned by `rot_deg` about z.
+fn hex_layer(d: f64, limit: f64, rot_deg: f64) -> Vec<[f64; 4]> {
+    let r = d / 2.0;
+    let (s, c) = rot_deg.to_radians().sin_cos();
+    let n = (limit / d).ceil() as i64 + 2;
+    let mut v = Vec::new();
+    for j in -2 * n..=2 * n {
+        for i in -n..=n {
+            let x0 = i as f64 * d + if j % 2 != 0 { r } else { 0.0 };
+            let y0 = j as f64 * d * 3f64.sqrt() / 2.0;
+            let (x, y) = (c * x0 - s * y0, s * x0 + c * y0);
+            if (x * x + y * y).sqrt() <= limit + 1e-12 {
+                v.push([x, y, r, r]);
+            }
+        }
+    }
+    v
+}
+
+/// SPEC section 3: a flat monolayer of d = 4 mm on D = 40 mm reads atan(4 d / D) = 21.80 deg.
+/// Seen along a lattice direction the projected discs repeat every r and leave cusps at the
+/// top and bottom of the band; the band then holds a fraction sqrt(3)/4 + pi/6 = 0.9566 of
+/// d x D, i.e. atan(0.4 x 0.9566) = 20.94 deg.
+#[test]
+fn hexagonal_monolayer_reads_atan_4d_over_d() {
+    let (d, big_d, p) = (4.0 * MM, 40.0 * MM, 0.05 * MM);
+    let want = atan_d(4.0 * d / big_d);
+    assert!((want - 21.80).abs() < 0.01);
+    // lattice turned by 7 deg: no view of the 12 lies along a lattice direction
+    let spheres = hex_layer(d, big_d / 2.0, 7.0);
+    let (m, sils) = measure_heap(&spheres, [0.0; 3], big_d, 12, p).unwrap();
+    assert_eq!(sils.len(), 12);
+    let worst = m
+        .azimuths
+        .iter()
+        .map(|a| (a.angle_deg - want).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "hex monolayer ({} spheres): mean {:.3} deg (want {want:.3}), spread {:.3}, worst view off by {worst:.3}",
+        spheres.len(),
+        m.angle_deg,
+        m.angle_spread_deg
+    );
+    assert!((m.angle_deg - want).abs() < 0.5);
+    assert!(worst < 0.5);
+    // the layer's profile is flat
+    assert!(m.angle_profile_deg.unwrap().abs() < 2.0);
+
+    // along a lattice row (azimuth 0, lattice not turned): the hand-computed cusp deficit
+    let spheres = hex_layer(d, big_d / 2.0, 0.0);
+    let sil = rasterise(&spheres, [0.0; 3], big_d, 0.0, p);
+    let m0 = measure_silhouette(&sil, big_d, 0.0).unwrap();
+    let want0 = atan_d(4.0 * d / big_d * (3f64.sqrt() / 4.0 + PI / 6.0));
+    eprintln!(
+        "hex monolayer along a row: {:.3} deg (want {want0:.3})",
+        m0.angle_deg
+    );
+    assert!((m0.angle_deg - want0).abs() < 0.1);
+}
+
+// ---------------------------------------------------------------------------------------
+// Aggregation and measure_heap
+// ---------------------------------------------------------------------------------------
+
+fn az(azimuth_deg: f64, angle_deg: f64, prof: Option<f64>) -> AzimuthMeasurement {
+    AzimuthMeasurement {
+        azimuth_deg,
+        area_m2: 0.0,
+        height_m: 0.0,
+        angle_deg,
+        profile_angle_deg: prof,
+        profile_left_deg: prof,
+        profile_right_deg: prof,
+    }
+}
+
+#[test]
+fn aggregate_mean_and_sample_spread() {
+    // angles 20, 22, 27: mean 23, sample sd sqrt((9 + 1 + 16) / 2) = sqrt(13) = 3.6056
+    // profiles 10, -, 14: mean 12, sample sd sqrt((4 + 4) / 1) = 2.8284
+    let per = vec![
+        az(0.0, 20.0, Some(10.0)),
+        az(60.0, 22.0, None),
+        az(120.0, 27.0, Some(14.0)),
+    ];
+    let h = aggregate(per, 1e-4, 0.04);
+    assert_eq!(h.pixel_m, 1e-4);
+    assert_eq!(h.base_diameter_m, 0.04);
+    assert_eq!(h.azimuths.len(), 3);
+    assert!((h.angle_deg - 23.0).abs() < 1e-12);
+    assert!((h.angle_spread_deg - 13f64.sqrt()).abs() < 1e-12);
+    assert!((h.angle_profile_deg.unwrap() - 12.0).abs() < 1e-12);
+    assert!((h.angle_profile_spread_deg.unwrap() - 8f64.sqrt()).abs() < 1e-12);
+
+    let one = aggregate(vec![az(0.0, 31.5, Some(25.0))], 1e-4, 0.04);
+    assert_eq!(one.angle_deg, 31.5);
+    assert_eq!(one.angle_spread_deg, 0.0);
+    assert_eq!(one.angle_profile_spread_deg, Some(0.0));
+    let none = aggregate(vec![az(0.0, 31.5, None), az(90.0, 29.5, None)], 1e-4, 0.04);
+    assert_eq!(none.angle_profile_deg, None);
+    assert_eq!(none.angle_profile_spread_deg, None);
+    assert!((none.angle_spread_deg - 2f64.sqrt()).abs() < 1e-12);
+    // serialises (NaN-free here)
+    let js = serde_json::to_string(&h).unwrap();
+    assert!(js.contains("\"angle_deg\":23"));
+}
+
+#[test]
+fn measure_heap_azimuths_and_errors() {
+    let spheres = hex_layer(4.0 * MM, 20.0 * MM, 7.0);
+    let (m, sils) = measure_heap(&spheres, [0.0; 3], 40.0 * MM, 4, 0.1 * MM).unwrap();
+    let azs: Vec<f64> = m.azimuths.iter().map(|a| a.azimuth_deg).collect();
+    assert_eq!(azs, vec![0.0, 45.0, 90.0, 135.0]);
+    assert_eq!(sils.len(), 4);
+    for (a, s) in m.azimuths.iter().zip(&sils) {
+        let again = measure_silhouette(s, 40.0 * MM, a.azimuth_deg).unwrap();
+        assert_eq!(again.area_m2, a.area_m2);
+    }
+    let mean = m.azimuths.iter().map(|a| a.angle_deg).sum::<f64>() / 4.0;
+    assert!((m.angle_deg - mean).abs() < 1e-12);
+
+    assert!(matches!(
+        measure_heap(&spheres, [0.0; 3], 40.0 * MM, 0, 0.1 * MM),
+        Err(MeasureError::NoAzimuths)
+    ));
+    assert!(matches!(
+        measure_heap(&spheres, [0.0; 3], 40.0 * MM, 2, 0.0),
+        Err(MeasureError::BadPixelSize(_))
+    ));
+    assert!(matches!(
+        measure_heap(&spheres, [0.0; 3], -1.0, 2, 0.1 * MM),
+        Err(MeasureError::BadBaseDiameter(_))
+    ));
+    let mut bad = spheres.clone();
+    bad[7][2] = f64::NAN;
+    assert!(matches!(
+        measure_heap(&bad, [0.0; 3], 40.0 * MM, 2, 0.1 * MM),
+        Err(MeasureError::BadSphere { index: 7, .. })
+    ));
+    // a sphere far above the base would need an enormous image
+    let mut far = spheres.clone();
+    far.push([0.0, 0.0, 1.0e4, 2.0 * MM]);
+    assert!(matches!(
+        measure_heap(&far, [0.0; 3], 40.0 * MM, 1, 0.01 * MM),
+        Err(MeasureError::ImageTooLarge { .. })
+    ));
+}
+
+// ---------------------------------------------------------------------------------------
+// PNG
+// ---------------------------------------------------------------------------------------
+
+fn opts(p: f64, d: f64) -> PngOptions {
+    PngOptions {
+        pixel_m: p,
+        base_diameter_m: d,
+        invert: false,
+        threshold: 127,
+        base_row: None,
+        centre_col: None,
+    }
+}
+
+#[test]
+fn write_png_is_8bit_grayscale_and_leaves_no_temporary() {
+    let mut img = BinaryImage::new(7, 3);
+    img.set(0, 0, true);
+    img.set(6, 2, true);
+    let path = test_path("small.png");
+    write_png(&img, &path).unwrap();
+    let dec = png::Decoder::new(std::fs::File::open(&path).unwrap());
+    let mut reader = dec.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    assert_eq!((info.width, info.height), (7, 3));
+    assert_eq!(info.color_type, png::ColorType::Grayscale);
+    assert_eq!(info.bit_depth, png::BitDepth::Eight);
+    assert_eq!(buf[0], 255);
+    assert_eq!(buf[1], 0);
+    assert_eq!(buf[2 * info.line_size + 6], 255);
+    assert_eq!(buf.iter().filter(|&&b| b == 255).count(), 2);
+    let dir = path.parent().unwrap();
+    let stray = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("small.png."))
+        .count();
+    assert_eq!(stray, 0);
+    // a folder that does not exist: an error that names the path, nothing written
+    let bad = test_path("no-such-dir").join("x.png");
+    let err = write_png(&img, &bad).unwrap_err();
+    assert!(err.to_string().contains("no-such-dir"), "{err}");
+    assert!(!bad.exists());
+    std::fs::remove_file(&path).unwrap();
+}
+
+#[test]
+fn png_round_trip_with_auto_base_and_centre() {
+    // a 30 deg cone drawn off-centre in a wide image, with no rows below the base
+    let (d, p, theta) = (40.0 * MM, 0.05 * MM, 30.0);
+    let h = d / 2.0 * tan_d(theta);
+    let mut dr = Draw::new(d, p, h);
+    dr.pad = 0;
+    let cone = dr.draw(|u| h - u.abs() * tan_d(theta));
+    // shift it: 137 empty columns on the left, 61 on the right
+    let (wl, wr) = (137, 61);
+    let w = cone.image.width + wl + wr;
+    let mut img = BinaryImage::new(w, cone.image.height);
+    for row in 0..cone.image.height {
+        for col in 0..cone.image.width {
+            img.set(col + wl, row, cone.image.get(col, row));
+        }
+    }
+    let sil = Silhouette {
+        image: img,
+        pixel_m: p,
+        base_row: cone.base_row,
+        centre_col: cone.centre_col + wl as f64,
+    };
+    let direct = measure_silhouette(&sil, d, 0.0).unwrap();
+
+    let path = test_path("cone.png");
+    write_png(&sil.image, &path).unwrap();
+    let m = measure_png(&path, &opts(p, d)).unwrap();
+    assert_eq!(m.azimuths.len(), 1);
+    assert_eq!(m.azimuths[0].azimuth_deg, 0.0);
+    eprintln!(
+        "png: {:.4} deg vs direct {:.4}; profile {:.4} vs {:.4}",
+        m.angle_deg,
+        direct.angle_deg,
+        m.angle_profile_deg.unwrap(),
+        direct.profile_angle_deg.unwrap()
+    );
+    assert!((m.angle_deg - direct.angle_deg).abs() < 0.1);
+    assert!((m.angle_profile_deg.unwrap() - direct.profile_angle_deg.unwrap()).abs() < 0.1);
+    assert_eq!(m.azimuths[0].area_m2, direct.area_m2);
+
+    // inverted picture (dark heap on white) read with invert = true
+    let mut inv = sil.image.clone();
+    inv.pixels.iter_mut().for_each(|v| *v = !*v);
+    let ipath = test_path("cone-inverted.png");
+    write_png(&inv, &ipath).unwrap();
+    let mut o = opts(p, d);
+    o.invert = true;
+    let mi = measure_png(&ipath, &o).unwrap();
+    assert!((mi.angle_deg - direct.angle_deg).abs() < 0.1);
+    assert_eq!(mi.azimuths[0].area_m2, direct.area_m2);
+    // read without invert the foreground is the complement (the image less the cone, centre
+    // detected at the image middle): a clearly different area
+    let wrong = measure_png(&ipath, &opts(p, d)).unwrap();
+    eprintln!(
+        "inverted read as not inverted: area {:.4e} vs {:.4e}",
+        wrong.azimuths[0].area_m2, direct.area_m2
+    );
+    assert!((wrong.azimuths[0].area_m2 - direct.area_m2).abs() > 0.03 * direct.area_m2);
+
+    // given base row and centre are used as given: centre moved by 200 px changes the area
+    let mut o = opts(p, d);
+    o.base_row = Some(sil.base_row);
+    o.centre_col = Some(sil.centre_col);
+    let mg = measure_png(&path, &o).unwrap();
+    assert_eq!(mg.azimuths[0].area_m2, direct.area_m2);
+    o.centre_col = Some(sil.centre_col - 100.0);
+    let moved = measure_png(&path, &o).unwrap();
+    assert!(moved.azimuths[0].area_m2 < direct.area_m2);
+
+    std::fs::remove_file(&path).unwrap();
+    std::fs::remove_file(&ipath).unwrap();
+}
+
+/// A rasterised heap (a symmetric pyramid of spheres in the plane y = 0) through the PNG path.
+#[test]
+fn png_round_trip_of_a_rasterised_heap() {
+    let (d, p, r) = (40.0 * MM, 0.05 * MM, 2.0 * MM);
+    let mut spheres = Vec::new();
+    for layer in 0..5 {
+        let n = 10 - layer;
+        for i in 0..n {
+            let x = (i as f64 - (n as f64 - 1.0) / 2.0) * 2.0 * r;
+            let z = r + layer as f64 * 2.0 * r * 3f64.sqrt() / 2.0;
+            spheres.push([x, 0.0, z, r]);
+        }
+    }
+    let sil = rasterise(&spheres, [0.0; 3], d, 0.0, p);
+    let direct = measure_silhouette(&sil, d, 0.0).unwrap();
+    let path = test_path("pyramid.png");
+    write_png(&sil.image, &path).unwrap();
+    let m = measure_png(&path, &opts(p, d)).unwrap();
+    eprintln!(
+        "pyramid: png {:.4} deg, direct {:.4} deg",
+        m.angle_deg, direct.angle_deg
+    );
+    assert!((m.angle_deg - direct.angle_deg).abs() < 0.1);
+    std::fs::remove_file(&path).unwrap();
+}
+
+/// RGB 16-bit and 1-bit palette pictures are converted to luminance.
+#[test]
+fn png_colour_types_are_converted_to_luminance() {
+    let (d, p, theta) = (20.0 * MM, 0.1 * MM, 35.0);
+    let h = d / 2.0 * tan_d(theta);
+    let sil = Draw::new(d, p, h).draw(|u| h - u.abs() * tan_d(theta));
+    let direct = measure_silhouette(&sil, d, 0.0).unwrap();
+    let (w, ht) = (sil.image.width as u32, sil.image.height as u32);
+
+    // RGB, 16 bit: heap (40000, 50000, 30000) -> luma 174; background (1000, 2000, 500) -> 6
+    let mut data = Vec::new();
+    for &v in &sil.image.pixels {
+        let px: [u16; 3] = if v {
+            [40000, 50000, 30000]
+        } else {
+            [1000, 2000, 500]
+        };
+        for s in px {
+            data.extend_from_slice(&s.to_be_bytes());
+        }
+    }
+    let path16 = test_path("rgb16.png");
+    {
+        let f = std::fs::File::create(&path16).unwrap();
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(f), w, ht);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Sixteen);
+        enc.write_header().unwrap().write_image_data(&data).unwrap();
+    }
+    let m = measure_png(&path16, &opts(p, d)).unwrap();
+    assert_eq!(m.azimuths[0].area_m2, direct.area_m2);
+    // threshold above the heap's luma 174: nothing is foreground
+    let mut o = opts(p, d);
+    o.threshold = 180;
+    assert!(matches!(
+        measure_png(&path16, &o),
+        Err(MeasureError::NoForeground { .. })
+    ));
+
+    // 1-bit palette: index 1 = white for the heap, index 0 = black
+    let row_bytes = (w as usize).div_ceil(8);
+    let mut data = vec![0u8; row_bytes * ht as usize];
+    for row in 0..ht as usize {
+        for col in 0..w as usize {
+            if sil.image.get(col, row) {
+                data[row * row_bytes + col / 8] |= 0x80 >> (col % 8);
+            }
+        }
+    }
+    let pathp = test_path("palette1.png");
+    {
+        let f = std::fs::File::create(&pathp).unwrap();
+        let mut enc = png::Encoder::new(std::io::BufWriter::new(f), w, ht);
+        enc.set_color(png::ColorType::Indexed);
+        enc.set_depth(png::BitDepth::One);
+        enc.set_palette(vec![0, 0, 0, 255, 255, 255]);
+        enc.write_header().unwrap().write_image_data(&data).unwrap();
+    }
+    let m = measure_png(&pathp, &opts(p, d)).unwrap();
+    assert_eq!(m.azimuths[0].area_m2, direct.area_m2);
+    std::fs::remove_file(&path16).unwrap();
+    std::fs::remove_file(&pathp).unwrap();
+}
+
+#[test]
+fn png_errors_name_the_path() {
+    let missing = std::env::temp_dir().join(format!("repose-missing-{}.png", std::process::id()));
+    let err = measure_png(&missing, &opts(1e-4, 0.04)).unwrap_err();
+    assert!(matches!(err, MeasureError::Io { .. }));
+    assert!(
+        err.to_string().contains(&missing.display().to_string()),
+        "{err}"
+    );
+
+    for bad in [0.0, -1e-4, f64::NAN] {
+        assert!(matches!(
+            measure_png(&missing, &opts(bad, 0.04)),
+            Err(MeasureError::BadPixelSize(_))
+        ));
+    }
+
+    // not a PNG
+    let junk = test_path("junk.png");
+    std::fs::write(&junk, b"this is not a png").unwrap();
+    let err = measure_png(&junk, &opts(1e-4, 0.04)).unwrap_err();
+    assert!(matches!(err, MeasureError::PngDecode { .. }));
+    assert!(err.to_string().contains("junk.png"), "{err}");
+
+    // all black: no foreground to detect the base from
+    let black = test_path("black.png");
+    write_png(&BinaryImage::new(50, 20), &black).unwrap();
+    let err = measure_png(&black, &opts(1e-4, 0.004)).unwrap_err();
+    assert!(matches!(err, MeasureError::NoForeground { .. }));
+    assert!(err.to_string().contains("black.png"), "{err}");
+
+    // base wider than the picture: wrapped with the path
+    let mut img = BinaryImage::new(50, 20);
+    img.set(25, 19, true);
+    let small = test_path("small-heap.png");
+    write_png(&img, &small).unwrap();
+    let err = measure_png(&small, &opts(1e-4, 0.04)).unwrap_err();
+    assert!(
+        matches!(&err, MeasureError::InFile { source, .. }
+            if matches!(**source, MeasureError::BaseWiderThanImage { .. })),
+        "{err:?}"
+    );
+    assert!(err.to_string().contains("small-heap.png"), "{err}");
+    for f in [junk, black, small] {
+        std::fs::remove_file(f).unwrap();
+    }
+}
