@@ -40,7 +40,9 @@ fn threads(n: Option<usize>) -> anyhow::Result<()> {
 fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
     threads(a.threads)?;
     let (sc, params) = scene::load(&a.scene.scene, &a.scene.sets)?;
-    let out_dir = a.out.unwrap_or_else(|| run::default_out_dir(&a.scene.scene));
+    let out_dir = a
+        .out
+        .unwrap_or_else(|| run::default_out_dir(&a.scene.scene));
     eprintln!(
         "repose: {} -> {} (backend cpu, {} threads, dt = {:.3e} s = {:.3} T_R)",
         a.scene.scene.display(),
@@ -64,7 +66,9 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
             r.azimuths.len(),
             r.pixel_mm
         ),
-        _ => println!("angle of repose  (not measured: the scene has no base or measure.enabled = false)"),
+        _ => println!(
+            "angle of repose  (not measured: the scene has no base or measure.enabled = false)"
+        ),
     }
     if let Some(p) = r.angle_profile_deg {
         println!(
@@ -98,7 +102,12 @@ fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
         p.dt_s / p.rayleigh_time_s
     );
     let n = p.explicit.len() + p.fill.as_ref().map_or(0, |f| f.count);
-    println!("{} particles, {} walls, {} stages", n, p.walls.len(), p.stages.len());
+    println!(
+        "{} particles, {} walls, {} stages",
+        n,
+        p.walls.len(),
+        p.stages.len()
+    );
     Ok(())
 }
 

@@ -62,6 +62,7 @@ pub struct RunResult {
     pub particle_steps_per_s: f64,
     pub max_overlap_ratio: f64,
     pub kinetic_energy_j: f64,
+    pub translational_kinetic_energy_j: f64,
     pub normal_force_clamped: bool,
     pub rolling_resistance: bool,
     pub heat: bool,
@@ -135,7 +136,8 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             } => {
                 let mean_mass = s.particles.iter().map(|p| p.mass).sum::<f64>()
                     / s.particles.len().max(1) as f64;
-                let threshold = ke_per_particle_j.unwrap_or(0.5 * mean_mass * still_speed_m_s.powi(2));
+                let threshold =
+                    ke_per_particle_j.unwrap_or(0.5 * mean_mass * still_speed_m_s.powi(2));
                 let check_every = ((1e-4 / s.params.dt_s).round() as u64).max(1);
                 let mut still_since: Option<f64> = None;
                 let t0 = Instant::now();
@@ -149,8 +151,8 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
                     }
                     after_step(&s, &mut trace, &pb, name, &mut last, t0, s.steps - steps0)?;
                     let elapsed = s.time_s - start;
-                    if (s.steps - steps0) % check_every == 0 {
-                        let ke = s.kinetic_energy() / s.particles.len().max(1) as f64;
+                    if (s.steps - steps0).is_multiple_of(check_every) {
+                        let ke = s.translational_kinetic_energy() / s.particles.len().max(1) as f64;
                         if ke < threshold {
                             still_since.get_or_insert(s.time_s);
                         } else {
@@ -184,7 +186,12 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         };
         pb.println(format!(
             "stage {:<10} ended by {:<8} at t = {:.4} s ({} steps), {} particles, KE {:.3e} J",
-            summary.name, summary.ended_by, summary.end_s, summary.steps, summary.particles, summary.kinetic_energy_j
+            summary.name,
+            summary.ended_by,
+            summary.end_s,
+            summary.steps,
+            summary.particles,
+            summary.kinetic_energy_j
         ));
         if !opts.progress {
             eprintln!(
@@ -194,7 +201,10 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         }
         stages.push(summary);
         if s.params.output.checkpoints {
-            output::write_json(&out.join(format!("checkpoint_{name}.json")), &Checkpoint::of(&s, &name))?;
+            output::write_json(
+                &out.join(format!("checkpoint_{name}.json")),
+                &Checkpoint::of(&s, &name),
+            )?;
         }
     }
     pb.finish_and_clear();
@@ -203,7 +213,10 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     }
     if let Err(e) = result {
         // The state just before the blow-up is kept for diagnosis.
-        output::write_json(&out.join("checkpoint_failed.json"), &Checkpoint::of(&s, "failed"))?;
+        output::write_json(
+            &out.join("checkpoint_failed.json"),
+            &Checkpoint::of(&s, "failed"),
+        )?;
         return Err(e);
     }
 
@@ -232,7 +245,10 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         angle_profile_deg: heap.as_ref().and_then(|h| h.angle_profile_deg),
         angle_profile_spread_deg: heap.as_ref().and_then(|h| h.angle_profile_spread_deg),
         angle_pixel_sensitivity_deg: sensitivity,
-        azimuths: heap.as_ref().map(|h| h.azimuths.clone()).unwrap_or_default(),
+        azimuths: heap
+            .as_ref()
+            .map(|h| h.azimuths.clone())
+            .unwrap_or_default(),
         pixel_mm: p.measure.pixel_mm,
         base_diameter_mm: base_disk(p).map(|(_, r)| 2e3 * r),
         particles_initial: n0,
@@ -245,9 +261,14 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         hertz_time_1m_s_s: s.hertz_time_s(1.0),
         sim_time_s: s.time_s,
         wall_s,
-        particle_steps_per_s: if stepping_s > 0.0 { particle_steps / stepping_s } else { 0.0 },
+        particle_steps_per_s: if stepping_s > 0.0 {
+            particle_steps / stepping_s
+        } else {
+            0.0
+        },
         max_overlap_ratio: s.max_overlap_ratio,
         kinetic_energy_j: s.kinetic_energy(),
+        translational_kinetic_energy_j: s.translational_kinetic_energy(),
         normal_force_clamped: p.clamp_normal,
         rolling_resistance: p.rolling,
         heat: p.heat,
@@ -273,11 +294,11 @@ fn after_step(
 ) -> anyhow::Result<()> {
     let every = s.params.output.trace_every_steps;
     if let Some(t) = trace.as_mut() {
-        if every > 0 && s.steps % every == 0 {
+        if every > 0 && s.steps.is_multiple_of(every) {
             t.record(s)?;
         }
     }
-    if s.steps % 64 == 0 && last.elapsed().as_secs_f64() > 0.25 {
+    if s.steps.is_multiple_of(64) && last.elapsed().as_secs_f64() > 0.25 {
         *last = Instant::now();
         let rate = stage_steps as f64 / t0.elapsed().as_secs_f64().max(1e-9);
         pb.set_message(format!(
@@ -324,7 +345,8 @@ pub fn measure_solver(
     }
     let px = p.measure.pixel_mm * 1e-3;
     let (m, sils) = measure::measure_heap(&spheres, centre, 2.0 * radius, p.measure.azimuths, px)?;
-    let (coarse, _) = measure::measure_heap(&spheres, centre, 2.0 * radius, p.measure.azimuths, 2.0 * px)?;
+    let (coarse, _) =
+        measure::measure_heap(&spheres, centre, 2.0 * radius, p.measure.azimuths, 2.0 * px)?;
     Ok(Some((m, sils, coarse)))
 }
 

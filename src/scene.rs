@@ -290,7 +290,8 @@ pub enum Stage {
         /// How long the heap must stay still, s. Default 0.02.
         #[serde(default = "d_hold")]
         hold_s: f64,
-        /// Threshold of mean kinetic energy (translation + rotation) per particle, J.
+        /// Threshold of mean translational kinetic energy per particle, J (spin about a
+        /// contact normal is not resisted by the model and does not move the heap).
         /// Default: that of the mean particle moving at `still_speed_m_s`.
         #[serde(default)]
         ke_per_particle_j: Option<f64>,
@@ -485,26 +486,42 @@ pub fn load_str(
         field: field.to_string(),
         message,
     };
+    let line_of = |offset: usize| text[..offset.min(text.len())].matches('\n').count() + 1;
     let mut value: toml::Value = toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| text[..s.start].lines().count().max(1));
+        let line = e.span().map(|s| line_of(s.start));
         err(line, "(syntax)", e.message().to_string())
     })?;
     for s in sets {
         apply_set(&mut value, s).map_err(|m| err(None, s, m))?;
     }
     let scene: Scene = value.try_into().map_err(|e: toml::de::Error| {
-        // Errors after --set no longer map to the text's spans; name the field instead.
         let msg = e.message().to_string();
-        let field = msg
-            .split('`')
-            .nth(1)
-            .map(str::to_string)
-            .unwrap_or_else(|| "(scene)".into());
-        let line = locate_key(text, &field);
-        err(line, &field, msg)
+        let key = msg.split('`').nth(1).unwrap_or("(scene)").to_string();
+        // The tree has no spans; the same error from the text alone does (unless --set
+        // caused it). Name the field by the table it sits in.
+        let span = toml::from_str::<Scene>(text)
+            .err()
+            .filter(|e2| e2.message() == e.message())
+            .and_then(|e2| e2.span());
+        match span {
+            Some(sp) => {
+                let line = line_of(sp.start);
+                let table = table_above(text, line);
+                let field = if table.is_empty() {
+                    key
+                } else {
+                    format!("{table}.{key}")
+                };
+                err(Some(line), &field, msg)
+            }
+            None => err(None, &key, msg),
+        }
     })?;
     let params = SimParams::resolve(&scene).map_err(|(field, message)| {
-        let line = if sets.iter().any(|s| s.split('=').next() == Some(field.as_str())) {
+        let line = if sets
+            .iter()
+            .any(|s| s.split('=').next().map(str::trim) == Some(field.as_str()))
+        {
             None
         } else {
             locate_path(text, &field)
@@ -560,45 +577,61 @@ pub fn apply_set(root: &mut toml::Value, set: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// The line (1-based) where `key = ...` first appears.
-fn locate_key(text: &str, key: &str) -> Option<usize> {
-    text.lines().position(|l| {
-        let t = l.trim_start();
-        t.starts_with(key) && t[key.len()..].trim_start().starts_with('=')
-    })
-    .map(|i| i + 1)
+/// The table header (`a.b` of `[a.b]` or `[[a.b]]`) that line `line` (1-based) sits under.
+fn table_above(text: &str, line: usize) -> String {
+    text.lines()
+        .take(line)
+        .filter_map(|l| {
+            let t = l.trim();
+            t.strip_prefix("[[")
+                .and_then(|r| r.strip_suffix("]]"))
+                .or_else(|| t.strip_prefix('[').and_then(|r| r.strip_suffix(']')))
+                .map(|h| h.trim().to_string())
+        })
+        .last()
+        .unwrap_or_default()
 }
 
-/// The line of a dotted field path such as `materials.particle.poisson_ratio`: the key
-/// after the header of its table (or the header itself when the key is absent).
+/// The line of a dotted field path such as `materials.particle.poisson_ratio` or
+/// `stages.2.kind`: the key inside its table (the N-th `[[array]]` block for an index), or
+/// the table's header when the key is not written (a default).
 fn locate_path(text: &str, path: &str) -> Option<usize> {
     let parts: Vec<&str> = path.split('.').collect();
     let key = *parts.last()?;
+    let lines: Vec<&str> = text.lines().collect();
+    let is_key = |l: &str| {
+        let t = l.trim_start();
+        t.starts_with(key) && t[key.len()..].trim_start().starts_with('=')
+    };
     for n in (1..parts.len()).rev() {
-        let header = parts[..n]
-            .iter()
-            .filter(|p| p.parse::<usize>().is_err())
-            .cloned()
-            .collect::<Vec<_>>()
-            .join(".");
-        let lines: Vec<&str> = text.lines().collect();
-        if let Some(h) = lines.iter().position(|l| {
+        // The header and, for `name.N`, which occurrence of `[[name]]`.
+        let (header, nth) = match parts[n - 1].parse::<usize>() {
+            Ok(idx) if n >= 2 => (parts[..n - 1].join("."), Some(idx)),
+            _ => (parts[..n].join("."), None),
+        };
+        let mut seen = 0;
+        let h = lines.iter().position(|l| {
             let t = l.trim();
-            t == format!("[{header}]") || t == format!("[[{header}]]")
-        }) {
+            if t == format!("[[{header}]]") {
+                seen += 1;
+                nth.is_none_or(|k| seen == k + 1)
+            } else {
+                nth.is_none() && t == format!("[{header}]")
+            }
+        });
+        if let Some(h) = h {
             for (i, l) in lines.iter().enumerate().skip(h + 1) {
-                let t = l.trim_start();
-                if t.starts_with('[') {
+                if l.trim_start().starts_with('[') {
                     break;
                 }
-                if t.starts_with(key) && t[key.len()..].trim_start().starts_with('=') {
+                if n + 1 == parts.len() && is_key(l) {
                     return Some(i + 1);
                 }
             }
             return Some(h + 1);
         }
     }
-    locate_key(text, key)
+    text.lines().position(is_key).map(|i| i + 1)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -663,7 +696,11 @@ impl PairParams {
             mu_s: 0.5 * (a.sliding_friction + b.sliding_friction),
             mu_r: 0.5 * (a.rolling_friction + b.rolling_friction),
             eta_r: 0.5 * (a.rolling_damping + b.rolling_damping),
-            k_heat: if ka + kb > 0.0 { 4.0 * ka * kb / (ka + kb) } else { 0.0 },
+            k_heat: if ka + kb > 0.0 {
+                4.0 * ka * kb / (ka + kb)
+            } else {
+                0.0
+            },
             area_correction: (e_star / e_star_real).cbrt(),
         }
     }
@@ -683,7 +720,10 @@ pub fn beta_of(e: f64) -> f64 {
 #[derive(Clone, Debug, Serialize)]
 pub enum WallKind {
     /// Top surface of a thin disk at height z, centre (x, y).
-    Disk { centre: [f64; 3], radius: f64 },
+    Disk {
+        centre: [f64; 3],
+        radius: f64,
+    },
     /// Thin vertical cylindrical shell from z_bottom to z_top around (x, y) of the centre.
     Cylinder {
         centre: [f64; 3],
@@ -691,7 +731,10 @@ pub enum WallKind {
         z_top: f64,
         lift_speed: f64,
     },
-    Plane { point: [f64; 3], normal: [f64; 3] },
+    Plane {
+        point: [f64; 3],
+        normal: [f64; 3],
+    },
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -824,7 +867,7 @@ impl SimParams {
                 }
                 (None, Some([lo, hi])) => {
                     check_pos(&f("diameter_range_m"), lo)?;
-                    if !(hi >= lo) || !hi.is_finite() {
+                    if hi < lo || !hi.is_finite() {
                         return bad(
                             &f("diameter_range_m"),
                             format!("[{lo}, {hi}]: max must be finite and >= min > 0"),
@@ -858,24 +901,29 @@ impl SimParams {
             }
         }
         let find = |field: &str, name: &str| -> Result<usize, (String, String)> {
-            materials.iter().position(|m| m.name == name).ok_or_else(|| {
-                (
-                    field.to_string(),
-                    format!(
-                        "no material named `{name}` (have: {})",
-                        materials
-                            .iter()
-                            .map(|m| m.name.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    ),
-                )
-            })
+            materials
+                .iter()
+                .position(|m| m.name == name)
+                .ok_or_else(|| {
+                    (
+                        field.to_string(),
+                        format!(
+                            "no material named `{name}` (have: {})",
+                            materials
+                                .iter()
+                                .map(|m| m.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    )
+                })
         };
         let wall_mat = |field: &str, m: &Option<String>| -> Result<usize, (String, String)> {
             match m {
                 Some(n) => find(field, n),
-                None => find(field, "wall").or_else(|_| find(field, "particle")).or(Ok(0)),
+                None => find(field, "wall")
+                    .or_else(|_| find(field, "particle"))
+                    .or(Ok(0)),
             }
         };
 
@@ -932,8 +980,11 @@ impl SimParams {
         }
         for (i, p) in s.planes.iter().enumerate() {
             let n = glam::DVec3::from(p.normal);
-            if !(n.length() > 1e-12) || !n.is_finite() {
-                return bad(&format!("planes.{i}.normal"), "must be a non-zero vector".into());
+            if !n.is_finite() || n.length() <= 1e-12 {
+                return bad(
+                    &format!("planes.{i}.normal"),
+                    "must be a non-zero vector".into(),
+                );
             }
             let n = n.normalize();
             if let Some(t) = p.temperature_k {
@@ -989,12 +1040,15 @@ impl SimParams {
                 }
                 let region = match (&f.box_m, cyl_region) {
                     (Some([lo, hi]), _) => {
-                        if (0..3).any(|k| !(hi[k] > lo[k])) {
+                        if (0..3).any(|k| hi[k] <= lo[k] || !(hi[k] - lo[k]).is_finite()) {
                             return bad("fill.box_m", "need max > min on every axis".into());
                         }
                         FillRegion::Box { min: *lo, max: *hi }
                     }
-                    (None, Some((c, r, _))) => FillRegion::Cylinder { centre: c, radius: r },
+                    (None, Some((c, r, _))) => FillRegion::Cylinder {
+                        centre: c,
+                        radius: r,
+                    },
                     (None, None) => {
                         return bad(
                             "fill",
@@ -1007,7 +1061,10 @@ impl SimParams {
                 let vp = std::f64::consts::PI / 6.0 * d_mean.powi(3);
                 let count = match (f.count, f.column_height_m) {
                     (Some(_), Some(_)) => {
-                        return bad("fill.count", "give count or column_height_m, not both".into())
+                        return bad(
+                            "fill.count",
+                            "give count or column_height_m, not both".into(),
+                        )
                     }
                     (Some(n), None) => n,
                     (None, Some(h)) => {
@@ -1050,7 +1107,10 @@ impl SimParams {
             }
         };
         if explicit.is_empty() && fill.is_none() {
-            return bad("particles", "the scene has no particles: add [fill] or [[particles]]".into());
+            return bad(
+                "particles",
+                "the scene has no particles: add [fill] or [[particles]]".into(),
+            );
         }
 
         // Rayleigh time (SPEC 1.5) over the particle materials in use, with the smallest radius.
@@ -1075,10 +1135,7 @@ impl SimParams {
             }
             (None, Some(fr)) => {
                 if !(fr > 0.0 && fr < 1.0) {
-                    return bad(
-                        "simulation.dt_rayleigh",
-                        format!("{fr} is outside (0, 1)"),
-                    );
+                    return bad("simulation.dt_rayleigh", format!("{fr} is outside (0, 1)"));
                 }
                 fr * rayleigh
             }

@@ -908,8 +908,8 @@ fn png_errors_name_the_path() {
     write_png(&img, &small).unwrap();
     let err = measure_png(&small, &opts(1e-4, 0.04)).unwrap_err();
     assert!(
-        matches!(&err, MeasureError::InFile { source, .. }
-            if matches!(**source, MeasureError::BaseWiderThanImage { .. })),
+        matches!(&err, MeasureError::InFile { cause, .. }
+            if matches!(**cause, MeasureError::BaseWiderThanImage { .. })),
         "{err:?}"
     );
     assert!(err.to_string().contains("small-heap.png"), "{err}");

@@ -262,28 +262,28 @@ pub enum MeasureError {
         invert: bool,
     },
     /// File system error.
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// The cause.
-        source: std::io::Error,
+        /// The cause (shown in the message, not chained, so it prints once).
+        cause: std::io::Error,
     },
     /// PNG decoding error.
-    #[error("{path}: cannot decode PNG: {source}")]
+    #[error("{path}: cannot decode PNG: {cause}")]
     PngDecode {
         /// The file.
         path: PathBuf,
         /// The cause.
-        source: png::DecodingError,
+        cause: png::DecodingError,
     },
     /// PNG encoding error.
-    #[error("{path}: cannot encode PNG: {source}")]
+    #[error("{path}: cannot encode PNG: {cause}")]
     PngEncode {
         /// The file.
         path: PathBuf,
         /// The cause.
-        source: png::EncodingError,
+        cause: png::EncodingError,
     },
     /// A PNG layout this module does not handle, or an image too large for PNG.
     #[error("{path}: unsupported PNG: {what}")]
@@ -294,12 +294,12 @@ pub enum MeasureError {
         what: String,
     },
     /// A measurement error (bad base row, base wider than image, ...) about a given file.
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     InFile {
         /// The file.
         path: PathBuf,
         /// The cause.
-        source: Box<MeasureError>,
+        cause: Box<MeasureError>,
     },
 }
 

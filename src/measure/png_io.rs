@@ -21,7 +21,7 @@ const CENTRE_ROWS_FRACTION: f64 = 0.05;
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> MeasureError + '_ {
     move |source| MeasureError::Io {
         path: path.to_path_buf(),
-        source,
+        cause: source,
     }
 }
 
@@ -46,7 +46,7 @@ pub fn write_png(sil: &BinaryImage, path: &Path) -> Result<(), MeasureError> {
     };
     let name = path.file_name().ok_or_else(|| MeasureError::Io {
         path: path.to_path_buf(),
-        source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name"),
+        cause: std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name"),
     })?;
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let n = COUNTER.fetch_add(1, Ordering::Relaxed);
@@ -72,7 +72,7 @@ pub fn write_png(sil: &BinaryImage, path: &Path) -> Result<(), MeasureError> {
             enc.set_depth(png::BitDepth::Eight);
             let enc_err = |source| MeasureError::PngEncode {
                 path: path.to_path_buf(),
-                source,
+                cause: source,
             };
             let mut writer = enc.write_header().map_err(enc_err)?;
             writer.write_image_data(&data).map_err(enc_err)?;
@@ -81,7 +81,7 @@ pub fn write_png(sil: &BinaryImage, path: &Path) -> Result<(), MeasureError> {
         bw.flush().map_err(io_err(&tmp))?;
         let file = bw.into_inner().map_err(|e| MeasureError::Io {
             path: tmp.clone(),
-            source: e.into_error(),
+            cause: e.into_error(),
         })?;
         file.sync_all().map_err(io_err(&tmp))?;
         drop(file);
@@ -122,7 +122,7 @@ pub struct PngOptions {
 fn read_binary_png(path: &Path, threshold: u8, invert: bool) -> Result<BinaryImage, MeasureError> {
     let dec_err = |source| MeasureError::PngDecode {
         path: path.to_path_buf(),
-        source,
+        cause: source,
     };
     let file = File::open(path).map_err(io_err(path))?;
     let mut dec = png::Decoder::new_with_limits(
@@ -216,7 +216,7 @@ pub fn measure_png(path: &Path, opts: &PngOptions) -> Result<HeapMeasurement, Me
     let img = read_binary_png(path, opts.threshold, opts.invert)?;
     let in_file = |e: MeasureError| MeasureError::InFile {
         path: path.to_path_buf(),
-        source: Box::new(e),
+        cause: Box::new(e),
     };
     img.validate().map_err(in_file)?;
     let no_fg = || MeasureError::NoForeground {

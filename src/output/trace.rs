@@ -26,10 +26,17 @@ pub struct Trace {
 impl Trace {
     pub fn create(path: &Path, ids: Option<Vec<u32>>, contacts: bool) -> anyhow::Result<Self> {
         let tmp = super::tmp_path(path);
-        let f = std::fs::File::create(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+        let f = std::fs::File::create(&tmp)
+            .with_context(|| format!("cannot create {}", tmp.display()))?;
         let mut w = BufWriter::new(f);
         writeln!(w, "{HEADER}")?;
-        Ok(Trace { w, tmp, path: path.to_path_buf(), ids, contacts })
+        Ok(Trace {
+            w,
+            tmp,
+            path: path.to_path_buf(),
+            ids,
+            contacts,
+        })
     }
 
     pub fn record(&mut self, s: &Solver) -> anyhow::Result<()> {

@@ -61,7 +61,10 @@ pub fn generate(p: &SimParams, f: &FillParams) -> Result<Vec<(DVec3, f64)>, Stri
             }
         }
     };
-    let vol: f64 = radii.iter().map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)).sum();
+    let vol: f64 = radii
+        .iter()
+        .map(|r| 4.0 / 3.0 * std::f64::consts::PI * r.powi(3))
+        .sum();
 
     let mut out: Vec<(DVec3, f64)> = Vec::with_capacity(f.count);
     match f.packing {
@@ -127,7 +130,7 @@ pub fn generate(p: &SimParams, f: &FillParams) -> Result<Vec<(DVec3, f64)>, Stri
                 let mut tries = 0usize;
                 loop {
                     tries += 1;
-                    if tries % 2000 == 0 {
+                    if tries.is_multiple_of(2000) {
                         top += r_max; // too crowded: let the column grow
                     }
                     let (x, y) = sample_xy(&mut rng);

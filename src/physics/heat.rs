@@ -8,7 +8,13 @@ use crate::scene::{HeatArea, PairParams};
 /// `HeatArea::Geometric`); the Hertz radius is sqrt(R* delta). Both are corrected by
 /// `pp.area_correction` = (E*_sim / E*_real)^(1/3) for a reduced Young's modulus.
 #[inline]
-pub fn conductance(pp: &PairParams, area: HeatArea, r_star: f64, delta: f64, lens_radius2: f64) -> f64 {
+pub fn conductance(
+    pp: &PairParams,
+    area: HeatArea,
+    r_star: f64,
+    delta: f64,
+    lens_radius2: f64,
+) -> f64 {
     let sqrt_a = match area {
         HeatArea::Hertz => (std::f64::consts::PI * r_star * delta).sqrt(),
         HeatArea::Geometric => (std::f64::consts::PI * lens_radius2.max(0.0)).sqrt(),

@@ -1,14 +1,14 @@
 //! The CPU reference solver (rayon, f64): the executable spec of every GPU kernel.
 //!
 //! One step (`Solver::step`) is a list of labelled passes:
-//! 1. `kick_drift`   half kick with the old loads, then drift (velocity Verlet);
-//! 2. `remove`       particles fallen below the removal height leave, counted;
-//! 3. `neighbours`   Verlet list of half pairs from a cell grid, rebuilt only when some
-//!                   particle moved more than half the skin (history carried by id);
-//! 4. `pairs`        each listed pair once, in parallel: Hertz-Mindlin, EPSD rolling,
-//!                   conduction, its history updated (canonical orientation: lower id = a);
-//! 5. `gather`       each particle sums its pairs in a fixed order, then its walls;
-//! 6. `kick_heat`    second half kick, explicit Euler for temperature.
+//! 1. `kick_drift`: half kick with the old loads, then drift (velocity Verlet);
+//! 2. `remove`: particles fallen below the removal height leave, counted;
+//! 3. `neighbours`: Verlet list of half pairs from a cell grid, rebuilt only when some
+//!    particle moved more than half the skin (history carried by id);
+//! 4. `pairs`: each listed pair once, in parallel: Hertz-Mindlin, EPSD rolling,
+//!    conduction, its history updated (canonical orientation: lower id = a);
+//! 5. `gather`: each particle sums its pairs in a fixed order, then its walls;
+//! 6. `kick_heat`: second half kick, explicit Euler for temperature.
 //!
 //! Forces of a pair are equal and opposite to the bit, and no sum depends on the thread
 //! count: the same scene gives the same bits with any number of threads.
@@ -138,7 +138,11 @@ impl Solver {
             .map(|p| {
                 (
                     p.position.into(),
-                    if p.fixed { DVec3::ZERO } else { p.velocity.into() },
+                    if p.fixed {
+                        DVec3::ZERO
+                    } else {
+                        p.velocity.into()
+                    },
                     if p.fixed { DVec3::ZERO } else { p.omega.into() },
                     p.radius,
                     p.material,
@@ -149,7 +153,15 @@ impl Solver {
             .collect();
         if let Some(f) = &params.fill {
             for (q, r) in fill::generate(&params, f)? {
-                inits.push((q, DVec3::ZERO, DVec3::ZERO, r, f.material, f.temperature_k, false));
+                inits.push((
+                    q,
+                    DVec3::ZERO,
+                    DVec3::ZERO,
+                    r,
+                    f.material,
+                    f.temperature_k,
+                    false,
+                ));
             }
         }
         let particles: Vec<Particle> = inits
@@ -174,7 +186,11 @@ impl Solver {
             .collect();
         let n = particles.len();
         let max_d = particles.iter().map(|p| 2.0 * p.radius).fold(0.0, f64::max);
-        let cp = params.materials.iter().map(|m| m.heat_capacity_j_kg_k).collect();
+        let cp = params
+            .materials
+            .iter()
+            .map(|m| m.heat_capacity_j_kg_k)
+            .collect();
         let mut s = Solver {
             wall_active: vec![true; params.walls.len()],
             params,
@@ -311,7 +327,10 @@ impl Solver {
                     let prev = if *touching { Some(&*h) } else { None };
                     let (o, hist) = pair(params, pa, pb, prev, dt);
                     *out = o;
-                    *h = Contact { partner: pb.id, ..hist };
+                    *h = Contact {
+                        partner: pb.id,
+                        ..hist
+                    };
                     *touching = true;
                 });
         }
@@ -356,7 +375,8 @@ impl Solver {
                     if !wall_active[w] {
                         continue;
                     }
-                    let Some(hit) = walls::wall_contact(&wall.kind, p.pos, p.radius, lift_dt) else {
+                    let Some(hit) = walls::wall_contact(&wall.kind, p.pos, p.radius, lift_dt)
+                    else {
                         continue;
                     };
                     let prev = old_w[i].iter().find(|c| c.partner == w as u32);
@@ -388,7 +408,10 @@ impl Solver {
             .iter()
             .find(|p| !(p.pos.is_finite() && p.vel.is_finite() && p.omega.is_finite()));
         let what = if let Some(p) = bad_state {
-            Some(format!("particle {} has a non-finite position or velocity", p.id))
+            Some(format!(
+                "particle {} has a non-finite position or velocity",
+                p.id
+            ))
         } else if self.max_overlap_ratio > 0.5 {
             Some(format!(
                 "an overlap reached {:.0}% of a radius",
@@ -433,7 +456,19 @@ impl Solver {
     pub fn kinetic_energy(&self) -> f64 {
         self.particles
             .iter()
-            .map(|p| 0.5 * p.mass * p.vel.length_squared() + 0.5 * p.inertia * p.omega.length_squared())
+            .map(|p| {
+                0.5 * p.mass * p.vel.length_squared() + 0.5 * p.inertia * p.omega.length_squared()
+            })
+            .sum()
+    }
+
+    /// Translational kinetic energy, J. The stillness test uses it: a sphere resting on the
+    /// base may keep spinning about the contact normal (the model has no twisting
+    /// resistance) without changing the heap.
+    pub fn translational_kinetic_energy(&self) -> f64 {
+        self.particles
+            .iter()
+            .map(|p| 0.5 * p.mass * p.vel.length_squared())
             .sum()
     }
 
@@ -485,7 +520,13 @@ pub struct PairOut {
 /// A particle pair in canonical orientation (a.id < b.id): forces, torques, heat and the
 /// updated history (its `partner` field is left for the caller).
 #[inline]
-pub fn pair(params: &SimParams, a: &Particle, b: &Particle, prev: Option<&Contact>, dt: f64) -> (PairOut, Contact) {
+pub fn pair(
+    params: &SimParams,
+    a: &Particle,
+    b: &Particle,
+    prev: Option<&Contact>,
+    dt: f64,
+) -> (PairOut, Contact) {
     let pp = params.pair(a.material as usize, b.material as usize);
     let d = a.pos - b.pos;
     let dist = d.length();
@@ -493,11 +534,24 @@ pub fn pair(params: &SimParams, a: &Particle, b: &Particle, prev: Option<&Contac
     let delta = a.radius + b.radius - dist;
     let r_star = a.radius * b.radius / (a.radius + b.radius);
     let m_star = a.mass * b.mass / (a.mass + b.mass);
-    let geom = Geometry { n, delta, r_star, m_star };
+    let geom = Geometry {
+        n,
+        delta,
+        r_star,
+        m_star,
+    };
     let mut xi = prev.map_or(DVec3::ZERO, |c| c.xi);
     let mut mk = prev.map_or(DVec3::ZERO, |c| c.mk);
-    let sa = Side { vel: a.vel, omega: a.omega, lever: a.radius };
-    let sb = Side { vel: b.vel, omega: b.omega, lever: b.radius };
+    let sa = Side {
+        vel: a.vel,
+        omega: a.omega,
+        lever: a.radius,
+    };
+    let sb = Side {
+        vel: b.vel,
+        omega: b.omega,
+        lever: b.radius,
+    };
     let f = contact::hertz_mindlin(&geom, &sa, &sb, pp, &mut xi, dt, params.clamp_normal);
     let fn_mag = f.normal.length();
     let mut torque_a = contact::tangential_torque(n, a.radius, f.tangential);
@@ -506,12 +560,20 @@ pub fn pair(params: &SimParams, a: &Particle, b: &Particle, prev: Option<&Contac
         let ia = a.inertia + a.mass * a.radius * a.radius;
         let ib = b.inertia + b.mass * b.radius * b.radius;
         let i_r = ia * ib / (ia + ib);
-        let m = rolling::epsd(n, f.k_n, fn_mag, r_star, i_r, a.omega, b.omega, pp, &mut mk, dt);
+        let m = rolling::epsd(
+            n, f.k_n, fn_mag, r_star, i_r, a.omega, b.omega, pp, &mut mk, dt,
+        );
         torque_a += m;
         torque_b -= m;
     }
     let heat_a = if params.heat {
-        let h = heat::conductance(pp, params.heat_area, r_star, delta, heat::lens_radius2(a.radius, b.radius, dist));
+        let h = heat::conductance(
+            pp,
+            params.heat_area,
+            r_star,
+            delta,
+            heat::lens_radius2(a.radius, b.radius, dist),
+        );
         h * (b.temp - a.temp)
     } else {
         0.0
@@ -547,17 +609,41 @@ pub fn wall_pair(
 ) -> (PairOut, Contact) {
     let wall = &params.walls[w];
     let pp = params.pair(p.material as usize, wall.material);
-    let geom = Geometry { n: hit.n, delta: hit.delta, r_star: p.radius, m_star: p.mass };
+    let geom = Geometry {
+        n: hit.n,
+        delta: hit.delta,
+        r_star: p.radius,
+        m_star: p.mass,
+    };
     let mut xi = prev.map_or(DVec3::ZERO, |c| c.xi);
     let mut mk = prev.map_or(DVec3::ZERO, |c| c.mk);
-    let sa = Side { vel: p.vel, omega: p.omega, lever: p.radius };
-    let sb = Side { vel: hit.wall_vel, omega: DVec3::ZERO, lever: 0.0 };
+    let sa = Side {
+        vel: p.vel,
+        omega: p.omega,
+        lever: p.radius,
+    };
+    let sb = Side {
+        vel: hit.wall_vel,
+        omega: DVec3::ZERO,
+        lever: 0.0,
+    };
     let f = contact::hertz_mindlin(&geom, &sa, &sb, pp, &mut xi, dt, params.clamp_normal);
     let fn_mag = f.normal.length();
     let mut torque_a = contact::tangential_torque(hit.n, p.radius, f.tangential);
     if params.rolling {
         let i_r = p.inertia + p.mass * p.radius * p.radius;
-        torque_a += rolling::epsd(hit.n, f.k_n, fn_mag, p.radius, i_r, p.omega, DVec3::ZERO, pp, &mut mk, dt);
+        torque_a += rolling::epsd(
+            hit.n,
+            f.k_n,
+            fn_mag,
+            p.radius,
+            i_r,
+            p.omega,
+            DVec3::ZERO,
+            pp,
+            &mut mk,
+            dt,
+        );
     }
     let heat_a = match (params.heat, wall.temperature_k) {
         (true, Some(tw)) => {

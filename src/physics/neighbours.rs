@@ -12,7 +12,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::{grid::Grid, Contact, Particle, PairOut};
+use super::{grid::Grid, Contact, PairOut, Particle};
 
 #[derive(Default)]
 pub struct Neighbours {
@@ -61,8 +61,7 @@ impl Neighbours {
     pub fn rebuild(&mut self, parts: &[Particle], cell: f64) {
         let n = parts.len();
         let skin = self.skin;
-        self.grid
-            .build(parts.iter().map(|p| p.pos), n, cell + skin);
+        self.grid.build(parts.iter().map(|p| p.pos), n, cell + skin);
         let grid = &self.grid;
         let lists: Vec<Vec<u32>> = (0..n)
             .into_par_iter()
@@ -100,9 +99,9 @@ impl Neighbours {
                 .map(|oi| self.start[oi] as usize..self.start[oi + 1] as usize);
             for &j in l {
                 let bid = parts[j as usize].id;
-                let old = old_range.clone().and_then(|r| {
-                    r.into_iter().find(|&s| self.hist[s].partner == bid)
-                });
+                let old = old_range
+                    .clone()
+                    .and_then(|r| r.into_iter().find(|&s| self.hist[s].partner == bid));
                 owner.push(i as u32);
                 partner.push(j);
                 match old {

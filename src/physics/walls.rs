@@ -61,7 +61,10 @@ pub fn wall_contact(kind: &WallKind, x: DVec3, r: f64, lift_dt: Option<f64>) -> 
             let s = radius / rxy;
             let z = x.z.clamp(z_bottom, z_top.max(z_bottom));
             let vz = if lift_dt.is_some() { lift_speed } else { 0.0 };
-            (DVec3::new(c.x + rel.x * s, c.y + rel.y * s, z), DVec3::new(0.0, 0.0, vz))
+            (
+                DVec3::new(c.x + rel.x * s, c.y + rel.y * s, z),
+                DVec3::new(0.0, 0.0, vz),
+            )
         }
     };
     let d = x - nearest;

@@ -1,0 +1,568 @@
+//! End-to-end tests of the `repose` binary: run, check and measure on tiny scenes, the
+//! outputs they write (result.json, silhouettes, checkpoints, trace.csv) and how errors and
+//! blow-ups are reported.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
+
+use serde_json::Value;
+
+const BIN: &str = env!("CARGO_BIN_EXE_repose");
+
+/// A fresh folder under target/cli-test/, unique per test and process.
+fn temp_dir(name: &str) -> PathBuf {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("target/cli-test")
+        .join(format!(
+            "{name}-{}-{}",
+            std::process::id(),
+            N.fetch_add(1, Ordering::SeqCst)
+        ));
+    if dir.exists() {
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn repose(args: &[&str]) -> Output {
+    Command::new(BIN)
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cannot start the repose binary")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn show(o: &Output) -> String {
+    format!(
+        "status {:?}\n--- stdout\n{}\n--- stderr\n{}",
+        o.status.code(),
+        text(&o.stdout),
+        text(&o.stderr)
+    )
+}
+
+fn write(dir: &Path, name: &str, body: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, body).unwrap();
+    p
+}
+
+fn read_json(p: &Path) -> Value {
+    let s = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    serde_json::from_str(&s).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+fn num(v: &Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("`{key}` should be a number, is {}", v[key]))
+}
+
+fn int(v: &Value, key: &str) -> u64 {
+    v[key]
+        .as_u64()
+        .unwrap_or_else(|| panic!("`{key}` should be a count, is {}", v[key]))
+}
+
+/// Files in `dir` whose name ends in `.tmp` (the atomic writes' temporaries).
+fn tmp_files(dir: &Path) -> Vec<String> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect()
+}
+
+/// 60 spheres of 4 mm in a 12 mm-radius cylinder on a 12 mm base: loose fill, settle,
+/// release, run off, settle (about 60,000 steps, under 2 s on one core).
+const TINY_HEAP: &str = r#"name = "tiny-heap"
+
+[simulation]
+dt_rayleigh = 0.2
+seed = 3
+
+[materials.particle]
+diameter_m = 0.004
+
+[materials.wall]
+
+[base]
+radius_m = 0.012
+
+[cylinder]
+radius_m = 0.012
+height_m = 0.1
+
+[fill]
+count = 60
+packing = "loose"
+
+[[stages]]
+kind = "settle"
+name = "fill"
+max_time_s = 0.15
+min_time_s = 0.05
+
+[[stages]]
+kind = "release"
+
+[[stages]]
+kind = "settle"
+name = "run_off"
+max_time_s = 0.3
+
+[measure]
+azimuths = 4
+pixel_mm = 0.2
+"#;
+
+/// A short free fall of a few spheres onto a plane (no base: nothing to measure).
+fn drop_scene(extra: &str) -> String {
+    format!(
+        r#"name = "drop"
+
+[simulation]
+dt_rayleigh = 0.2
+
+[materials.particle]
+diameter_m = 0.004
+
+[[planes]]
+point_m = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+
+[[particles]]
+position_m = [0.0, 0.0, 0.0025]
+
+[[particles]]
+position_m = [0.01, 0.0, 0.003]
+
+[[particles]]
+position_m = [0.0, 0.0, 0.0065]
+
+[[stages]]
+kind = "run"
+duration_s = 0.01
+{extra}"#
+    )
+}
+
+struct HeapRun {
+    dir: PathBuf,
+    out: Output,
+}
+
+/// The tiny heap, run once and shared by the tests that read its outputs.
+fn tiny_heap() -> &'static HeapRun {
+    static RUN: OnceLock<HeapRun> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let dir = temp_dir("heap");
+        let scene = write(&dir, "tiny-heap.toml", TINY_HEAP);
+        let out_dir = dir.join("out");
+        let out = repose(&[
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--quiet",
+            "--threads",
+            "1",
+        ]);
+        HeapRun { dir: out_dir, out }
+    })
+}
+
+#[test]
+fn run_tiny_heap_writes_a_complete_result() {
+    let h = tiny_heap();
+    assert!(h.out.status.success(), "{}", show(&h.out));
+    let stdout = text(&h.out.stdout);
+    assert!(stdout.contains("angle of repose"), "{stdout}");
+    let stderr = text(&h.out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+
+    let r = read_json(&h.dir.join("result.json"));
+    for key in [
+        "angle_deg",
+        "angle_spread_deg",
+        "angle_profile_deg",
+        "azimuths",
+        "pixel_mm",
+        "particles_initial",
+        "particles_final",
+        "particles_removed",
+        "steps",
+        "dt_s",
+        "rayleigh_time_s",
+        "sim_time_s",
+        "wall_s",
+        "particle_steps_per_s",
+        "max_overlap_ratio",
+        "kinetic_energy_j",
+        "backend",
+        "scene",
+    ] {
+        assert!(r.get(key).is_some(), "result.json has no `{key}`");
+    }
+    let angle = num(&r, "angle_deg");
+    assert!(angle > 5.0 && angle < 80.0, "angle {angle}");
+    assert!(num(&r, "angle_spread_deg") >= 0.0);
+    let profile = num(&r, "angle_profile_deg");
+    assert!(
+        profile.is_finite() && profile > -90.0 && profile < 90.0,
+        "{profile}"
+    );
+    let az = r["azimuths"].as_array().expect("azimuths is an array");
+    assert_eq!(az.len(), 4);
+    // The mean of the per-azimuth angles is the reported angle.
+    let mean = az.iter().map(|a| num(a, "angle_deg")).sum::<f64>() / 4.0;
+    assert!((mean - angle).abs() < 1e-9, "{mean} vs {angle}");
+    assert_eq!(num(&r, "pixel_mm"), 0.2);
+
+    let (n0, n1, nr) = (
+        int(&r, "particles_initial"),
+        int(&r, "particles_final"),
+        int(&r, "particles_removed"),
+    );
+    assert_eq!(n0, 60);
+    assert_eq!(n1 + nr, n0, "final {n1} + removed {nr} != initial {n0}");
+    assert!(n1 > 0);
+
+    let steps = int(&r, "steps");
+    assert!(steps > 0);
+    let (dt, tr) = (num(&r, "dt_s"), num(&r, "rayleigh_time_s"));
+    assert!((dt / tr - 0.2).abs() < 1e-9, "dt {dt}, T_R {tr}");
+    assert!(tr > 3.4e-5 && tr < 3.8e-5, "T_R {tr}");
+    let t = num(&r, "sim_time_s");
+    assert!(
+        (t - steps as f64 * dt).abs() < 1e-6 * t.max(1.0),
+        "t {t}, {steps} x {dt}"
+    );
+    // Stages: fill settle 0.05-0.15 s, release, run-off settle at most 0.3 s.
+    assert!(t >= 0.1 - 1e-9 && t <= 0.45 + 2.0 * dt, "t {t}");
+    assert!(num(&r, "wall_s") > 0.0);
+    assert!(num(&r, "particle_steps_per_s") > 0.0);
+    let ov = num(&r, "max_overlap_ratio");
+    assert!((0.0..0.1).contains(&ov), "max overlap ratio {ov}");
+    let ke = num(&r, "kinetic_energy_j");
+    assert!(ke.is_finite() && ke >= 0.0, "{ke}");
+    assert_eq!(r["backend"], "cpu");
+    assert!(r["scene"].is_object());
+    assert_eq!(r["scene"]["fill"]["count"], 60);
+    let stages = r["stages"].as_array().expect("stages");
+    assert_eq!(stages.len(), 3);
+
+    for a in ["000", "045", "090", "135"] {
+        let p = h.dir.join(format!("silhouette_az{a}.png"));
+        let b = std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(
+            b.starts_with(b"\x89PNG\r\n\x1a\n"),
+            "{} is not a PNG",
+            p.display()
+        );
+    }
+    for s in ["fill", "release", "run_off"] {
+        let c = read_json(&h.dir.join(format!("checkpoint_{s}.json")));
+        assert_eq!(c["stage"], s);
+        assert!(c["particles"].is_array());
+    }
+    let last = read_json(&h.dir.join("checkpoint_run_off.json"));
+    assert_eq!(last["particles"].as_array().unwrap().len() as u64, n1);
+    assert!(!h.dir.join("checkpoint_failed.json").exists());
+    assert!(
+        tmp_files(&h.dir).is_empty(),
+        "left over: {:?}",
+        tmp_files(&h.dir)
+    );
+}
+
+#[test]
+fn measure_a_silhouette_written_by_a_run() {
+    let h = tiny_heap();
+    assert!(h.out.status.success(), "{}", show(&h.out));
+    let r = read_json(&h.dir.join("result.json"));
+    let png = h.dir.join("silhouette_az000.png");
+    let o = repose(&[
+        "measure",
+        png.to_str().unwrap(),
+        "--pixel-mm",
+        "0.2",
+        "--base-mm",
+        "24",
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    let m: Value = serde_json::from_str(&text(&o.stdout))
+        .unwrap_or_else(|e| panic!("measure should print JSON: {e}\n{}", show(&o)));
+    let a = num(&m, "angle_deg");
+    assert!(a > 5.0 && a < 80.0, "{a}");
+    // The PNG holds the run's own silhouette: the same equal-area angle.
+    let want = num(&r["azimuths"][0], "angle_deg");
+    assert!((a - want).abs() < 0.5, "measure {a} vs run {want}");
+
+    // A missing file: exit 1, the path named, no panic.
+    let missing = h.dir.join("no-such-silhouette.png");
+    let o = repose(&[
+        "measure",
+        missing.to_str().unwrap(),
+        "--pixel-mm",
+        "0.2",
+        "--base-mm",
+        "24",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", show(&o));
+    let err = text(&o.stderr);
+    assert!(err.contains("Error:"), "{err}");
+    assert!(err.contains("no-such-silhouette.png"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn trace_has_the_columns_and_only_the_chosen_particles() {
+    let dir = temp_dir("trace");
+    let every = 100u64;
+    let scene = write(
+        &dir,
+        "trace.toml",
+        &drop_scene(&format!(
+            "\n[output]\ntrace_every_steps = {every}\ntrace_particles = [0, 1]\n"
+        )),
+    );
+    let out = dir.join("out");
+    let o = repose(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    let csv = std::fs::read_to_string(out.join("trace.csv")).expect("trace.csv");
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(&header[..3], ["t_s", "kind", "id"]);
+    assert_eq!(
+        &header[header.len() - 3..],
+        ["overlap_m", "normal_force_n", "tangential_force_n"]
+    );
+    for c in ["x_m", "z_m", "vz_m_s", "fz_n", "temperature_k"] {
+        assert!(header.contains(&c), "no column {c}: {header:?}");
+    }
+    let col = |n: &str| header.iter().position(|h| *h == n).unwrap();
+    let (ck, ci) = (col("kind"), col("id"));
+    let mut ids = std::collections::BTreeSet::new();
+    let mut times = std::collections::BTreeSet::new();
+    let mut rows = 0;
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        assert_eq!(
+            f.len(),
+            header.len(),
+            "row with the wrong column count: {l}"
+        );
+        assert!(f[ck] == "particle" || f[ck] == "contact", "{l}");
+        // Contact rows belong to a traced particle too.
+        assert!(f[ci] == "0" || f[ci] == "1", "untraced particle in {l}");
+        if f[ck] == "particle" {
+            ids.insert(f[ci].to_string());
+            times.insert(f[0].to_string());
+            rows += 1;
+        }
+    }
+    assert_eq!(ids.into_iter().collect::<Vec<_>>(), ["0", "1"]);
+    // One record at t = 0 and one every `every` steps.
+    let r = read_json(&out.join("result.json"));
+    let steps = int(&r, "steps");
+    assert_eq!(times.len() as u64, steps / every + 1, "{steps} steps");
+    assert_eq!(rows, 2 * times.len());
+    assert!(tmp_files(&out).is_empty(), "{:?}", tmp_files(&out));
+}
+
+#[test]
+fn set_reaches_the_result() {
+    let dir = temp_dir("set");
+    let scene = write(&dir, "drop.toml", &drop_scene(""));
+    let out = dir.join("out");
+    let o = repose(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--set",
+        "materials.particle.sliding_friction=1.0",
+        "--set",
+        "stages.0.duration_s=0.002",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    let r = read_json(&out.join("result.json"));
+    assert_eq!(r["scene"]["materials"]["particle"]["sliding_friction"], 1.0);
+    assert_eq!(r["scene"]["stages"][0]["duration_s"], 0.002);
+    let t = num(&r, "sim_time_s");
+    assert!((t - 0.002).abs() < num(&r, "dt_s"), "{t}");
+    // No base: no angle, and the summary says so.
+    assert!(r["angle_deg"].is_null());
+    assert!(text(&o.stdout).contains("not measured"), "{}", show(&o));
+}
+
+#[test]
+fn bad_field_exits_1_with_file_and_field() {
+    let dir = temp_dir("bad");
+    let scene = write(
+        &dir,
+        "bad-scene.toml",
+        &drop_scene("").replace(
+            "diameter_m = 0.004",
+            "diameter_m = 0.004\nrestitution = 1.5",
+        ),
+    );
+    let out = dir.join("out");
+    let o = repose(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", show(&o));
+    let err = text(&o.stderr);
+    assert!(err.contains("Error:"), "{err}");
+    assert!(err.contains("bad-scene.toml:"), "{err}");
+    assert!(err.contains("materials.particle.restitution"), "{err}");
+    assert!(err.contains("[0, 1]"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+    // Nothing was run.
+    assert!(!out.join("result.json").exists());
+
+    // Same through `check`, and for a bad --set.
+    let o = repose(&["check", scene.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", show(&o));
+    let o = repose(&[
+        "check",
+        "scenes/paper-default.toml",
+        "--set",
+        "stages.9.x=1",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", show(&o));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("stages.9.x") && !err.contains("panicked"),
+        "{err}"
+    );
+    // A missing scene file.
+    let o = repose(&["check", dir.join("missing.toml").to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", show(&o));
+    assert!(text(&o.stderr).contains("missing.toml"), "{}", show(&o));
+}
+
+#[test]
+fn blow_up_names_the_rayleigh_time_and_keeps_a_checkpoint() {
+    // Two spheres meeting head-on at 100 m/s with dt = 0.9 T_R (allowed: below T_R): one
+    // step moves each 1.6 mm and the overlap jumps past half a radius.
+    let dir = temp_dir("blowup");
+    let scene = write(
+        &dir,
+        "blowup.toml",
+        r#"name = "blowup"
+
+[simulation]
+gravity_m_s2 = [0.0, 0.0, 0.0]
+dt_rayleigh = 0.9
+
+[materials.particle]
+diameter_m = 0.004
+
+[[particles]]
+position_m = [-0.003, 0.0, 0.0]
+velocity_m_s = [50.0, 0.0, 0.0]
+
+[[particles]]
+position_m = [0.003, 0.0, 0.0]
+velocity_m_s = [-50.0, 0.0, 0.0]
+
+[[stages]]
+kind = "run"
+duration_s = 0.001
+"#,
+    );
+    let out = dir.join("out");
+    let o = repose(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "1",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", show(&o));
+    let err = text(&o.stderr);
+    assert!(err.contains("Error:"), "{err}");
+    assert!(err.contains("blow-up"), "{err}");
+    assert!(err.contains("Rayleigh time"), "{err}");
+    assert!(err.contains("dt"), "{err}");
+    assert!(
+        err.contains("dt_rayleigh"),
+        "the fix should be named: {err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    let c = read_json(&out.join("checkpoint_failed.json"));
+    assert_eq!(c["stage"], "failed");
+    assert_eq!(c["particles"].as_array().unwrap().len(), 2);
+    assert!(!out.join("result.json").exists());
+    assert!(tmp_files(&out).is_empty(), "{:?}", tmp_files(&out));
+
+    // The same collision at dt = 0.1 T_R and a sane 1 m/s runs through.
+    let out2 = dir.join("out-ok");
+    let o = repose(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--set",
+        "simulation.dt_rayleigh=0.1",
+        "--set",
+        "particles.0.velocity_m_s=[1.0, 0.0, 0.0]",
+        "--set",
+        "particles.1.velocity_m_s=[-1.0, 0.0, 0.0]",
+        "--set",
+        "stages.0.duration_s=0.004",
+        "--out",
+        out2.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "1",
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    assert!(!out2.join("checkpoint_failed.json").exists());
+}
+
+#[test]
+fn check_paper_default_prints_the_rayleigh_time() {
+    let o = repose(&["check", "scenes/paper-default.toml"]);
+    assert!(o.status.success(), "{}", show(&o));
+    let s = text(&o.stdout);
+    assert!(s.contains("Rayleigh time"), "{s}");
+    // "Rayleigh time = 3.652e-5 s": the number is about 3.6e-5 (SPEC 1.5).
+    let after = s
+        .split("Rayleigh time = ")
+        .nth(1)
+        .expect("Rayleigh time = <value>");
+    let v: f64 = after
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap_or_else(|e| panic!("{e}: {s}"));
+    assert!(v > 3.4e-5 && v < 3.8e-5, "{v}");
+    assert!(s.contains("1500 particles"), "{s}");
+}

@@ -1,0 +1,646 @@
+//! Closed-form checks (SPEC section 5) and invariants of the CPU reference solver.
+//! Each test states its tolerance and why; the figures come from theory, not from our output.
+
+use glam::DVec3;
+use repose::physics::{contact::hertz_impact, Solver};
+use repose::scene::{self, beta_of};
+
+fn solver(rel: &str, sets: &[&str]) -> Solver {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    let (_, p) = scene::load(&scene::shipped(rel), &sets).expect("scene loads");
+    Solver::new(p).expect("solver")
+}
+
+fn solver_str(text: &str) -> Solver {
+    let (_, p) = scene::load_str(text, "test.toml", None, &[]).expect("scene loads");
+    Solver::new(p).expect("solver")
+}
+
+/// Step until `done` or `max` steps.
+fn run(s: &mut Solver, max: u64, mut done: impl FnMut(&Solver) -> bool) {
+    for _ in 0..max {
+        s.step().expect("no blow-up");
+        if done(s) {
+            return;
+        }
+    }
+}
+
+fn rel_err(got: f64, want: f64) -> f64 {
+    ((got - want) / want).abs()
+}
+
+const R: f64 = 0.002;
+
+fn mass() -> f64 {
+    1137.0 * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3)
+}
+
+fn e_star_table1() -> f64 {
+    1e8 / (2.0 * (1.0 - 0.25f64.powi(2)))
+}
+
+/// Hertz theory of an undamped impact: duration, peak overlap and peak force within 1%.
+/// Sampling at dt = t_c / 600 bounds the discretisation error near 0.2%.
+#[test]
+fn hertz_normal_impact_matches_theory() {
+    let mut s = solver("scenes/verify/hertz-impact.toml", &[]);
+    let dt = s.params.dt_s;
+    let (mut in_contact, mut max_overlap, mut max_force) = (0u64, 0.0f64, 0.0f64);
+    run(&mut s, 2000, |s| {
+        if s.pair_contact_count() > 0 {
+            let c = s.contacts_of(0)[0];
+            max_overlap = max_overlap.max(c.overlap_m);
+            max_force = max_force.max(c.normal_n);
+        }
+        false
+    });
+    // Count contact steps in a second pass (closure above cannot borrow mutably twice).
+    let mut s2 = solver("scenes/verify/hertz-impact.toml", &[]);
+    run(&mut s2, 2000, |s| {
+        if s.pair_contact_count() > 0 {
+            in_contact += 1;
+        }
+        false
+    });
+    let (d_th, f_th, t_th) = hertz_impact(0.5 * mass(), 0.5 * R, e_star_table1(), 1.0);
+    let t_c = in_contact as f64 * dt;
+    eprintln!("t_c {t_c:.4e} vs {t_th:.4e}; delta {max_overlap:.4e} vs {d_th:.4e}; F {max_force:.4e} vs {f_th:.4e}");
+    assert!(rel_err(t_c, t_th) < 0.01, "contact time {t_c} vs {t_th}");
+    assert!(
+        rel_err(max_overlap, d_th) < 0.01,
+        "peak overlap {max_overlap} vs {d_th}"
+    );
+    assert!(
+        rel_err(max_force, f_th) < 0.01,
+        "peak force {max_force} vs {f_th}"
+    );
+    // Elastic: the spheres leave at the speed they came.
+    let v = s.particles[1].vel.x - s.particles[0].vel.x;
+    assert!(rel_err(v, 1.0) < 1e-3, "elastic rebound {v}");
+}
+
+/// Rebound speed / impact speed after the pair separates.
+fn pair_restitution(e: f64, v: f64, clamp: bool) -> f64 {
+    let sets = [
+        format!("materials.particle.restitution={e}"),
+        format!("particles.0.velocity_m_s=[{},0.0,0.0]", 0.5 * v),
+        format!("particles.1.velocity_m_s=[{},0.0,0.0]", -0.5 * v),
+        format!("physics.clamp_normal_force={clamp}"),
+    ];
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let mut s = solver("scenes/verify/hertz-impact.toml", &sets);
+    let mut touched = false;
+    run(&mut s, 20_000, |s| {
+        touched |= s.pair_contact_count() > 0;
+        touched && s.pair_contact_count() == 0
+    });
+    assert!(touched);
+    (s.particles[1].vel.x - s.particles[0].vel.x) / v
+}
+
+fn wall_restitution(e: f64, v: f64, clamp: bool) -> f64 {
+    let sets = [
+        format!("materials.particle.restitution={e}"),
+        format!("particles.0.velocity_m_s=[0.0,0.0,{}]", -v),
+        format!("physics.clamp_normal_force={clamp}"),
+    ];
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let mut s = solver("scenes/verify/wall-impact.toml", &sets);
+    let mut touched = false;
+    run(&mut s, 20_000, |s| {
+        let c = !s.wall_contacts[0].is_empty();
+        touched |= c;
+        touched && !c
+    });
+    assert!(touched);
+    s.particles[0].vel.z / v
+}
+
+/// SPEC 1.1: the achieved restitution equals the input e at every speed (0.5%).
+#[test]
+fn restitution_equals_input_sphere_sphere_and_wall() {
+    for e in [0.1, 0.3, 0.5, 0.9] {
+        for v in [0.5, 2.0] {
+            let pair = pair_restitution(e, v, false);
+            let wall = wall_restitution(e, v, false);
+            eprintln!("e {e} v {v}: pair {pair:.5} wall {wall:.5}");
+            assert!(rel_err(pair, e) < 0.005, "pair e {e} v {v}: {pair}");
+            assert!(rel_err(wall, e) < 0.005, "wall e {e} v {v}: {wall}");
+        }
+    }
+}
+
+/// An independent 1-DOF reference: m x'' = -(k_n x + gamma_n x'), optionally clamped at 0,
+/// integrated with RK4 at a very fine step. Returns the rebound/impact speed ratio.
+fn reference_restitution(
+    e: f64,
+    v: f64,
+    m_star: f64,
+    r_star: f64,
+    e_star: f64,
+    clamp: bool,
+) -> f64 {
+    reference_impact(e, v, m_star, r_star, e_star, clamp).0
+}
+
+/// As above; also the attractive (tensile) normal impulse at the end of the contact, as a
+/// share of m v.
+fn reference_impact(
+    e: f64,
+    v: f64,
+    m_star: f64,
+    r_star: f64,
+    e_star: f64,
+    clamp: bool,
+) -> (f64, f64) {
+    let beta = beta_of(e);
+    let force = |x: f64, u: f64| -> f64 {
+        if x <= 0.0 {
+            return 0.0;
+        }
+        let a = (r_star * x).sqrt();
+        let s_n = 2.0 * e_star * a;
+        let k_n = 2.0 / 3.0 * s_n;
+        let gamma = -2.0 * (5.0f64 / 6.0).sqrt() * beta * (s_n * m_star).sqrt();
+        let f = -(k_n * x + gamma * u);
+        if clamp {
+            f.min(0.0)
+        } else {
+            f
+        }
+    };
+    let (mut x, mut u) = (0.0, v);
+    let h = 1e-9;
+    let mut tensile = 0.0;
+    loop {
+        let f = force(x, u);
+        if f > 0.0 {
+            tensile += f * h;
+        }
+        let acc = |x: f64, u: f64| force(x, u) / m_star;
+        let (k1x, k1u) = (u, acc(x, u));
+        let (k2x, k2u) = (u + 0.5 * h * k1u, acc(x + 0.5 * h * k1x, u + 0.5 * h * k1u));
+        let (k3x, k3u) = (u + 0.5 * h * k2u, acc(x + 0.5 * h * k2x, u + 0.5 * h * k2u));
+        let (k4x, k4u) = (u + h * k3u, acc(x + h * k3x, u + h * k3u));
+        x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        u += h / 6.0 * (k1u + 2.0 * k2u + 2.0 * k3u + k4u);
+        if x < 0.0 && u < 0.0 {
+            return (-u / v, tensile / (m_star * v));
+        }
+    }
+}
+
+/// With the normal force clamped at zero the achieved restitution rises (SPEC 1.1: e = 0.3
+/// becomes about 0.40). The figure expected is that of the 1-DOF reference above; the test
+/// states it and checks the solver within 0.5%, sphere-sphere and sphere-wall.
+#[test]
+fn clamped_normal_force_raises_restitution() {
+    let m = mass();
+    let want_pair = reference_restitution(0.3, 1.0, 0.5 * m, 0.5 * R, e_star_table1(), true);
+    let want_wall = reference_restitution(0.3, 1.0, m, R, e_star_table1(), true);
+    // The same reference without the clamp gives back e: it is a faithful model.
+    let unclamped = reference_restitution(0.3, 1.0, 0.5 * m, 0.5 * R, e_star_table1(), false);
+    eprintln!(
+        "reference clamped pair {want_pair:.5} wall {want_wall:.5}, unclamped {unclamped:.5}"
+    );
+    assert!(rel_err(unclamped, 0.3) < 1e-3);
+    assert!(
+        (0.37..0.43).contains(&want_pair),
+        "SPEC says about 0.40, got {want_pair}"
+    );
+    for v in [0.5, 2.0] {
+        let pair = pair_restitution(0.3, v, true);
+        let wall = wall_restitution(0.3, v, true);
+        eprintln!("clamped v {v}: pair {pair:.5} wall {wall:.5}");
+        assert!(
+            rel_err(pair, want_pair) < 0.005,
+            "pair {pair} vs {want_pair}"
+        );
+        assert!(
+            rel_err(wall, want_wall) < 0.005,
+            "wall {wall} vs {want_wall}"
+        );
+    }
+}
+
+/// Oblique impact of the verification scene; returns (v_t', w', v_n').
+fn oblique(sets: &[&str]) -> (f64, f64, f64) {
+    let mut s = solver("scenes/verify/oblique-impact.toml", sets);
+    let mut touched = false;
+    run(&mut s, 20_000, |s| {
+        let c = !s.wall_contacts[0].is_empty();
+        touched |= c;
+        touched && !c
+    });
+    assert!(touched);
+    let p = &s.particles[0];
+    (p.vel.x, p.omega.y, p.vel.z)
+}
+
+/// SPEC 5: gross sliding throughout when tan(angle) >= 3.5 mu (1 + e):
+/// v_t' = v_t - mu (1 + e) v_n and w' = 2.5 mu (1 + e) v_n / R, within 1%.
+///
+/// The friction limit follows the compressive normal force. With the normal force clamped
+/// (never tensile) the normal impulse is (1 + e') m v_n with e' the achieved restitution, and
+/// the closed form holds with e'. Unclamped, the end of the contact is slightly tensile
+/// (that is what makes the restitution exact) and the friction impulse is mu times the
+/// compressive impulse, (1 + e + a) m v_n, with a the tensile share from the 1-DOF
+/// reference; at e = 0.9 a is small and the SPEC formula itself holds within 1%.
+#[test]
+fn oblique_impact_gross_sliding() {
+    let (mu, vn, vt) = (0.1, 1.0, 2.0);
+    let m = mass();
+    for e in [0.5, 0.9] {
+        for clamp in [false, true] {
+            let sets = [
+                format!("materials.particle.restitution={e}"),
+                format!("physics.clamp_normal_force={clamp}"),
+            ];
+            let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+            let (vt2, w2, vn2) = oblique(&sets);
+            let (e_ach, tensile) = reference_impact(e, vn, m, R, e_star_table1(), clamp);
+            let j = 1.0 + e_ach + tensile;
+            let vt_want = vt - mu * j * vn;
+            let w_want = 2.5 * mu * j * vn / R;
+            eprintln!(
+                "e {e} clamp {clamp}: v_n' {vn2:.5} (ref {e_ach:.5}), v_t' {vt2:.5} vs {vt_want:.5}, \
+                 w' {w2:.3} vs {w_want:.3} (SPEC with input e: {:.3}), tensile share {tensile:.4}",
+                2.5 * mu * (1.0 + e) * vn / R
+            );
+            assert!(rel_err(vn2, e_ach) < 0.005);
+            assert!(rel_err(vt2, vt_want) < 0.01);
+            assert!(rel_err(w2, w_want) < 0.01);
+            // The SPEC formula as written, with the input e.
+            assert!(rel_err(vt2, vt - mu * (1.0 + e) * vn) < 0.01);
+            if e == 0.9 || clamp {
+                assert!(rel_err(w2, 2.5 * mu * (1.0 + e_ach) * vn / R) < 0.01);
+            }
+        }
+    }
+}
+
+/// Below the sliding limit (tan(angle) = 0.1 < 3.5 mu (1 + e) = 2.6) the contact sticks for
+/// most of its duration and the contact point leaves with a small fraction of its tangential
+/// speed, far from the gross-sliding prediction (which would reverse it to
+/// v_t - 3.5 mu (1 + e) v_n = -2.5 m/s). With Mindlin's tangential stiffness at nu = 0.25 the
+/// tangential oscillation is 1.7 times faster than the normal one, so the residual comes
+/// out slightly positive, not reversed.
+#[test]
+fn oblique_impact_sticks_below_the_limit() {
+    let mut s = solver(
+        "scenes/verify/oblique-impact.toml",
+        &[
+            "materials.particle.sliding_friction=0.5",
+            "particles.0.velocity_m_s=[0.1,0.0,-1.0]",
+        ],
+    );
+    let (mut touched, mut steps, mut sliding) = (false, 0, 0);
+    run(&mut s, 20_000, |s| {
+        let c = s.wall_contacts[0].first().copied();
+        if let Some(c) = c {
+            steps += 1;
+            if c.tangential_n >= 0.5 * c.normal_n * 0.999 {
+                sliding += 1;
+            }
+        }
+        touched |= c.is_some();
+        touched && c.is_none()
+    });
+    let p = &s.particles[0];
+    let v_cp = p.vel.x - R * p.omega.y;
+    let stuck = 1.0 - sliding as f64 / steps as f64;
+    eprintln!(
+        "contact point tangential velocity 0.1 -> {v_cp:.5}, stuck {:.1}% of the contact",
+        100.0 * stuck
+    );
+    assert!(stuck > 0.8, "stuck share {stuck}");
+    assert!(v_cp.abs() < 0.2 * 0.1, "residual {v_cp}");
+}
+
+/// SPEC 5: a rolling sphere with a fully mobilised rolling torque stops after
+/// s = 7 v0^2 / (10 mu_r g) at t = 7 v0 / (5 mu_r g), within 3%.
+#[test]
+fn rolling_sphere_stops_at_theory() {
+    let mut s = solver("scenes/verify/rolling-plane.toml", &[]);
+    let x0 = s.particles[0].pos.x;
+    run(&mut s, 400_000, |s| s.particles[0].vel.x <= 0.0);
+    let (v0, mu_r, g) = (0.1, 0.1, 9.81);
+    let s_want = 7.0 * v0 * v0 / (10.0 * mu_r * g);
+    let t_want = 7.0 * v0 / (5.0 * mu_r * g);
+    let dist = s.particles[0].pos.x - x0;
+    eprintln!(
+        "stop at {dist:.5e} m, {:.5} s (theory {s_want:.5e} m, {t_want:.5} s)",
+        s.time_s
+    );
+    assert!(rel_err(dist, s_want) < 0.03);
+    assert!(rel_err(s.time_s, t_want) < 0.03);
+}
+
+/// A sphere on an incline of angle theta, placed at its static overlap.
+fn incline(theta_deg: f64, mu_r: f64) -> Solver {
+    let th = theta_deg.to_radians();
+    let n = DVec3::new(-th.sin(), 0.0, th.cos());
+    let m = mass();
+    let e_star = e_star_table1();
+    let f = m * 9.81 * th.cos();
+    let delta = (3.0 * f / (4.0 * e_star * R.sqrt())).powf(2.0 / 3.0);
+    let c = n * (R - delta);
+    let sets = [
+        format!("planes.0.normal=[{},{},{}]", n.x, n.y, n.z),
+        format!("particles.0.position_m=[{},{},{}]", c.x, c.y, c.z),
+        format!("materials.particle.rolling_friction={mu_r}"),
+    ];
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    solver("scenes/verify/rolling-incline.toml", &sets)
+}
+
+/// SPEC 5: at rest iff tan(theta) <= mu_r. Below: the sphere settles on its elastic rolling
+/// spring (it turns by M / k_r, here R m g sin(theta) / k_r, about 1 um at the centre) and
+/// then does not move: less than 1 nm between 0.05 and 0.1 s. Above: it rolls down at
+/// (5/7) g (sin - mu_r cos), measured between 0.02 and 0.1 s, within 3%.
+#[test]
+fn incline_rest_below_and_roll_above_mu_r() {
+    let mu_r = 0.1;
+    // tan(5 deg) = 0.087 < 0.1: at rest.
+    let mut s = incline(5.0, mu_r);
+    let x0 = s.particles[0].pos;
+    run(&mut s, 50_000, |_| false);
+    let x1 = s.particles[0].pos;
+    run(&mut s, 50_000, |_| false);
+    let creep = (s.particles[0].pos - x1).length();
+    let settle = (x1 - x0).length();
+    // Elastic bound: k_r = 2.25 k_n mu_r^2 R^2 with k_n = 4/3 E* sqrt(R delta).
+    let th = 5f64.to_radians();
+    let f = mass() * 9.81 * th.cos();
+    let delta = (3.0 * f / (4.0 * e_star_table1() * R.sqrt())).powf(2.0 / 3.0);
+    let k_r = 2.25 * 4.0 / 3.0 * e_star_table1() * (R * delta).sqrt() * mu_r * mu_r * R * R;
+    let elastic = R * (R * mass() * 9.81 * th.sin()) / k_r;
+    eprintln!("5 deg: settled {settle:.3e} m (elastic {elastic:.3e} m), then moved {creep:.3e} m");
+    assert!(
+        creep < 1e-9,
+        "at rest below tan(theta) = mu_r: crept {creep}"
+    );
+    assert!(settle < 3.0 * elastic);
+    // tan(8 deg) = 0.14 > 0.1: it rolls.
+    for theta in [8.0f64, 15.0] {
+        let mut s = incline(theta, mu_r);
+        let th = theta.to_radians();
+        let down = DVec3::new(-th.cos(), 0.0, -th.sin());
+        run(&mut s, 20_000, |_| false);
+        let (t1, v1) = (s.time_s, s.particles[0].vel.dot(down));
+        run(&mut s, 80_000, |_| false);
+        let (t2, v2) = (s.time_s, s.particles[0].vel.dot(down));
+        let a = (v2 - v1) / (t2 - t1);
+        let a_want = 5.0 / 7.0 * 9.81 * (th.sin() - mu_r * th.cos());
+        eprintln!("{theta} deg: a {a:.5} vs {a_want:.5}");
+        assert!(rel_err(a, a_want) < 0.03, "{theta} deg: {a} vs {a_want}");
+    }
+}
+
+/// SPEC 5: two spheres in fixed contact: T1 - T2 decays as exp(-h (1/C1 + 1/C2) t), the mean
+/// stays; within 1% of the closed form after 40 ms (1.3 time constants).
+#[test]
+fn heat_pair_relaxes_with_closed_form_time_constant() {
+    for (area, factor) in [
+        ("hertz", 1.0),
+        ("geometric", std::f64::consts::SQRT_2),
+        ("radius", 1.0 / std::f64::consts::PI.sqrt()),
+    ] {
+        let set = format!("physics.heat_contact_area=\"{area}\"");
+        let mut s = solver("scenes/verify/heat-pair.toml", &[&set]);
+        let delta = 2.0 * R - (s.particles[1].pos - s.particles[0].pos).length();
+        let r_star = 0.5 * R;
+        let c = 1.26 * mass();
+        let k = 4.0 * 3.0 * 3.0 / 6.0;
+        let mut h = k * (std::f64::consts::PI * r_star * delta).sqrt() * factor;
+        if area == "geometric" {
+            // The exact lens: a^2 = R delta - delta^2 / 4 for equal spheres.
+            h = k * (std::f64::consts::PI * (R * delta - 0.25 * delta * delta)).sqrt();
+        }
+        let rate = h * 2.0 / c;
+        run(&mut s, 40_000, |_| false);
+        let t = s.time_s;
+        let dt_got = s.particles[0].temp - s.particles[1].temp;
+        let dt_want = 100.0 * (-rate * t).exp();
+        let mean = 0.5 * (s.particles[0].temp + s.particles[1].temp);
+        eprintln!("{area}: dT {dt_got:.5} vs {dt_want:.5} (rate {rate:.3} 1/s)");
+        assert!(
+            rel_err(dt_got, dt_want) < 0.01,
+            "{area}: {dt_got} vs {dt_want}"
+        );
+        assert!((mean - 350.0).abs() < 1e-9);
+    }
+}
+
+/// SPEC 1.4: with a reduced modulus the contact radius is corrected by
+/// (E*_sim / E*_real)^(1/3): E_real = 100 E gives a rate 100^(-1/3) as fast (1%).
+#[test]
+fn heat_area_correction_for_reduced_modulus() {
+    let decay = |sets: &[&str]| {
+        let mut s = solver("scenes/verify/heat-pair.toml", sets);
+        run(&mut s, 5_000, |_| false);
+        let d = s.particles[0].temp - s.particles[1].temp;
+        -(d / 100.0).ln() / s.time_s
+    };
+    let plain = decay(&[]);
+    let corrected = decay(&["materials.particle.youngs_modulus_real_pa=1e10"]);
+    let ratio = corrected / plain;
+    eprintln!("rate ratio {ratio:.5} vs {:.5}", 0.01f64.cbrt());
+    assert!(rel_err(ratio, 0.01f64.cbrt()) < 0.01);
+}
+
+const PACK: &str = r#"
+name = "pack"
+[simulation]
+dt_s = 1e-6
+gravity_m_s2 = [0.0, 0.0, GRAV]
+[physics]
+heat = HEAT
+rolling_resistance = ROLL
+[materials.particle]
+diameter_m = 0.004
+restitution = REST
+sliding_friction = MUS
+[[planes]]
+point_m = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+[fill]
+count = COUNT
+packing = "loose"
+loose_packing_fraction = 0.3
+box_m = [[-0.01, -0.01, 0.0], [0.01, 0.01, 0.02]]
+"#;
+
+fn pack(count: usize, grav: f64, heat: bool, roll: bool, rest: f64, mus: f64) -> Solver {
+    pack_as(count, grav, heat, roll, rest, mus, "loose")
+}
+
+fn pack_as(
+    count: usize,
+    grav: f64,
+    heat: bool,
+    roll: bool,
+    rest: f64,
+    mus: f64,
+    packing: &str,
+) -> Solver {
+    let t = PACK
+        .replace("\"loose\"", &format!("\"{packing}\""))
+        .replace("COUNT", &count.to_string())
+        .replace("GRAV", &format!("{grav:?}"))
+        .replace("HEAT", &heat.to_string())
+        .replace("ROLL", &roll.to_string())
+        .replace("REST", &format!("{rest:?}"))
+        .replace("MUS", &format!("{mus:?}"));
+    solver_str(&t)
+}
+
+/// SPEC 5: an insulated packing (adiabatic walls) conserves sum C_i T_i to 1e-9 relative.
+#[test]
+fn insulated_packing_conserves_heat() {
+    let mut s = pack_as(64, -9.81, true, true, 0.3, 0.35, "lattice");
+    for (i, p) in s.particles.iter_mut().enumerate() {
+        p.temp = 300.0 + (i * 37 % 101) as f64;
+    }
+    let q0 = s.heat_content();
+    run(&mut s, 30_000, |_| false);
+    let spread = s.particles.iter().map(|p| p.temp).fold(0.0, f64::max)
+        - s.particles
+            .iter()
+            .map(|p| p.temp)
+            .fold(f64::INFINITY, f64::min);
+    let drift = ((s.heat_content() - q0) / q0).abs();
+    eprintln!(
+        "contacts {}, heat drift {drift:.3e}, temperature spread {spread:.2} K",
+        s.pair_contact_count()
+    );
+    assert!(
+        s.pair_contact_count() > 20,
+        "the packing must be in contact"
+    );
+    assert!(spread < 100.0, "heat must have flowed");
+    assert!(drift < 1e-9);
+}
+
+/// Newton's third law to the bit: a cloud of colliding spheres (no gravity, no walls that
+/// it reaches) keeps its momentum to 1e-12 of sum m|v|.
+#[test]
+fn collisions_conserve_momentum() {
+    let mut s = pack(80, 0.0, false, true, 0.3, 0.35);
+    for (i, p) in s.particles.iter_mut().enumerate() {
+        let k = i as f64;
+        p.vel = DVec3::new((k * 1.7).sin(), (k * 2.3).cos(), (k * 0.7).sin() * 0.5);
+        p.pos.z += 0.01; // away from the plane
+    }
+    let scale: f64 = s.particles.iter().map(|p| p.mass * p.vel.length()).sum();
+    let p0 = s.momentum();
+    let mut collisions = 0;
+    run(&mut s, 5_000, |s| {
+        collisions += s.pair_contact_count();
+        false
+    });
+    let dp = (s.momentum() - p0).length() / scale;
+    eprintln!("contact-steps {collisions}, momentum drift {dp:.3e}");
+    assert!(collisions > 100);
+    assert!(s.wall_contacts.iter().all(Vec::is_empty));
+    assert!(dp < 1e-12);
+}
+
+/// With e < 1 and no friction the mechanical energy (kinetic + gravitational + Hertz elastic,
+/// 8/15 E* sqrt(R*) delta^(5/2) per contact) never rises: checked every 10 steps, allowing
+/// 1e-4 of the initial energy for the velocity-Verlet energy error.
+#[test]
+fn mechanical_energy_never_rises_with_damping() {
+    let mut s = pack(60, -9.81, false, false, 0.5, 0.0);
+    let e_star = e_star_table1();
+    let energy = |s: &Solver| -> f64 {
+        let ke = s.kinetic_energy();
+        let pe: f64 = s
+            .particles
+            .iter()
+            .map(|p| -p.mass * s.params.gravity[2] * p.pos.z)
+            .sum();
+        let mut el = 0.0;
+        for (_, _, c) in s.nb.pairs(&s.particles) {
+            el += 8.0 / 15.0 * e_star * (0.5 * R).sqrt() * c.overlap_m.powf(2.5);
+        }
+        for w in &s.wall_contacts {
+            for c in w {
+                el += 8.0 / 15.0 * e_star * R.sqrt() * c.overlap_m.powf(2.5);
+            }
+        }
+        ke + pe + el
+    };
+    let e0 = energy(&s);
+    let mut prev = e0;
+    let mut worst: f64 = 0.0;
+    for k in 0..60_000 {
+        s.step().unwrap();
+        if k % 10 == 0 {
+            let e = energy(&s);
+            worst = worst.max((e - prev) / e0);
+            prev = e;
+        }
+    }
+    eprintln!("largest rise {worst:.3e} of E0; energy {e0:.4e} -> {prev:.4e}");
+    assert!(prev < 0.999 * e0, "damping must dissipate");
+    assert!(worst < 1e-4);
+}
+
+/// The same scene gives the same bits with 1 and 2 threads.
+#[test]
+fn bitwise_determinism_across_thread_counts() {
+    let go = |threads: usize| -> Vec<u64> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut s = solver(
+                "scenes/paper-default.toml",
+                &[
+                    "fill.count=800",
+                    "fill.packing=\"lattice\"",
+                    "physics.heat=true",
+                    "base.temperature_k=800.0",
+                ],
+            );
+            for _ in 0..3000 {
+                s.step().unwrap();
+            }
+            assert!(s.pair_contact_count() > 0 || s.wall_contacts.iter().any(|w| !w.is_empty()));
+            s.particles
+                .iter()
+                .flat_map(|p| {
+                    [p.pos.x, p.pos.y, p.pos.z, p.vel.x, p.omega.y, p.temp].map(f64::to_bits)
+                })
+                .collect()
+        })
+    };
+    let a = go(1);
+    let b = go(2);
+    assert_eq!(a.len(), b.len());
+    assert!(a == b, "results differ between 1 and 2 threads");
+}
+
+/// Particles that run off the base edge leave and are counted, never silently lost.
+#[test]
+fn fallen_particles_are_removed_and_counted() {
+    let mut s = solver(
+        "scenes/paper-default.toml",
+        &["fill.count=200", "simulation.dt_s=4e-6"],
+    );
+    let n0 = s.particles.len();
+    run(&mut s, 40_000, |_| false);
+    assert_eq!(
+        s.removed, 0,
+        "nothing leaves while the cylinder holds the fill"
+    );
+    s.release_cylinder();
+    run(&mut s, 100_000, |s| s.removed > 20);
+    assert!(s.removed > 20);
+    assert_eq!(s.particles.len() + s.removed, n0);
+    let zmin = s.params.removal_z_m.unwrap();
+    assert!(s.particles.iter().all(|p| p.pos.z >= zmin));
+}

@@ -1,0 +1,707 @@
+//! Tests of the scene format (src/scene.rs): every shipped scene loads, bad fields are named
+//! with their dotted path, allowed range and line, `--set` overrides reach the resolved
+//! parameters, and the derived constants (E*, G*, beta, fill count) follow SPEC 1 and 2.
+
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+use repose::scene::{self, load, load_str, SceneError, SimParams, Stage};
+
+/// A minimal valid heap: two materials, base, cylinder, a fill and the three stages. Line
+/// numbers matter to the tests below; keep the layout.
+const GOOD: &str = r#"name = "t"
+
+[simulation]
+dt_s = 1e-6
+
+[materials.particle]
+diameter_m = 0.004
+poisson_ratio = 0.25
+restitution = 0.3
+density_kg_m3 = 1137
+
+[materials.wall]
+poisson_ratio = 0.25
+
+[base]
+radius_m = 0.02
+
+[cylinder]
+height_m = 0.2
+
+[fill]
+count = 100
+material = "particle"
+
+[[stages]]
+kind = "settle"
+max_time_s = 1.0
+
+[[stages]]
+kind = "release"
+
+[[stages]]
+kind = "settle"
+name = "run_off"
+max_time_s = 2.0
+"#;
+
+fn ok(text: &str, sets: &[&str]) -> (scene::Scene, SimParams) {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    load_str(text, "t.toml", None, &sets).unwrap_or_else(|e| panic!("should load: {e}"))
+}
+
+fn fail(text: &str, sets: &[&str]) -> SceneError {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    match load_str(text, "t.toml", None, &sets) {
+        Ok(_) => panic!("should fail:\n{text}\nwith sets {sets:?}"),
+        Err(e) => e,
+    }
+}
+
+/// `GOOD` with the (unique) line starting with `from` replaced by `to`.
+fn edit(from: &str, to: &str) -> String {
+    let n = GOOD.lines().filter(|l| l.starts_with(from)).count();
+    assert_eq!(n, 1, "`{from}` must start exactly one line of GOOD");
+    GOOD.lines()
+        .map(|l| if l.starts_with(from) { to } else { l })
+        .collect::<Vec<_>>()
+        .join("\n")
+        + "\n"
+}
+
+/// 1-based line of the first line of `text` starting with `prefix`.
+fn line_of(text: &str, prefix: &str) -> usize {
+    text.lines()
+        .position(|l| l.starts_with(prefix))
+        .unwrap_or_else(|| panic!("no line starts with `{prefix}`"))
+        + 1
+}
+
+fn mat(p: &SimParams, name: &str) -> usize {
+    p.materials
+        .iter()
+        .position(|m| m.name == name)
+        .unwrap_or_else(|| panic!("no material {name}"))
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    ((a - b) / b).abs()
+}
+
+fn toml_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            toml_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "toml") {
+            out.push(p);
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Shipped scenes
+
+#[test]
+fn every_shipped_scene_loads_and_validates() {
+    let mut files = Vec::new();
+    toml_files(&scene::shipped("scenes"), &mut files);
+    files.sort();
+    assert!(
+        files.len() >= 7,
+        "expected the shipped scenes, found {files:?}"
+    );
+    for f in &files {
+        let (_, p) = load(f, &[]).unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        assert!(
+            p.dt_s > 0.0 && p.dt_s < p.rayleigh_time_s,
+            "{}",
+            f.display()
+        );
+        let n = p.explicit.len() + p.fill.as_ref().map_or(0, |f| f.count);
+        assert!(n > 0, "{}: no particles", f.display());
+    }
+    for must in [
+        "paper-default.toml",
+        "paper-heat.toml",
+        "seeds/rapeseed.toml",
+        "seeds/rye.toml",
+        "seeds/wheat.toml",
+        "seeds/faba-bean.toml",
+    ] {
+        assert!(
+            files.iter().any(|f| f.ends_with(must)),
+            "scenes/{must} is missing"
+        );
+    }
+}
+
+#[test]
+fn paper_default_is_the_studys_heap() {
+    let (_, p) = load(&scene::shipped("scenes/paper-default.toml"), &[]).unwrap();
+    assert_eq!(p.fill.as_ref().unwrap().count, 1500);
+    assert_eq!(p.dt_s, 1e-6);
+    // SPEC 1.5: about 3.6e-5 s for Table 1 (the study's 2.9e-5 uses E in place of G).
+    assert!(
+        p.rayleigh_time_s > 3.4e-5 && p.rayleigh_time_s < 3.8e-5,
+        "T_R = {}",
+        p.rayleigh_time_s
+    );
+    let m = &p.materials[mat(&p, "particle")];
+    assert_eq!(m.diameter_m, [0.004, 0.004]);
+    assert_eq!(m.youngs_modulus_pa, 1e8);
+    assert_eq!(m.sliding_friction, 0.35);
+    assert_eq!(m.rolling_friction, 0.15);
+    assert!(!p.heat);
+}
+
+#[test]
+fn paper_heat_is_paper_default_with_heat() {
+    let (sc, p) = load(&scene::shipped("scenes/paper-heat.toml"), &[]).unwrap();
+    let (_, d) = load(&scene::shipped("scenes/paper-default.toml"), &[]).unwrap();
+    assert_eq!(p.name, "paper-heat");
+    assert!(p.heat);
+    assert_eq!(sc.base.as_ref().unwrap().temperature_k, Some(800.0));
+    assert_eq!(p.walls[p.base_wall.unwrap()].temperature_k, Some(800.0));
+    let f = p.fill.as_ref().unwrap();
+    assert_eq!(f.temperature_k, 300.0);
+    assert_eq!(f.count, d.fill.as_ref().unwrap().count);
+    assert_eq!(p.dt_s, d.dt_s);
+    assert_eq!(p.stages.len(), d.stages.len() + 1);
+    match p.stages.last().unwrap() {
+        Stage::Run { name, duration_s } => {
+            assert_eq!(name, "heat");
+            assert_eq!(*duration_s, 0.5);
+        }
+        s => panic!("the last stage should be the heat run, is {s:?}"),
+    }
+    // The stage before it is the run-off settle, after the release.
+    assert!(
+        matches!(&p.stages[p.stages.len() - 2], Stage::Settle { name, .. } if name == "run_off")
+    );
+    assert!(matches!(&p.stages[p.stages.len() - 3], Stage::Release));
+    // Same material as the default.
+    let (a, b) = (
+        &p.materials[mat(&p, "particle")],
+        &d.materials[mat(&d, "particle")],
+    );
+    assert_eq!(a.density_kg_m3, b.density_kg_m3);
+    assert_eq!(a.conductivity_w_m_k, b.conductivity_w_m_k);
+    assert_eq!(a.heat_capacity_j_kg_k, b.heat_capacity_j_kg_k);
+}
+
+#[test]
+fn seed_scenes_follow_table_2() {
+    // seed, density, diameter, mu_r, base radius
+    let table = [
+        ("rapeseed", 1230.0, 1.8e-3, 3.0, 0.02),
+        ("rye", 1210.0, 2.5e-3, 1.5, 0.02),
+        ("wheat", 1300.0, 3.4e-3, 3.1, 0.02),
+        ("faba-bean", 1130.0, 8.6e-3, 3.3, 0.043),
+    ];
+    for (seed, rho, d, mur, r) in table {
+        let path = scene::shipped(&format!("scenes/seeds/{seed}.toml"));
+        let (sc, p) = load(&path, &[]).unwrap_or_else(|e| panic!("{seed}: {e}"));
+        let m = &p.materials[mat(&p, "particle")];
+        assert_eq!(m.density_kg_m3, rho, "{seed}");
+        assert_eq!(m.diameter_m, [d, d], "{seed}");
+        assert_eq!(m.rolling_friction, mur, "{seed}");
+        // Every other value is Table 1.
+        assert_eq!(m.youngs_modulus_pa, 1e8, "{seed}");
+        assert_eq!(m.poisson_ratio, 0.25, "{seed}");
+        assert_eq!(m.restitution, 0.3, "{seed}");
+        assert_eq!(m.sliding_friction, 0.35, "{seed}");
+        let w = &p.materials[mat(&p, "wall")];
+        assert_eq!(w.density_kg_m3, 1137.0, "{seed}");
+        assert_eq!(w.rolling_friction, 0.15, "{seed}");
+        assert_eq!(p.walls[p.base_wall.unwrap()].material, mat(&p, "wall"));
+        assert_eq!(p.walls[p.cylinder_wall.unwrap()].material, mat(&p, "wall"));
+        assert_eq!(sc.base.as_ref().unwrap().radius_m, r, "{seed}");
+        assert_eq!(sc.cylinder.as_ref().unwrap().radius_m, Some(r), "{seed}");
+        // The count from the column height (SPEC section 2), not a given count.
+        let f = sc.fill.as_ref().unwrap();
+        assert_eq!(f.count, None, "{seed}");
+        assert_eq!(f.column_height_m, Some(0.07), "{seed}");
+        let want = (0.6 * PI * r * r * 0.07 / (PI / 6.0 * d * d * d)).round() as usize;
+        assert_eq!(p.fill.as_ref().unwrap().count, want, "{seed}");
+        // The file comment quotes the count `repose check` prints.
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text.contains(&format!("{want} particles")),
+            "{seed}: the comment should give the count {want}"
+        );
+        assert_eq!(p.dt_s, 1e-6, "{seed}");
+        assert!(p.dt_s < 0.1 * p.rayleigh_time_s, "{seed}");
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Bad fields: dotted path, allowed range, line
+
+fn assert_field(e: &SceneError, field: &str, line: Option<usize>, needles: &[&str]) {
+    assert_eq!(e.field, field, "{e}");
+    assert_eq!(e.line, line, "{e}");
+    assert_eq!(e.file, "t.toml");
+    for n in needles {
+        assert!(
+            e.message.contains(n),
+            "`{}` should contain `{n}`",
+            e.message
+        );
+    }
+    let shown = e.to_string();
+    match line {
+        Some(l) => assert!(
+            shown.starts_with(&format!("t.toml:{l}: {field}: ")),
+            "{shown}"
+        ),
+        None => assert!(shown.starts_with(&format!("t.toml: {field}: ")), "{shown}"),
+    }
+}
+
+#[test]
+fn good_scene_loads() {
+    let (_, p) = ok(GOOD, &[]);
+    assert_eq!(p.fill.as_ref().unwrap().count, 100);
+    assert_eq!(p.stages.len(), 3);
+}
+
+#[test]
+fn poisson_ratio_half_and_negative_are_rejected() {
+    for v in ["0.5", "-0.1"] {
+        // GOOD has two poisson lines: the first is the particle's.
+        let t = GOOD.replacen("poisson_ratio = 0.25", &format!("poisson_ratio = {v}"), 1);
+        let e = fail(&t, &[]);
+        assert_field(
+            &e,
+            "materials.particle.poisson_ratio",
+            Some(line_of(&t, "poisson_ratio")),
+            &[v, "[0, 0.5)"],
+        );
+    }
+    // 0 and 0.499 are allowed.
+    ok(
+        &GOOD.replacen("poisson_ratio = 0.25", "poisson_ratio = 0.0", 1),
+        &[],
+    );
+    ok(
+        &GOOD.replacen("poisson_ratio = 0.25", "poisson_ratio = 0.499", 1),
+        &[],
+    );
+}
+
+#[test]
+fn poisson_of_the_wall_names_the_wall() {
+    // The second material: the line must be the one in [materials.wall], not the particle's.
+    let t = GOOD.replace(
+        "[materials.wall]\npoisson_ratio = 0.25",
+        "[materials.wall]\npoisson_ratio = 0.5",
+    );
+    let e = fail(&t, &[]);
+    let want = line_of(&t, "[materials.wall]") + 1;
+    assert_field(
+        &e,
+        "materials.wall.poisson_ratio",
+        Some(want),
+        &["[0, 0.5)"],
+    );
+}
+
+#[test]
+fn restitution_above_one_is_rejected() {
+    let t = edit("restitution", "restitution = 1.2");
+    let e = fail(&t, &[]);
+    assert_field(
+        &e,
+        "materials.particle.restitution",
+        Some(line_of(&t, "restitution")),
+        &["1.2", "[0, 1]"],
+    );
+    ok(&edit("restitution", "restitution = 1.0"), &[]);
+    ok(&edit("restitution", "restitution = 0.0"), &[]);
+}
+
+#[test]
+fn negative_density_is_rejected() {
+    let t = edit("density_kg_m3", "density_kg_m3 = -1137");
+    let e = fail(&t, &[]);
+    assert_field(
+        &e,
+        "materials.particle.density_kg_m3",
+        Some(line_of(&t, "density_kg_m3")),
+        &["-1137", "positive"],
+    );
+}
+
+#[test]
+fn zero_diameter_is_rejected() {
+    let t = edit("diameter_m", "diameter_m = 0.0");
+    let e = fail(&t, &[]);
+    assert_field(
+        &e,
+        "materials.particle.diameter_m",
+        Some(line_of(&t, "diameter_m")),
+        &["positive"],
+    );
+}
+
+#[test]
+fn dt_at_or_above_the_rayleigh_time_is_rejected() {
+    let (_, p) = ok(GOOD, &[]);
+    let tr = p.rayleigh_time_s;
+    // Exactly T_R (Rust prints the shortest string that parses back to the same f64),
+    // and above it.
+    for dt in [tr, 2.0 * tr, 1e-4] {
+        let t = edit("dt_s", &format!("dt_s = {dt:e}"));
+        let e = fail(&t, &[]);
+        assert_field(
+            &e,
+            "simulation.dt_s",
+            Some(line_of(&t, "dt_s")),
+            &["Rayleigh time", &format!("{tr:.3e}")],
+        );
+    }
+    // Just below it is allowed.
+    let below = tr * (1.0 - 1e-9);
+    let (_, p) = ok(&edit("dt_s", &format!("dt_s = {below:e}")), &[]);
+    assert_eq!(p.dt_s, below);
+    // dt_rayleigh outside (0, 1) names that field.
+    let t = edit("dt_s", "dt_rayleigh = 1.0");
+    let e = fail(&t, &[]);
+    assert_field(
+        &e,
+        "simulation.dt_rayleigh",
+        Some(line_of(&t, "dt_rayleigh")),
+        &["(0, 1)"],
+    );
+    let (_, p) = ok(&edit("dt_s", "dt_rayleigh = 0.5"), &[]);
+    assert!(rel(p.dt_s, 0.5 * p.rayleigh_time_s) < 1e-12);
+}
+
+#[test]
+fn fill_with_count_and_column_height_is_rejected() {
+    let t = edit("count", "count = 100\ncolumn_height_m = 0.07");
+    let e = fail(&t, &[]);
+    assert_field(
+        &e,
+        "fill.count",
+        Some(line_of(&t, "count")),
+        &["count", "column_height_m", "not both"],
+    );
+    // Neither is an error too.
+    let t = edit("count", "");
+    let e = fail(&t, &[]);
+    assert_eq!(e.field, "fill.count");
+}
+
+#[test]
+fn release_without_a_cylinder_is_rejected() {
+    // The release is the first stage here, so the line of the first `kind` is the right one.
+    let t = GOOD
+        .replace("[cylinder]\nheight_m = 0.2\n", "")
+        .replace(
+            "[fill]\n",
+            "[fill]\nbox_m = [[-0.01, -0.01, 0.0], [0.01, 0.01, 0.05]]\n",
+        )
+        .replace("[[stages]]\nkind = \"settle\"\nmax_time_s = 1.0\n\n", "");
+    let e = fail(&t, &[]);
+    assert_field(
+        &e,
+        "stages.0.kind",
+        Some(line_of(&t, "kind = \"release\"")),
+        &["release", "[cylinder]"],
+    );
+}
+
+#[test]
+fn release_without_a_cylinder_in_a_later_stage_has_its_own_line() {
+    let t = GOOD.replace("[cylinder]\nheight_m = 0.2\n", "").replace(
+        "[fill]\n",
+        "[fill]\nbox_m = [[-0.01, -0.01, 0.0], [0.01, 0.01, 0.05]]\n",
+    );
+    let e = fail(&t, &[]);
+    assert_field(
+        &e,
+        "stages.1.kind",
+        Some(line_of(&t, "kind = \"release\"")),
+        &["release", "[cylinder]"],
+    );
+}
+
+#[test]
+fn unknown_material_lists_the_known_ones() {
+    let t = edit("material = \"particle\"", "material = \"steel\"");
+    let e = fail(&t, &[]);
+    assert_field(
+        &e,
+        "fill.material",
+        Some(line_of(&t, "material = \"steel\"")),
+        &["steel", "particle", "wall"],
+    );
+    // A wall material too.
+    let t = edit("radius_m", "radius_m = 0.02\nmaterial = \"glass\"");
+    let e = fail(&t, &[]);
+    assert_field(
+        &e,
+        "base.material",
+        Some(line_of(&t, "material = \"glass\"")),
+        &["glass", "particle, wall"],
+    );
+}
+
+#[test]
+fn unknown_field_is_named() {
+    let t = edit("restitution", "restitution = 0.3\nrestitusion = 0.4");
+    let e = fail(&t, &[]);
+    assert!(e.field.contains("restitusion"), "{e}");
+    assert!(e.message.contains("restitusion"), "{e}");
+    assert!(e.message.contains("unknown field"), "{e}");
+    assert_eq!(e.line, Some(line_of(&t, "restitusion")), "{e}");
+    // In a table without a typo'd sibling, and a whole unknown table.
+    let t = GOOD.to_string() + "\n[camera]\nzoom = 2\n";
+    let e = fail(&t, &[]);
+    assert!(e.message.contains("camera"), "{e}");
+    // A wrong stage kind.
+    let t = edit("kind = \"release\"", "kind = \"remove\"");
+    let e = fail(&t, &[]);
+    assert!(e.message.contains("remove"), "{e}");
+}
+
+#[test]
+fn unknown_field_that_exists_elsewhere_has_its_own_line() {
+    // `radius_m` is a field of [base] but not of [fill].
+    let t = edit("count", "count = 100\nradius_m = 0.01");
+    let e = fail(&t, &[]);
+    assert_eq!(e.line, Some(line_of(&t, "count") + 1), "{e}");
+    assert_eq!(e.field, "fill.radius_m", "{e}");
+}
+
+#[test]
+fn toml_syntax_error_gives_the_line() {
+    for (bad, needle) in [
+        ("diameter_m = = 0.004", "diameter_m"),
+        ("diameter_m = 0.004 0.005", "diameter_m"),
+        ("[materials.particle", "[materials.particle]"),
+        ("foo", "count"),
+    ] {
+        let t = match needle {
+            "diameter_m" => edit("diameter_m", bad),
+            "[materials.particle]" => GOOD.replace("[materials.particle]", bad),
+            _ => edit("count", &format!("count = 100\n{bad}")),
+        };
+        let e = fail(&t, &[]);
+        assert_eq!(e.field, "(syntax)", "{e}");
+        let want = line_of(&t, bad);
+        assert_eq!(e.line, Some(want), "{bad}: {e}");
+        assert!(
+            e.to_string().starts_with(&format!("t.toml:{want}: ")),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn toml_syntax_error_at_line_start_gives_the_line() {
+    // A duplicate table header: the error span starts at the `[`.
+    let t = GOOD.to_string() + "[materials.particle]\n";
+    let e = fail(&t, &[]);
+    assert_eq!(e.field, "(syntax)", "{e}");
+    assert_eq!(e.line, Some(t.lines().count()), "{e}");
+}
+
+// ---------------------------------------------------------------------------------------
+// --set
+
+#[test]
+fn set_sliding_friction_changes_the_pair() {
+    let (_, p0) = ok(GOOD, &[]);
+    let (sc, p) = ok(GOOD, &["materials.particle.sliding_friction=1.0"]);
+    let (a, w) = (mat(&p, "particle"), mat(&p, "wall"));
+    assert_eq!(p0.pair(a, a).mu_s, 0.35);
+    assert_eq!(p.pair(a, a).mu_s, 1.0);
+    // Mixed pairs take the mean (src/scene.rs PairParams); the wall pair is untouched.
+    assert!((p.pair(a, w).mu_s - 0.675).abs() < 1e-12);
+    assert_eq!(p.pair(a, w).mu_s, p.pair(w, a).mu_s);
+    assert_eq!(p.pair(w, w).mu_s, 0.35);
+    assert_eq!(sc.materials["particle"].sliding_friction, 1.0);
+    // A set of a field absent from the file creates it.
+    let (_, p) = ok(GOOD, &["materials.wall.sliding_friction=0.55"]);
+    assert_eq!(p.pair(mat(&p, "wall"), mat(&p, "wall")).mu_s, 0.55);
+}
+
+#[test]
+fn set_indexes_arrays() {
+    let (sc, p) = ok(
+        GOOD,
+        &["stages.0.max_time_s=0.5", "stages.2.name=\"after\""],
+    );
+    match &p.stages[0] {
+        Stage::Settle { max_time_s, .. } => assert_eq!(*max_time_s, 0.5),
+        s => panic!("{s:?}"),
+    }
+    // The others are untouched.
+    match &p.stages[2] {
+        Stage::Settle {
+            max_time_s, name, ..
+        } => {
+            assert_eq!(*max_time_s, 2.0);
+            assert_eq!(name, "after");
+        }
+        s => panic!("{s:?}"),
+    }
+    match &sc.stages[0] {
+        Stage::Settle { max_time_s, .. } => assert_eq!(*max_time_s, 0.5),
+        s => panic!("{s:?}"),
+    }
+    // Later sets win.
+    let (_, p) = ok(GOOD, &["simulation.seed=5", "simulation.seed=7"]);
+    assert_eq!(p.seed, 7);
+    // A string value without quotes is taken as a string.
+    let (_, p) = ok(GOOD, &["name=plain"]);
+    assert_eq!(p.name, "plain");
+}
+
+#[test]
+fn bad_set_path_is_an_error() {
+    for s in [
+        "stages.9.x=1",
+        "stages.x.kind=1",
+        "name.x=1",
+        "no_equals_sign",
+        "a..b=1",
+    ] {
+        let e = fail(GOOD, &[s]);
+        assert_eq!(e.line, None, "{s}: {e}");
+        assert!(!e.message.is_empty());
+    }
+    let e = fail(GOOD, &["stages.9.x=1"]);
+    assert!(e.field.contains("stages.9.x"), "{e}");
+    assert!(e.message.contains('9') && e.message.contains('3'), "{e}");
+    // A set path that lands on an unknown field is caught by the schema.
+    let e = fail(GOOD, &["materials.particle.poisson=0.3"]);
+    assert!(e.message.contains("poisson"), "{e}");
+}
+
+#[test]
+fn set_of_an_invalid_value_names_the_field_and_no_line() {
+    let e = fail(GOOD, &["materials.particle.poisson_ratio=0.7"]);
+    assert_field(
+        &e,
+        "materials.particle.poisson_ratio",
+        None,
+        &["0.7", "[0, 0.5)"],
+    );
+    // Also when the file does not give the field at all.
+    let e = fail(GOOD, &["materials.wall.restitution=2"]);
+    assert_field(&e, "materials.wall.restitution", None, &["[0, 1]"]);
+}
+
+// ---------------------------------------------------------------------------------------
+// Derived constants (SPEC 1 and 2)
+
+#[test]
+fn pair_moduli_of_table_1() {
+    let (_, p) = ok(GOOD, &[]);
+    let (e, nu) = (1e8, 0.25);
+    for (a, b) in [
+        ("particle", "particle"),
+        ("particle", "wall"),
+        ("wall", "wall"),
+    ] {
+        let pp = p.pair(mat(&p, a), mat(&p, b));
+        let e_star = e / (2.0 * (1.0 - nu * nu));
+        let g_star = e / (4.0 * (2.0 - nu) * (1.0 + nu));
+        assert!(
+            rel(pp.e_star, e_star) < 1e-12,
+            "{a}-{b}: E* {} vs {e_star}",
+            pp.e_star
+        );
+        assert!(
+            rel(pp.g_star, g_star) < 1e-12,
+            "{a}-{b}: G* {} vs {g_star}",
+            pp.g_star
+        );
+    }
+    // Shear modulus and Rayleigh time (SPEC 1.5), by hand.
+    let m = &p.materials[mat(&p, "particle")];
+    let g = e / (2.0 * (1.0 + nu));
+    assert!(rel(m.shear_modulus_pa, g) < 1e-12);
+    let tr = PI * 0.002 * (1137.0 / g).sqrt() / (0.1631 * nu + 0.8766);
+    assert!(
+        rel(p.rayleigh_time_s, tr) < 1e-12,
+        "{} vs {tr}",
+        p.rayleigh_time_s
+    );
+}
+
+#[test]
+fn pair_moduli_of_unlike_materials() {
+    // A soft particle on a stiff wall: E* and G* from the two-sided formulas.
+    let t = GOOD.replace(
+        "[materials.wall]\npoisson_ratio = 0.25",
+        "[materials.wall]\npoisson_ratio = 0.3\nyoungs_modulus_pa = 7e10",
+    );
+    let (_, p) = ok(&t, &[]);
+    let pp = p.pair(mat(&p, "particle"), mat(&p, "wall"));
+    let (e1, n1, e2, n2) = (1e8, 0.25, 7e10, 0.3);
+    let e_star = 1.0 / ((1.0 - n1 * n1) / e1 + (1.0 - n2 * n2) / e2);
+    let g_star = 1.0 / (2.0 * (2.0 - n1) * (1.0 + n1) / e1 + 2.0 * (2.0 - n2) * (1.0 + n2) / e2);
+    assert!(rel(pp.e_star, e_star) < 1e-12);
+    assert!(rel(pp.g_star, g_star) < 1e-12);
+}
+
+#[test]
+fn beta_of_restitution() {
+    assert_eq!(scene::beta_of(0.0), -1.0);
+    assert_eq!(scene::beta_of(1.0), 0.0);
+    let l = 0.3f64.ln();
+    let want = l / (l * l + PI * PI).sqrt();
+    assert!(rel(scene::beta_of(0.3), want) < 1e-12);
+    assert!(want < -0.35 && want > -0.37); // about -0.358
+                                           // Through the resolved pair, for both materials at e.
+    for (e, want) in [(0.0, -1.0), (1.0, 0.0), (0.3, want)] {
+        let t = GOOD
+            .replace("restitution = 0.3", &format!("restitution = {e:?}"))
+            .replace(
+                "[materials.wall]\n",
+                &format!("[materials.wall]\nrestitution = {e:?}\n"),
+            );
+        let (_, p) = ok(&t, &[]);
+        let b = p.pair(mat(&p, "particle"), mat(&p, "wall")).beta;
+        assert!((b - want).abs() < 1e-12, "e = {e}: beta = {b}, want {want}");
+    }
+}
+
+#[test]
+fn column_height_gives_the_count() {
+    // Cylinder radius from the base (0.02 m), d = 4 mm: 0.6 pi R^2 H / V_p.
+    for (h, r) in [(0.07, 0.02), (0.05, 0.02), (0.07, 0.035)] {
+        let t = edit("count", &format!("column_height_m = {h:?}"))
+            .replace("radius_m = 0.02", &format!("radius_m = {r:?}"));
+        let (_, p) = ok(&t, &[]);
+        let vp = PI / 6.0 * 0.004f64.powi(3);
+        let want = (0.6 * PI * r * r * h / vp).round() as usize;
+        assert_eq!(p.fill.as_ref().unwrap().count, want, "H = {h}, R = {r}");
+    }
+    // The default heap's 1,500 particles stand about 0.067 m: 0.07 m gives about 1,575.
+    let (_, p) = ok(&edit("count", "column_height_m = 0.07"), &[]);
+    assert_eq!(p.fill.as_ref().unwrap().count, 1575);
+    // A non-positive height is rejected with its field.
+    let t = edit("count", "column_height_m = 0.0");
+    let e = fail(&t, &[]);
+    assert_field(
+        &e,
+        "fill.column_height_m",
+        Some(line_of(&t, "column_height_m")),
+        &["positive"],
+    );
+}
+
+#[test]
+fn set_with_spaces_around_the_equals_sign_reports_no_line() {
+    // apply_set trims the path, so the value is applied; the error must still say so.
+    let e = fail(GOOD, &["materials.particle.poisson_ratio = 0.7"]);
+    assert_eq!(e.field, "materials.particle.poisson_ratio", "{e}");
+    assert_eq!(e.line, None, "{e}");
+}
