@@ -132,9 +132,10 @@ fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
     let root = scene::shipped("");
     let cases = vec![
         bench::bench_case(
-            "paper-default (1,500, dense column)",
+            "paper-default (1,500, settled column)",
             &root.join("scenes/paper-default.toml"),
-            &["fill.packing=\"lattice\"".into()],
+            &[],
+            Some(&root.join("scenes/bench/paper-default-settled.json")),
             200,
             a.steps,
             a.repeats,
@@ -143,6 +144,7 @@ fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
             "box-20k (20,000, settling)",
             &root.join("scenes/bench/box-20k.toml"),
             &[],
+            None,
             50,
             (a.steps / 10).max(20),
             a.repeats,

@@ -1,8 +1,9 @@
 //! `repose bench`: particle-steps per second, median of repeats. A benchmark, not a test.
 //!
-//! Cases: the paper-default heap (its scene, filled as a dense lattice so that every repeat
-//! starts from a column with contacts, the costliest phase of the run), and a
-//! 20,000-particle packing settling in a box (scenes/bench/box-20k.toml).
+//! Cases: the paper-default heap from its settled column (scenes/bench/paper-default-settled.json,
+//! the fill stage's checkpoint of `repose run scenes/paper-default.toml`, about 4 contacts
+//! per particle: the costliest phase of the run), and a 20,000-particle packing settling in
+//! a box from a lattice (scenes/bench/box-20k.toml).
 
 use std::path::Path;
 use std::time::Instant;
@@ -31,16 +32,21 @@ pub fn bench_case(
     case: &str,
     scene_file: &Path,
     sets: &[String],
+    start: Option<&Path>,
     warmup: u64,
     steps: u64,
     repeats: usize,
 ) -> anyhow::Result<BenchCase> {
     let (_, params) = scene::load(scene_file, sets)?;
+    let start = start.map(crate::output::Checkpoint::load).transpose()?;
     let mut rates = Vec::new();
     let mut n = 0;
     let mut cpp = 0.0;
     for _ in 0..repeats.max(1) {
         let mut s = Solver::new(params.clone()).map_err(|e| anyhow::anyhow!(e))?;
+        if let Some(c) = &start {
+            c.restore_into(&mut s)?;
+        }
         for _ in 0..warmup {
             s.step()?;
         }

@@ -200,7 +200,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             );
         }
         stages.push(summary);
-        if s.params.output.checkpoints {
+        if s.params.output.checkpoints && kind != "release" {
             output::write_json(
                 &out.join(format!("checkpoint_{name}.json")),
                 &Checkpoint::of(&s, &name),

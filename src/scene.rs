@@ -673,6 +673,8 @@ pub struct PairParams {
     pub k_heat: f64,
     /// a_real / a_sim = (E*_sim / E*_real)^(1/3).
     pub area_correction: f64,
+    /// sqrt(S_t / S_n) = sqrt(4 G* / E*): gamma_t / gamma_n.
+    pub shear_damping_ratio: f64,
 }
 
 impl PairParams {
@@ -702,6 +704,7 @@ impl PairParams {
                 0.0
             },
             area_correction: (e_star / e_star_real).cbrt(),
+            shear_damping_ratio: (4.0 * g_star / e_star).sqrt(),
         }
     }
 }

@@ -269,7 +269,9 @@ fn run_tiny_heap_writes_a_complete_result() {
             p.display()
         );
     }
-    for s in ["fill", "release", "run_off"] {
+    // The instant `release` stage writes no checkpoint (it would repeat the fill's).
+    assert!(!h.dir.join("checkpoint_release.json").exists());
+    for s in ["fill", "run_off"] {
         let c = read_json(&h.dir.join(format!("checkpoint_{s}.json")));
         assert_eq!(c["stage"], s);
         assert!(c["particles"].is_array());

@@ -644,3 +644,30 @@ fn fallen_particles_are_removed_and_counted() {
     let zmin = s.params.removal_z_m.unwrap();
     assert!(s.particles.iter().all(|p| p.pos.z >= zmin));
 }
+
+/// A checkpoint restored into a fresh solver continues bit for bit like the original run
+/// (JSON keeps every f64 exactly; histories are matched by id).
+#[test]
+fn checkpoint_restore_continues_bit_for_bit() {
+    use repose::output::Checkpoint;
+    let sets = ["fill.count=300", "fill.packing=\"lattice\""];
+    let mut a = solver("scenes/paper-default.toml", &sets);
+    run(&mut a, 2_000, |_| false);
+    let json = serde_json::to_string(&Checkpoint::of(&a, "test")).unwrap();
+    let cp: Checkpoint = serde_json::from_str(&json).unwrap();
+    let mut b = solver("scenes/paper-default.toml", &sets);
+    cp.restore_into(&mut b).unwrap();
+    assert!(a.pair_contact_count() > 100);
+    assert_eq!(a.pair_contact_count(), b.pair_contact_count());
+    for _ in 0..2_000 {
+        a.step().unwrap();
+        b.step().unwrap();
+    }
+    let bits = |s: &Solver| -> Vec<u64> {
+        s.particles
+            .iter()
+            .flat_map(|p| [p.pos.x, p.pos.y, p.pos.z, p.vel.z, p.omega.x].map(f64::to_bits))
+            .collect()
+    };
+    assert!(bits(&a) == bits(&b), "restored run diverged");
+}

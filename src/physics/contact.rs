@@ -31,6 +31,8 @@ pub struct Side {
 #[derive(Clone, Copy, Debug, Default)]
 pub struct HertzForce {
     pub normal: DVec3,
+    /// F_n . n, N (negative: tensile, at the end of a damped contact).
+    pub normal_scalar: f64,
     pub tangential: DVec3,
     pub k_n: f64,
 }
@@ -68,16 +70,17 @@ pub fn hertz_mindlin(
     let k_n = (2.0 / 3.0) * s_n;
     const C: f64 = 1.825_741_858_350_553_7; // 2 sqrt(5/6)
     let gamma_n = -C * pp.beta * (s_n * g.m_star).sqrt();
-    let gamma_t = -C * pp.beta * (s_t * g.m_star).sqrt();
+    // gamma_t = -C beta sqrt(S_t m*) = gamma_n sqrt(S_t / S_n), the root taken once per pair.
+    let gamma_t = gamma_n * pp.shear_damping_ratio;
 
     let v_r = a.vel - b.vel;
     let vn = v_r.dot(g.n);
     let v_n = vn * g.n;
     let v_t = v_r - v_n - (a.lever * a.omega + b.lever * b.omega).cross(g.n);
 
-    let mut f_n = (k_n * g.delta - gamma_n * vn) * g.n;
-    if clamp_normal && f_n.dot(g.n) < 0.0 {
-        f_n = DVec3::ZERO;
+    let mut fn_scalar = k_n * g.delta - gamma_n * vn;
+    if clamp_normal && fn_scalar < 0.0 {
+        fn_scalar = 0.0;
     }
 
     // Coulomb limit as in LIGGGHTS `tangential history`: when the spring alone exceeds
@@ -88,7 +91,7 @@ pub fn hertz_mindlin(
     // and loses 3% of the gross-sliding impulse (tests/physics.rs, oblique impact).
     *xi = rotate_onto_plane(*xi, g.n) + v_t * dt;
     // No friction without compression: the limit takes the repulsive part of F_n only.
-    let f_max = pp.mu_s * f_n.dot(g.n).max(0.0);
+    let f_max = pp.mu_s * fn_scalar.max(0.0);
     let spring = -s_t * *xi;
     let spring_len = spring.length();
     let f_t = if spring_len > f_max {
@@ -105,7 +108,8 @@ pub fn hertz_mindlin(
         }
     };
     HertzForce {
-        normal: f_n,
+        normal: fn_scalar * g.n,
+        normal_scalar: fn_scalar,
         tangential: f_t,
         k_n,
     }

@@ -213,6 +213,64 @@ impl Solver {
         Ok(s)
     }
 
+    /// Continue from a saved state (a checkpoint's fields): particles, clock, walls and
+    /// contact histories. Pairs are matched by id; unknown pairs start fresh.
+    #[allow(clippy::too_many_arguments)]
+    pub fn restore(
+        &mut self,
+        particles: Vec<Particle>,
+        time_s: f64,
+        steps: u64,
+        removed: usize,
+        wall_active: Vec<bool>,
+        lift_start_s: Option<f64>,
+        pairs: &[(u32, u32, Contact)],
+        wall_contacts: Vec<Vec<Contact>>,
+        loads: Option<Vec<Load>>,
+    ) -> Result<(), String> {
+        if wall_active.len() != self.params.walls.len() {
+            return Err(format!(
+                "the checkpoint has {} walls, the scene {}",
+                wall_active.len(),
+                self.params.walls.len()
+            ));
+        }
+        if !particles.windows(2).all(|w| w[0].id < w[1].id) {
+            return Err("checkpoint particles are not in id order".into());
+        }
+        let n = particles.len();
+        self.particles = particles;
+        self.time_s = time_s;
+        self.steps = steps;
+        self.removed = removed;
+        self.wall_active = wall_active;
+        self.lift_start_s = lift_start_s;
+        self.wall_contacts = if wall_contacts.len() == n {
+            wall_contacts
+        } else {
+            vec![Vec::new(); n]
+        };
+        self.next_wall_contacts = vec![Vec::new(); n];
+        self.loads = vec![Load::default(); n];
+        self.nb = neighbours::Neighbours::new(self.nb.skin);
+        self.update_neighbours();
+        let map: std::collections::HashMap<(u32, u32), Contact> =
+            pairs.iter().map(|&(a, b, c)| ((a, b), c)).collect();
+        for s in 0..self.nb.hist.len() {
+            let a = self.particles[self.nb.owner[s] as usize].id;
+            let b = self.particles[self.nb.partner[s] as usize].id;
+            if let Some(c) = map.get(&(a, b)) {
+                self.nb.hist[s] = *c;
+                self.nb.touching[s] = true;
+            }
+        }
+        match loads {
+            Some(l) if l.len() == n => self.loads = l,
+            _ => self.compute_loads(false),
+        }
+        Ok(())
+    }
+
     /// Release the cylinder: remove it at once, or start lifting it.
     pub fn release_cylinder(&mut self) {
         if let Some(c) = self.params.cylinder_wall {
@@ -243,7 +301,7 @@ impl Solver {
         self.particles
             .par_iter_mut()
             .zip(self.loads.par_iter())
-            .with_min_len(256)
+            .with_min_len(512)
             .for_each(|(p, l)| {
                 if p.fixed {
                     return;
@@ -261,7 +319,7 @@ impl Solver {
         self.particles
             .par_iter_mut()
             .zip(self.loads.par_iter())
-            .with_min_len(256)
+            .with_min_len(512)
             .for_each(|(p, l)| {
                 if heat {
                     p.temp += dt * l.heat_w / (cp[p.material as usize] * p.mass);
@@ -312,7 +370,7 @@ impl Solver {
                 .zip(nb.touching.par_iter_mut())
                 .zip(nb.out.par_iter_mut())
                 .zip(nb.owner.par_iter().zip(nb.partner.par_iter()))
-                .with_min_len(128)
+                .with_min_len(1024)
                 .for_each(|(((h, touching), out), (&a, &b))| {
                     let pa = &parts[a as usize];
                     let pb = &parts[b as usize];
@@ -344,7 +402,7 @@ impl Solver {
             .par_iter_mut()
             .zip(self.next_wall_contacts.par_iter_mut())
             .enumerate()
-            .with_min_len(64)
+            .with_min_len(512)
             .for_each(|(i, (load, next_w))| {
                 let p = &parts[i];
                 let mut acc = Load {
@@ -553,7 +611,7 @@ pub fn pair(
         lever: b.radius,
     };
     let f = contact::hertz_mindlin(&geom, &sa, &sb, pp, &mut xi, dt, params.clamp_normal);
-    let fn_mag = f.normal.length();
+    let fn_mag = f.normal_scalar.abs();
     let mut torque_a = contact::tangential_torque(n, a.radius, f.tangential);
     let mut torque_b = contact::tangential_torque(n, b.radius, f.tangential);
     if params.rolling {
@@ -628,7 +686,7 @@ pub fn wall_pair(
         lever: 0.0,
     };
     let f = contact::hertz_mindlin(&geom, &sa, &sb, pp, &mut xi, dt, params.clamp_normal);
-    let fn_mag = f.normal.length();
+    let fn_mag = f.normal_scalar.abs();
     let mut torque_a = contact::tangential_torque(hit.n, p.radius, f.tangential);
     if params.rolling {
         let i_r = p.inertia + p.mass * p.radius * p.radius;

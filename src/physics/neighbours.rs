@@ -65,7 +65,7 @@ impl Neighbours {
         let grid = &self.grid;
         let lists: Vec<Vec<u32>> = (0..n)
             .into_par_iter()
-            .with_min_len(64)
+            .with_min_len(256)
             .map(|i| {
                 let p = &parts[i];
                 let mut v = Vec::new();
