@@ -36,6 +36,21 @@ fn repose(args: &[&str]) -> Output {
         .expect("cannot start the repose binary")
 }
 
+/// `repose run SCENE --out OUT --quiet --threads 1 EXTRA...`
+fn run_quiet(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "run",
+        scene.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--threads",
+        "1",
+    ];
+    args.extend_from_slice(extra);
+    repose(&args)
+}
+
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
@@ -167,15 +182,7 @@ fn tiny_heap() -> &'static HeapRun {
         let dir = temp_dir("heap");
         let scene = write(&dir, "tiny-heap.toml", TINY_HEAP);
         let out_dir = dir.join("out");
-        let out = repose(&[
-            "run",
-            scene.to_str().unwrap(),
-            "--out",
-            out_dir.to_str().unwrap(),
-            "--quiet",
-            "--threads",
-            "1",
-        ]);
+        let out = run_quiet(&scene, &out_dir, &[]);
         HeapRun { dir: out_dir, out }
     })
 }
@@ -338,15 +345,7 @@ fn trace_has_the_columns_and_only_the_chosen_particles() {
         )),
     );
     let out = dir.join("out");
-    let o = repose(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-        "--threads",
-        "1",
-    ]);
+    let o = run_quiet(&scene, &out, &[]);
     assert!(o.status.success(), "{}", show(&o));
     let csv = std::fs::read_to_string(out.join("trace.csv")).expect("trace.csv");
     let mut lines = csv.lines();
@@ -499,15 +498,7 @@ duration_s = 0.001
 "#,
     );
     let out = dir.join("out");
-    let o = repose(&[
-        "run",
-        scene.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-        "--threads",
-        "1",
-    ]);
+    let o = run_quiet(&scene, &out, &[]);
     assert_eq!(o.status.code(), Some(1), "{}", show(&o));
     let err = text(&o.stderr);
     assert!(err.contains("Error:"), "{err}");

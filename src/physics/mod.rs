@@ -598,8 +598,6 @@ pub fn pair(
         r_star,
         m_star,
     };
-    let mut xi = prev.map_or(DVec3::ZERO, |c| c.xi);
-    let mut mk = prev.map_or(DVec3::ZERO, |c| c.mk);
     let sa = Side {
         vel: a.vel,
         omega: a.omega,
@@ -610,21 +608,10 @@ pub fn pair(
         omega: b.omega,
         lever: b.radius,
     };
-    let f = contact::hertz_mindlin(&geom, &sa, &sb, pp, &mut xi, dt, params.clamp_normal);
-    let fn_mag = f.normal_scalar.abs();
-    let mut torque_a = contact::tangential_torque(n, a.radius, f.tangential);
-    let mut torque_b = contact::tangential_torque(n, b.radius, f.tangential);
-    if params.rolling {
-        let ia = a.inertia + a.mass * a.radius * a.radius;
-        let ib = b.inertia + b.mass * b.radius * b.radius;
-        let i_r = ia * ib / (ia + ib);
-        let m = rolling::epsd(
-            n, f.k_n, fn_mag, r_star, i_r, a.omega, b.omega, pp, &mut mk, dt,
-        );
-        torque_a += m;
-        torque_b -= m;
-    }
-    let heat_a = if params.heat {
+    let ia = a.inertia + a.mass * a.radius * a.radius;
+    let ib = b.inertia + b.mass * b.radius * b.radius;
+    let (mut out, hist) = mechanics(params, pp, &geom, &sa, &sb, ia * ib / (ia + ib), prev, dt);
+    if params.heat {
         let h = heat::conductance(
             pp,
             params.heat_area,
@@ -632,23 +619,62 @@ pub fn pair(
             delta,
             heat::lens_radius2(a.radius, b.radius, dist),
         );
-        h * (b.temp - a.temp)
-    } else {
-        0.0
-    };
+        out.heat_a = h * (b.temp - a.temp);
+    }
+    out.overlap_ratio = delta / a.radius.min(b.radius);
+    (out, hist)
+}
+
+/// The mechanical part of a contact, shared by particle pairs and walls: Hertz-Mindlin,
+/// the tangential torques on both sides, EPSD rolling (rolling inertia `i_r`), and the
+/// updated history (`partner` left 0 for the caller).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn mechanics(
+    params: &SimParams,
+    pp: &crate::scene::PairParams,
+    geom: &Geometry,
+    sa: &Side,
+    sb: &Side,
+    i_r: f64,
+    prev: Option<&Contact>,
+    dt: f64,
+) -> (PairOut, Contact) {
+    let mut xi = prev.map_or(DVec3::ZERO, |c| c.xi);
+    let mut mk = prev.map_or(DVec3::ZERO, |c| c.mk);
+    let f = contact::hertz_mindlin(geom, sa, sb, pp, &mut xi, dt, params.clamp_normal);
+    let fn_mag = f.normal_scalar.abs();
+    let mut torque_a = contact::tangential_torque(geom.n, sa.lever, f.tangential);
+    let mut torque_b = contact::tangential_torque(geom.n, sb.lever, f.tangential);
+    if params.rolling {
+        let m = rolling::epsd(
+            geom.n,
+            f.k_n,
+            fn_mag,
+            geom.r_star,
+            i_r,
+            sa.omega,
+            sb.omega,
+            pp,
+            &mut mk,
+            dt,
+        );
+        torque_a += m;
+        torque_b -= m;
+    }
     (
         PairOut {
             force_a: f.normal + f.tangential,
             torque_a,
             torque_b,
-            heat_a,
-            overlap_ratio: delta / a.radius.min(b.radius),
+            heat_a: 0.0,
+            overlap_ratio: 0.0,
         },
         Contact {
             partner: 0,
             xi,
             mk,
-            overlap_m: delta,
+            overlap_m: geom.delta,
             normal_n: fn_mag,
             tangential_n: f.tangential.length(),
         },
@@ -673,8 +699,6 @@ pub fn wall_pair(
         r_star: p.radius,
         m_star: p.mass,
     };
-    let mut xi = prev.map_or(DVec3::ZERO, |c| c.xi);
-    let mut mk = prev.map_or(DVec3::ZERO, |c| c.mk);
     let sa = Side {
         vel: p.vel,
         omega: p.omega,
@@ -685,46 +709,14 @@ pub fn wall_pair(
         omega: DVec3::ZERO,
         lever: 0.0,
     };
-    let f = contact::hertz_mindlin(&geom, &sa, &sb, pp, &mut xi, dt, params.clamp_normal);
-    let fn_mag = f.normal_scalar.abs();
-    let mut torque_a = contact::tangential_torque(hit.n, p.radius, f.tangential);
-    if params.rolling {
-        let i_r = p.inertia + p.mass * p.radius * p.radius;
-        torque_a += rolling::epsd(
-            hit.n,
-            f.k_n,
-            fn_mag,
-            p.radius,
-            i_r,
-            p.omega,
-            DVec3::ZERO,
-            pp,
-            &mut mk,
-            dt,
-        );
+    let i_r = p.inertia + p.mass * p.radius * p.radius;
+    let (mut out, mut hist) = mechanics(params, pp, &geom, &sa, &sb, i_r, prev, dt);
+    hist.partner = w as u32;
+    if let (true, Some(tw)) = (params.heat, wall.temperature_k) {
+        let lens2 = 2.0 * p.radius * hit.delta - hit.delta * hit.delta;
+        out.heat_a =
+            heat::conductance(pp, params.heat_area, p.radius, hit.delta, lens2) * (tw - p.temp);
     }
-    let heat_a = match (params.heat, wall.temperature_k) {
-        (true, Some(tw)) => {
-            let lens2 = 2.0 * p.radius * hit.delta - hit.delta * hit.delta;
-            heat::conductance(pp, params.heat_area, p.radius, hit.delta, lens2) * (tw - p.temp)
-        }
-        _ => 0.0,
-    };
-    (
-        PairOut {
-            force_a: f.normal + f.tangential,
-            torque_a,
-            torque_b: DVec3::ZERO,
-            heat_a,
-            overlap_ratio: hit.delta / p.radius,
-        },
-        Contact {
-            partner: w as u32,
-            xi,
-            mk,
-            overlap_m: hit.delta,
-            normal_n: fn_mag,
-            tangential_n: f.tangential.length(),
-        },
-    )
+    out.overlap_ratio = hit.delta / p.radius;
+    (out, hist)
 }
