@@ -23,6 +23,7 @@ pub fn main(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Check(a)) => check_cmd(a),
         Some(Command::Measure(a)) => measure_cmd(a),
         Some(Command::Bench(a)) => bench_cmd(a),
+        Some(Command::Info) => info_cmd(),
     }
 }
 
@@ -44,9 +45,10 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
         .out
         .unwrap_or_else(|| run::default_out_dir(&a.scene.scene));
     eprintln!(
-        "repose: {} -> {} (backend cpu, {} threads, dt = {:.3e} s = {:.3} T_R)",
+        "repose: {} -> {} (backend {:?}, {} threads, dt = {:.3e} s = {:.3} T_R)",
         a.scene.scene.display(),
         out_dir.display(),
+        a.backend,
         rayon::current_num_threads(),
         params.dt_s,
         params.dt_s / params.rayleigh_time_s
@@ -57,9 +59,10 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
         &run::RunOptions {
             out_dir: out_dir.clone(),
             progress: !a.quiet,
+            backend: a.backend.into(),
         },
     )?;
-    println!("scene            {}", r.scene_name);
+    println!("scene            {} (backend {})", r.scene_name, r.backend);
     match (r.angle_deg, r.angle_spread_deg) {
         (Some(m), Some(s)) => println!(
             "angle of repose  {m:.2} +- {s:.2} deg (equal-area, {} azimuths, pixel {} mm)",
@@ -156,5 +159,40 @@ fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
     }
     output::write_json(&a.out, &cases)?;
     println!("written {}", a.out.display());
+    Ok(())
+}
+
+fn info_cmd() -> anyhow::Result<()> {
+    let ctx = crate::gpu::GpuContext::new()?;
+    let l = &ctx.limits;
+    println!("adapter    {}", ctx.describe());
+    println!(
+        "max_storage_buffer_binding_size     {}",
+        l.max_storage_buffer_binding_size
+    );
+    println!("max_buffer_size                     {}", l.max_buffer_size);
+    println!(
+        "max_storage_buffers_per_shader_stage {}",
+        l.max_storage_buffers_per_shader_stage
+    );
+    println!(
+        "max_compute_workgroups_per_dimension {}",
+        l.max_compute_workgroups_per_dimension
+    );
+    println!(
+        "max_compute_invocations_per_workgroup {}",
+        l.max_compute_invocations_per_workgroup
+    );
+    println!(
+        "max_compute_workgroup_storage_size  {}",
+        l.max_compute_workgroup_storage_size
+    );
+    let k =
+        crate::gpu::layout::K_SLOTS as u64 * std::mem::size_of::<crate::gpu::layout::Slot>() as u64;
+    println!(
+        "particles that fit the contact slots ({} per particle): {}",
+        crate::gpu::layout::K_SLOTS,
+        l.max_storage_buffer_binding_size / k
+    );
     Ok(())
 }

@@ -24,12 +24,28 @@ pub enum Command {
     Measure(MeasureArgs),
     /// Particle-steps per second on the paper-default heap and a 20,000-particle box.
     Bench(BenchArgs),
+    /// The GPU adapter, its backend and the limits that matter.
+    Info,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Backend {
     /// The rayon/f64 reference solver.
     Cpu,
+    /// The wgpu/WGSL solver (Vulkan; lavapipe on machines without a GPU).
+    Gpu,
+    /// The GPU when an adapter exists, else the CPU (with a note).
+    Auto,
+}
+
+impl From<Backend> for crate::run::Backend {
+    fn from(b: Backend) -> Self {
+        match b {
+            Backend::Cpu => crate::run::Backend::Cpu,
+            Backend::Gpu => crate::run::Backend::Gpu,
+            Backend::Auto => crate::run::Backend::Auto,
+        }
+    }
 }
 
 #[derive(Args, Debug)]

@@ -7,8 +7,10 @@
 pub mod app;
 pub mod bench;
 pub mod cli;
+pub mod gpu;
 pub mod measure;
 pub mod output;
 pub mod physics;
 pub mod run;
 pub mod scene;
+pub mod sim;

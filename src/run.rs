@@ -8,14 +8,17 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
+use crate::gpu::{GpuContext, GpuSolver};
 use crate::measure::{self, HeapMeasurement};
-use crate::output::{self, trace::Trace, Checkpoint};
+use crate::output::{self, trace::Trace};
 use crate::physics::Solver;
 use crate::scene::{Scene, SimParams, Stage, WallKind};
+use crate::sim::Dem;
 
 /// How to run.
 pub struct RunOptions {
     pub out_dir: PathBuf,
+    pub backend: Backend,
     /// Draw a progress bar on stderr (hidden when stderr is not a terminal).
     pub progress: bool,
 }
@@ -71,25 +74,55 @@ pub struct RunResult {
     pub scene: Scene,
 }
 
+/// Which solver runs the scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    Cpu,
+    Gpu,
+    /// The GPU when an adapter exists, else the CPU (with a note on stderr).
+    Auto,
+}
+
+/// Make the solver for a backend.
+pub fn make_solver(params: SimParams, backend: Backend) -> anyhow::Result<Box<dyn Dem>> {
+    let cpu = |p| -> anyhow::Result<Box<dyn Dem>> {
+        Ok(Box::new(
+            Solver::new(p).map_err(|e| anyhow::anyhow!("fill: {e}"))?,
+        ))
+    };
+    match backend {
+        Backend::Cpu => cpu(params),
+        Backend::Gpu => Ok(Box::new(GpuSolver::new(GpuContext::new()?, params)?)),
+        Backend::Auto => match GpuContext::new() {
+            Ok(ctx) => Ok(Box::new(GpuSolver::new(ctx, params)?)),
+            Err(e) => {
+                eprintln!("note: {e:#}; running on the CPU");
+                cpu(params)
+            }
+        },
+    }
+}
+
 /// Run every stage, measure, write the outputs into `opts.out_dir`.
 pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Result<RunResult> {
     std::fs::create_dir_all(&opts.out_dir)
         .with_context(|| format!("cannot create {}", opts.out_dir.display()))?;
     let wall = Instant::now();
-    let mut s = Solver::new(params).map_err(|e| anyhow::anyhow!("fill: {e}"))?;
-    let n0 = s.particles.len();
+    let mut s = make_solver(params, opts.backend)?;
+    let n0 = s.particle_count();
     let out = &opts.out_dir;
-    let mut trace = if s.params.output.trace_every_steps > 0 {
+    let trace_every = s.params().output.trace_every_steps;
+    let mut trace = if trace_every > 0 {
         Some(Trace::create(
             &out.join("trace.csv"),
-            s.params.output.trace_particles.clone(),
-            s.params.output.trace_contacts,
+            s.params().output.trace_particles.clone(),
+            s.params().output.trace_contacts,
         )?)
     } else {
         None
     };
     if let Some(t) = trace.as_mut() {
-        t.record(&s)?;
+        t.record(&s.checkpoint("trace")?)?;
     }
     let pb = if opts.progress {
         let pb = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr_with_hz(4));
@@ -98,32 +131,44 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     } else {
         ProgressBar::hidden()
     };
+    let dt = s.params().dt_s;
+    // Steps between stillness checks and progress updates: 0.1 ms of simulated time.
+    let check_every = ((1e-4 / dt).round() as u64).max(1);
     let mut particle_steps: f64 = 0.0;
     let mut stepping_s = 0.0;
     let mut stages = Vec::new();
-    let stage_list = s.params.stages.clone();
+    let stage_list = s.params().stages.clone();
     let mut result: anyhow::Result<()> = Ok(());
     'stages: for stage in &stage_list {
-        let start = s.time_s;
-        let steps0 = s.steps;
+        let start = s.time_s();
+        let steps0 = s.steps();
+        let t0 = Instant::now();
+        let mut last = Instant::now();
         let (name, kind, ended_by) = match stage {
             Stage::Release => {
                 s.release_cylinder();
                 ("release".to_string(), "release", "instant".to_string())
             }
             Stage::Run { name, duration_s } => {
-                let n = (duration_s / s.params.dt_s).round() as u64;
-                let t0 = Instant::now();
-                let mut last = Instant::now();
-                for _ in 0..n {
-                    particle_steps += s.particles.len() as f64;
-                    if let Err(e) = s.step() {
-                        result = Err(e.into());
+                let total = (duration_s / dt).round() as u64;
+                while s.steps() - steps0 < total {
+                    let left = total - (s.steps() - steps0);
+                    let chunk = next_chunk(s.steps(), left.min(check_every), trace_every);
+                    particle_steps += (s.particle_count() as u64 * chunk) as f64;
+                    if let Err(e) = s.advance(chunk) {
+                        result = Err(e);
                         break 'stages;
                     }
-                    after_step(&s, &mut trace, &pb, name, &mut last, t0, s.steps - steps0)?;
+                    after_chunk(
+                        s.as_ref(),
+                        &mut trace,
+                        &pb,
+                        name,
+                        &mut last,
+                        t0,
+                        s.steps() - steps0,
+                    )?;
                 }
-                stepping_s += t0.elapsed().as_secs_f64();
                 (name.clone(), "run", "duration".to_string())
             }
             Stage::Settle {
@@ -134,54 +179,71 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
                 ke_per_particle_j,
                 still_speed_m_s,
             } => {
-                let mean_mass = s.particles.iter().map(|p| p.mass).sum::<f64>()
-                    / s.particles.len().max(1) as f64;
+                let mean_mass = s
+                    .checkpoint("settle")?
+                    .particles
+                    .iter()
+                    .map(|p| p.mass)
+                    .sum::<f64>()
+                    / s.particle_count().max(1) as f64;
                 let threshold =
                     ke_per_particle_j.unwrap_or(0.5 * mean_mass * still_speed_m_s.powi(2));
-                let check_every = ((1e-4 / s.params.dt_s).round() as u64).max(1);
                 let mut still_since: Option<f64> = None;
-                let t0 = Instant::now();
-                let mut last = Instant::now();
-                let ended;
-                loop {
-                    particle_steps += s.particles.len() as f64;
-                    if let Err(e) = s.step() {
-                        result = Err(e.into());
+                let mut since_check = 0;
+                let cap_steps = (max_time_s / dt).ceil() as u64;
+                let ended = loop {
+                    let to_cap = cap_steps.saturating_sub(s.steps() - steps0).max(1);
+                    let chunk = next_chunk(
+                        s.steps(),
+                        (check_every - since_check).min(to_cap),
+                        trace_every,
+                    );
+                    particle_steps += (s.particle_count() as u64 * chunk) as f64;
+                    if let Err(e) = s.advance(chunk) {
+                        result = Err(e);
                         break 'stages;
                     }
-                    after_step(&s, &mut trace, &pb, name, &mut last, t0, s.steps - steps0)?;
-                    let elapsed = s.time_s - start;
-                    if (s.steps - steps0).is_multiple_of(check_every) {
-                        let ke = s.translational_kinetic_energy() / s.particles.len().max(1) as f64;
+                    since_check = (since_check + chunk) % check_every;
+                    after_chunk(
+                        s.as_ref(),
+                        &mut trace,
+                        &pb,
+                        name,
+                        &mut last,
+                        t0,
+                        s.steps() - steps0,
+                    )?;
+                    let elapsed = s.time_s() - start;
+                    if since_check == 0 {
+                        let ke =
+                            s.translational_kinetic_energy() / s.particle_count().max(1) as f64;
                         if ke < threshold {
-                            still_since.get_or_insert(s.time_s);
+                            still_since.get_or_insert(s.time_s());
                         } else {
                             still_since = None;
                         }
                         if elapsed >= *min_time_s
-                            && still_since.is_some_and(|t| s.time_s - t >= *hold_s)
+                            && still_since.is_some_and(|t| s.time_s() - t >= *hold_s)
                         {
-                            ended = "still";
-                            break;
+                            break "still";
                         }
                     }
-                    if elapsed >= *max_time_s {
-                        ended = "time_cap";
-                        break;
+                    if elapsed >= *max_time_s || s.steps() - steps0 >= cap_steps {
+                        break "time_cap";
                     }
-                }
-                stepping_s += t0.elapsed().as_secs_f64();
+                };
                 (name.clone(), "settle", ended.to_string())
             }
         };
+        stepping_s += t0.elapsed().as_secs_f64();
         let summary = StageSummary {
             name: name.clone(),
             kind: kind.to_string(),
             ended_by,
             start_s: start,
-            end_s: s.time_s,
-            steps: s.steps - steps0,
-            particles: s.particles.len(),
+            end_s: s.time_s(),
+            steps: s.steps() - steps0,
+            particles: s.particle_count(),
             kinetic_energy_j: s.kinetic_energy(),
         };
         pb.println(format!(
@@ -200,10 +262,10 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             );
         }
         stages.push(summary);
-        if s.params.output.checkpoints && kind != "release" {
+        if s.params().output.checkpoints && kind != "release" {
             output::write_json(
                 &out.join(format!("checkpoint_{name}.json")),
-                &Checkpoint::of(&s, &name),
+                &s.checkpoint(&name)?,
             )?;
         }
     }
@@ -215,15 +277,15 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         // The state just before the blow-up is kept for diagnosis.
         output::write_json(
             &out.join("checkpoint_failed.json"),
-            &Checkpoint::of(&s, "failed"),
+            &s.checkpoint("failed")?,
         )?;
         return Err(e);
     }
 
     // Measurement (SPEC section 3).
-    let (heap, sensitivity) = match measure_solver(&s)? {
+    let (heap, sensitivity) = match measure_spheres(s.params(), &s.spheres()?)? {
         Some((m, sils, coarse)) => {
-            if s.params.output.silhouettes {
+            if s.params().output.silhouettes {
                 for (a, sil) in m.azimuths.iter().zip(&sils) {
                     let path = out.join(format!("silhouette_az{:03.0}.png", a.azimuth_deg));
                     measure::write_png(&sil.image, &path)?;
@@ -235,10 +297,10 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         None => (None, None),
     };
     let wall_s = wall.elapsed().as_secs_f64();
-    let p = &s.params;
+    let p = s.params();
     let res = RunResult {
         scene_name: p.name.clone(),
-        backend: "cpu".into(),
+        backend: s.backend(),
         threads: rayon::current_num_threads(),
         angle_deg: heap.as_ref().map(|h| h.angle_deg),
         angle_spread_deg: heap.as_ref().map(|h| h.angle_spread_deg),
@@ -252,29 +314,31 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         pixel_mm: p.measure.pixel_mm,
         base_diameter_mm: base_disk(p).map(|(_, r)| 2e3 * r),
         particles_initial: n0,
-        particles_final: s.particles.len(),
-        particles_removed: s.removed,
-        steps: s.steps,
+        particles_final: s.particle_count(),
+        particles_removed: s.removed(),
+        steps: s.steps(),
         dt_s: p.dt_s,
         rayleigh_time_s: p.rayleigh_time_s,
         dt_over_rayleigh: p.dt_s / p.rayleigh_time_s,
         hertz_time_1m_s_s: s.hertz_time_s(1.0),
-        sim_time_s: s.time_s,
+        sim_time_s: s.time_s(),
         wall_s,
         particle_steps_per_s: if stepping_s > 0.0 {
             particle_steps / stepping_s
         } else {
             0.0
         },
-        max_overlap_ratio: s.max_overlap_ratio,
+        max_overlap_ratio: s.max_overlap_ratio(),
         kinetic_energy_j: s.kinetic_energy(),
         translational_kinetic_energy_j: s.translational_kinetic_energy(),
         normal_force_clamped: p.clamp_normal,
         rolling_resistance: p.rolling,
         heat: p.heat,
-        mean_temperature_k: p.heat.then(|| {
-            s.particles.iter().map(|q| q.temp).sum::<f64>() / s.particles.len().max(1) as f64
-        }),
+        mean_temperature_k: if p.heat {
+            Some(s.mean_temperature_k()?)
+        } else {
+            None
+        },
         stages,
         scene: scene.clone(),
     };
@@ -282,9 +346,17 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     Ok(res)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn after_step(
-    s: &Solver,
+/// Steps to the next stop: at most `limit`, and not past the next trace record.
+fn next_chunk(steps: u64, limit: u64, trace_every: u64) -> u64 {
+    let limit = limit.max(1);
+    if trace_every == 0 {
+        return limit;
+    }
+    limit.min(trace_every - steps % trace_every)
+}
+
+fn after_chunk(
+    s: &dyn Dem,
     trace: &mut Option<Trace>,
     pb: &ProgressBar,
     stage: &str,
@@ -292,20 +364,20 @@ fn after_step(
     t0: Instant,
     stage_steps: u64,
 ) -> anyhow::Result<()> {
-    let every = s.params.output.trace_every_steps;
+    let every = s.params().output.trace_every_steps;
     if let Some(t) = trace.as_mut() {
-        if every > 0 && s.steps.is_multiple_of(every) {
-            t.record(s)?;
+        if every > 0 && s.steps().is_multiple_of(every) {
+            t.record(&s.checkpoint("trace")?)?;
         }
     }
-    if s.steps.is_multiple_of(64) && last.elapsed().as_secs_f64() > 0.25 {
+    if last.elapsed().as_secs_f64() > 0.25 {
         *last = Instant::now();
         let rate = stage_steps as f64 / t0.elapsed().as_secs_f64().max(1e-9);
         pb.set_message(format!(
             "stage {stage} | t = {:.4} s | {:.0} steps/s | {} particles | KE {:.3e} J",
-            s.time_s,
+            s.time_s(),
             rate,
-            s.particles.len(),
+            s.particle_count(),
             s.kinetic_energy()
         ));
         pb.tick();
@@ -325,28 +397,23 @@ pub fn base_disk(p: &SimParams) -> Option<([f64; 3], f64)> {
 /// Measure the heap on the base at the scene's azimuths and pixel size, and at twice the
 /// pixel size (to report how far the pixel size still moves the angle).
 #[allow(clippy::type_complexity)]
-pub fn measure_solver(
-    s: &Solver,
+pub fn measure_spheres(
+    p: &SimParams,
+    spheres: &[[f64; 4]],
 ) -> anyhow::Result<Option<(HeapMeasurement, Vec<measure::Silhouette>, HeapMeasurement)>> {
-    let p = &s.params;
     let Some((centre, radius)) = base_disk(p) else {
         return Ok(None);
     };
     if !p.measure.enabled {
         return Ok(None);
     }
-    let spheres: Vec<[f64; 4]> = s
-        .particles
-        .iter()
-        .map(|q| [q.pos.x, q.pos.y, q.pos.z, q.radius])
-        .collect();
     if spheres.is_empty() {
         anyhow::bail!("no particle is left on the base: nothing to measure");
     }
     let px = p.measure.pixel_mm * 1e-3;
-    let (m, sils) = measure::measure_heap(&spheres, centre, 2.0 * radius, p.measure.azimuths, px)?;
+    let (m, sils) = measure::measure_heap(spheres, centre, 2.0 * radius, p.measure.azimuths, px)?;
     let (coarse, _) =
-        measure::measure_heap(&spheres, centre, 2.0 * radius, p.measure.azimuths, 2.0 * px)?;
+        measure::measure_heap(spheres, centre, 2.0 * radius, p.measure.azimuths, 2.0 * px)?;
     Ok(Some((m, sils, coarse)))
 }
 

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use crate::physics::Solver;
+use super::Checkpoint;
 
 pub const HEADER: &str = "t_s,kind,id,partner,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,\
 fx_n,fy_n,fz_n,tx_n_m,ty_n_m,tz_n_m,temperature_k,heat_w,heat_density_w_m3,overlap_m,normal_force_n,tangential_force_n";
@@ -39,15 +39,16 @@ impl Trace {
         })
     }
 
-    pub fn record(&mut self, s: &Solver) -> anyhow::Result<()> {
-        let t = s.time_s;
-        let indices: Vec<usize> = match &self.ids {
-            Some(ids) => ids.iter().filter_map(|&id| s.index_of(id)).collect(),
-            None => (0..s.particles.len()).collect(),
-        };
-        for i in indices {
-            let p = &s.particles[i];
-            let l = &s.loads[i];
+    /// One record of the state `c` (a checkpoint: a copy of the solver's state).
+    pub fn record(&mut self, c: &Checkpoint) -> anyhow::Result<()> {
+        let t = c.time_s;
+        for (i, p) in c.particles.iter().enumerate() {
+            if let Some(ids) = &self.ids {
+                if !ids.contains(&p.id) {
+                    continue;
+                }
+            }
+            let l = c.loads.get(i).copied().unwrap_or_default();
             let vol = 4.0 / 3.0 * std::f64::consts::PI * p.radius.powi(3);
             writeln!(
                 self.w,
@@ -56,18 +57,25 @@ impl Trace {
                 l.force.x, l.force.y, l.force.z, l.torque.x, l.torque.y, l.torque.z, p.temp, l.heat_w, l.heat_w / vol
             )?;
             if self.contacts {
-                for c in &s.contacts_of(i) {
+                for (a, b, k) in &c.contacts {
+                    let other = if *a == p.id {
+                        b
+                    } else if *b == p.id {
+                        a
+                    } else {
+                        continue;
+                    };
                     writeln!(
                         self.w,
                         "{t:.9e},contact,{},{},,,,,,,,,,,,,,,,,,,{:e},{:e},{:e}",
-                        p.id, c.partner, c.overlap_m, c.normal_n, c.tangential_n
+                        p.id, other, k.overlap_m, k.normal_n, k.tangential_n
                     )?;
                 }
-                for c in &s.wall_contacts[i] {
+                for k in c.wall_contacts.get(i).into_iter().flatten() {
                     writeln!(
                         self.w,
                         "{t:.9e},contact,{},wall{},,,,,,,,,,,,,,,,,,,{:e},{:e},{:e}",
-                        p.id, c.partner, c.overlap_m, c.normal_n, c.tangential_n
+                        p.id, k.partner, k.overlap_m, k.normal_n, k.tangential_n
                     )?;
                 }
             }

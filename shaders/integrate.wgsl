@@ -1,0 +1,61 @@
+// integrate.wgsl: velocity Verlet (CPU twin: physics::Solver::kick_drift / kick_heat).
+// kick_drift: v += dt/2 F/m, w += dt/2 T/I, x += v dt (fixed point, rounded to the nearest
+//             unit: an increment below an f32 ulp of the coordinate is kept), then particles
+//             below the removal height become inactive; each active particle counts itself
+//             into its grid cell (the first pass of grid.wgsl's counting sort, fused here to
+//             save a dispatch).
+// kick_heat:  v += dt/2 F/m, w += dt/2 T/I; T += dt Q / C when heat is on.
+// Inputs: force, torque, props, pflags; outputs: pos, vel, omega, temp, pflags.
+// Workgroup: 64 threads, one per particle.
+
+@compute @workgroup_size(64)
+fn kick_drift(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.n) {
+        return;
+    }
+    let fl = pflags[i];
+    if ((fl & P_ACTIVE) == 0u) {
+        return;
+    }
+    if ((fl & P_FIXED) != 0u) {
+        atomicAdd(&cell_count[cell_index(cell_coords(pos[i].xyz))], 1u);
+        return;
+    }
+    let pr = props[i];
+    let h = 0.5 * params.dt;
+    let v = vel[i].xyz + h * force[i].xyz / pr.mass;
+    let w = omega[i].xyz + h * torque[i].xyz / pr.inertia;
+    vel[i] = vec4<f32>(v, 0.0);
+    omega[i] = vec4<f32>(w, 0.0);
+    let step = vec3<i32>(round(v * (params.dt * params.inv_unit)));
+    let p = pos[i].xyz + step;
+    pos[i] = vec4<i32>(p, 0);
+    if (p.z < params.cell_and_removal.y) {
+        pflags[i] = fl & ~P_ACTIVE;
+        return;
+    }
+    atomicAdd(&cell_count[cell_index(cell_coords(p))], 1u);
+}
+
+@compute @workgroup_size(64)
+fn kick_heat(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (i >= params.n) {
+        return;
+    }
+    let fl = pflags[i];
+    if ((fl & P_ACTIVE) == 0u) {
+        return;
+    }
+    let pr = props[i];
+    if ((params.flags & FLAG_HEAT) != 0u) {
+        temp[i] = temp[i] + params.dt * force[i].w / pr.heat_capacity;
+    }
+    if ((fl & P_FIXED) != 0u) {
+        return;
+    }
+    let h = 0.5 * params.dt;
+    vel[i] = vec4<f32>(vel[i].xyz + h * force[i].xyz / pr.mass, 0.0);
+    omega[i] = vec4<f32>(omega[i].xyz + h * torque[i].xyz / pr.inertia, 0.0);
+}

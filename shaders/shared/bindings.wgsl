@@ -1,0 +1,27 @@
+// The buffers every compute kernel sees, bound once for the whole step (group 0). The slot
+// numbers are named in src/gpu/kernels.rs (`Binding`); keep the two in step.
+// Positions are fixed point (units of Params.unit_m around the domain centre), so the
+// difference of two positions is exact and a drift smaller than an f32 ulp is kept.
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read_write> pos: array<vec4<i32>>;
+@group(0) @binding(2) var<storage, read_write> vel: array<vec4<f32>>;
+@group(0) @binding(3) var<storage, read_write> omega: array<vec4<f32>>;
+// xyz: force (N); w: net heat rate (W).
+@group(0) @binding(4) var<storage, read_write> force: array<vec4<f32>>;
+// xyz: torque (N m); w: largest overlap / smaller radius of the particle's contacts.
+@group(0) @binding(5) var<storage, read_write> torque: array<vec4<f32>>;
+@group(0) @binding(6) var<storage, read_write> props: array<Props>;
+@group(0) @binding(7) var<storage, read_write> pflags: array<u32>;
+@group(0) @binding(8) var<storage, read_write> temp: array<f32>;
+@group(0) @binding(9) var<storage, read_write> slots_old: array<Slot>;
+@group(0) @binding(10) var<storage, read_write> slots_new: array<Slot>;
+@group(0) @binding(11) var<storage, read_write> wall_slots: array<Slot>;
+@group(0) @binding(12) var<storage, read_write> cell_count: array<atomic<u32>>;
+@group(0) @binding(13) var<storage, read_write> cell_start: array<u32>;
+@group(0) @binding(14) var<storage, read_write> sorted: array<u32>;
+@group(0) @binding(15) var<storage, read_write> pairs: array<PairGpu>;
+@group(0) @binding(16) var<storage, read_write> walls: array<WallGpu>;
+@group(0) @binding(17) var<storage, read_write> scalars: Scalars;
+// [0]: STATUS_* bits, [1]: most contacts of one particle.
+@group(0) @binding(18) var<storage, read_write> status: array<atomic<u32>, 4>;

@@ -1,0 +1,145 @@
+//! Every struct shared with WGSL, `#[repr(C)]` and Pod. Mirrored in
+//! `shaders/shared/layout.wgsl` (same names, same field order); `tests/layout.rs` parses that
+//! file with naga and checks every size and field offset against these definitions.
+//! No bare glam vectors: WGSL's vec3 aligns to 16 bytes, so vectors are `[f32; 4]` or a
+//! `[f32; 3]` followed by a 4-byte field.
+
+use bytemuck::{Pod, Zeroable};
+
+/// Flags in `Params::flags`.
+pub const FLAG_ROLLING: u32 = 1;
+pub const FLAG_HEAT: u32 = 2;
+pub const FLAG_CLAMP: u32 = 4;
+
+/// Per-particle flags.
+pub const P_ACTIVE: u32 = 1;
+pub const P_FIXED: u32 = 2;
+
+/// Wall kinds.
+pub const WALL_DISK: u32 = 0;
+pub const WALL_CYLINDER: u32 = 1;
+pub const WALL_PLANE: u32 = 2;
+
+/// Wall flags.
+pub const W_ACTIVE: u32 = 1;
+pub const W_FIXED_T: u32 = 2;
+
+/// Contact slots per particle (fixed; overflow is detected and stops the run).
+pub const K_SLOTS: u32 = 16;
+
+/// Status bits written by the kernels.
+pub const STATUS_OVERFLOW: u32 = 1;
+pub const STATUS_NONFINITE: u32 = 2;
+
+/// Uniform parameters of the step. WGSL: `Params`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Params {
+    /// Particles (active or not).
+    pub n: u32,
+    pub n_walls: u32,
+    pub n_materials: u32,
+    /// FLAG_* bits.
+    pub flags: u32,
+    /// Time step, s.
+    pub dt: f32,
+    /// Metres per fixed-point position unit.
+    pub unit_m: f32,
+    /// Fixed-point units per metre.
+    pub inv_unit: f32,
+    /// Heat area model: 0 hertz, 1 geometric, 2 radius.
+    pub heat_area: u32,
+    /// Gravity, m/s^2 (w unused).
+    pub gravity: [f32; 4],
+    /// Grid origin in position units (w unused).
+    pub grid_origin: [i32; 4],
+    /// Cells per axis, and their product in w.
+    pub grid_dims: [u32; 4],
+    /// Cell edge in position units (x), removal height in position units (y; i32::MIN: none).
+    pub cell_and_removal: [i32; 4],
+}
+
+/// Mechanical and thermal constants of a material pair. WGSL: `PairGpu`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct PairGpu {
+    pub e_star: f32,
+    pub g_star: f32,
+    pub beta: f32,
+    pub mu_s: f32,
+    pub mu_r: f32,
+    pub eta_r: f32,
+    pub k_heat: f32,
+    pub area_correction: f32,
+    pub shear_damping_ratio: f32,
+    pub pad0: f32,
+    pub pad1: f32,
+    pub pad2: f32,
+}
+
+/// Constants of one particle. WGSL: `Props`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Props {
+    pub radius: f32,
+    pub mass: f32,
+    pub inertia: f32,
+    pub material: u32,
+    /// Heat capacity c_p m, J/K.
+    pub heat_capacity: f32,
+    /// Stable id (creation order).
+    pub id: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+}
+
+/// One contact history slot. WGSL: `Slot`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct Slot {
+    /// Tangential spring, m.
+    pub xi: [f32; 3],
+    /// Partner id (u32::MAX: empty).
+    pub partner: u32,
+    /// Rolling spring torque, N m.
+    pub mk: [f32; 3],
+    /// Normal force magnitude at the last step, N.
+    pub normal_n: f32,
+}
+
+/// A wall. WGSL: `WallGpu`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct WallGpu {
+    pub kind: u32,
+    pub material: u32,
+    /// W_* bits.
+    pub flags: u32,
+    pub pad0: u32,
+    /// Disk or cylinder centre (bottom), or a point on the plane, in position units.
+    pub point: [i32; 4],
+    /// Plane normal (xyz).
+    pub normal: [f32; 4],
+    /// Radius (m), cylinder height (m), temperature (K), lift: bottom raised by (m).
+    pub dims: [f32; 4],
+}
+
+/// The scalars read back after a batch of steps. WGSL: `Scalars`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct Scalars {
+    /// Translational kinetic energy, J.
+    pub ke_trans: f32,
+    /// Rotational kinetic energy, J.
+    pub ke_rot: f32,
+    /// Largest overlap / smaller radius.
+    pub max_overlap_ratio: f32,
+    /// Active particles.
+    pub active_count: u32,
+    /// STATUS_* bits (overflow, non-finite).
+    pub status: u32,
+    /// Most contacts any particle had.
+    pub max_contacts: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+}

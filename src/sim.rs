@@ -1,0 +1,137 @@
+//! What the stage machine needs of a solver, so that `run` drives the CPU reference and the
+//! GPU solver alike. The CPU solver steps one at a time; the GPU solver encodes a whole chunk
+//! of steps per call and reads back only its scalars.
+
+use crate::gpu::GpuSolver;
+use crate::output::Checkpoint;
+use crate::physics::Solver;
+use crate::scene::SimParams;
+
+pub trait Dem {
+    fn params(&self) -> &SimParams;
+    /// `cpu` or `gpu (<adapter>)`.
+    fn backend(&self) -> String;
+    /// Advance `steps` steps (stops with the blow-up message).
+    fn advance(&mut self, steps: u64) -> anyhow::Result<()>;
+    fn time_s(&self) -> f64;
+    fn steps(&self) -> u64;
+    /// Particles in the simulation (not removed).
+    fn particle_count(&self) -> usize;
+    fn removed(&self) -> usize;
+    /// Translation plus rotation, J.
+    fn kinetic_energy(&self) -> f64;
+    fn translational_kinetic_energy(&self) -> f64;
+    fn max_overlap_ratio(&self) -> f64;
+    fn hertz_time_s(&self, v: f64) -> f64;
+    fn release_cylinder(&mut self);
+    /// The full state on the host (a copy from the GPU).
+    fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint>;
+    /// Spheres [x, y, z, r] for the measurement.
+    fn spheres(&self) -> anyhow::Result<Vec<[f64; 4]>>;
+    /// Mean temperature of the particles, K.
+    fn mean_temperature_k(&self) -> anyhow::Result<f64>;
+}
+
+impl Dem for Solver {
+    fn params(&self) -> &SimParams {
+        &self.params
+    }
+    fn backend(&self) -> String {
+        "cpu".into()
+    }
+    fn advance(&mut self, steps: u64) -> anyhow::Result<()> {
+        for _ in 0..steps {
+            self.step()?;
+        }
+        Ok(())
+    }
+    fn time_s(&self) -> f64 {
+        self.time_s
+    }
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+    fn particle_count(&self) -> usize {
+        self.particles.len()
+    }
+    fn removed(&self) -> usize {
+        self.removed
+    }
+    fn kinetic_energy(&self) -> f64 {
+        Solver::kinetic_energy(self)
+    }
+    fn translational_kinetic_energy(&self) -> f64 {
+        Solver::translational_kinetic_energy(self)
+    }
+    fn max_overlap_ratio(&self) -> f64 {
+        self.max_overlap_ratio
+    }
+    fn hertz_time_s(&self, v: f64) -> f64 {
+        Solver::hertz_time_s(self, v)
+    }
+    fn release_cylinder(&mut self) {
+        Solver::release_cylinder(self)
+    }
+    fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint> {
+        Ok(Checkpoint::of(self, stage))
+    }
+    fn spheres(&self) -> anyhow::Result<Vec<[f64; 4]>> {
+        Ok(self
+            .particles
+            .iter()
+            .map(|q| [q.pos.x, q.pos.y, q.pos.z, q.radius])
+            .collect())
+    }
+    fn mean_temperature_k(&self) -> anyhow::Result<f64> {
+        Ok(self.particles.iter().map(|q| q.temp).sum::<f64>() / self.particles.len().max(1) as f64)
+    }
+}
+
+impl Dem for GpuSolver {
+    fn params(&self) -> &SimParams {
+        &self.params
+    }
+    fn backend(&self) -> String {
+        format!("gpu ({})", self.ctx.info.name)
+    }
+    fn advance(&mut self, steps: u64) -> anyhow::Result<()> {
+        GpuSolver::advance(self, steps)
+    }
+    fn time_s(&self) -> f64 {
+        self.time_s
+    }
+    fn steps(&self) -> u64 {
+        self.steps
+    }
+    fn particle_count(&self) -> usize {
+        self.active_count()
+    }
+    fn removed(&self) -> usize {
+        GpuSolver::removed(self)
+    }
+    fn kinetic_energy(&self) -> f64 {
+        GpuSolver::kinetic_energy(self)
+    }
+    fn translational_kinetic_energy(&self) -> f64 {
+        GpuSolver::translational_kinetic_energy(self)
+    }
+    fn max_overlap_ratio(&self) -> f64 {
+        GpuSolver::max_overlap_ratio(self)
+    }
+    fn hertz_time_s(&self, v: f64) -> f64 {
+        GpuSolver::hertz_time_s(self, v)
+    }
+    fn release_cylinder(&mut self) {
+        GpuSolver::release_cylinder(self)
+    }
+    fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint> {
+        GpuSolver::checkpoint(self, stage)
+    }
+    fn spheres(&self) -> anyhow::Result<Vec<[f64; 4]>> {
+        GpuSolver::spheres(self)
+    }
+    fn mean_temperature_k(&self) -> anyhow::Result<f64> {
+        let c = GpuSolver::checkpoint(self, "temperature")?;
+        Ok(c.particles.iter().map(|q| q.temp).sum::<f64>() / c.particles.len().max(1) as f64)
+    }
+}

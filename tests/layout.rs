@@ -1,0 +1,212 @@
+//! CPU-only checks of the GPU code: every shared struct has the same size and field offsets
+//! in WGSL (parsed by naga) as in Rust, and the whole compute module (every kernel) passes
+//! naga's validation.
+
+use std::mem::{offset_of, size_of};
+
+use repose::gpu::kernels;
+use repose::gpu::layout::*;
+
+fn parse(src: &str) -> naga::Module {
+    naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(src)))
+}
+
+/// (size, [(field, offset)]) of a WGSL struct.
+fn wgsl_struct(m: &naga::Module, name: &str) -> (u32, Vec<(String, u32)>) {
+    let mut layouter = naga::proc::Layouter::default();
+    layouter.update(m.to_ctx()).unwrap();
+    for (h, ty) in m.types.iter() {
+        if ty.name.as_deref() == Some(name) {
+            if let naga::TypeInner::Struct { members, span } = &ty.inner {
+                assert_eq!(layouter[h].size, *span);
+                return (
+                    *span,
+                    members
+                        .iter()
+                        .map(|mb| (mb.name.clone().unwrap(), mb.offset))
+                        .collect(),
+                );
+            }
+        }
+    }
+    panic!("struct {name} not in shaders/shared/layout.wgsl");
+}
+
+macro_rules! check {
+    ($m:expr, $t:ty, [$($f:ident),* $(,)?]) => {{
+        let (size, fields) = wgsl_struct($m, stringify!($t));
+        assert_eq!(size as usize, size_of::<$t>(), "size of {}", stringify!($t));
+        let rust: Vec<(String, u32)> = vec![$((stringify!($f).to_string(), offset_of!($t, $f) as u32)),*];
+        assert_eq!(fields, rust, "fields and offsets of {}", stringify!($t));
+    }};
+}
+
+#[test]
+fn shared_structs_match_rust_layout() {
+    let m = parse(kernels::LAYOUT_WGSL);
+    check!(
+        &m,
+        Params,
+        [
+            n,
+            n_walls,
+            n_materials,
+            flags,
+            dt,
+            unit_m,
+            inv_unit,
+            heat_area,
+            gravity,
+            grid_origin,
+            grid_dims,
+            cell_and_removal
+        ]
+    );
+    check!(
+        &m,
+        PairGpu,
+        [
+            e_star,
+            g_star,
+            beta,
+            mu_s,
+            mu_r,
+            eta_r,
+            k_heat,
+            area_correction,
+            shear_damping_ratio,
+            pad0,
+            pad1,
+            pad2
+        ]
+    );
+    check!(
+        &m,
+        Props,
+        [
+            radius,
+            mass,
+            inertia,
+            material,
+            heat_capacity,
+            id,
+            pad0,
+            pad1
+        ]
+    );
+    check!(&m, Slot, [xi, partner, mk, normal_n]);
+    check!(
+        &m,
+        WallGpu,
+        [kind, material, flags, pad0, point, normal, dims]
+    );
+    check!(
+        &m,
+        Scalars,
+        [
+            ke_trans,
+            ke_rot,
+            max_overlap_ratio,
+            active_count,
+            status,
+            max_contacts,
+            pad0,
+            pad1
+        ]
+    );
+}
+
+#[test]
+fn shared_constants_match_rust() {
+    let m = parse(kernels::LAYOUT_WGSL);
+    let get = |name: &str| -> u32 {
+        let (_, c) = m
+            .constants
+            .iter()
+            .find(|(_, c)| c.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("const {name}"));
+        match m.global_expressions[c.init] {
+            naga::Expression::Literal(naga::Literal::U32(v)) => v,
+            ref e => panic!("{name}: {e:?}"),
+        }
+    };
+    for (name, v) in [
+        ("FLAG_ROLLING", FLAG_ROLLING),
+        ("FLAG_HEAT", FLAG_HEAT),
+        ("FLAG_CLAMP", FLAG_CLAMP),
+        ("P_ACTIVE", P_ACTIVE),
+        ("P_FIXED", P_FIXED),
+        ("WALL_DISK", WALL_DISK),
+        ("WALL_CYLINDER", WALL_CYLINDER),
+        ("WALL_PLANE", WALL_PLANE),
+        ("W_ACTIVE", W_ACTIVE),
+        ("W_FIXED_T", W_FIXED_T),
+        ("K_SLOTS", K_SLOTS),
+        ("STATUS_OVERFLOW", STATUS_OVERFLOW),
+        ("STATUS_NONFINITE", STATUS_NONFINITE),
+    ] {
+        assert_eq!(get(name), v, "{name}");
+    }
+}
+
+/// Every kernel compiles: the concatenated module passes naga's validator, and every entry
+/// point the solver dispatches exists with the workgroup size it assumes.
+#[test]
+fn every_kernel_validates() {
+    let src = kernels::compute_source();
+    let m = parse(&src);
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&m)
+    .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+    for (name, size) in kernels::ENTRY_POINTS {
+        let ep = m
+            .entry_points
+            .iter()
+            .find(|e| e.name == name)
+            .unwrap_or_else(|| panic!("entry point {name} missing"));
+        assert_eq!(ep.workgroup_size, [size, 1, 1], "{name}");
+    }
+}
+
+/// The bind slots named in Rust are the ones the WGSL declares, with the same names.
+#[test]
+fn bind_slots_match_bindings_wgsl() {
+    let src = kernels::compute_source();
+    let m = parse(&src);
+    use kernels::Binding;
+    let names = [
+        (Binding::Params, "params"),
+        (Binding::Pos, "pos"),
+        (Binding::Vel, "vel"),
+        (Binding::Omega, "omega"),
+        (Binding::Force, "force"),
+        (Binding::Torque, "torque"),
+        (Binding::Props, "props"),
+        (Binding::Flags, "pflags"),
+        (Binding::Temp, "temp"),
+        (Binding::SlotsOld, "slots_old"),
+        (Binding::SlotsNew, "slots_new"),
+        (Binding::WallSlots, "wall_slots"),
+        (Binding::CellCount, "cell_count"),
+        (Binding::CellStart, "cell_start"),
+        (Binding::Sorted, "sorted"),
+        (Binding::Pairs, "pairs"),
+        (Binding::Walls, "walls"),
+        (Binding::Scalars, "scalars"),
+        (Binding::Status, "status"),
+    ];
+    assert_eq!(names.len(), Binding::ALL.len());
+    for (b, name) in names {
+        let g = m
+            .global_variables
+            .iter()
+            .find(|(_, g)| g.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("{name} not declared"))
+            .1;
+        let rb = g.binding.as_ref().unwrap();
+        assert_eq!((rb.group, rb.binding), (0, b as u32), "{name}");
+    }
+}
