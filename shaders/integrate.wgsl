@@ -1,6 +1,7 @@
 // integrate.wgsl: velocity Verlet (CPU twin: physics::Solver::kick_drift / kick_heat).
 // kick_drift: v += dt/2 F/m, w += dt/2 T/I, x += v dt (fixed point, rounded to the nearest
-//             unit: an increment below an f32 ulp of the coordinate is kept), then particles
+//             unit, the remainder carried in pos_frac: an increment below an f32 ulp of the
+//             coordinate is kept, without bias), then particles
 //             below the removal height become inactive; each active particle counts itself
 //             into its grid cell (the first pass of grid.wgsl's counting sort, fused here to
 //             save a dispatch).
@@ -28,8 +29,10 @@ fn kick_drift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let w = omega[i].xyz + h * torque[i].xyz / pr.inertia;
     vel[i] = vec4<f32>(v, 0.0);
     omega[i] = vec4<f32>(w, 0.0);
-    let step = vec3<i32>(round(v * (params.dt * params.inv_unit)));
-    let p = pos[i].xyz + step;
+    let want = v * (params.dt * params.inv_unit) + pos_frac[i].xyz;
+    let stepf = round(want);
+    pos_frac[i] = vec4<f32>(want - stepf, 0.0);
+    let p = pos[i].xyz + vec3<i32>(stepf);
     pos[i] = vec4<i32>(p, 0);
     if (p.z < params.cell_and_removal.y) {
         pflags[i] = fl & ~P_ACTIVE;

@@ -197,6 +197,7 @@ fn bind_slots_match_bindings_wgsl() {
         (Binding::Walls, "walls"),
         (Binding::Scalars, "scalars"),
         (Binding::Status, "status"),
+        (Binding::PosFrac, "pos_frac"),
     ];
     assert_eq!(names.len(), Binding::ALL.len());
     for (b, name) in names {

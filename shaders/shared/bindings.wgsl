@@ -25,3 +25,6 @@
 @group(0) @binding(17) var<storage, read_write> scalars: Scalars;
 // [0]: STATUS_* bits, [1]: most contacts of one particle.
 @group(0) @binding(18) var<storage, read_write> status: array<atomic<u32>, 4>;
+// The part of each particle's drift below one position unit, carried to the next step, so
+// that a constant slow velocity is integrated without a rounding bias.
+@group(0) @binding(19) var<storage, read_write> pos_frac: array<vec4<f32>>;

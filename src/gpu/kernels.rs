@@ -27,10 +27,11 @@ pub enum Binding {
     Walls = 16,
     Scalars = 17,
     Status = 18,
+    PosFrac = 19,
 }
 
 impl Binding {
-    pub const ALL: [Binding; 19] = [
+    pub const ALL: [Binding; 20] = [
         Binding::Params,
         Binding::Pos,
         Binding::Vel,
@@ -50,6 +51,7 @@ impl Binding {
         Binding::Walls,
         Binding::Scalars,
         Binding::Status,
+        Binding::PosFrac,
     ];
 }
 

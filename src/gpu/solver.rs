@@ -44,6 +44,7 @@ struct Buffers {
     walls: wgpu::Buffer,
     scalars: wgpu::Buffer,
     status: wgpu::Buffer,
+    pos_frac: wgpu::Buffer,
 }
 
 pub struct GpuSolver {
@@ -357,6 +358,7 @@ impl GpuSolver {
             },
             scalars: zeroed("scalars", std::mem::size_of::<Scalars>() as u64),
             status: zeroed("status", 16),
+            pos_frac: zeroed("pos_frac", 16 * n as u64),
         };
 
         let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -424,6 +426,7 @@ impl GpuSolver {
                     Binding::Walls => &bufs.walls,
                     Binding::Scalars => &bufs.scalars,
                     Binding::Status => &bufs.status,
+                    Binding::PosFrac => &bufs.pos_frac,
                 }
             };
             let entries: Vec<wgpu::BindGroupEntry> = Binding::ALL
@@ -649,6 +652,7 @@ impl GpuSolver {
     pub fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint> {
         let n = self.n0;
         let pos: Vec<[i32; 4]> = self.read(&self.bufs.pos, n)?;
+        let frac: Vec<[f32; 4]> = self.read(&self.bufs.pos_frac, n)?;
         let vel: Vec<[f32; 4]> = self.read(&self.bufs.vel, n)?;
         let omega: Vec<[f32; 4]> = self.read(&self.bufs.omega, n)?;
         let force: Vec<[f32; 4]> = self.read(&self.bufs.force, n)?;
@@ -685,7 +689,8 @@ impl GpuSolver {
                 radius: pr.radius as f64,
                 mass: pr.mass as f64,
                 inertia: pr.inertia as f64,
-                pos: self.origin + DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) * self.unit_m,
+                pos: self.origin
+                    + (DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) + d(frac[i])) * self.unit_m,
                 vel: d(vel[i]),
                 omega: d(omega[i]),
                 temp: temp[i] as f64,
@@ -711,6 +716,15 @@ impl GpuSolver {
                     .map(|s| contact(s, s.partner))
                     .collect(),
             );
+        }
+        // Overlaps from the positions (the slots keep springs and the normal force only).
+        let index: std::collections::HashMap<u32, usize> =
+            particles.iter().enumerate().map(|(k, p)| (p.id, k)).collect();
+        for (a, b, c) in contacts.iter_mut() {
+            if let (Some(&i), Some(&j)) = (index.get(a), index.get(b)) {
+                let (p, q) = (&particles[i], &particles[j]);
+                c.overlap_m = p.radius + q.radius - (p.pos - q.pos).length();
+            }
         }
         let wall_active = self.walls.iter().map(|w| w.flags & W_ACTIVE != 0).collect();
         Ok(Checkpoint {

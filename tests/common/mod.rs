@@ -1,0 +1,72 @@
+//! Helpers and independent references shared by the physics tests of both backends.
+#![allow(dead_code)]
+
+use repose::physics::Solver;
+use repose::scene::{self, beta_of};
+
+pub const R: f64 = 0.002;
+
+/// Mass of a 4 mm Table 1 sphere, kg.
+pub fn mass() -> f64 {
+    1137.0 * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3)
+}
+
+/// E* of two Table 1 materials (or a sphere on a Table 1 wall), Pa.
+pub fn e_star_table1() -> f64 {
+    1e8 / (2.0 * (1.0 - 0.25f64.powi(2)))
+}
+
+pub fn rel_err(got: f64, want: f64) -> f64 {
+    ((got - want) / want).abs()
+}
+
+/// A shipped scene with `--set` overrides.
+pub fn params(rel: &str, sets: &[&str]) -> scene::SimParams {
+    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+    scene::load(&scene::shipped(rel), &sets).expect("scene loads").1
+}
+
+pub fn cpu(rel: &str, sets: &[&str]) -> Solver {
+    Solver::new(params(rel, sets)).expect("solver")
+}
+
+/// An independent 1-DOF reference of a normal impact: m x'' = -(k_n x + gamma_n x'),
+/// optionally clamped at 0, integrated with RK4 at 1 ns. Returns the rebound/impact speed
+/// ratio and the tensile normal impulse at the end of the contact as a share of m v.
+pub fn reference_impact(e: f64, v: f64, m_star: f64, r_star: f64, e_star: f64, clamp: bool) -> (f64, f64) {
+    let beta = beta_of(e);
+    let force = |x: f64, u: f64| -> f64 {
+        if x <= 0.0 {
+            return 0.0;
+        }
+        let a = (r_star * x).sqrt();
+        let s_n = 2.0 * e_star * a;
+        let k_n = 2.0 / 3.0 * s_n;
+        let gamma = -2.0 * (5.0f64 / 6.0).sqrt() * beta * (s_n * m_star).sqrt();
+        let f = -(k_n * x + gamma * u);
+        if clamp {
+            f.min(0.0)
+        } else {
+            f
+        }
+    };
+    let (mut x, mut u) = (0.0, v);
+    let h = 1e-9;
+    let mut tensile = 0.0;
+    loop {
+        let f = force(x, u);
+        if f > 0.0 {
+            tensile += f * h;
+        }
+        let acc = |x: f64, u: f64| force(x, u) / m_star;
+        let (k1x, k1u) = (u, acc(x, u));
+        let (k2x, k2u) = (u + 0.5 * h * k1u, acc(x + 0.5 * h * k1x, u + 0.5 * h * k1u));
+        let (k3x, k3u) = (u + 0.5 * h * k2u, acc(x + 0.5 * h * k2x, u + 0.5 * h * k2u));
+        let (k4x, k4u) = (u + h * k3u, acc(x + h * k3x, u + h * k3u));
+        x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        u += h / 6.0 * (k1u + 2.0 * k2u + 2.0 * k3u + k4u);
+        if x < 0.0 && u < 0.0 {
+            return (-u / v, tensile / (m_star * v));
+        }
+    }
+}
