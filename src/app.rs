@@ -133,26 +133,54 @@ fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
 fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
     threads(a.threads)?;
     let root = scene::shipped("");
-    let cases = vec![
-        bench::bench_case(
-            "paper-default (1,500, settled column)",
-            &root.join("scenes/paper-default.toml"),
-            &[],
-            Some(&root.join("scenes/bench/paper-default-settled.json")),
-            200,
-            a.steps,
-            a.repeats,
-        )?,
-        bench::bench_case(
-            "box-20k (20,000, settling)",
-            &root.join("scenes/bench/box-20k.toml"),
-            &[],
-            None,
-            50,
-            (a.steps / 10).max(20),
-            a.repeats,
-        )?,
-    ];
+    let backends: Vec<bool> = match a.backend {
+        crate::cli::Backend::Cpu => vec![false],
+        crate::cli::Backend::Gpu => vec![true],
+        crate::cli::Backend::Auto => vec![false, true],
+    };
+    let mut cases = Vec::new();
+    for gpu in backends {
+        if a.sizes.is_empty() {
+            cases.push(bench::bench_case(
+                "paper-default (1,500, settled column)",
+                &root.join("scenes/paper-default.toml"),
+                &[],
+                Some(&root.join("scenes/bench/paper-default-settled.json")),
+                200,
+                a.steps,
+                a.repeats,
+                gpu,
+            )?);
+            cases.push(bench::bench_case(
+                "box-20k (20,000, settling)",
+                &root.join("scenes/bench/box-20k.toml"),
+                &[],
+                None,
+                50,
+                (a.steps / 10).max(20),
+                a.repeats,
+                gpu,
+            )?);
+        }
+        for &n in &a.sizes {
+            // About 2e7 particle-steps a repeat, at least 10 steps.
+            let steps = (2e7 as u64 / n.max(1) as u64).clamp(10, a.steps);
+            let sets = vec![format!("fill.count={n}")];
+            match bench::bench_case(
+                &format!("box ({n}, settling)"),
+                &root.join("scenes/bench/box-20k.toml"),
+                &sets,
+                None,
+                10,
+                steps,
+                a.repeats,
+                gpu,
+            ) {
+                Ok(c) => cases.push(c),
+                Err(e) => eprintln!("skipped box {n} on {}: {e:#}", if gpu { "gpu" } else { "cpu" }),
+            }
+        }
+    }
     print!("{}", bench::table(&cases));
     if let Some(dir) = a.out.parent() {
         std::fs::create_dir_all(dir).ok();

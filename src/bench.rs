@@ -3,14 +3,18 @@
 //! Cases: the paper-default heap from its settled column (scenes/bench/paper-default-settled.json,
 //! the fill stage's checkpoint of `repose run scenes/paper-default.toml`, about 4 contacts
 //! per particle: the costliest phase of the run), and a 20,000-particle packing settling in
-//! a box from a lattice (scenes/bench/box-20k.toml).
+//! a box from a lattice (scenes/bench/box-20k.toml). With `--sizes`, the box case at each
+//! size (the box keeps its 0.2 m x 0.2 m floor and fills upwards). The GPU is timed through
+//! whole batches (`advance`), including the scalar readback that ends each one.
 
 use std::path::Path;
 use std::time::Instant;
 
 use serde::Serialize;
 
+use crate::gpu::{GpuContext, GpuSolver};
 use crate::physics::Solver;
+use crate::sim::Dem;
 use crate::scene;
 
 #[derive(Clone, Debug, Serialize)]
@@ -28,6 +32,7 @@ pub struct BenchCase {
 }
 
 /// Run one case: `warmup` untimed steps, then `steps` timed, `repeats` times from fresh.
+#[allow(clippy::too_many_arguments)]
 pub fn bench_case(
     case: &str,
     scene_file: &Path,
@@ -36,33 +41,38 @@ pub fn bench_case(
     warmup: u64,
     steps: u64,
     repeats: usize,
+    gpu: bool,
 ) -> anyhow::Result<BenchCase> {
     let (_, params) = scene::load(scene_file, sets)?;
     let start = start.map(crate::output::Checkpoint::load).transpose()?;
     let mut rates = Vec::new();
     let mut n = 0;
     let mut cpp = 0.0;
+    let mut backend = String::from("cpu");
     for _ in 0..repeats.max(1) {
         let mut s = Solver::new(params.clone()).map_err(|e| anyhow::anyhow!(e))?;
         if let Some(c) = &start {
             c.restore_into(&mut s)?;
         }
-        for _ in 0..warmup {
-            s.step()?;
-        }
-        n = s.particles.len();
+        let mut sim: Box<dyn Dem> = if gpu {
+            Box::new(GpuSolver::from_state(GpuContext::new()?, &s)?)
+        } else {
+            Box::new(s)
+        };
+        backend = sim.backend();
+        sim.advance(warmup)?;
+        n = sim.particle_count();
         let t = Instant::now();
-        for _ in 0..steps {
-            s.step()?;
-        }
+        sim.advance(steps)?;
         let el = t.elapsed().as_secs_f64();
         rates.push(n as f64 * steps as f64 / el);
-        cpp = 2.0 * s.pair_contact_count() as f64 / n as f64;
+        let c = sim.checkpoint("bench")?;
+        cpp = 2.0 * c.contacts.len() as f64 / n as f64;
     }
     rates.sort_by(|a, b| a.partial_cmp(b).unwrap());
     Ok(BenchCase {
         case: case.into(),
-        backend: "cpu".into(),
+        backend,
         threads: rayon::current_num_threads(),
         particles: n,
         steps_per_repeat: steps,

@@ -101,8 +101,12 @@ pub struct MeasureArgs {
 
 #[derive(Args, Debug)]
 pub struct BenchArgs {
+    /// cpu, gpu, or both side by side (`auto`).
     #[arg(long, value_enum, default_value_t = Backend::Cpu)]
     pub backend: Backend,
+    /// Box packings of these sizes instead of the default cases, e.g. 2000,20000,200000.
+    #[arg(long, value_delimiter = ',')]
+    pub sizes: Vec<usize>,
     /// Repeats per case (the median is reported).
     #[arg(long, default_value_t = 5)]
     pub repeats: usize,

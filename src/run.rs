@@ -179,13 +179,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
                 ke_per_particle_j,
                 still_speed_m_s,
             } => {
-                let mean_mass = s
-                    .checkpoint("settle")?
-                    .particles
-                    .iter()
-                    .map(|p| p.mass)
-                    .sum::<f64>()
-                    / s.particle_count().max(1) as f64;
+                let mean_mass = s.mean_particle_mass();
                 let threshold =
                     ke_per_particle_j.unwrap_or(0.5 * mean_mass * still_speed_m_s.powi(2));
                 let mut still_since: Option<f64> = None;

@@ -30,6 +30,8 @@ pub trait Dem {
     fn spheres(&self) -> anyhow::Result<Vec<[f64; 4]>>;
     /// Mean temperature of the particles, K.
     fn mean_temperature_k(&self) -> anyhow::Result<f64>;
+    /// Mean mass of the particles, kg (no state copy).
+    fn mean_particle_mass(&self) -> f64;
 }
 
 impl Dem for Solver {
@@ -85,6 +87,9 @@ impl Dem for Solver {
     fn mean_temperature_k(&self) -> anyhow::Result<f64> {
         Ok(self.particles.iter().map(|q| q.temp).sum::<f64>() / self.particles.len().max(1) as f64)
     }
+    fn mean_particle_mass(&self) -> f64 {
+        self.particles.iter().map(|p| p.mass).sum::<f64>() / self.particles.len().max(1) as f64
+    }
 }
 
 impl Dem for GpuSolver {
@@ -133,5 +138,8 @@ impl Dem for GpuSolver {
     fn mean_temperature_k(&self) -> anyhow::Result<f64> {
         let c = GpuSolver::checkpoint(self, "temperature")?;
         Ok(c.particles.iter().map(|q| q.temp).sum::<f64>() / c.particles.len().max(1) as f64)
+    }
+    fn mean_particle_mass(&self) -> f64 {
+        GpuSolver::mean_particle_mass(self)
     }
 }

@@ -227,21 +227,35 @@ fn gpu_incline_rest_below_and_roll_above_mu_r() {
     }
 }
 
-/// Two spheres in fixed contact: T1 - T2 decays with the closed-form rate within 1%.
+/// Two spheres in fixed contact: T1 - T2 decays with the closed-form rate within 1%, for
+/// the three contact-area options and with the reduced-modulus correction.
 #[test]
 fn gpu_heat_pair_relaxes_with_closed_form_time_constant() {
-    let mut g = gpu("scenes/verify/heat-pair.toml", &[DT_LONG]);
-    let p = particles(&g);
-    let delta = 2.0 * R - (p[1].pos - p[0].pos).length();
-    let h = 6.0 * (std::f64::consts::PI * 0.5 * R * delta).sqrt();
-    let rate = 2.0 * h / (1.26 * mass());
-    g.advance(8_000).unwrap();
-    let p = particles(&g);
-    let got = p[0].temp - p[1].temp;
-    let want = 100.0 * (-rate * g.time_s).exp();
-    eprintln!("gpu: dT {got:.5} vs {want:.5}");
-    assert!(rel_err(got, want) < 0.01);
-    assert!((0.5 * (p[0].temp + p[1].temp) - 350.0).abs() < 1e-3);
+    let pi = std::f64::consts::PI;
+    for (area, correction) in [("hertz", false), ("geometric", false), ("radius", false), ("hertz", true)] {
+        let set = format!("physics.heat_contact_area=\"{area}\"");
+        let mut sets = vec![DT_LONG, set.as_str()];
+        if correction {
+            sets.push("materials.particle.youngs_modulus_real_pa=1e10");
+        }
+        let mut g = gpu("scenes/verify/heat-pair.toml", &sets);
+        let p = particles(&g);
+        let delta = 2.0 * R - (p[1].pos - p[0].pos).length();
+        let sqrt_a = match area {
+            "hertz" => (pi * 0.5 * R * delta).sqrt(),
+            "geometric" => (pi * (R * delta - 0.25 * delta * delta)).sqrt(),
+            _ => (0.5 * R * delta).sqrt(),
+        };
+        let factor = if correction { 0.01f64.cbrt() } else { 1.0 };
+        let rate = 2.0 * 6.0 * sqrt_a * factor / (1.26 * mass());
+        g.advance(8_000).unwrap();
+        let p = particles(&g);
+        let got = p[0].temp - p[1].temp;
+        let want = 100.0 * (-rate * g.time_s).exp();
+        eprintln!("gpu {area} (corrected {correction}): dT {got:.5} vs {want:.5}");
+        assert!(rel_err(got, want) < 0.01);
+        assert!((0.5 * (p[0].temp + p[1].temp) - 350.0).abs() < 1e-3);
+    }
 }
 
 /// The CPU reference passes the dt-sensitive checks above at dt = 5e-6 s too, so the larger

@@ -621,6 +621,11 @@ impl GpuSolver {
         }
     }
 
+    /// Mean mass over all particles created (the host keeps their constants), kg.
+    pub fn mean_particle_mass(&self) -> f64 {
+        self.props.iter().map(|p| p.mass as f64).sum::<f64>() / self.props.len().max(1) as f64
+    }
+
     pub fn active_count(&self) -> usize {
         self.last.active_count as usize
     }
