@@ -2,8 +2,8 @@
 // rolling resistance, walls and conduction (SPEC section 1). CPU twins: physics::pair,
 // physics::wall_pair, physics::mechanics, contact::hertz_mindlin, rolling::epsd,
 // heat::conductance, walls::wall_contact.
-// One thread per particle gathers its own contacts (no float atomics): it walks the 27
-// cells around it in a fixed order; for each touching partner it finds the pair's previous
+// One thread per particle gathers its own contacts (no float atomics): it walks its
+// neighbour list (grid.wgsl: build_list) in order; for each touching partner it finds the pair's previous
 // springs in its own old slot list by partner id, evaluates the pair in canonical
 // orientation (lower id as side a, so both particles compute the same bits and forces are
 // equal and opposite exactly), writes the new slot and accumulates force, torque and heat.
@@ -202,6 +202,10 @@ fn wall_contact(w: WallGpu, i: u32, r: f32) -> WallHit {
 @compute @workgroup_size(64)
 fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
+    // build_list has run: the next kick_drift decides whether the list stays valid.
+    if (i == 0u) {
+        atomicStore(&status[2], 0u);
+    }
     if (i >= params.n) {
         return;
     }
@@ -219,69 +223,53 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
     var q = 0.0;
     var ratio = 0.0;
     var count = 0u;
-    let c = vec3<i32>(cell_coords(p));
-    let dims = vec3<i32>(params.grid_dims.xyz);
-    for (var dz = -1; dz <= 1; dz++) {
-        let z = c.z + dz;
-        if (z < 0 || z >= dims.z) {
+    let nb_base = i * NB_SLOTS;
+    for (var e = 0u; e < NB_SLOTS; e++) {
+        let j = nbr[nb_base + e];
+        if (j == EMPTY) {
+            break;
+        }
+        if ((pflags[j] & P_ACTIVE) == 0u) {
             continue;
         }
-        for (var dy = -1; dy <= 1; dy++) {
-            let y = c.y + dy;
-            if (y < 0 || y >= dims.y) {
-                continue;
+        let d = vec3<f32>(p - pos[j].xyz) * params.unit_m;
+        let reach = pi.radius + props[j].radius;
+        if (dot(d, d) >= reach * reach) {
+            continue;
+        }
+        let id_j = props[j].id;
+        var prev_xi = vec3<f32>(0.0);
+        var prev_mk = vec3<f32>(0.0);
+        for (var s2 = 0u; s2 < K_SLOTS; s2++) {
+            let partner = slots_old[base + s2].partner;
+            if (partner == EMPTY) {
+                break;
             }
-            let x0 = max(c.x - 1, 0);
-            let x1 = min(c.x + 1, dims.x - 1);
-            let row = u32((z * dims.y + y) * dims.x);
-            // Adjacent x cells are contiguous in `sorted`.
-            let s = cell_start[row + u32(x0)];
-            let e = cell_start[row + u32(x1) + 1u];
-            for (var k = s; k < e; k++) {
-                let j = sorted[k];
-                if (j == i) {
-                    continue;
-                }
-                let d = vec3<f32>(p - pos[j].xyz) * params.unit_m;
-                let reach = pi.radius + props[j].radius;
-                if (dot(d, d) >= reach * reach) {
-                    continue;
-                }
-                let id_j = props[j].id;
-                var prev_xi = vec3<f32>(0.0);
-                var prev_mk = vec3<f32>(0.0);
-                for (var s2 = 0u; s2 < K_SLOTS; s2++) {
-                    let partner = slots_old[base + s2].partner;
-                    if (partner == EMPTY) {
-                        break;
-                    }
-                    if (partner == id_j) {
-                        prev_xi = slots_old[base + s2].xi;
-                        prev_mk = slots_old[base + s2].mk;
-                        break;
-                    }
-                }
-                // One evaluation in canonical orientation (no divergent branches around it).
-                let i_is_a = pi.id < id_j;
-                let out = particle_pair(select(j, i, i_is_a), select(i, j, i_is_a), prev_xi, prev_mk);
-                let sign = select(-1.0, 1.0, i_is_a);
-                f += sign * out.m.force_a;
-                t += select(out.m.torque_b, out.m.torque_a, i_is_a);
-                q += sign * out.heat_a;
-                ratio = max(ratio, out.overlap_ratio);
-                if (count < K_SLOTS) {
-                    var sl: Slot;
-                    sl.xi = out.m.xi;
-                    sl.partner = id_j;
-                    sl.mk = out.m.mk;
-                    sl.normal_n = out.m.normal_n;
-                    slots_new[base + count] = sl;
-                } else {
-                    atomicOr(&status[0], STATUS_OVERFLOW);
-                }
-                count += 1u;
+            if (partner == id_j) {
+                prev_xi = slots_old[base + s2].xi;
+                prev_mk = slots_old[base + s2].mk;
+                break;
             }
         }
+        // One evaluation in canonical orientation (no divergent branches around it).
+        let i_is_a = pi.id < id_j;
+        let out = particle_pair(select(j, i, i_is_a), select(i, j, i_is_a), prev_xi, prev_mk);
+        let sign = select(-1.0, 1.0, i_is_a);
+        f += sign * out.m.force_a;
+        t += select(out.m.torque_b, out.m.torque_a, i_is_a);
+        q += sign * out.heat_a;
+        ratio = max(ratio, out.overlap_ratio);
+        if (count < K_SLOTS) {
+            var sl: Slot;
+            sl.xi = out.m.xi;
+            sl.partner = id_j;
+            sl.mk = out.m.mk;
+            sl.normal_n = out.m.normal_n;
+            slots_new[base + count] = sl;
+        } else {
+            atomicOr(&status[0], STATUS_OVERFLOW);
+        }
+        count += 1u;
     }
     if (count < K_SLOTS) {
         slots_new[base + count].partner = EMPTY;

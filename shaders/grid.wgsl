@@ -1,6 +1,8 @@
-// grid.wgsl: cell grid by counting sort (CPU twin: physics::grid::Grid::build).
-// clear_cells: cell_count = 0 (once, at the start; afterwards sort_cells leaves it zero).
-// count_cells: each active particle counts its cell (in a step: fused into kick_drift).
+// grid.wgsl: cell grid by counting sort and the neighbour list built from it (CPU twins:
+// physics::grid::Grid::build, physics::neighbours::Neighbours::rebuild). Every kernel here
+// does nothing unless the list is stale (status[2], set by kick_drift).
+// (cell_count starts zeroed and sort_cells zeroes it again after each rebuild.)
+// count_cells: each active particle counts its cell.
 // scan_cells:  one workgroup: exclusive prefix sum of the counts into cell_start, and the
 //              counts become write cursors.  scatter: each particle takes a place in its cell.
 // sort_cells:  each cell's few ids sorted by index, so the order the contact kernel visits
@@ -18,17 +20,14 @@ fn cell_index(c: vec3<u32>) -> u32 {
     return (c.z * params.grid_dims.y + c.y) * params.grid_dims.x + c.x;
 }
 
-@compute @workgroup_size(64)
-fn clear_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
-    if (gid.x < params.grid_dims.w) {
-        atomicStore(&cell_count[gid.x], 0u);
-    }
+fn stale() -> bool {
+    return atomicLoad(&status[2]) != 0u;
 }
 
 @compute @workgroup_size(64)
 fn count_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= params.n || (pflags[i] & P_ACTIVE) == 0u) {
+    if (!stale() || i >= params.n || (pflags[i] & P_ACTIVE) == 0u) {
         return;
     }
     atomicAdd(&cell_count[cell_index(cell_coords(pos[i].xyz))], 1u);
@@ -38,6 +37,9 @@ var<workgroup> partial: array<u32, 256>;
 
 @compute @workgroup_size(256)
 fn scan_cells(@builtin(local_invocation_id) lid: vec3<u32>) {
+    if (!stale()) {
+        return;
+    }
     let ncell = params.grid_dims.w;
     let chunk = (ncell + 255u) / 256u;
     let start = min(lid.x * chunk, ncell);
@@ -73,7 +75,7 @@ fn scan_cells(@builtin(local_invocation_id) lid: vec3<u32>) {
 @compute @workgroup_size(64)
 fn scatter(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= params.n || (pflags[i] & P_ACTIVE) == 0u) {
+    if (!stale() || i >= params.n || (pflags[i] & P_ACTIVE) == 0u) {
         return;
     }
     let slot = atomicAdd(&cell_count[cell_index(cell_coords(pos[i].xyz))], 1u);
@@ -83,7 +85,7 @@ fn scatter(@builtin(global_invocation_id) gid: vec3<u32>) {
 @compute @workgroup_size(64)
 fn sort_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
     let c = gid.x;
-    if (c >= params.grid_dims.w) {
+    if (!stale() || c >= params.grid_dims.w) {
         return;
     }
     atomicStore(&cell_count[c], 0u);
@@ -97,5 +99,65 @@ fn sort_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
             m -= 1u;
         }
         sorted[m] = v;
+    }
+}
+
+// build_list: each active particle lists the partners closer than the skin, walking the 27
+// cells around it in a fixed order (so the list order, and the order forces are summed in,
+// does not depend on scheduling), and records its position.
+@compute @workgroup_size(64)
+fn build_list(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    if (!stale() || i >= params.n) {
+        return;
+    }
+    let base = i * NB_SLOTS;
+    if ((pflags[i] & P_ACTIVE) == 0u) {
+        nbr[base] = EMPTY;
+        return;
+    }
+    let p = pos[i].xyz;
+    ref_pos[i] = vec4<i32>(p, 0);
+    let ri = props[i].radius;
+    let skin = f32(params.cell_and_removal.z) * params.unit_m;
+    var count = 0u;
+    let c = vec3<i32>(cell_coords(p));
+    let dims = vec3<i32>(params.grid_dims.xyz);
+    for (var dz = -1; dz <= 1; dz++) {
+        let z = c.z + dz;
+        if (z < 0 || z >= dims.z) {
+            continue;
+        }
+        for (var dy = -1; dy <= 1; dy++) {
+            let y = c.y + dy;
+            if (y < 0 || y >= dims.y) {
+                continue;
+            }
+            let x0 = max(c.x - 1, 0);
+            let x1 = min(c.x + 1, dims.x - 1);
+            let row = u32((z * dims.y + y) * dims.x);
+            let s = cell_start[row + u32(x0)];
+            let e = cell_start[row + u32(x1) + 1u];
+            for (var k = s; k < e; k++) {
+                let j = sorted[k];
+                if (j == i) {
+                    continue;
+                }
+                let d = vec3<f32>(p - pos[j].xyz) * params.unit_m;
+                let reach = ri + props[j].radius + skin;
+                if (dot(d, d) >= reach * reach) {
+                    continue;
+                }
+                if (count < NB_SLOTS) {
+                    nbr[base + count] = j;
+                } else {
+                    atomicOr(&status[0], STATUS_NB_OVERFLOW);
+                }
+                count += 1u;
+            }
+        }
+    }
+    if (count < NB_SLOTS) {
+        nbr[base + count] = EMPTY;
     }
 }

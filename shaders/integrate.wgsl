@@ -2,9 +2,8 @@
 // kick_drift: v += dt/2 F/m, w += dt/2 T/I, x += v dt (fixed point, rounded to the nearest
 //             unit, the remainder carried in pos_frac: an increment below an f32 ulp of the
 //             coordinate is kept, without bias), then particles
-//             below the removal height become inactive; each active particle counts itself
-//             into its grid cell (the first pass of grid.wgsl's counting sort, fused here to
-//             save a dispatch).
+//             below the removal height become inactive; a particle that moved more than
+//             half the skin since the neighbour list was built marks the list stale.
 // kick_heat:  v += dt/2 F/m, w += dt/2 T/I; T += dt Q / C when heat is on.
 // Inputs: force, torque, props, pflags; outputs: pos, vel, omega, temp, pflags.
 // Workgroup: 64 threads, one per particle.
@@ -20,7 +19,6 @@ fn kick_drift(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     if ((fl & P_FIXED) != 0u) {
-        atomicAdd(&cell_count[cell_index(cell_coords(pos[i].xyz))], 1u);
         return;
     }
     let pr = props[i];
@@ -38,7 +36,11 @@ fn kick_drift(@builtin(global_invocation_id) gid: vec3<u32>) {
         pflags[i] = fl & ~P_ACTIVE;
         return;
     }
-    atomicAdd(&cell_count[cell_index(cell_coords(p))], 1u);
+    let moved = vec3<f32>(p - ref_pos[i].xyz);
+    let half_skin = 0.5 * f32(params.cell_and_removal.z);
+    if (dot(moved, moved) > half_skin * half_skin) {
+        atomicOr(&status[2], 1u);
+    }
 }
 
 @compute @workgroup_size(64)

@@ -177,7 +177,10 @@ fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
                 gpu,
             ) {
                 Ok(c) => cases.push(c),
-                Err(e) => eprintln!("skipped box {n} on {}: {e:#}", if gpu { "gpu" } else { "cpu" }),
+                Err(e) => eprintln!(
+                    "skipped box {n} on {}: {e:#}",
+                    if gpu { "gpu" } else { "cpu" }
+                ),
             }
         }
     }

@@ -14,8 +14,8 @@ use serde::Serialize;
 
 use crate::gpu::{GpuContext, GpuSolver};
 use crate::physics::Solver;
-use crate::sim::Dem;
 use crate::scene;
+use crate::sim::Dem;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchCase {

@@ -64,7 +64,8 @@ fn gpu_hertz_normal_impact_matches_theory() {
             break;
         }
     }
-    let (d_th, f_th, t_th) = repose::physics::contact::hertz_impact(0.5 * mass(), 0.5 * R, e_star_table1(), 1.0);
+    let (d_th, f_th, t_th) =
+        repose::physics::contact::hertz_impact(0.5 * mass(), 0.5 * R, e_star_table1(), 1.0);
     let t_c = steps as f64 * dt;
     let d = peak * R;
     eprintln!("gpu: t_c {t_c:.4e} vs {t_th:.4e}; delta {d:.4e} vs {d_th:.4e}; F {peak_force:.4e} vs {f_th:.4e}");
@@ -80,7 +81,13 @@ fn gpu_hertz_normal_impact_matches_theory() {
 #[test]
 fn gpu_restitution_equals_input() {
     let m = mass();
-    for (e, clamp) in [(0.1, false), (0.3, false), (0.5, false), (0.9, false), (0.3, true)] {
+    for (e, clamp) in [
+        (0.1, false),
+        (0.3, false),
+        (0.5, false),
+        (0.9, false),
+        (0.3, true),
+    ] {
         let want_pair = reference_impact(e, 1.0, 0.5 * m, 0.5 * R, e_star_table1(), clamp).0;
         let want_wall = reference_impact(e, 1.0, m, R, e_star_table1(), clamp).0;
         for v in [0.5, 2.0] {
@@ -126,7 +133,10 @@ fn gpu_oblique_impact_gross_sliding() {
         let (e_ach, tensile) = reference_impact(e, vn, mass(), R, e_star_table1(), clamp);
         let j = 1.0 + e_ach + tensile;
         let (vt_want, w_want) = (vt - mu * j * vn, 2.5 * mu * j * vn / R);
-        eprintln!("gpu e {e} clamp {clamp}: v_t' {:.5} vs {vt_want:.5}, w' {:.3} vs {w_want:.3}", p[0].vel.x, p[0].omega.y);
+        eprintln!(
+            "gpu e {e} clamp {clamp}: v_t' {:.5} vs {vt_want:.5}, w' {:.3} vs {w_want:.3}",
+            p[0].vel.x, p[0].omega.y
+        );
         assert!(rel_err(p[0].vel.x, vt_want) < 0.01);
         assert!(rel_err(p[0].omega.y, w_want) < 0.01);
         assert!(rel_err(p[0].vel.z, e_ach * vn) < 0.005);
@@ -138,7 +148,10 @@ fn gpu_oblique_impact_gross_sliding() {
 fn gpu_oblique_impact_sticks_below_the_limit() {
     let mut g = gpu(
         "scenes/verify/oblique-impact.toml",
-        &["materials.particle.sliding_friction=0.5", "particles.0.velocity_m_s=[0.1,0.0,-1.0]"],
+        &[
+            "materials.particle.sliding_friction=0.5",
+            "particles.0.velocity_m_s=[0.1,0.0,-1.0]",
+        ],
     );
     let (p, _, _) = through_one_contact(&mut g, 20_000);
     let v_cp = p[0].vel.x - R * p[0].omega.y;
@@ -149,7 +162,11 @@ fn gpu_oblique_impact_sticks_below_the_limit() {
 const DT_LONG: &str = "simulation.dt_s=5e-6";
 
 /// First chunk end where the sphere's x velocity is no longer positive.
-fn roll_to_stop(rolling: &mut dyn FnMut(u64) -> (f64, f64, f64), chunk: u64, max: u64) -> (f64, f64) {
+fn roll_to_stop(
+    rolling: &mut dyn FnMut(u64) -> (f64, f64, f64),
+    chunk: u64,
+    max: u64,
+) -> (f64, f64) {
     let mut done = 0;
     while done < max {
         let (t, x, v) = rolling(chunk);
@@ -178,7 +195,10 @@ fn gpu_rolling_sphere_stops_at_theory() {
         20,
         80_000,
     );
-    eprintln!("gpu: stop at {:.5e} m, {t:.5} s (theory {s_want:.5e} m, {t_want:.5} s)", x - x0);
+    eprintln!(
+        "gpu: stop at {:.5e} m, {t:.5} s (theory {s_want:.5e} m, {t_want:.5} s)",
+        x - x0
+    );
     assert!(rel_err(x - x0, s_want) < 0.03);
     assert!(rel_err(t, t_want) < 0.03);
 }
@@ -232,7 +252,12 @@ fn gpu_incline_rest_below_and_roll_above_mu_r() {
 #[test]
 fn gpu_heat_pair_relaxes_with_closed_form_time_constant() {
     let pi = std::f64::consts::PI;
-    for (area, correction) in [("hertz", false), ("geometric", false), ("radius", false), ("hertz", true)] {
+    for (area, correction) in [
+        ("hertz", false),
+        ("geometric", false),
+        ("radius", false),
+        ("hertz", true),
+    ] {
         let set = format!("physics.heat_contact_area=\"{area}\"");
         let mut sets = vec![DT_LONG, set.as_str()];
         if correction {
@@ -268,7 +293,12 @@ fn cpu_passes_the_same_checks_at_the_larger_step() {
         s.step().unwrap();
     }
     let (v0, mu_r, g0) = (0.1, 0.1, 9.81);
-    assert!(rel_err(s.particles[0].pos.x - x0, 7.0 * v0 * v0 / (10.0 * mu_r * g0)) < 0.03);
+    assert!(
+        rel_err(
+            s.particles[0].pos.x - x0,
+            7.0 * v0 * v0 / (10.0 * mu_r * g0)
+        ) < 0.03
+    );
     assert!(rel_err(s.time_s, 7.0 * v0 / (5.0 * mu_r * g0)) < 0.03);
 }
 
@@ -303,7 +333,12 @@ fn gpu_short_horizon_trajectories_agree_with_cpu() {
 /// The same scene gives the same bits on the same adapter.
 #[test]
 fn gpu_is_deterministic() {
-    let sets = ["fill.count=400", "fill.packing=\"lattice\"", "physics.heat=true", "base.temperature_k=800.0"];
+    let sets = [
+        "fill.count=400",
+        "fill.packing=\"lattice\"",
+        "physics.heat=true",
+        "base.temperature_k=800.0",
+    ];
     let run = || {
         let mut g = gpu("scenes/paper-default.toml", &sets);
         g.advance(1500).unwrap();
@@ -343,7 +378,9 @@ fn gpu_fixed_point_keeps_a_creep_that_f32_loses() {
         x32 += v32 * 1e-6f32;
     }
     let x_f32 = x32 as f64 - (x0 as f32) as f64;
-    eprintln!("creep after {steps} steps: cpu {x_cpu:.6e} m, gpu {x_gpu:.6e} m, plain f32 {x_f32:.3e} m");
+    eprintln!(
+        "creep after {steps} steps: cpu {x_cpu:.6e} m, gpu {x_gpu:.6e} m, plain f32 {x_f32:.3e} m"
+    );
     assert!(rel_err(x_cpu, 2e-5) < 1e-6);
     assert_eq!(x_f32, 0.0, "plain f32 should lose the creep");
     assert!(rel_err(x_gpu, x_cpu) < 1e-6);
@@ -353,17 +390,37 @@ fn gpu_fixed_point_keeps_a_creep_that_f32_loses() {
 #[test]
 fn gpu_small_heap_angle_within_cpu_seed_spread() {
     use repose::run::{self, Backend, RunOptions};
-    let base = ["fill.count=120", "base.radius_m=0.012", "cylinder.radius_m=0.012",
-        "cylinder.height_m=0.1", "simulation.dt_s=5e-6", "stages.0.min_time_s=0.05",
-        "stages.0.max_time_s=0.3", "stages.2.min_time_s=0.05", "stages.2.max_time_s=0.6",
-        "output.checkpoints=false", "output.silhouettes=false"];
+    let base = [
+        "fill.count=120",
+        "base.radius_m=0.012",
+        "cylinder.radius_m=0.012",
+        "cylinder.height_m=0.1",
+        "simulation.dt_s=5e-6",
+        "stages.0.min_time_s=0.05",
+        "stages.0.max_time_s=0.3",
+        "stages.2.min_time_s=0.05",
+        "stages.2.max_time_s=0.6",
+        "output.checkpoints=false",
+        "output.silhouettes=false",
+    ];
     let dir = std::env::temp_dir().join(format!("repose-gpu-heap-{}", std::process::id()));
     let angle = |seed: u64, backend: Backend| -> f64 {
         let mut sets: Vec<String> = base.iter().map(|s| s.to_string()).collect();
         sets.push(format!("simulation.seed={seed}"));
-        let (sc, p) = repose::scene::load(&repose::scene::shipped("scenes/paper-default.toml"), &sets).unwrap();
+        let (sc, p) =
+            repose::scene::load(&repose::scene::shipped("scenes/paper-default.toml"), &sets)
+                .unwrap();
         let out = dir.join(format!("{seed}-{backend:?}"));
-        let r = run::run(&sc, p, &RunOptions { out_dir: out, progress: false, backend }).unwrap();
+        let r = run::run(
+            &sc,
+            p,
+            &RunOptions {
+                out_dir: out,
+                progress: false,
+                backend,
+            },
+        )
+        .unwrap();
         r.angle_deg.unwrap()
     };
     let cpu_angles: Vec<f64> = (1..=3).map(|s| angle(s, Backend::Cpu)).collect();
@@ -372,5 +429,8 @@ fn gpu_small_heap_angle_within_cpu_seed_spread() {
     let hi = cpu_angles.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let pad = (hi - lo).max(2.0);
     eprintln!("cpu seeds {cpu_angles:?}, gpu {g:.2}");
-    assert!(g > lo - pad && g < hi + pad, "gpu {g} outside cpu [{lo}, {hi}] +- {pad}");
+    assert!(
+        g > lo - pad && g < hi + pad,
+        "gpu {g} outside cpu [{lo}, {hi}] +- {pad}"
+    );
 }

@@ -142,6 +142,8 @@ fn shared_constants_match_rust() {
         ("W_ACTIVE", W_ACTIVE),
         ("W_FIXED_T", W_FIXED_T),
         ("K_SLOTS", K_SLOTS),
+        ("NB_SLOTS", NB_SLOTS),
+        ("STATUS_NB_OVERFLOW", STATUS_NB_OVERFLOW),
         ("STATUS_OVERFLOW", STATUS_OVERFLOW),
         ("STATUS_NONFINITE", STATUS_NONFINITE),
     ] {
@@ -198,6 +200,8 @@ fn bind_slots_match_bindings_wgsl() {
         (Binding::Scalars, "scalars"),
         (Binding::Status, "status"),
         (Binding::PosFrac, "pos_frac"),
+        (Binding::Nbr, "nbr"),
+        (Binding::RefPos, "ref_pos"),
     ];
     assert_eq!(names.len(), Binding::ALL.len());
     for (b, name) in names {

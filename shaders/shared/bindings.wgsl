@@ -23,8 +23,13 @@
 @group(0) @binding(15) var<storage, read_write> pairs: array<PairGpu>;
 @group(0) @binding(16) var<storage, read_write> walls: array<WallGpu>;
 @group(0) @binding(17) var<storage, read_write> scalars: Scalars;
-// [0]: STATUS_* bits, [1]: most contacts of one particle.
+// [0]: STATUS_* bits, [1]: most contacts of one particle, [2]: neighbour list stale
+// (set by kick_drift, cleared by forces).
 @group(0) @binding(18) var<storage, read_write> status: array<atomic<u32>, 4>;
 // The part of each particle's drift below one position unit, carried to the next step, so
 // that a constant slow velocity is integrated without a rounding bias.
 @group(0) @binding(19) var<storage, read_write> pos_frac: array<vec4<f32>>;
+// Neighbour list: NB_SLOTS candidate indices per particle (EMPTY-terminated), partners
+// closer than the skin at the last build, and the positions of that build.
+@group(0) @binding(20) var<storage, read_write> nbr: array<u32>;
+@group(0) @binding(21) var<storage, read_write> ref_pos: array<vec4<i32>>;

@@ -12,9 +12,11 @@ const WALL_PLANE: u32 = 2u;
 const W_ACTIVE: u32 = 1u;
 const W_FIXED_T: u32 = 2u;
 const K_SLOTS: u32 = 16u;
+const NB_SLOTS: u32 = 32u;
 const EMPTY: u32 = 0xffffffffu;
 const STATUS_OVERFLOW: u32 = 1u;
 const STATUS_NONFINITE: u32 = 2u;
+const STATUS_NB_OVERFLOW: u32 = 4u;
 
 struct Params {
     n: u32,

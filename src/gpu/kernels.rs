@@ -28,10 +28,12 @@ pub enum Binding {
     Scalars = 17,
     Status = 18,
     PosFrac = 19,
+    Nbr = 20,
+    RefPos = 21,
 }
 
 impl Binding {
-    pub const ALL: [Binding; 20] = [
+    pub const ALL: [Binding; 22] = [
         Binding::Params,
         Binding::Pos,
         Binding::Vel,
@@ -52,6 +54,8 @@ impl Binding {
         Binding::Scalars,
         Binding::Status,
         Binding::PosFrac,
+        Binding::Nbr,
+        Binding::RefPos,
     ];
 }
 
@@ -73,11 +77,11 @@ pub const STAGES: [(&str, &str); 4] = [
 /// Entry points, with the workgroup size each declares.
 pub const ENTRY_POINTS: [(&str, u32); 9] = [
     ("kick_drift", 64),
-    ("clear_cells", 64),
     ("count_cells", 64),
     ("scan_cells", 256),
     ("scatter", 64),
     ("sort_cells", 64),
+    ("build_list", 64),
     ("forces", 64),
     ("kick_heat", 64),
     ("reduce", 256),

@@ -27,9 +27,13 @@ pub const W_FIXED_T: u32 = 2;
 /// Contact slots per particle (fixed; overflow is detected and stops the run).
 pub const K_SLOTS: u32 = 16;
 
+/// Neighbour-list entries per particle (partners within the skin).
+pub const NB_SLOTS: u32 = 32;
+
 /// Status bits written by the kernels.
 pub const STATUS_OVERFLOW: u32 = 1;
 pub const STATUS_NONFINITE: u32 = 2;
+pub const STATUS_NB_OVERFLOW: u32 = 4;
 
 /// Uniform parameters of the step. WGSL: `Params`.
 #[repr(C)]
@@ -55,7 +59,8 @@ pub struct Params {
     pub grid_origin: [i32; 4],
     /// Cells per axis, and their product in w.
     pub grid_dims: [u32; 4],
-    /// Cell edge in position units (x), removal height in position units (y; i32::MIN: none).
+    /// Cell edge (x), removal height (y; i32::MIN: none) and neighbour skin (z), all in
+    /// position units.
     pub cell_and_removal: [i32; 4],
 }
 

@@ -1,8 +1,10 @@
 //! `GpuSolver`: the DEM step as a list of labelled compute passes over GPU-resident state.
 //!
-//! One step: `kick_drift`, `clear_cells`, `count_cells`, `scan_cells`, `scatter`,
-//! `sort_cells`, `forces`, `kick_heat` (the same passes as the CPU `Solver::step`, with a
-//! grid rebuilt every step in place of the Verlet list). Hundreds of steps are encoded per
+//! One step: `kick_drift` (which marks the neighbour list stale when a particle moved half
+//! the skin), `count_cells`, `scan_cells`, `scatter`, `sort_cells`, `build_list` (these five
+//! return at once unless the list is stale), `forces`, `kick_heat`: the same passes as the
+//! CPU `Solver::step`, with a full (not half) neighbour list and each pair evaluated by both
+//! of its particles. Hundreds of steps are encoded per
 //! submission; after a batch only `Scalars` (32 bytes) come back. Stage changes (releasing
 //! the cylinder) rewrite the small wall buffer between batches.
 //!
@@ -45,6 +47,8 @@ struct Buffers {
     scalars: wgpu::Buffer,
     status: wgpu::Buffer,
     pos_frac: wgpu::Buffer,
+    nbr: wgpu::Buffer,
+    ref_pos: wgpu::Buffer,
 }
 
 pub struct GpuSolver {
@@ -130,7 +134,9 @@ impl GpuSolver {
             let q = ((x - centre) / unit_m).round();
             [q.x as i32, q.y as i32, q.z as i32, 0]
         };
-        let cell_units = (d_max / unit_m).ceil().max(1.0) as i32;
+        // Neighbour skin: a tenth of the largest diameter (as the CPU's Verlet list).
+        let skin_units = (0.1 * d_max / unit_m).ceil().max(1.0) as i32;
+        let cell_units = (d_max / unit_m).ceil().max(1.0) as i32 + skin_units;
         let ext = hi - lo;
         let dims = [
             ((ext.x / unit_m) as i64 / cell_units as i64 + 1) as u32,
@@ -177,7 +183,7 @@ impl GpuSolver {
             ],
             grid_origin: to_units(lo),
             grid_dims: [dims[0], dims[1], dims[2], ncell],
-            cell_and_removal: [cell_units, removal, 0, 0],
+            cell_and_removal: [cell_units, removal, skin_units, 0],
         };
         let pairs: Vec<PairGpu> = params
             .pairs
@@ -359,7 +365,12 @@ impl GpuSolver {
             scalars: zeroed("scalars", std::mem::size_of::<Scalars>() as u64),
             status: zeroed("status", 16),
             pos_frac: zeroed("pos_frac", 16 * n as u64),
+            nbr: zeroed("nbr", 4 * NB_SLOTS as u64 * n as u64),
+            ref_pos: zeroed("ref_pos", 16 * n as u64),
         };
+        // The neighbour list starts stale.
+        ctx.queue
+            .write_buffer(&bufs.status, 0, bytemuck::cast_slice(&[0u32, 0, 1, 0]));
 
         let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("repose compute"),
@@ -427,6 +438,8 @@ impl GpuSolver {
                     Binding::Scalars => &bufs.scalars,
                     Binding::Status => &bufs.status,
                     Binding::PosFrac => &bufs.pos_frac,
+                    Binding::Nbr => &bufs.nbr,
+                    Binding::RefPos => &bufs.ref_pos,
                 }
             };
             let entries: Vec<wgpu::BindGroupEntry> = Binding::ALL
@@ -481,10 +494,13 @@ impl GpuSolver {
         let ncell = self.gp.grid_dims[3];
         for _ in 0..count {
             pass.set_bind_group(0, &self.groups[self.parity], &[]);
-            self.dispatch(pass, "kick_drift", n); // + count_cells
+            self.dispatch(pass, "kick_drift", n);
+            // The grid and the list: no work unless kick_drift marked the list stale.
+            self.dispatch(pass, "count_cells", n);
             self.dispatch(pass, "scan_cells", 1);
             self.dispatch(pass, "scatter", n);
             self.dispatch(pass, "sort_cells", ncell);
+            self.dispatch(pass, "build_list", n);
             self.dispatch(pass, "forces", n);
             self.dispatch(pass, "kick_heat", n);
             self.parity ^= 1;
@@ -496,7 +512,7 @@ impl GpuSolver {
     #[doc(hidden)]
     pub fn time_kernel(&mut self, name: &str, count: u32) -> anyhow::Result<f64> {
         let items = match name {
-            "clear_cells" | "sort_cells" => self.gp.grid_dims[3],
+            "sort_cells" => self.gp.grid_dims[3],
             "scan_cells" | "reduce" => 1,
             _ => self.gp.n,
         };
@@ -557,6 +573,13 @@ impl GpuSolver {
 
     fn check(&self) -> anyhow::Result<()> {
         let s = &self.last;
+        if s.status & STATUS_NB_OVERFLOW != 0 {
+            bail!(
+                "a particle had more than {NB_SLOTS} neighbours within the skin at t = {:.6} s: the GPU neighbour \
+                 list overflowed; this happens with wide size distributions",
+                self.time_s
+            );
+        }
         if s.status & STATUS_OVERFLOW != 0 {
             bail!(
                 "a particle had more than {K_SLOTS} contacts (most: {}) at t = {:.6} s: the GPU contact slots overflowed; \
@@ -695,7 +718,8 @@ impl GpuSolver {
                 mass: pr.mass as f64,
                 inertia: pr.inertia as f64,
                 pos: self.origin
-                    + (DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) + d(frac[i])) * self.unit_m,
+                    + (DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64) + d(frac[i]))
+                        * self.unit_m,
                 vel: d(vel[i]),
                 omega: d(omega[i]),
                 temp: temp[i] as f64,
@@ -723,8 +747,11 @@ impl GpuSolver {
             );
         }
         // Overlaps from the positions (the slots keep springs and the normal force only).
-        let index: std::collections::HashMap<u32, usize> =
-            particles.iter().enumerate().map(|(k, p)| (p.id, k)).collect();
+        let index: std::collections::HashMap<u32, usize> = particles
+            .iter()
+            .enumerate()
+            .map(|(k, p)| (p.id, k))
+            .collect();
         for (a, b, c) in contacts.iter_mut() {
             if let (Some(&i), Some(&j)) = (index.get(a), index.get(b)) {
                 let (p, q) = (&particles[i], &particles[j]);

@@ -23,7 +23,9 @@ pub fn rel_err(got: f64, want: f64) -> f64 {
 /// A shipped scene with `--set` overrides.
 pub fn params(rel: &str, sets: &[&str]) -> scene::SimParams {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    scene::load(&scene::shipped(rel), &sets).expect("scene loads").1
+    scene::load(&scene::shipped(rel), &sets)
+        .expect("scene loads")
+        .1
 }
 
 pub fn cpu(rel: &str, sets: &[&str]) -> Solver {
@@ -33,7 +35,14 @@ pub fn cpu(rel: &str, sets: &[&str]) -> Solver {
 /// An independent 1-DOF reference of a normal impact: m x'' = -(k_n x + gamma_n x'),
 /// optionally clamped at 0, integrated with RK4 at 1 ns. Returns the rebound/impact speed
 /// ratio and the tensile normal impulse at the end of the contact as a share of m v.
-pub fn reference_impact(e: f64, v: f64, m_star: f64, r_star: f64, e_star: f64, clamp: bool) -> (f64, f64) {
+pub fn reference_impact(
+    e: f64,
+    v: f64,
+    m_star: f64,
+    r_star: f64,
+    e_star: f64,
+    clamp: bool,
+) -> (f64, f64) {
     let beta = beta_of(e);
     let force = |x: f64, u: f64| -> f64 {
         if x <= 0.0 {
