@@ -3,7 +3,10 @@
 
 use glam::DVec3;
 use repose::physics::{contact::hertz_impact, Solver};
-use repose::scene::{self, beta_of};
+use repose::scene;
+
+mod common;
+use common::{e_star_table1, mass, reference_impact, rel_err, R};
 
 fn solver(rel: &str, sets: &[&str]) -> Solver {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -24,20 +27,6 @@ fn run(s: &mut Solver, max: u64, mut done: impl FnMut(&Solver) -> bool) {
             return;
         }
     }
-}
-
-fn rel_err(got: f64, want: f64) -> f64 {
-    ((got - want) / want).abs()
-}
-
-const R: f64 = 0.002;
-
-fn mass() -> f64 {
-    1137.0 * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3)
-}
-
-fn e_star_table1() -> f64 {
-    1e8 / (2.0 * (1.0 - 0.25f64.powi(2)))
 }
 
 /// Hertz theory of an undamped impact: duration, peak overlap and peak force within 1%.
@@ -131,8 +120,7 @@ fn restitution_equals_input_sphere_sphere_and_wall() {
     }
 }
 
-/// An independent 1-DOF reference: m x'' = -(k_n x + gamma_n x'), optionally clamped at 0,
-/// integrated with RK4 at a very fine step. Returns the rebound/impact speed ratio.
+/// The 1-DOF reference's rebound/impact speed ratio (tests/common).
 fn reference_restitution(
     e: f64,
     v: f64,
@@ -142,53 +130,6 @@ fn reference_restitution(
     clamp: bool,
 ) -> f64 {
     reference_impact(e, v, m_star, r_star, e_star, clamp).0
-}
-
-/// As above; also the attractive (tensile) normal impulse at the end of the contact, as a
-/// share of m v.
-fn reference_impact(
-    e: f64,
-    v: f64,
-    m_star: f64,
-    r_star: f64,
-    e_star: f64,
-    clamp: bool,
-) -> (f64, f64) {
-    let beta = beta_of(e);
-    let force = |x: f64, u: f64| -> f64 {
-        if x <= 0.0 {
-            return 0.0;
-        }
-        let a = (r_star * x).sqrt();
-        let s_n = 2.0 * e_star * a;
-        let k_n = 2.0 / 3.0 * s_n;
-        let gamma = -2.0 * (5.0f64 / 6.0).sqrt() * beta * (s_n * m_star).sqrt();
-        let f = -(k_n * x + gamma * u);
-        if clamp {
-            f.min(0.0)
-        } else {
-            f
-        }
-    };
-    let (mut x, mut u) = (0.0, v);
-    let h = 1e-9;
-    let mut tensile = 0.0;
-    loop {
-        let f = force(x, u);
-        if f > 0.0 {
-            tensile += f * h;
-        }
-        let acc = |x: f64, u: f64| force(x, u) / m_star;
-        let (k1x, k1u) = (u, acc(x, u));
-        let (k2x, k2u) = (u + 0.5 * h * k1u, acc(x + 0.5 * h * k1x, u + 0.5 * h * k1u));
-        let (k3x, k3u) = (u + 0.5 * h * k2u, acc(x + 0.5 * h * k2x, u + 0.5 * h * k2u));
-        let (k4x, k4u) = (u + h * k3u, acc(x + h * k3x, u + h * k3u));
-        x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
-        u += h / 6.0 * (k1u + 2.0 * k2u + 2.0 * k3u + k4u);
-        if x < 0.0 && u < 0.0 {
-            return (-u / v, tensile / (m_star * v));
-        }
-    }
 }
 
 /// With the normal force clamped at zero the achieved restitution rises (SPEC 1.1: e = 0.3

@@ -599,17 +599,13 @@ impl GpuSolver {
                     100.0 * s.max_overlap_ratio
                 )
             };
-            let hertz = self.hertz_time_s(1.0);
-            return Err(StepError::BlowUp {
-                time_s: self.time_s,
-                step: self.steps,
+            return Err(StepError::blow_up(
+                &self.params,
+                self.time_s,
+                self.steps,
                 what,
-                dt_s: self.params.dt_s,
-                ratio: self.params.dt_s / self.params.rayleigh_time_s,
-                rayleigh_s: self.params.rayleigh_time_s,
-                ratio_c: self.params.dt_s / hertz,
-                hertz_s: hertz,
-            }
+                self.hertz_time_s(1.0),
+            )
             .into());
         }
         Ok(())

@@ -106,6 +106,23 @@ pub enum StepError {
     },
 }
 
+impl StepError {
+    /// A blow-up at `time_s`, with the time step set against the Rayleigh time and the
+    /// Hertz contact time `hertz_s` (at 1 m/s) of the scene.
+    pub fn blow_up(params: &SimParams, time_s: f64, step: u64, what: String, hertz_s: f64) -> Self {
+        StepError::BlowUp {
+            time_s,
+            step,
+            what,
+            dt_s: params.dt_s,
+            ratio: params.dt_s / params.rayleigh_time_s,
+            rayleigh_s: params.rayleigh_time_s,
+            ratio_c: params.dt_s / hertz_s,
+            hertz_s,
+        }
+    }
+}
+
 /// The solver: state, contact history and the walls' stage (cylinder present or released).
 pub struct Solver {
     pub params: SimParams,
@@ -480,19 +497,13 @@ impl Solver {
         };
         match what {
             None => Ok(()),
-            Some(what) => {
-                let hertz = self.hertz_time_s(1.0);
-                Err(StepError::BlowUp {
-                    time_s: self.time_s,
-                    step: self.steps,
-                    what,
-                    dt_s: self.params.dt_s,
-                    ratio: self.params.dt_s / self.params.rayleigh_time_s,
-                    rayleigh_s: self.params.rayleigh_time_s,
-                    ratio_c: self.params.dt_s / hertz,
-                    hertz_s: hertz,
-                })
-            }
+            Some(what) => Err(StepError::blow_up(
+                &self.params,
+                self.time_s,
+                self.steps,
+                what,
+                self.hertz_time_s(1.0),
+            )),
         }
     }
 
