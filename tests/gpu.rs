@@ -434,3 +434,57 @@ fn gpu_small_heap_angle_within_cpu_seed_spread() {
         "gpu {g} outside cpu [{lo}, {hi}] +- {pad}"
     );
 }
+
+/// Reordering by cell drops the removed particles and permutes the rest without changing a
+/// bit of their state; the run goes on (and stays deterministic).
+#[test]
+fn gpu_reorder_compacts_without_changing_state() {
+    // A loose fill dropped on the base with no cylinder: some particles run off the edge.
+    let sets = ["fill.count=300", "simulation.dt_s=9e-6"];
+    let mut g = gpu("scenes/paper-default.toml", &sets);
+    g.release_cylinder();
+    let mut guard = 0;
+    while g.removed() < 5 {
+        g.advance(500).unwrap();
+        guard += 1;
+        assert!(guard < 200, "nothing ran off");
+    }
+    let before = g.checkpoint("before").unwrap();
+    let slots_before = g.slots_in_use();
+    g.reorder().unwrap();
+    let after = g.checkpoint("after").unwrap();
+    eprintln!(
+        "reorder: {} -> {} particles in the buffers, {} removed",
+        slots_before,
+        g.slots_in_use(),
+        g.removed()
+    );
+    assert_eq!(g.slots_in_use(), before.particles.len());
+    assert!(g.slots_in_use() < slots_before);
+    let bits = |c: &repose::output::Checkpoint| -> Vec<u64> {
+        c.particles
+            .iter()
+            .flat_map(|p| {
+                [
+                    p.id as f64,
+                    p.pos.x,
+                    p.pos.y,
+                    p.pos.z,
+                    p.vel.x,
+                    p.vel.z,
+                    p.omega.y,
+                    p.temp,
+                ]
+                .map(f64::to_bits)
+            })
+            .chain(
+                c.contacts
+                    .iter()
+                    .flat_map(|(a, b, k)| [*a as f64, *b as f64, k.xi.x, k.mk.y].map(f64::to_bits)),
+            )
+            .collect()
+    };
+    assert!(bits(&before) == bits(&after), "reorder changed the state");
+    g.advance(2000).unwrap();
+    assert!(g.active_count() > 0);
+}

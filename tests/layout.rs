@@ -173,6 +173,34 @@ fn every_kernel_validates() {
     }
 }
 
+#[test]
+fn reorder_kernel_validates() {
+    let src = kernels::reorder_source();
+    let m = parse(&src);
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&m)
+    .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+    let ep = m
+        .entry_points
+        .iter()
+        .find(|e| e.name == "gather")
+        .expect("gather");
+    assert_eq!(ep.workgroup_size, [64, 1, 1]);
+    use kernels::reorder_binding::*;
+    for (name, slot) in [("rp", PARAMS), ("perm", PERM), ("src", SRC), ("dst", DST)] {
+        let g = m
+            .global_variables
+            .iter()
+            .find(|(_, g)| g.name.as_deref() == Some(name))
+            .unwrap()
+            .1;
+        assert_eq!(g.binding.as_ref().unwrap().binding, slot, "{name}");
+    }
+}
+
 /// The bind slots named in Rust are the ones the WGSL declares, with the same names.
 #[test]
 fn bind_slots_match_bindings_wgsl() {

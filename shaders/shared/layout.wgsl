@@ -86,3 +86,10 @@ struct Scalars {
     pad0: u32,
     pad1: u32,
 }
+
+struct ReorderParams {
+    count: u32,
+    stride: u32,
+    row: u32,
+    pad0: u32,
+}

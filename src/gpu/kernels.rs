@@ -87,6 +87,21 @@ pub const ENTRY_POINTS: [(&str, u32); 9] = [
     ("reduce", 256),
 ];
 
+/// The reorder module (its own bindings; with the shared structs).
+pub const REORDER_WGSL: &str = include_str!("../../shaders/reorder.wgsl");
+
+/// Bind slots of the reorder module.
+pub mod reorder_binding {
+    pub const PARAMS: u32 = 0;
+    pub const PERM: u32 = 1;
+    pub const SRC: u32 = 2;
+    pub const DST: u32 = 3;
+}
+
+pub fn reorder_source() -> String {
+    format!("{LAYOUT_WGSL}{REORDER_WGSL}")
+}
+
 /// The whole compute module source.
 pub fn compute_source() -> String {
     let mut s = String::new();

@@ -148,3 +148,14 @@ pub struct Scalars {
     pub pad0: u32,
     pub pad1: u32,
 }
+
+/// Uniform of the reorder kernel: `count` elements of `stride` 32-bit words; `row` threads
+/// per dispatch row (2-D dispatch past 65535 workgroups). WGSL: `ReorderParams`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct ReorderParams {
+    pub count: u32,
+    pub stride: u32,
+    pub row: u32,
+    pub pad0: u32,
+}

@@ -51,6 +51,17 @@ struct Buffers {
     ref_pos: wgpu::Buffer,
 }
 
+/// The reorder kernel and its per-field uniforms.
+struct Reorder {
+    pipeline: wgpu::ComputePipeline,
+    bgl: wgpu::BindGroupLayout,
+    uniforms: Vec<wgpu::Buffer>,
+    scratch: wgpu::Buffer,
+}
+
+/// Reorder (and compact) after this many steps, or when this many particles left.
+const REORDER_STEPS: u64 = 50_000;
+
 pub struct GpuSolver {
     pub ctx: GpuContext,
     pub params: SimParams,
@@ -67,9 +78,13 @@ pub struct GpuSolver {
     pub time_s: f64,
     pub steps: u64,
     pub last: Scalars,
-    /// Particles at the start (active or not: the GPU keeps the removed ones, flagged).
+    /// Particles at the start.
     n0: usize,
     removed_before: usize,
+    reorder: Reorder,
+    last_reorder_step: u64,
+    /// Reorders done (each drops the removed particles and sorts the rest by cell).
+    pub reorders: u64,
 }
 
 fn pipeline_index(name: &str) -> usize {
@@ -459,7 +474,64 @@ impl GpuSolver {
             group(&bufs.slots[0], &bufs.slots[1]),
             group(&bufs.slots[1], &bufs.slots[0]),
         ];
-        // cell_count starts zeroed (a new buffer); sort_cells zeroes it after every step.
+        let reorder = {
+            let module = dev.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("repose reorder"),
+                source: wgpu::ShaderSource::Wgsl(kernels::reorder_source().into()),
+            });
+            use kernels::reorder_binding::*;
+            let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
+                binding,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            };
+            let ro = wgpu::BufferBindingType::Storage { read_only: true };
+            let bgl = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("reorder"),
+                entries: &[
+                    entry(PARAMS, wgpu::BufferBindingType::Uniform),
+                    entry(PERM, ro),
+                    entry(SRC, ro),
+                    entry(DST, wgpu::BufferBindingType::Storage { read_only: false }),
+                ],
+            });
+            let layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("reorder"),
+                bind_group_layouts: &[Some(&bgl)],
+                immediate_size: 0,
+            });
+            let pipeline = dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("gather"),
+                layout: Some(&layout),
+                module: &module,
+                entry_point: Some("gather"),
+                compilation_options: Default::default(),
+                cache: None,
+            });
+            let uniforms = (0..16)
+                .map(|_| {
+                    dev.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("reorder params"),
+                        size: std::mem::size_of::<ReorderParams>() as u64,
+                        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                        mapped_at_creation: false,
+                    })
+                })
+                .collect();
+            let biggest = slot_bytes.max((n * nw * std::mem::size_of::<Slot>()) as u64);
+            Reorder {
+                pipeline,
+                bgl,
+                uniforms,
+                scratch: zeroed("reorder scratch", biggest),
+            }
+        };
+        // cell_count starts zeroed (a new buffer); sort_cells zeroes it after every rebuild.
         let mut s = GpuSolver {
             ctx,
             params,
@@ -477,6 +549,9 @@ impl GpuSolver {
             last: Scalars::default(),
             n0: n,
             removed_before: cpu.removed,
+            reorder,
+            last_reorder_step: cpu.steps,
+            reorders: 0,
         };
         s.read_scalars()?;
         Ok(s)
@@ -553,7 +628,113 @@ impl GpuSolver {
             self.time_s += count as f64 * self.params.dt_s;
         }
         self.read_scalars()?;
-        self.check()
+        self.check()?;
+        let n = self.gp.n as usize;
+        let gone = n - self.active_count();
+        if gone > 64.max(n / 20) || self.steps - self.last_reorder_step >= REORDER_STEPS {
+            self.reorder()?;
+        }
+        Ok(())
+    }
+
+    /// Sort the particles by cell (memory locality) and drop the removed ones: every
+    /// per-particle buffer is permuted on the GPU by the grid's cell order; histories name
+    /// partners by id, so they move with their owners unchanged. Deterministic (the order
+    /// is the grid's, sorted by index within a cell).
+    pub fn reorder(&mut self) -> anyhow::Result<()> {
+        let active = self.last.active_count;
+        if active == 0 {
+            return Ok(());
+        }
+        let n = self.gp.n;
+        let ncell = self.gp.grid_dims[3];
+        // A fresh grid of the active particles.
+        self.ctx
+            .queue
+            .write_buffer(&self.bufs.status, 8, bytemuck::bytes_of(&1u32));
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_compute_pass(&Default::default());
+            pass.set_bind_group(0, &self.groups[self.parity], &[]);
+            self.dispatch(&mut pass, "count_cells", n);
+            self.dispatch(&mut pass, "scan_cells", 1);
+            self.dispatch(&mut pass, "scatter", n);
+            self.dispatch(&mut pass, "sort_cells", ncell);
+        }
+        let nw = self.params.walls.len().max(1) as u32;
+        let b = &self.bufs;
+        let fields: [(&wgpu::Buffer, u32); 11] = [
+            (&b.pos, 4),
+            (&b.vel, 4),
+            (&b.omega, 4),
+            (&b.force, 4),
+            (&b.torque, 4),
+            (&b.props, 8),
+            (&b.flags, 1),
+            (&b.temp, 1),
+            (&b.pos_frac, 4),
+            (&b.slots[self.parity], K_SLOTS * 8),
+            (&b.wall_slots, nw * 8),
+        ];
+        let r = &self.reorder;
+        use kernels::reorder_binding::*;
+        for (k, (buf, stride)) in fields.iter().enumerate() {
+            let groups = (active * stride).div_ceil(64);
+            let x = groups.min(65_535);
+            let y = groups.div_ceil(x);
+            let rp = ReorderParams {
+                count: active,
+                stride: *stride,
+                row: x * 64,
+                pad0: 0,
+            };
+            self.ctx
+                .queue
+                .write_buffer(&r.uniforms[k], 0, bytemuck::bytes_of(&rp));
+            let bg = self
+                .ctx
+                .device
+                .create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("reorder"),
+                    layout: &r.bgl,
+                    entries: &[
+                        wgpu::BindGroupEntry {
+                            binding: PARAMS,
+                            resource: r.uniforms[k].as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: PERM,
+                            resource: b.sorted.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: SRC,
+                            resource: buf.as_entire_binding(),
+                        },
+                        wgpu::BindGroupEntry {
+                            binding: DST,
+                            resource: r.scratch.as_entire_binding(),
+                        },
+                    ],
+                });
+            {
+                let mut pass = enc.begin_compute_pass(&Default::default());
+                pass.set_pipeline(&r.pipeline);
+                pass.set_bind_group(0, &bg, &[]);
+                pass.dispatch_workgroups(x, y, 1);
+            }
+            enc.copy_buffer_to_buffer(&r.scratch, 0, buf, 0, (active * stride * 4) as u64);
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        let perm: Vec<u32> = self.read(&self.bufs.sorted, active as usize)?;
+        self.props = perm.iter().map(|&k| self.props[k as usize]).collect();
+        self.gp.n = active;
+        self.ctx
+            .queue
+            .write_buffer(&self.bufs.params, 0, bytemuck::bytes_of(&self.gp));
+        // status[2] stays set: the next step rebuilds the grid and the list in the new order.
+        self.last_reorder_step = self.steps;
+        self.reorders += 1;
+        self.read_scalars()
     }
 
     fn read_scalars(&mut self) -> anyhow::Result<()> {
@@ -653,6 +834,11 @@ impl GpuSolver {
         self.removed_before + self.n0 - self.active_count()
     }
 
+    /// Particles the buffers hold (active or flagged removed since the last reorder).
+    pub fn slots_in_use(&self) -> usize {
+        self.gp.n as usize
+    }
+
     pub fn kinetic_energy(&self) -> f64 {
         self.last.ke_trans as f64 + self.last.ke_rot as f64
     }
@@ -674,7 +860,7 @@ impl GpuSolver {
 
     /// The state on the host (active particles, in id order), as a checkpoint.
     pub fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint> {
-        let n = self.n0;
+        let n = self.gp.n as usize;
         let pos: Vec<[i32; 4]> = self.read(&self.bufs.pos, n)?;
         let frac: Vec<[f32; 4]> = self.read(&self.bufs.pos_frac, n)?;
         let vel: Vec<[f32; 4]> = self.read(&self.bufs.vel, n)?;
@@ -700,10 +886,10 @@ impl GpuSolver {
             normal_n: s.normal_n as f64,
             tangential_n: 0.0,
         };
-        for i in 0..n {
-            if flags[i] & P_ACTIVE == 0 {
-                continue;
-            }
+        // Active particles in id order (the buffers are in cell order after a reorder).
+        let mut order: Vec<usize> = (0..n).filter(|&i| flags[i] & P_ACTIVE != 0).collect();
+        order.sort_by_key(|&i| self.props[i].id);
+        for i in order {
             let pr = &self.props[i];
             let p = pos[i];
             particles.push(Particle {
