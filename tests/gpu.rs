@@ -324,7 +324,27 @@ fn gpu_short_horizon_trajectories_agree_with_cpu() {
         dv = dv.max((a.vel - b.vel).length());
     }
     let contacts = c.pair_contact_count();
-    eprintln!("500 particles, {contacts} contacts: max |dx| {dx:.3e} m, max |dv| {dv:.3e} m/s");
+    // The contacts the GPU reports (trace and checkpoints): the same pairs, the same overlaps.
+    let gc = g.checkpoint("gpu").unwrap().contacts;
+    let cc = c.nb.pairs(&c.particles);
+    let gmap: std::collections::HashMap<(u32, u32), f64> =
+        gc.iter().map(|(a, b, k)| ((*a, *b), k.overlap_m)).collect();
+    let mut d_overlap = 0.0f64;
+    for (a, b, k) in &cc {
+        // Contacts at the edge of touching may differ; compare the firm ones.
+        if k.overlap_m > 1e-7 {
+            let o = gmap
+                .get(&(*a, *b))
+                .unwrap_or_else(|| panic!("pair {a}-{b} missing on the GPU"));
+            d_overlap = d_overlap.max((o - k.overlap_m).abs());
+        }
+    }
+    eprintln!("500 particles, {contacts} contacts (gpu {}): max |dx| {dx:.3e} m, max |dv| {dv:.3e} m/s, max |d overlap| {d_overlap:.3e} m", gc.len());
+    // An overlap moves at most by the two positions' differences (plus f32 rounding).
+    assert!(
+        d_overlap <= 2.0 * dx + 1e-9,
+        "overlaps differ by {d_overlap} m"
+    );
     assert!(contacts > 500);
     assert!(dx < 1e-7, "positions differ by {dx} m");
     assert!(dv < 1e-3, "velocities differ by {dv} m/s");

@@ -877,7 +877,7 @@ impl GpuSolver {
         let mut particles = Vec::new();
         let mut loads = Vec::new();
         let mut contacts = Vec::new();
-        let mut wall_contacts = Vec::new();
+        let mut wall_contacts: Vec<Vec<Contact>> = Vec::new();
         let contact = |s: &Slot, partner: u32| Contact {
             partner,
             xi: DVec3::new(s.xi[0] as f64, s.xi[1] as f64, s.xi[2] as f64),
@@ -928,16 +928,35 @@ impl GpuSolver {
                     .collect(),
             );
         }
-        // Overlaps from the positions (the slots keep springs and the normal force only).
+        // The slots keep the springs and the normal force; the overlap comes from the
+        // positions and the tangential force from the spring, S_t |xi| (its damping part,
+        // which acts only while sticking, is not kept).
         let index: std::collections::HashMap<u32, usize> = particles
             .iter()
             .enumerate()
             .map(|(k, p)| (p.id, k))
             .collect();
+        let shear = |pa: &Particle, mat_b: usize, r_star: f64, delta: f64, xi: DVec3| {
+            let pp = self.params.pair(pa.material as usize, mat_b);
+            8.0 * pp.g_star * (r_star * delta.max(0.0)).sqrt() * xi.length()
+        };
         for (a, b, c) in contacts.iter_mut() {
             if let (Some(&i), Some(&j)) = (index.get(a), index.get(b)) {
                 let (p, q) = (&particles[i], &particles[j]);
                 c.overlap_m = p.radius + q.radius - (p.pos - q.pos).length();
+                let r_star = p.radius * q.radius / (p.radius + q.radius);
+                c.tangential_n = shear(p, q.material as usize, r_star, c.overlap_m, c.xi);
+            }
+        }
+        for (p, ws) in particles.iter().zip(wall_contacts.iter_mut()) {
+            for c in ws.iter_mut() {
+                let w = &self.params.walls[c.partner as usize];
+                if let Some(hit) =
+                    crate::physics::walls::wall_contact(&w.kind, p.pos, p.radius, None)
+                {
+                    c.overlap_m = hit.delta;
+                    c.tangential_n = shear(p, w.material, p.radius, hit.delta, c.xi);
+                }
             }
         }
         let wall_active = self.walls.iter().map(|w| w.flags & W_ACTIVE != 0).collect();
