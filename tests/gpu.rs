@@ -406,7 +406,9 @@ fn gpu_fixed_point_keeps_a_creep_that_f32_loses() {
     assert!(rel_err(x_gpu, x_cpu) < 1e-6);
 }
 
-/// A small heap on the GPU gives an angle within the spread of three CPU seeds.
+/// A small heap (120 particles on a 24 mm base) on the GPU gives an angle among three CPU
+/// fill seeds: inside their range widened by that range (at least 2 deg), since the GPU run
+/// is one more sample of the same chaotic process (f32, another summation order).
 #[test]
 fn gpu_small_heap_angle_within_cpu_seed_spread() {
     use repose::run::{self, Backend, RunOptions};
