@@ -240,7 +240,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             particles: s.particle_count(),
             kinetic_energy_j: s.kinetic_energy(),
         };
-        pb.println(format!(
+        let line = format!(
             "stage {:<10} ended by {:<8} at t = {:.4} s ({} steps), {} particles, KE {:.3e} J",
             summary.name,
             summary.ended_by,
@@ -248,12 +248,11 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             summary.steps,
             summary.particles,
             summary.kinetic_energy_j
-        ));
-        if !opts.progress {
-            eprintln!(
-                "stage {} ended by {} at t = {:.4} s, {} particles",
-                summary.name, summary.ended_by, summary.end_s, summary.particles
-            );
+        );
+        if pb.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            pb.println(line);
         }
         stages.push(summary);
         if s.params().output.checkpoints && kind != "release" {
