@@ -182,6 +182,9 @@ fn wall_contact(w: WallGpu, i: u32, r: f32) -> WallHit {
         }
     } else {
         let z_bottom = w.dims.w;
+        if ((w.flags & W_LIFTING) != 0u) {
+            out.wall_vel = vec3<f32>(0.0, 0.0, w.normal.w);
+        }
         let z_top = w.dims.y;
         if (radius - rxy >= r || rxy == 0.0 || rel.z < z_bottom - r || rel.z > z_top + r) {
             return out;

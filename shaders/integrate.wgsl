@@ -4,6 +4,7 @@
 //             coordinate is kept, without bias), then particles
 //             below the removal height become inactive; a particle that moved more than
 //             half the skin since the neighbour list was built marks the list stale.
+//             Thread w (< n_walls) raises a lifting cylinder by its speed times dt.
 // kick_heat:  v += dt/2 F/m, w += dt/2 T/I; T += dt Q / C when heat is on.
 // Inputs: force, torque, props, pflags; outputs: pos, vel, omega, temp, pflags.
 // Workgroup: 64 threads, one per particle.
@@ -11,6 +12,10 @@
 @compute @workgroup_size(64)
 fn kick_drift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
+    // A lifting cylinder rises by v dt a step (forces, the next pass, reads it).
+    if (i < params.n_walls && (walls[i].flags & W_LIFTING) != 0u) {
+        walls[i].dims.w += walls[i].normal.w * params.dt;
+    }
     if (i >= params.n) {
         return;
     }

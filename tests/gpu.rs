@@ -510,3 +510,60 @@ fn gpu_reorder_compacts_without_changing_state() {
     g.advance(2000).unwrap();
     assert!(g.active_count() > 0);
 }
+
+/// Lifting the cylinder at a speed (instead of removing it): a sphere pressed against the
+/// cylinder by a sideways gravity is dragged up by friction on the rising wall (it rolls
+/// and slides, so it rises slower than the wall). After 0.02 s the GPU's rise and vertical
+/// speed agree with the CPU's within 1% (f32 through stick-slip transitions).
+#[test]
+fn gpu_lifting_cylinder_agrees_with_cpu() {
+    let text = r#"
+[simulation]
+gravity_m_s2 = [9.81, 0.0, 0.0]
+dt_s = 2e-6
+[materials.particle]
+diameter_m = 0.004
+[base]
+radius_m = 0.02
+[cylinder]
+height_m = 0.05
+lift_speed_m_s = 0.05
+[[particles]]
+position_m = [0.017999, 0.0, 0.01]
+[[stages]]
+kind = "run"
+duration_s = 0.02
+[measure]
+enabled = false
+"#;
+    let (_, p) = repose::scene::load_str(text, "lift.toml", None, &[]).unwrap();
+    let mut c = repose::physics::Solver::new(p.clone()).unwrap();
+    let mut g = GpuSolver::new(GpuContext::new().unwrap_or_else(|e| panic!("{e:#}")), p).unwrap();
+    c.release_cylinder();
+    g.release_cylinder();
+    for _ in 0..10_000 {
+        c.step().unwrap();
+    }
+    g.advance(10_000).unwrap();
+    let gp = particles(&g);
+    let (a, b) = (&gp[0], &c.particles[0]);
+    let dx = (a.pos - b.pos).length();
+    let dv = (a.vel - b.vel).length();
+    eprintln!(
+        "lifting: cpu vz {:.5} gpu vz {:.5} m/s, rose {:.4e} m; |dx| {dx:.3e} m, |dv| {dv:.3e} m/s",
+        b.vel.z,
+        a.vel.z,
+        b.pos.z - 0.01
+    );
+    let rise = b.pos.z - 0.01;
+    assert!(
+        rise > 1e-4 && b.vel.z > 0.01,
+        "the rising wall must drag the sphere up"
+    );
+    assert!(b.vel.z < 0.05, "not faster than the wall");
+    assert!(
+        dx < 0.01 * rise,
+        "positions differ by {dx} m of a {rise} m rise"
+    );
+    assert!(dv < 0.01 * b.vel.z, "velocities differ by {dv} m/s");
+}

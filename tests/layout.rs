@@ -141,6 +141,7 @@ fn shared_constants_match_rust() {
         ("WALL_PLANE", WALL_PLANE),
         ("W_ACTIVE", W_ACTIVE),
         ("W_FIXED_T", W_FIXED_T),
+        ("W_LIFTING", W_LIFTING),
         ("K_SLOTS", K_SLOTS),
         ("NB_SLOTS", NB_SLOTS),
         ("STATUS_NB_OVERFLOW", STATUS_NB_OVERFLOW),

@@ -11,6 +11,7 @@ const WALL_CYLINDER: u32 = 1u;
 const WALL_PLANE: u32 = 2u;
 const W_ACTIVE: u32 = 1u;
 const W_FIXED_T: u32 = 2u;
+const W_LIFTING: u32 = 4u;
 const K_SLOTS: u32 = 16u;
 const NB_SLOTS: u32 = 32u;
 const EMPTY: u32 = 0xffffffffu;

@@ -23,6 +23,8 @@ pub const WALL_PLANE: u32 = 2;
 /// Wall flags.
 pub const W_ACTIVE: u32 = 1;
 pub const W_FIXED_T: u32 = 2;
+/// The cylinder is being lifted: its bottom rises by `normal.w` (m/s) each step.
+pub const W_LIFTING: u32 = 4;
 
 /// Contact slots per particle (fixed; overflow is detected and stops the run).
 pub const K_SLOTS: u32 = 16;
@@ -123,7 +125,7 @@ pub struct WallGpu {
     pub pad0: u32,
     /// Disk or cylinder centre (bottom), or a point on the plane, in position units.
     pub point: [i32; 4],
-    /// Plane normal (xyz).
+    /// Plane normal (xyz); for the cylinder, its lift speed in w (m/s).
     pub normal: [f32; 4],
     /// Radius (m), cylinder height (m), temperature (K), lift: bottom raised by (m).
     pub dims: [f32; 4],

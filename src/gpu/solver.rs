@@ -83,6 +83,8 @@ pub struct GpuSolver {
     removed_before: usize,
     reorder: Reorder,
     last_reorder_step: u64,
+    /// When the cylinder started lifting.
+    lift_start_s: Option<f64>,
     /// Reorders done (each drops the removed particles and sorts the rest by cell).
     pub reorders: u64,
 }
@@ -104,13 +106,6 @@ impl GpuSolver {
     /// Upload the state of a CPU solver (particles, clock, walls, contact histories).
     pub fn from_state(ctx: GpuContext, cpu: &Solver) -> anyhow::Result<Self> {
         let params = cpu.params.clone();
-        for w in &params.walls {
-            if let WallKind::Cylinder { lift_speed, .. } = w.kind {
-                if lift_speed > 0.0 {
-                    bail!("the GPU backend does not lift the cylinder yet (cylinder.lift_speed_m_s = {lift_speed}); use --backend cpu or lift_speed_m_s = 0");
-                }
-            }
-        }
         let parts = &cpu.particles;
         let n = parts.len();
         if n == 0 {
@@ -236,13 +231,22 @@ impl GpuSolver {
                         centre,
                         radius,
                         z_top,
-                        ..
-                    } => (
-                        WALL_CYLINDER,
-                        centre,
-                        [0.0; 4],
-                        [radius as f32, (z_top - centre[2]) as f32, t, 0.0],
-                    ),
+                        lift_speed,
+                    } => {
+                        // Lifting already (a restored state): where its bottom is now.
+                        let raised = cpu
+                            .lift_start_s
+                            .map_or(0.0, |t0| lift_speed * (cpu.time_s - t0));
+                        if cpu.lift_start_s.is_some() {
+                            flags |= W_LIFTING;
+                        }
+                        (
+                            WALL_CYLINDER,
+                            centre,
+                            [0.0, 0.0, 0.0, lift_speed as f32],
+                            [radius as f32, (z_top - centre[2]) as f32, t, raised as f32],
+                        )
+                    }
                     WallKind::Plane { point, normal } => (
                         WALL_PLANE,
                         point,
@@ -551,6 +555,7 @@ impl GpuSolver {
             removed_before: cpu.removed,
             reorder,
             last_reorder_step: cpu.steps,
+            lift_start_s: cpu.lift_start_s,
             reorders: 0,
         };
         s.read_scalars()?;
@@ -811,13 +816,21 @@ impl GpuSolver {
         .2
     }
 
-    /// Remove the cylinder (a wall flag; the buffer is 64 bytes a wall).
+    /// Remove the cylinder, or start lifting it (a wall flag; the buffer is 64 bytes a wall;
+    /// while lifting, the GPU raises it each step).
     pub fn release_cylinder(&mut self) {
         if let Some(c) = self.params.cylinder_wall {
-            self.walls[c].flags &= !W_ACTIVE;
+            let w = &mut self.walls[c];
+            if w.normal[3] > 0.0 {
+                w.flags |= W_LIFTING;
+                self.lift_start_s = Some(self.time_s);
+            } else {
+                w.flags &= !W_ACTIVE;
+            }
+            let off = (c * std::mem::size_of::<WallGpu>()) as u64;
             self.ctx
                 .queue
-                .write_buffer(&self.bufs.walls, 0, bytemuck::cast_slice(&self.walls));
+                .write_buffer(&self.bufs.walls, off, bytemuck::bytes_of(&self.walls[c]));
         }
     }
 
@@ -967,7 +980,7 @@ impl GpuSolver {
             steps: self.steps,
             removed: self.removed(),
             wall_active,
-            lift_start_s: None,
+            lift_start_s: self.lift_start_s,
             particles,
             loads,
             contacts,
