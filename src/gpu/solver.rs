@@ -328,6 +328,10 @@ impl GpuSolver {
             .collect();
 
         let dev = &ctx.device;
+        // Errors in the setup (a limit this adapter lacks, memory) come back as errors,
+        // not as wgpu's default panic.
+        let oom_scope = dev.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation_scope = dev.push_error_scope(wgpu::ErrorFilter::Validation);
         let storage = wgpu::BufferUsages::STORAGE
             | wgpu::BufferUsages::COPY_SRC
             | wgpu::BufferUsages::COPY_DST;
@@ -535,6 +539,15 @@ impl GpuSolver {
                 scratch: zeroed("reorder scratch", biggest),
             }
         };
+        if let Some(e) = pollster::block_on(validation_scope.pop()) {
+            bail!(
+                "the GPU rejected the solver's setup on {}: {e}",
+                ctx.info.name
+            );
+        }
+        if let Some(e) = pollster::block_on(oom_scope.pop()) {
+            bail!("the GPU ran out of memory for {n} particles: {e}");
+        }
         // cell_count starts zeroed (a new buffer); sort_cells zeroes it after every rebuild.
         let mut s = GpuSolver {
             ctx,
