@@ -12,6 +12,9 @@ pub struct GpuContext {
     pub queue: wgpu::Queue,
     pub info: wgpu::AdapterInfo,
     pub limits: wgpu::Limits,
+    /// The first error the device reported outside an error scope (instead of wgpu's
+    /// default, a panic); `take_error` hands it to the caller.
+    errors: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
 
 /// The hint printed when no adapter is found.
@@ -42,12 +45,24 @@ impl GpuContext {
             ..Default::default()
         }))
         .context("cannot open the GPU device")?;
+        let errors = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let sink = errors.clone();
+        device.on_uncaptured_error(std::sync::Arc::new(move |e: wgpu::Error| {
+            let mut slot = sink.lock().unwrap_or_else(|p| p.into_inner());
+            slot.get_or_insert_with(|| e.to_string());
+        }));
         Ok(GpuContext {
             device,
             queue,
             info,
             limits,
+            errors,
         })
+    }
+
+    /// The first uncaptured device error since the last call, if any.
+    pub fn take_error(&self) -> Option<String> {
+        self.errors.lock().unwrap_or_else(|p| p.into_inner()).take()
     }
 
     /// One line naming the adapter.

@@ -771,6 +771,9 @@ impl GpuSolver {
     }
 
     fn check(&self) -> anyhow::Result<()> {
+        if let Some(e) = self.ctx.take_error() {
+            bail!("the GPU reported an error at t = {:.6} s: {e}", self.time_s);
+        }
         let s = &self.last;
         if s.status & STATUS_NB_OVERFLOW != 0 {
             bail!(
