@@ -134,7 +134,12 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     let dt = s.params().dt_s;
     // Steps between stillness checks and progress updates: 0.1 ms of simulated time.
     let check_every = ((1e-4 / dt).round() as u64).max(1);
-    let mut particle_steps: f64 = 0.0;
+    let mut log = Log {
+        trace,
+        pb,
+        last: Instant::now(),
+        particle_steps: 0.0,
+    };
     let mut stepping_s = 0.0;
     let mut stages = Vec::new();
     let stage_list = s.params().stages.clone();
@@ -143,7 +148,6 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         let start = s.time_s();
         let steps0 = s.steps();
         let t0 = Instant::now();
-        let mut last = Instant::now();
         let (name, kind, ended_by) = match stage {
             Stage::Release => {
                 s.release_cylinder();
@@ -154,20 +158,10 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
                 while s.steps() - steps0 < total {
                     let left = total - (s.steps() - steps0);
                     let chunk = next_chunk(s.steps(), left.min(check_every), trace_every);
-                    particle_steps += (s.particle_count() as u64 * chunk) as f64;
-                    if let Err(e) = s.advance(chunk) {
+                    if let Err(e) = advance_chunk(s.as_mut(), chunk, &mut log, name, t0, steps0)? {
                         result = Err(e);
                         break 'stages;
                     }
-                    after_chunk(
-                        s.as_ref(),
-                        &mut trace,
-                        &pb,
-                        name,
-                        &mut last,
-                        t0,
-                        s.steps() - steps0,
-                    )?;
                 }
                 (name.clone(), "run", "duration".to_string())
             }
@@ -192,21 +186,11 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
                         (check_every - since_check).min(to_cap),
                         trace_every,
                     );
-                    particle_steps += (s.particle_count() as u64 * chunk) as f64;
-                    if let Err(e) = s.advance(chunk) {
+                    if let Err(e) = advance_chunk(s.as_mut(), chunk, &mut log, name, t0, steps0)? {
                         result = Err(e);
                         break 'stages;
                     }
                     since_check = (since_check + chunk) % check_every;
-                    after_chunk(
-                        s.as_ref(),
-                        &mut trace,
-                        &pb,
-                        name,
-                        &mut last,
-                        t0,
-                        s.steps() - steps0,
-                    )?;
                     let elapsed = s.time_s() - start;
                     if since_check == 0 {
                         let ke =
@@ -249,10 +233,10 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             summary.particles,
             summary.kinetic_energy_j
         );
-        if pb.is_hidden() {
+        if log.pb.is_hidden() {
             eprintln!("{line}");
         } else {
-            pb.println(line);
+            log.pb.println(line);
         }
         stages.push(summary);
         if s.params().output.checkpoints && kind != "release" {
@@ -262,8 +246,8 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             )?;
         }
     }
-    pb.finish_and_clear();
-    if let Some(t) = trace {
+    log.pb.finish_and_clear();
+    if let Some(t) = log.trace {
         t.finish()?;
     }
     if let Err(e) = result {
@@ -317,7 +301,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         sim_time_s: s.time_s(),
         wall_s,
         particle_steps_per_s: if stepping_s > 0.0 {
-            particle_steps / stepping_s
+            log.particle_steps / stepping_s
         } else {
             0.0
         },
@@ -348,34 +332,48 @@ fn next_chunk(steps: u64, limit: u64, trace_every: u64) -> u64 {
     limit.min(trace_every - steps % trace_every)
 }
 
-fn after_chunk(
-    s: &dyn Dem,
-    trace: &mut Option<Trace>,
-    pb: &ProgressBar,
+/// What the stepping loop writes as it goes: the trace, the progress bar, the tally of
+/// particle-steps.
+struct Log {
+    trace: Option<Trace>,
+    pb: ProgressBar,
+    last: Instant,
+    particle_steps: f64,
+}
+
+/// Advance one chunk of steps, then record the trace (when due) and the progress. The outer
+/// result is an output failure; the inner one the solver stopping (a blow-up).
+fn advance_chunk(
+    s: &mut dyn Dem,
+    chunk: u64,
+    log: &mut Log,
     stage: &str,
-    last: &mut Instant,
     t0: Instant,
-    stage_steps: u64,
-) -> anyhow::Result<()> {
+    steps0: u64,
+) -> anyhow::Result<anyhow::Result<()>> {
+    log.particle_steps += (s.particle_count() as u64 * chunk) as f64;
+    if let Err(e) = s.advance(chunk) {
+        return Ok(Err(e));
+    }
     let every = s.params().output.trace_every_steps;
-    if let Some(t) = trace.as_mut() {
+    if let Some(t) = log.trace.as_mut() {
         if every > 0 && s.steps().is_multiple_of(every) {
             t.record(&s.checkpoint("trace")?)?;
         }
     }
-    if last.elapsed().as_secs_f64() > 0.25 {
-        *last = Instant::now();
-        let rate = stage_steps as f64 / t0.elapsed().as_secs_f64().max(1e-9);
-        pb.set_message(format!(
+    if log.last.elapsed().as_secs_f64() > 0.25 {
+        log.last = Instant::now();
+        let rate = (s.steps() - steps0) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+        log.pb.set_message(format!(
             "stage {stage} | t = {:.4} s | {:.0} steps/s | {} particles | KE {:.3e} J",
             s.time_s(),
             rate,
             s.particle_count(),
             s.kinetic_energy()
         ));
-        pb.tick();
+        log.pb.tick();
     }
-    Ok(())
+    Ok(Ok(()))
 }
 
 /// The base disk's top centre and radius.
