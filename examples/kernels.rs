@@ -7,13 +7,13 @@ fn main() -> anyhow::Result<()> {
     let (_, p) = repose::scene::load(std::path::Path::new(&scene), &[])?;
     let mut g = repose::gpu::GpuSolver::new(repose::gpu::GpuContext::new()?, p)?;
     g.advance(5)?;
-    for (name, _) in repose::gpu::kernels::ENTRY_POINTS {
+    for k in repose::gpu::kernels::Kernel::ALL {
         let mut best = f64::INFINITY;
         for _ in 0..3 {
             g.advance(1)?;
-            best = best.min(g.time_kernel(name, 1)?);
+            best = best.min(g.time_kernel(k, 1)?);
         }
-        println!("{name:12} {:8.3} ms", 1e3 * best);
+        println!("{:12} {:8.3} ms", k.name(), 1e3 * best);
     }
     let t = std::time::Instant::now();
     g.advance(20)?;

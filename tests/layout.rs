@@ -152,18 +152,28 @@ fn shared_constants_match_rust() {
     }
 }
 
-/// Every kernel compiles: the concatenated module passes naga's validator, and every entry
-/// point the solver dispatches exists with the workgroup size it assumes.
-#[test]
-fn every_kernel_validates() {
-    let src = kernels::compute_source();
-    let m = parse(&src);
+/// Parse and validate a module with naga (every check on), panicking with its diagnostics.
+fn validated(src: &str) -> naga::Module {
+    let m = parse(src);
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::default(),
     )
     .validate(&m)
-    .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+    .unwrap_or_else(|e| panic!("{}", e.emit_to_string(src)));
+    m
+}
+
+/// Every kernel compiles: the concatenated module passes naga's validator, and every entry
+/// point the solver dispatches exists with the workgroup size it assumes, in the order the
+/// `Kernel` enum indexes the pipelines by.
+#[test]
+fn every_kernel_validates() {
+    let m = validated(&kernels::compute_source());
+    assert_eq!(kernels::Kernel::ALL.len(), kernels::ENTRY_POINTS.len());
+    for (i, k) in kernels::Kernel::ALL.iter().enumerate() {
+        assert_eq!(*k as usize, i);
+    }
     for (name, size) in kernels::ENTRY_POINTS {
         let ep = m
             .entry_points
@@ -176,14 +186,7 @@ fn every_kernel_validates() {
 
 #[test]
 fn reorder_kernel_validates() {
-    let src = kernels::reorder_source();
-    let m = parse(&src);
-    naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::default(),
-    )
-    .validate(&m)
-    .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+    let m = validated(&kernels::reorder_source());
     let ep = m
         .entry_points
         .iter()

@@ -87,6 +87,44 @@ pub const ENTRY_POINTS: [(&str, u32); 9] = [
     ("reduce", 256),
 ];
 
+/// The compute kernels, in the order of `ENTRY_POINTS` (the pipelines' order too).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    KickDrift,
+    CountCells,
+    ScanCells,
+    Scatter,
+    SortCells,
+    BuildList,
+    Forces,
+    KickHeat,
+    Reduce,
+}
+
+impl Kernel {
+    pub const ALL: [Kernel; 9] = [
+        Kernel::KickDrift,
+        Kernel::CountCells,
+        Kernel::ScanCells,
+        Kernel::Scatter,
+        Kernel::SortCells,
+        Kernel::BuildList,
+        Kernel::Forces,
+        Kernel::KickHeat,
+        Kernel::Reduce,
+    ];
+
+    /// The WGSL entry point.
+    pub fn name(self) -> &'static str {
+        ENTRY_POINTS[self as usize].0
+    }
+
+    /// Threads per workgroup, as the WGSL declares.
+    pub fn workgroup_size(self) -> u32 {
+        ENTRY_POINTS[self as usize].1
+    }
+}
+
 /// The reorder module (its own bindings; with the shared structs).
 pub const REORDER_WGSL: &str = include_str!("../../shaders/reorder.wgsl");
 

@@ -18,7 +18,7 @@ use glam::DVec3;
 use wgpu::util::DeviceExt;
 
 use super::context::GpuContext;
-use super::kernels::{self, Binding};
+use super::kernels::{self, Binding, Kernel};
 use super::layout::*;
 use crate::output::Checkpoint;
 use crate::physics::{Contact, Load, Particle, Solver, StepError};
@@ -87,13 +87,6 @@ pub struct GpuSolver {
     lift_start_s: Option<f64>,
     /// Reorders done (each drops the removed particles and sorts the rest by cell).
     pub reorders: u64,
-}
-
-fn pipeline_index(name: &str) -> usize {
-    kernels::ENTRY_POINTS
-        .iter()
-        .position(|(n, _)| *n == name)
-        .expect("entry point")
 }
 
 impl GpuSolver {
@@ -425,9 +418,10 @@ impl GpuSolver {
             bind_group_layouts: &[Some(&bgl)],
             immediate_size: 0,
         });
-        let pipelines = kernels::ENTRY_POINTS
+        let pipelines = Kernel::ALL
             .iter()
-            .map(|(name, _)| {
+            .map(|k| k.name())
+            .map(|name| {
                 dev.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                     label: Some(name),
                     layout: Some(&layout),
@@ -575,27 +569,42 @@ impl GpuSolver {
         Ok(s)
     }
 
-    fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, name: &str, items: u32) {
-        let i = pipeline_index(name);
-        pass.set_pipeline(&self.pipelines[i]);
-        pass.dispatch_workgroups(kernels::groups(items, kernels::ENTRY_POINTS[i].1), 1, 1);
+    /// Work items of a kernel: particles, cells, or one workgroup.
+    fn items(&self, k: Kernel) -> u32 {
+        match k {
+            Kernel::SortCells => self.gp.grid_dims[3],
+            Kernel::ScanCells | Kernel::Reduce => 1,
+            _ => self.gp.n,
+        }
+    }
+
+    fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, k: Kernel) {
+        pass.set_pipeline(&self.pipelines[k as usize]);
+        pass.dispatch_workgroups(kernels::groups(self.items(k), k.workgroup_size()), 1, 1);
+    }
+
+    /// The counting-sort grid of the active particles (no work unless the list is stale).
+    fn encode_grid(&self, pass: &mut wgpu::ComputePass<'_>) {
+        for k in [
+            Kernel::CountCells,
+            Kernel::ScanCells,
+            Kernel::Scatter,
+            Kernel::SortCells,
+        ] {
+            self.dispatch(pass, k);
+        }
     }
 
     /// Encode `count` steps into one compute pass.
     fn encode_steps(&mut self, pass: &mut wgpu::ComputePass<'_>, count: u64) {
-        let n = self.gp.n;
-        let ncell = self.gp.grid_dims[3];
         for _ in 0..count {
             pass.set_bind_group(0, &self.groups[self.parity], &[]);
-            self.dispatch(pass, "kick_drift", n);
+            self.dispatch(pass, Kernel::KickDrift);
             // The grid and the list: no work unless kick_drift marked the list stale.
-            self.dispatch(pass, "count_cells", n);
-            self.dispatch(pass, "scan_cells", 1);
-            self.dispatch(pass, "scatter", n);
-            self.dispatch(pass, "sort_cells", ncell);
-            self.dispatch(pass, "build_list", n);
-            self.dispatch(pass, "forces", n);
-            self.dispatch(pass, "kick_heat", n);
+            self.encode_grid(pass);
+            self.dispatch(pass, Kernel::BuildList);
+            self.dispatch(pass, Kernel::Forces);
+            self.dispatch(pass, Kernel::KickHeat);
             self.parity ^= 1;
         }
     }
@@ -603,19 +612,14 @@ impl GpuSolver {
     /// Seconds per dispatch of one kernel, `count` times in one pass (profiling aid for
     /// `repose bench`; the state is left inconsistent: use a throwaway solver).
     #[doc(hidden)]
-    pub fn time_kernel(&mut self, name: &str, count: u32) -> anyhow::Result<f64> {
-        let items = match name {
-            "sort_cells" => self.gp.grid_dims[3],
-            "scan_cells" | "reduce" => 1,
-            _ => self.gp.n,
-        };
+    pub fn time_kernel(&mut self, k: Kernel, count: u32) -> anyhow::Result<f64> {
         let t = std::time::Instant::now();
         let mut enc = self.ctx.device.create_command_encoder(&Default::default());
         {
             let mut pass = enc.begin_compute_pass(&Default::default());
             pass.set_bind_group(0, &self.groups[self.parity], &[]);
             for _ in 0..count {
-                self.dispatch(&mut pass, name, items);
+                self.dispatch(&mut pass, k);
             }
         }
         self.ctx.queue.submit([enc.finish()]);
@@ -664,8 +668,6 @@ impl GpuSolver {
         if active == 0 {
             return Ok(());
         }
-        let n = self.gp.n;
-        let ncell = self.gp.grid_dims[3];
         // A fresh grid of the active particles.
         self.ctx
             .queue
@@ -674,10 +676,7 @@ impl GpuSolver {
         {
             let mut pass = enc.begin_compute_pass(&Default::default());
             pass.set_bind_group(0, &self.groups[self.parity], &[]);
-            self.dispatch(&mut pass, "count_cells", n);
-            self.dispatch(&mut pass, "scan_cells", 1);
-            self.dispatch(&mut pass, "scatter", n);
-            self.dispatch(&mut pass, "sort_cells", ncell);
+            self.encode_grid(&mut pass);
         }
         let nw = self.params.walls.len().max(1) as u32;
         let b = &self.bufs;
@@ -760,7 +759,7 @@ impl GpuSolver {
         {
             let mut pass = enc.begin_compute_pass(&Default::default());
             pass.set_bind_group(0, &self.groups[self.parity], &[]);
-            self.dispatch(&mut pass, "reduce", 1);
+            self.dispatch(&mut pass, Kernel::Reduce);
         }
         self.ctx.queue.submit([enc.finish()]);
         let bytes = self
