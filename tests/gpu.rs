@@ -91,23 +91,12 @@ fn gpu_restitution_equals_input() {
         let want_pair = reference_impact(e, 1.0, 0.5 * m, 0.5 * R, e_star_table1(), clamp).0;
         let want_wall = reference_impact(e, 1.0, m, R, e_star_table1(), clamp).0;
         for v in [0.5, 2.0] {
-            let sets = [
-                format!("materials.particle.restitution={e}"),
-                format!("particles.0.velocity_m_s=[{},0.0,0.0]", 0.5 * v),
-                format!("particles.1.velocity_m_s=[{},0.0,0.0]", -0.5 * v),
-                format!("physics.clamp_normal_force={clamp}"),
-            ];
-            let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-            let mut g = gpu("scenes/verify/hertz-impact.toml", &sets);
+            let sets = pair_impact_sets(e, v, clamp);
+            let mut g = gpu("scenes/verify/hertz-impact.toml", &strs(&sets));
             let (p, _, _) = through_one_contact(&mut g, 20_000);
             let pair = (p[1].vel.x - p[0].vel.x) / v;
-            let sets = [
-                format!("materials.particle.restitution={e}"),
-                format!("particles.0.velocity_m_s=[0.0,0.0,{}]", -v),
-                format!("physics.clamp_normal_force={clamp}"),
-            ];
-            let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-            let mut g = gpu("scenes/verify/wall-impact.toml", &sets);
+            let sets = wall_impact_sets(e, v, clamp);
+            let mut g = gpu("scenes/verify/wall-impact.toml", &strs(&sets));
             let (p, _, _) = through_one_contact(&mut g, 20_000);
             let wall = p[0].vel.z / v;
             eprintln!("gpu e {e} clamp {clamp} v {v}: pair {pair:.5} ({want_pair:.5}) wall {wall:.5} ({want_wall:.5})");
@@ -203,27 +192,18 @@ fn gpu_rolling_sphere_stops_at_theory() {
     assert!(rel_err(t, t_want) < 0.03);
 }
 
-fn incline_sets(theta_deg: f64, mu_r: f64) -> Vec<String> {
-    let th = theta_deg.to_radians();
-    let n = DVec3::new(-th.sin(), 0.0, th.cos());
-    let f = mass() * 9.81 * th.cos();
-    let delta = (3.0 * f / (4.0 * e_star_table1() * R.sqrt())).powf(2.0 / 3.0);
-    let c = n * (R - delta);
-    vec![
-        format!("planes.0.normal=[{},{},{}]", n.x, n.y, n.z),
-        format!("particles.0.position_m=[{},{},{}]", c.x, c.y, c.z),
-        format!("materials.particle.rolling_friction={mu_r}"),
-        DT_LONG.to_string(),
-    ]
+/// The incline scene at the GPU tests' step.
+fn gpu_incline(theta_deg: f64, mu_r: f64) -> GpuSolver {
+    let mut sets = incline_sets(theta_deg, mu_r);
+    sets.push(DT_LONG.to_string());
+    gpu("scenes/verify/rolling-incline.toml", &strs(&sets))
 }
 
 /// At rest below tan(theta) = mu_r (no creep between 0.05 and 0.1 s beyond 1 nm); rolling
 /// above at (5/7) g (sin - mu_r cos) within 3%.
 #[test]
 fn gpu_incline_rest_below_and_roll_above_mu_r() {
-    let sets = incline_sets(5.0, 0.1);
-    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-    let mut g = gpu("scenes/verify/rolling-incline.toml", &sets);
+    let mut g = gpu_incline(5.0, 0.1);
     g.advance(10_000).unwrap();
     let x1 = particles(&g)[0].pos;
     g.advance(10_000).unwrap();
@@ -231,9 +211,7 @@ fn gpu_incline_rest_below_and_roll_above_mu_r() {
     eprintln!("gpu 5 deg: moved {creep:.3e} m in 0.05 s");
     assert!(creep < 1e-9);
     for theta in [8.0f64, 15.0] {
-        let sets = incline_sets(theta, 0.1);
-        let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-        let mut g = gpu("scenes/verify/rolling-incline.toml", &sets);
+        let mut g = gpu_incline(theta, 0.1);
         let th = theta.to_radians();
         let down = DVec3::new(-th.cos(), 0.0, -th.sin());
         g.advance(4_000).unwrap();

@@ -6,13 +6,10 @@ use repose::physics::{contact::hertz_impact, Solver};
 use repose::scene;
 
 mod common;
-use common::{e_star_table1, mass, reference_impact, rel_err, R};
-
-fn solver(rel: &str, sets: &[&str]) -> Solver {
-    let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let (_, p) = scene::load(&scene::shipped(rel), &sets).expect("scene loads");
-    Solver::new(p).expect("solver")
-}
+use common::{
+    cpu as solver, e_star_table1, incline_sets, mass, pair_impact_sets, reference_impact, rel_err,
+    strs, wall_impact_sets, R,
+};
 
 fn solver_str(text: &str) -> Solver {
     let (_, p) = scene::load_str(text, "test.toml", None, &[]).expect("scene loads");
@@ -71,14 +68,8 @@ fn hertz_normal_impact_matches_theory() {
 
 /// Rebound speed / impact speed after the pair separates.
 fn pair_restitution(e: f64, v: f64, clamp: bool) -> f64 {
-    let sets = [
-        format!("materials.particle.restitution={e}"),
-        format!("particles.0.velocity_m_s=[{},0.0,0.0]", 0.5 * v),
-        format!("particles.1.velocity_m_s=[{},0.0,0.0]", -0.5 * v),
-        format!("physics.clamp_normal_force={clamp}"),
-    ];
-    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-    let mut s = solver("scenes/verify/hertz-impact.toml", &sets);
+    let sets = pair_impact_sets(e, v, clamp);
+    let mut s = solver("scenes/verify/hertz-impact.toml", &strs(&sets));
     let mut touched = false;
     run(&mut s, 20_000, |s| {
         touched |= s.pair_contact_count() > 0;
@@ -89,13 +80,8 @@ fn pair_restitution(e: f64, v: f64, clamp: bool) -> f64 {
 }
 
 fn wall_restitution(e: f64, v: f64, clamp: bool) -> f64 {
-    let sets = [
-        format!("materials.particle.restitution={e}"),
-        format!("particles.0.velocity_m_s=[0.0,0.0,{}]", -v),
-        format!("physics.clamp_normal_force={clamp}"),
-    ];
-    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-    let mut s = solver("scenes/verify/wall-impact.toml", &sets);
+    let sets = wall_impact_sets(e, v, clamp);
+    let mut s = solver("scenes/verify/wall-impact.toml", &strs(&sets));
     let mut touched = false;
     run(&mut s, 20_000, |s| {
         let c = !s.wall_contacts[0].is_empty();
@@ -120,28 +106,16 @@ fn restitution_equals_input_sphere_sphere_and_wall() {
     }
 }
 
-/// The 1-DOF reference's rebound/impact speed ratio (tests/common).
-fn reference_restitution(
-    e: f64,
-    v: f64,
-    m_star: f64,
-    r_star: f64,
-    e_star: f64,
-    clamp: bool,
-) -> f64 {
-    reference_impact(e, v, m_star, r_star, e_star, clamp).0
-}
-
 /// With the normal force clamped at zero the achieved restitution rises (SPEC 1.1: e = 0.3
-/// becomes about 0.40). The figure expected is that of the 1-DOF reference above; the test
+/// becomes about 0.40). The figure expected is that of the 1-DOF reference (tests/common); the test
 /// states it and checks the solver within 0.5%, sphere-sphere and sphere-wall.
 #[test]
 fn clamped_normal_force_raises_restitution() {
     let m = mass();
-    let want_pair = reference_restitution(0.3, 1.0, 0.5 * m, 0.5 * R, e_star_table1(), true);
-    let want_wall = reference_restitution(0.3, 1.0, m, R, e_star_table1(), true);
+    let want_pair = reference_impact(0.3, 1.0, 0.5 * m, 0.5 * R, e_star_table1(), true).0;
+    let want_wall = reference_impact(0.3, 1.0, m, R, e_star_table1(), true).0;
     // The same reference without the clamp gives back e: it is a faithful model.
-    let unclamped = reference_restitution(0.3, 1.0, 0.5 * m, 0.5 * R, e_star_table1(), false);
+    let unclamped = reference_impact(0.3, 1.0, 0.5 * m, 0.5 * R, e_star_table1(), false).0;
     eprintln!(
         "reference clamped pair {want_pair:.5} wall {want_wall:.5}, unclamped {unclamped:.5}"
     );
@@ -280,20 +254,8 @@ fn rolling_sphere_stops_at_theory() {
 
 /// A sphere on an incline of angle theta, placed at its static overlap.
 fn incline(theta_deg: f64, mu_r: f64) -> Solver {
-    let th = theta_deg.to_radians();
-    let n = DVec3::new(-th.sin(), 0.0, th.cos());
-    let m = mass();
-    let e_star = e_star_table1();
-    let f = m * 9.81 * th.cos();
-    let delta = (3.0 * f / (4.0 * e_star * R.sqrt())).powf(2.0 / 3.0);
-    let c = n * (R - delta);
-    let sets = [
-        format!("planes.0.normal=[{},{},{}]", n.x, n.y, n.z),
-        format!("particles.0.position_m=[{},{},{}]", c.x, c.y, c.z),
-        format!("materials.particle.rolling_friction={mu_r}"),
-    ];
-    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-    solver("scenes/verify/rolling-incline.toml", &sets)
+    let sets = incline_sets(theta_deg, mu_r);
+    solver("scenes/verify/rolling-incline.toml", &strs(&sets))
 }
 
 /// SPEC 5: at rest iff tan(theta) <= mu_r. Below: the sphere settles on its elastic rolling

@@ -32,6 +32,45 @@ pub fn cpu(rel: &str, sets: &[&str]) -> Solver {
     Solver::new(params(rel, sets)).expect("solver")
 }
 
+/// `--set` overrides as the `&str`s the loaders take.
+pub fn strs(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
+}
+
+/// scenes/verify/hertz-impact.toml at restitution `e`, relative speed `v`.
+pub fn pair_impact_sets(e: f64, v: f64, clamp: bool) -> Vec<String> {
+    vec![
+        format!("materials.particle.restitution={e}"),
+        format!("particles.0.velocity_m_s=[{},0.0,0.0]", 0.5 * v),
+        format!("particles.1.velocity_m_s=[{},0.0,0.0]", -0.5 * v),
+        format!("physics.clamp_normal_force={clamp}"),
+    ]
+}
+
+/// scenes/verify/wall-impact.toml at restitution `e`, impact speed `v`.
+pub fn wall_impact_sets(e: f64, v: f64, clamp: bool) -> Vec<String> {
+    vec![
+        format!("materials.particle.restitution={e}"),
+        format!("particles.0.velocity_m_s=[0.0,0.0,{}]", -v),
+        format!("physics.clamp_normal_force={clamp}"),
+    ]
+}
+
+/// scenes/verify/rolling-incline.toml tilted by `theta_deg`, the sphere placed at its static
+/// Hertz overlap under m g cos(theta).
+pub fn incline_sets(theta_deg: f64, mu_r: f64) -> Vec<String> {
+    let th = theta_deg.to_radians();
+    let n = glam::DVec3::new(-th.sin(), 0.0, th.cos());
+    let f = mass() * 9.81 * th.cos();
+    let delta = (3.0 * f / (4.0 * e_star_table1() * R.sqrt())).powf(2.0 / 3.0);
+    let c = n * (R - delta);
+    vec![
+        format!("planes.0.normal=[{},{},{}]", n.x, n.y, n.z),
+        format!("particles.0.position_m=[{},{},{}]", c.x, c.y, c.z),
+        format!("materials.particle.rolling_friction={mu_r}"),
+    ]
+}
+
 /// An independent 1-DOF reference of a normal impact: m x'' = -(k_n x + gamma_n x'),
 /// optionally clamped at 0, integrated with RK4 at 1 ns. Returns the rebound/impact speed
 /// ratio and the tensile normal impulse at the end of the contact as a share of m v.
