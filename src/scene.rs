@@ -470,16 +470,11 @@ pub fn load(path: &Path, sets: &[String]) -> Result<(Scene, SimParams), SceneErr
         field: "(file)".into(),
         message: format!("cannot read: {e}"),
     })?;
-    load_str(&text, &path.display().to_string(), path.parent(), sets)
+    load_str(&text, &path.display().to_string(), sets)
 }
 
 /// As [`load`], from text; `file` names it in errors.
-pub fn load_str(
-    text: &str,
-    file: &str,
-    _dir: Option<&Path>,
-    sets: &[String],
-) -> Result<(Scene, SimParams), SceneError> {
+pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimParams), SceneError> {
     let err = |line: Option<usize>, field: &str, message: String| SceneError {
         file: file.to_string(),
         line,

@@ -514,7 +514,7 @@ duration_s = 0.02
 [measure]
 enabled = false
 "#;
-    let (_, p) = repose::scene::load_str(text, "lift.toml", None, &[]).unwrap();
+    let (_, p) = repose::scene::load_str(text, "lift.toml", &[]).unwrap();
     let mut c = repose::physics::Solver::new(p.clone()).unwrap();
     let mut g = GpuSolver::new(GpuContext::new().unwrap_or_else(|e| panic!("{e:#}")), p).unwrap();
     c.release_cylinder();

@@ -12,7 +12,7 @@ use common::{
 };
 
 fn solver_str(text: &str) -> Solver {
-    let (_, p) = scene::load_str(text, "test.toml", None, &[]).expect("scene loads");
+    let (_, p) = scene::load_str(text, "test.toml", &[]).expect("scene loads");
     Solver::new(p).expect("solver")
 }
 

@@ -48,12 +48,12 @@ max_time_s = 2.0
 
 fn ok(text: &str, sets: &[&str]) -> (scene::Scene, SimParams) {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    load_str(text, "t.toml", None, &sets).unwrap_or_else(|e| panic!("should load: {e}"))
+    load_str(text, "t.toml", &sets).unwrap_or_else(|e| panic!("should load: {e}"))
 }
 
 fn fail(text: &str, sets: &[&str]) -> SceneError {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    match load_str(text, "t.toml", None, &sets) {
+    match load_str(text, "t.toml", &sets) {
         Ok(_) => panic!("should fail:\n{text}\nwith sets {sets:?}"),
         Err(e) => e,
     }

@@ -462,6 +462,11 @@ impl Solver {
                     acc.max_overlap_ratio = acc.max_overlap_ratio.max(out.overlap_ratio);
                     next_w.push(hist);
                 }
+                // A non-finite state shows as an infinite overlap ratio, so the check after
+                // the step needs no pass of its own over the particles.
+                if !(p.pos.is_finite() && acc.force.is_finite() && acc.torque.is_finite()) {
+                    acc.max_overlap_ratio = f64::INFINITY;
+                }
                 *load = acc;
             });
         if commit {
@@ -478,13 +483,23 @@ impl Solver {
     }
 
     fn check(&self) -> Result<(), StepError> {
+        if self.max_overlap_ratio <= 0.5 {
+            return Ok(());
+        }
         let bad_state = self
             .particles
             .iter()
-            .find(|p| !(p.pos.is_finite() && p.vel.is_finite() && p.omega.is_finite()));
+            .zip(&self.loads)
+            .find(|(p, l)| {
+                !(p.pos.is_finite()
+                    && p.vel.is_finite()
+                    && l.force.is_finite()
+                    && l.torque.is_finite())
+            })
+            .map(|(p, _)| p);
         let what = if let Some(p) = bad_state {
             Some(format!(
-                "particle {} has a non-finite position or velocity",
+                "particle {} has a non-finite position, velocity or force",
                 p.id
             ))
         } else if self.max_overlap_ratio > 0.5 {
