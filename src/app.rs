@@ -1,11 +1,12 @@
 //! What each command does.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use crate::cli::{BenchArgs, Cli, Command, MeasureArgs, RunArgs, SceneArgs};
-use crate::{bench, measure, output, run, scene};
+use crate::cli::{BenchArgs, Cli, Command, MeasureArgs, RenderArgs, RunArgs, SceneArgs};
+use crate::scene::ViewKind;
+use crate::{bench, measure, output, render, run, scene};
 
 pub fn main(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
@@ -23,8 +24,75 @@ pub fn main(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Check(a)) => check_cmd(a),
         Some(Command::Measure(a)) => measure_cmd(a),
         Some(Command::Bench(a)) => bench_cmd(a),
+        Some(Command::Render(a)) => render_cmd(a),
         Some(Command::Info) => info_cmd(),
     }
+}
+
+fn render_cmd(a: RenderArgs) -> anyhow::Result<()> {
+    let view = ViewKind::parse(&a.view).with_context(|| {
+        let names: Vec<&str> = ViewKind::ALL.iter().map(|v| v.name()).collect();
+        format!("--view {}: not one of {}", a.view, names.join(", "))
+    })?;
+    let size = a.size.as_deref().map(parse_size).transpose()?;
+    let cp = output::Checkpoint::load(&a.checkpoint)?;
+    let (_, mut params) = match &a.scene {
+        Some(path) => scene::load(path, &a.sets)?,
+        None => {
+            let path = a
+                .checkpoint
+                .parent()
+                .unwrap_or(Path::new("."))
+                .join("scene.toml");
+            if !path.exists() {
+                anyhow::bail!(
+                    "{} not found (`repose run` writes it beside its checkpoints); name the scene with --scene",
+                    path.display()
+                );
+            }
+            scene::load(&path, &a.sets)?
+        }
+    };
+    if let Some(az) = a.azimuth {
+        if !az.is_finite() {
+            anyhow::bail!("--azimuth {az}: must be finite");
+        }
+        params.render.azimuth_deg = az;
+        params.render.silhouette_azimuth_deg = az;
+    }
+    let (w, h) = size.unwrap_or((params.render.width, params.render.height));
+    let studio = render::Studio::new(None, &params)?;
+    let pic = studio.picture(view, (w, h), params.render.silhouette_azimuth_deg, &params);
+    if view == ViewKind::Silhouette {
+        let sil = studio.with_state(render::State::Host(&cp), &params, |ctx, r, p| {
+            r.silhouette(ctx, p, pic.azimuth_deg, pic.pixel_m)
+        })?;
+        measure::write_png(&sil.image, &a.out)?;
+    } else {
+        let img = studio.render(render::State::Host(&cp), &params, &pic)?;
+        render::canvas::write_png(&a.out, &img)?;
+    }
+    println!(
+        "{}: {} of {} at t = {:.4} s ({} particles)",
+        a.out.display(),
+        view.name(),
+        a.checkpoint.display(),
+        cp.time_s,
+        cp.particles.len()
+    );
+    Ok(())
+}
+
+/// `WIDTHxHEIGHT`, each in [16, 8192].
+fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
+    let bad = || anyhow::anyhow!("--size {s}: expected WIDTHxHEIGHT, each in [16, 8192]");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
 }
 
 fn threads(n: Option<usize>) -> anyhow::Result<()> {

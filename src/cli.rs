@@ -24,8 +24,35 @@ pub enum Command {
     Measure(MeasureArgs),
     /// Particle-steps per second on the paper-default heap and a 20,000-particle box.
     Bench(BenchArgs),
+    /// Render a checkpoint written by a run: one view into one PNG.
+    Render(RenderArgs),
     /// The GPU adapter, its backend and the limits that matter.
     Info,
+}
+
+#[derive(Args, Debug)]
+pub struct RenderArgs {
+    /// A checkpoint_<stage>.json written by `repose run`.
+    pub checkpoint: PathBuf,
+    /// shaded, force_chains, temperature, base_stress or silhouette.
+    #[arg(long, default_value = "shaded")]
+    pub view: String,
+    /// Camera azimuth (the silhouette's azimuth for --view silhouette), degrees. Default:
+    /// the scene's.
+    #[arg(long)]
+    pub azimuth: Option<f64>,
+    /// Picture size WIDTHxHEIGHT in pixels. Default: the scene's still size.
+    #[arg(long)]
+    pub size: Option<String>,
+    /// The scene of the run. Default: scene.toml beside the checkpoint (written by the run).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Override a scene field for this picture, e.g. `render.colour_by=speed` (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub sets: Vec<String>,
+    /// The PNG to write.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]

@@ -11,6 +11,7 @@ pub mod gpu;
 pub mod measure;
 pub mod output;
 pub mod physics;
+pub mod render;
 pub mod run;
 pub mod scene;
 pub mod sim;

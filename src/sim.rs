@@ -2,7 +2,8 @@
 //! GPU solver alike. The CPU solver steps one at a time; the GPU solver encodes a whole chunk
 //! of steps per call and reads back only its scalars.
 
-use crate::gpu::GpuSolver;
+use crate::gpu::{GpuContext, GpuSolver};
+use crate::render::Source;
 use crate::output::Checkpoint;
 use crate::physics::Solver;
 use crate::scene::SimParams;
@@ -32,6 +33,10 @@ pub trait Dem {
     fn mean_temperature_k(&self) -> anyhow::Result<f64>;
     /// Mean mass of the particles, kg (no state copy).
     fn mean_particle_mass(&self) -> f64;
+    /// The device and the state's own buffers, for the renderer (GPU solvers only).
+    fn render_state(&self) -> Option<(&GpuContext, Source<'_>)> {
+        None
+    }
 }
 
 impl Dem for Solver {
@@ -141,5 +146,8 @@ impl Dem for GpuSolver {
     }
     fn mean_particle_mass(&self) -> f64 {
         GpuSolver::mean_particle_mass(self)
+    }
+    fn render_state(&self) -> Option<(&GpuContext, Source<'_>)> {
+        Some((&self.ctx, self.render_source()))
     }
 }

@@ -1003,6 +1003,25 @@ impl GpuSolver {
         })
     }
 
+    /// The solver's own buffers for the renderer (nothing is copied).
+    pub fn render_source(&self) -> crate::render::Source<'_> {
+        crate::render::Source {
+            pos: &self.bufs.pos,
+            vel: &self.bufs.vel,
+            props: &self.bufs.props,
+            flags: &self.bufs.flags,
+            temp: &self.bufs.temp,
+            slots: &self.bufs.slots[self.parity],
+            wall_slots: &self.bufs.wall_slots,
+            n: self.gp.n,
+            id_count: self.props.iter().map(|p| p.id + 1).max().unwrap_or(1),
+            unit_m: self.unit_m,
+            origin: self.origin,
+            wall_slots_per_particle: self.params.walls.len().max(1) as u32,
+            time_s: self.time_s,
+        }
+    }
+
     /// Spheres [x, y, z, r] of the active particles (for the measurement).
     pub fn spheres(&self) -> anyhow::Result<Vec<[f64; 4]>> {
         let c = self

@@ -33,7 +33,7 @@ use serde::Serialize;
 
 pub use angle::measure_silhouette;
 pub use png_io::{measure_png, write_png, PngOptions};
-pub use raster::{rasterise, try_rasterise, MAX_PIXELS};
+pub use raster::{frame, rasterise, try_rasterise, Frame, MAX_PIXELS};
 
 /// A binary image, row-major, row 0 at the top; `true` = covered by a particle.
 ///

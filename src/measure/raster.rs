@@ -74,25 +74,8 @@ pub fn try_rasterise(
         r_max = r_max.max(s[3]);
         top = top.max(s[2] + s[3] - base_centre[2]);
     }
-    let margin = (2.0 * r_max).max(0.002);
-    // `ceil` with a tolerance of 1e-9 pixel, so that an extent that is a whole number of
-    // pixels (7 mm at 0.1 mm) is not bumped up by the rounding of the division.
-    let ceil_px = |x: f64| (x - 1e-9).ceil().max(0.0);
-    let half_cols_f = ceil_px((0.5 * base_diameter_m + margin) / pixel_m);
-    let width_f = 2.0 * half_cols_f;
-    let height_f = ceil_px(top / pixel_m) + 1.0;
-    if !(width_f.is_finite() && height_f.is_finite()) || width_f * height_f > MAX_PIXELS as f64 {
-        return Err(MeasureError::ImageTooLarge {
-            width: width_f,
-            height: height_f,
-            limit: MAX_PIXELS,
-        });
-    }
-    let half_cols = half_cols_f as usize;
-    let width = 2 * half_cols;
-    let height = (height_f as usize).max(1);
-    let centre_col = half_cols as f64;
-    let base_row = height;
+    let g = frame(r_max, top, base_diameter_m, pixel_m)?;
+    let (width, height, centre_col, base_row) = (g.width, g.height, g.centre_col, g.height);
     let mut image = BinaryImage::new(width, height);
 
     let (sin_a, cos_a) = azimuth_deg.to_radians().sin_cos();
@@ -138,5 +121,43 @@ pub fn try_rasterise(
         pixel_m,
         base_row,
         centre_col,
+    })
+}
+
+/// Size of a silhouette: `width` columns, `height` rows (the base under the last row), the
+/// base centre on the column boundary `centre_col = width / 2`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    pub width: usize,
+    pub height: usize,
+    pub centre_col: f64,
+}
+
+/// The silhouette frame of [`try_rasterise`] (see there) for spheres of largest radius
+/// `r_max` whose highest top is `top` above the base (m); shared with the GPU silhouette so
+/// the two rasters cover the same pixels.
+pub fn frame(r_max: f64, top: f64, base_diameter_m: f64, pixel_m: f64) -> Result<Frame, MeasureError> {
+    check_pixel(pixel_m)?;
+    check_diameter(base_diameter_m)?;
+    let top = top.max(0.0);
+    let margin = (2.0 * r_max).max(0.002);
+    // `ceil` with a tolerance of 1e-9 pixel, so that an extent that is a whole number of
+    // pixels (7 mm at 0.1 mm) is not bumped up by the rounding of the division.
+    let ceil_px = |x: f64| (x - 1e-9).ceil().max(0.0);
+    let half_cols_f = ceil_px((0.5 * base_diameter_m + margin) / pixel_m);
+    let width_f = 2.0 * half_cols_f;
+    let height_f = ceil_px(top / pixel_m) + 1.0;
+    if !(width_f.is_finite() && height_f.is_finite()) || width_f * height_f > MAX_PIXELS as f64 {
+        return Err(MeasureError::ImageTooLarge {
+            width: width_f,
+            height: height_f,
+            limit: MAX_PIXELS,
+        });
+    }
+    let half_cols = half_cols_f as usize;
+    Ok(Frame {
+        width: 2 * half_cols,
+        height: (height_f as usize).max(1),
+        centre_col: half_cols as f64,
     })
 }

@@ -1,0 +1,221 @@
+//! The pictures of a run or of a checkpoint: the renderer on the GPU solver's own device and
+//! buffers, or on a device of its own over an upload of the CPU state.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+
+use super::canvas::{self, Rgba};
+use super::renderer::{self, Picture, Prepared, Renderer};
+use super::source::{Source, Uploaded};
+use super::Camera;
+use crate::gpu::context::GpuContext;
+use crate::measure::{self, HeapMeasurement, Silhouette};
+use crate::output::Checkpoint;
+use crate::scene::{SimParams, ViewKind};
+
+/// Where the state of a picture is: on the GPU already, or on the host.
+pub enum State<'a> {
+    Gpu(&'a GpuContext, Source<'a>),
+    Host(&'a Checkpoint),
+}
+
+/// One video: its frames so far and its camera (fixed at the first frame).
+struct Track {
+    view: ViewKind,
+    camera: Option<Camera>,
+    frames: Vec<PathBuf>,
+}
+
+/// A renderer with the scene's picture settings and the videos being recorded.
+pub struct Studio {
+    /// The device of the renderer when the solver has none (CPU backend, checkpoints).
+    own: Option<GpuContext>,
+    renderer: Renderer,
+    tracks: Vec<Track>,
+    title: String,
+}
+
+impl Studio {
+    /// A studio on `ctx` (the GPU solver's device) or, with `None`, on a device of its own.
+    pub fn new(ctx: Option<&GpuContext>, params: &SimParams) -> anyhow::Result<Studio> {
+        let (own, renderer) = match ctx {
+            Some(c) => (None, Renderer::new(c)?),
+            None => {
+                let (c, r) = renderer::open()?;
+                (Some(c), r)
+            }
+        };
+        let tracks = params
+            .render
+            .video
+            .iter()
+            .map(|&view| Track {
+                view,
+                camera: None,
+                frames: Vec::new(),
+            })
+            .collect();
+        Ok(Studio {
+            own,
+            renderer,
+            tracks,
+            title: params.name.clone(),
+        })
+    }
+
+    /// Prepare `state` and hand it to `f`.
+    pub fn with_state<R>(
+        &self,
+        state: State<'_>,
+        params: &SimParams,
+        f: impl FnOnce(&GpuContext, &Renderer, &Prepared) -> anyhow::Result<R>,
+    ) -> anyhow::Result<R> {
+        match state {
+            State::Gpu(ctx, src) => {
+                let p = self.renderer.prepare(ctx, src, params)?;
+                f(ctx, &self.renderer, &p)
+            }
+            State::Host(c) => {
+                let ctx = self
+                    .own
+                    .as_ref()
+                    .context("a studio on the solver's device got a host state")?;
+                let up = Uploaded::new(ctx, c, params.walls.len())?;
+                let p = self.renderer.prepare(ctx, up.source(), params)?;
+                f(ctx, &self.renderer, &p)
+            }
+        }
+    }
+
+    /// The still of `view` as the scene sets it (size, camera), framed on the state.
+    pub fn picture(&self, view: ViewKind, size: (u32, u32), azimuth_deg: f64, params: &SimParams) -> Picture {
+        Picture {
+            view,
+            width: size.0,
+            height: size.1,
+            camera: None,
+            azimuth_deg,
+            pixel_m: params.measure.pixel_mm * 1e-3,
+            title: self.title.clone(),
+        }
+    }
+
+    /// Render one picture of `state`.
+    pub fn render(&self, state: State<'_>, params: &SimParams, pic: &Picture) -> anyhow::Result<Rgba> {
+        self.with_state(state, params, |ctx, r, p| r.picture(ctx, p, pic, &params.render))
+    }
+
+    /// Render every video view of the scene as the next frame, into `out/<view>/`.
+    pub fn video_frame(&mut self, state: State<'_>, params: &SimParams, out: &Path) -> anyhow::Result<()> {
+        if self.tracks.is_empty() {
+            return Ok(());
+        }
+        let cfg = &params.render;
+        let size = (cfg.video_width, cfg.video_height);
+        let aspect = size.0 as f32 / size.1 as f32;
+        let title = self.title.clone();
+        let mut tracks = std::mem::take(&mut self.tracks);
+        let res = self.with_state(state, params, |ctx, r, p| {
+            for t in tracks.iter_mut() {
+                let cam = *t.camera.get_or_insert_with(|| r.frame_camera(p, cfg, aspect));
+                let pic = Picture {
+                    view: t.view,
+                    width: size.0,
+                    height: size.1,
+                    camera: Some(cam),
+                    azimuth_deg: cfg.silhouette_azimuth_deg,
+                    pixel_m: params.measure.pixel_mm * 1e-3,
+                    title: title.clone(),
+                };
+                let img = r.picture(ctx, p, &pic, cfg)?;
+                let dir = out.join(t.view.name());
+                std::fs::create_dir_all(&dir)
+                    .with_context(|| format!("cannot create {}", dir.display()))?;
+                let path = dir.join(format!("frame_{:05}.png", t.frames.len()));
+                canvas::write_png(&path, &img)?;
+                t.frames.push(path);
+            }
+            Ok(())
+        });
+        self.tracks = tracks;
+        res
+    }
+
+    /// Join each video's frames into `out/<view>_animation.png` (APNG); returns the files.
+    pub fn finish_videos(&self, params: &SimParams, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+        let mut files = Vec::new();
+        for t in &self.tracks {
+            if t.frames.is_empty() {
+                continue;
+            }
+            let path = out.join(format!("{}_animation.png", t.view.name()));
+            canvas::write_apng(&path, &t.frames, params.render.fps)?;
+            files.push(path);
+        }
+        Ok(files)
+    }
+
+    /// Write the scene's stills of `state` as `out/<view>.png`; returns the files.
+    pub fn stills(&self, state: State<'_>, params: &SimParams, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+        let cfg = &params.render;
+        let pics: Vec<Picture> = cfg
+            .stills
+            .iter()
+            .map(|&v| self.picture(v, (cfg.width, cfg.height), cfg.silhouette_azimuth_deg, params))
+            .collect();
+        self.with_state(state, params, |ctx, r, p| {
+            let mut files = Vec::new();
+            for pic in &pics {
+                let path = out.join(format!("{}.png", pic.view.name()));
+                if pic.view == ViewKind::Silhouette {
+                    // The binary silhouette as the measurement sees it (8-bit grey).
+                    let sil = r.silhouette(ctx, p, pic.azimuth_deg, pic.pixel_m)?;
+                    measure::write_png(&sil.image, &path)?;
+                } else {
+                    canvas::write_png(&path, &r.picture(ctx, p, pic, cfg)?)?;
+                }
+                files.push(path);
+            }
+            Ok(files)
+        })
+    }
+
+    /// The measurement on GPU silhouettes (SPEC section 3): the scene's azimuths and pixel,
+    /// and twice the pixel (the sensitivity). `None` without a base or with measuring off.
+    #[allow(clippy::type_complexity)]
+    pub fn measure(
+        &self,
+        state: State<'_>,
+        params: &SimParams,
+    ) -> anyhow::Result<Option<(HeapMeasurement, Vec<Silhouette>, HeapMeasurement)>> {
+        let Some((_, radius)) = crate::run::base_disk(params) else {
+            return Ok(None);
+        };
+        if !params.measure.enabled {
+            return Ok(None);
+        }
+        let d = 2.0 * radius;
+        let px = params.measure.pixel_mm * 1e-3;
+        let n = params.measure.azimuths;
+        self.with_state(state, params, |ctx, r, p| {
+            if p.stats.active == 0 {
+                anyhow::bail!("no particle is left on the base: nothing to measure");
+            }
+            let at = |pixel: f64| -> anyhow::Result<(HeapMeasurement, Vec<Silhouette>)> {
+                let mut per = Vec::new();
+                let mut sils = Vec::new();
+                for k in 0..n {
+                    let az = k as f64 * 180.0 / n as f64;
+                    let sil = r.silhouette(ctx, p, az, pixel)?;
+                    per.push(measure::measure_silhouette(&sil, d, az)?);
+                    sils.push(sil);
+                }
+                Ok((measure::aggregate(per, pixel, d), sils))
+            };
+            let (m, sils) = at(px)?;
+            let (coarse, _) = at(2.0 * px)?;
+            Ok(Some((m, sils, coarse)))
+        })
+    }
+}
