@@ -12,6 +12,7 @@ use crate::gpu::{GpuContext, GpuSolver};
 use crate::measure::{self, HeapMeasurement};
 use crate::output::{self, trace::Trace};
 use crate::physics::Solver;
+use crate::render::{State, Studio};
 use crate::scene::{Scene, SimParams, Stage, WallKind};
 use crate::sim::Dem;
 
@@ -71,6 +72,13 @@ pub struct RunResult {
     pub heat: bool,
     pub mean_temperature_k: Option<f64>,
     pub stages: Vec<StageSummary>,
+    /// Where the measured silhouettes came from: `gpu` (the render pass over the solver's
+    /// buffers) or `cpu` (the exact raster).
+    pub silhouettes_from: Option<String>,
+    /// Pictures written (stills, animated PNGs), relative to the output folder.
+    pub renders: Vec<String>,
+    /// Video frames written per view.
+    pub video_frames: usize,
     pub scene: Scene,
 }
 
@@ -111,6 +119,24 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     let mut s = make_solver(params, opts.backend)?;
     let n0 = s.particle_count();
     let out = &opts.out_dir;
+    // The scene as run (overrides applied), for `repose render` of the checkpoints.
+    let scene_toml = toml::to_string_pretty(scene).context("cannot write the scene as TOML")?;
+    output::write_atomic(&out.join("scene.toml"), scene_toml.as_bytes())?;
+    // The renderer, when anything is to be rendered or measured on the GPU: on the GPU
+    // solver's device, or on one of its own for the CPU backend.
+    let rc = &s.params().render;
+    let gpu_measure =
+        s.render_state().is_some() && base_disk(s.params()).is_some() && s.params().measure.enabled;
+    let studio = if !rc.stills.is_empty() || !rc.video.is_empty() || gpu_measure {
+        Some(Studio::new(s.render_state().map(|(c, _)| c), s.params())?)
+    } else {
+        None
+    };
+    let frame_every = if rc.video.is_empty() {
+        0
+    } else {
+        rc.frame_every_steps
+    };
     let trace_every = s.params().output.trace_every_steps;
     let mut trace = if trace_every > 0 {
         Some(Trace::create(
@@ -139,12 +165,20 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         pb,
         last: Instant::now(),
         particle_steps: 0.0,
+        studio,
+        frame_every,
+        out: out.clone(),
+        frames: 0,
     };
+    log.video_frame(s.as_ref())?;
     let mut stepping_s = 0.0;
     let mut stages = Vec::new();
     let stage_list = s.params().stages.clone();
     let mut result: anyhow::Result<()> = Ok(());
-    'stages: for stage in &stage_list {
+    'stages: for (k, stage) in stage_list.iter().enumerate() {
+        if let Some(st) = log.studio.as_mut().filter(|_| k > 0) {
+            st.reframe();
+        }
         let start = s.time_s();
         let steps0 = s.steps();
         let t0 = Instant::now();
@@ -157,7 +191,11 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
                 let total = (duration_s / dt).round() as u64;
                 while s.steps() - steps0 < total {
                     let left = total - (s.steps() - steps0);
-                    let chunk = next_chunk(s.steps(), left.min(check_every), trace_every);
+                    let chunk = next_chunk(
+                        s.steps(),
+                        left.min(check_every),
+                        &[trace_every, frame_every],
+                    );
                     if let Err(e) = advance_chunk(s.as_mut(), chunk, &mut log, name, t0, steps0)? {
                         result = Err(e);
                         break 'stages;
@@ -184,7 +222,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
                     let chunk = next_chunk(
                         s.steps(),
                         (check_every - since_check).min(to_cap),
-                        trace_every,
+                        &[trace_every, frame_every],
                     );
                     if let Err(e) = advance_chunk(s.as_mut(), chunk, &mut log, name, t0, steps0)? {
                         result = Err(e);
@@ -247,11 +285,14 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         }
     }
     log.pb.finish_and_clear();
-    if let Some(t) = log.trace {
+    if let Some(t) = log.trace.take() {
         t.finish()?;
     }
     if let Err(e) = result {
-        // The state just before the blow-up is kept for diagnosis.
+        // The video up to the blow-up and the state just before it are kept for diagnosis.
+        if let Some(st) = &log.studio {
+            st.finish_videos(s.params(), out)?;
+        }
         output::write_json(
             &out.join("checkpoint_failed.json"),
             &s.checkpoint("failed")?,
@@ -259,8 +300,30 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         return Err(e);
     }
 
-    // Measurement (SPEC section 3).
-    let (heap, sensitivity) = match measure_spheres(s.params(), &s.spheres()?)? {
+    // Pictures of the final state, and the videos joined.
+    let mut renders = Vec::new();
+    // The last frame shows the final state, whatever the cadence.
+    if frame_every > 0 && s.steps() % frame_every != 0 {
+        log.video_frame(s.as_ref())?;
+    }
+    let studio = log.studio.take();
+    if let Some(st) = &studio {
+        let p = s.params();
+        renders.extend(with_state(s.as_ref(), |state| st.stills(state, p, out))??);
+        renders.extend(st.finish_videos(p, out)?);
+    }
+
+    // Measurement (SPEC section 3): on the GPU silhouettes when the state is on the GPU,
+    // else on the exact CPU raster.
+    let measured = match (&studio, s.render_state().is_some()) {
+        (Some(st), true) => {
+            let p = s.params();
+            with_state(s.as_ref(), |state| st.measure(state, p))??.map(|m| (m, "gpu"))
+        }
+        _ => measure_spheres(s.params(), &s.spheres()?)?.map(|m| (m, "cpu")),
+    };
+    let silhouettes_from = measured.as_ref().map(|(_, f)| f.to_string());
+    let (heap, sensitivity) = match measured.map(|(m, _)| m) {
         Some((m, sils, coarse)) => {
             if s.params().output.silhouettes {
                 for (a, sil) in m.azimuths.iter().zip(&sils) {
@@ -317,19 +380,37 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             None
         },
         stages,
+        silhouettes_from,
+        renders: renders
+            .iter()
+            .map(|f| f.strip_prefix(out).unwrap_or(f).display().to_string())
+            .collect(),
+        video_frames: log.frames,
         scene: scene.clone(),
     };
     output::write_json(&out.join("result.json"), &res)?;
     Ok(res)
 }
 
-/// Steps to the next stop: at most `limit`, and not past the next trace record.
-fn next_chunk(steps: u64, limit: u64, trace_every: u64) -> u64 {
-    let limit = limit.max(1);
-    if trace_every == 0 {
-        return limit;
+/// Steps to the next stop: at most `limit`, and not past the next record of any of the
+/// cadences `every` (trace, video frames; 0: none).
+fn next_chunk(steps: u64, limit: u64, every: &[u64]) -> u64 {
+    every
+        .iter()
+        .filter(|&&e| e > 0)
+        .fold(limit.max(1), |l, &e| l.min(e - steps % e))
+}
+
+/// Hand `f` the state for the renderer: the GPU solver's buffers, or a checkpoint of the
+/// CPU solver.
+fn with_state<R>(s: &dyn Dem, f: impl FnOnce(State<'_>) -> R) -> anyhow::Result<R> {
+    match s.render_state() {
+        Some((ctx, src)) => Ok(f(State::Gpu(ctx, src))),
+        None => {
+            let c = s.checkpoint("render")?;
+            Ok(f(State::Host(&c)))
+        }
     }
-    limit.min(trace_every - steps % trace_every)
 }
 
 /// What the stepping loop writes as it goes: the trace, the progress bar, the tally of
@@ -339,6 +420,26 @@ struct Log {
     pb: ProgressBar,
     last: Instant,
     particle_steps: f64,
+    studio: Option<Studio>,
+    /// Steps between video frames (0: no video).
+    frame_every: u64,
+    out: PathBuf,
+    frames: usize,
+}
+
+impl Log {
+    /// Render the scene's video views of the current state as the next frame.
+    fn video_frame(&mut self, s: &dyn Dem) -> anyhow::Result<()> {
+        if self.frame_every == 0 {
+            return Ok(());
+        }
+        if let Some(st) = self.studio.as_mut() {
+            let out = &self.out;
+            with_state(s, |state| st.video_frame(state, s.params(), out))??;
+            self.frames += 1;
+        }
+        Ok(())
+    }
 }
 
 /// Advance one chunk of steps, then record the trace (when due) and the progress. The outer
@@ -360,6 +461,9 @@ fn advance_chunk(
         if every > 0 && s.steps().is_multiple_of(every) {
             t.record(&s.checkpoint("trace")?)?;
         }
+    }
+    if log.frame_every > 0 && s.steps().is_multiple_of(log.frame_every) {
+        log.video_frame(s)?;
     }
     if log.last.elapsed().as_secs_f64() > 0.25 {
         log.last = Instant::now();

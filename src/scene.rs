@@ -541,7 +541,10 @@ impl Render {
             }
         }
         if self.frame_every_steps == 0 {
-            return Err(("render.frame_every_steps".into(), "0 is outside [1, inf)".into()));
+            return Err((
+                "render.frame_every_steps".into(),
+                "0 is outside [1, inf)".into(),
+            ));
         }
         let in_range = |f: &str, v: f64, lo: f64, hi: f64, lo_open: bool| {
             let ok = v.is_finite() && v <= hi && if lo_open { v > lo } else { v >= lo };
@@ -553,7 +556,13 @@ impl Render {
             }
         };
         in_range("render.fps", self.fps, 0.0, 100.0, true)?;
-        in_range("render.elevation_deg", self.elevation_deg, -89.0, 89.0, false)?;
+        in_range(
+            "render.elevation_deg",
+            self.elevation_deg,
+            -89.0,
+            89.0,
+            false,
+        )?;
         in_range("render.fov_deg", self.fov_deg, 1.0, 120.0, false)?;
         check_finite("render.azimuth_deg", self.azimuth_deg)?;
         check_finite("render.silhouette_azimuth_deg", self.silhouette_azimuth_deg)?;
@@ -1419,8 +1428,17 @@ impl SimParams {
         s.render.validate()?;
         if s.base.is_none() {
             let needs_base = [ViewKind::BaseStress, ViewKind::Silhouette];
-            if let Some(v) = s.render.stills.iter().chain(&s.render.video).find(|v| needs_base.contains(v)) {
-                return bad("render.stills", format!("the {} view needs a base", v.name()));
+            if let Some(v) = s
+                .render
+                .stills
+                .iter()
+                .chain(&s.render.video)
+                .find(|v| needs_base.contains(v))
+            {
+                return bad(
+                    "render.stills",
+                    format!("the {} view needs a base", v.name()),
+                );
             }
         }
 

@@ -3,9 +3,9 @@
 //! of steps per call and reads back only its scalars.
 
 use crate::gpu::{GpuContext, GpuSolver};
-use crate::render::Source;
 use crate::output::Checkpoint;
 use crate::physics::Solver;
+use crate::render::Source;
 use crate::scene::SimParams;
 
 pub trait Dem {

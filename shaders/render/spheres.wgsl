@@ -129,3 +129,37 @@ fn base_fs(in: BaseOut) -> @location(0) vec4<f32> {
     let grey = select(vec3<f32>(0.55), vec3<f32>(0.25), rim);
     return vec4<f32>(shade(grey, vec3<f32>(0.0, 0.0, 1.0), to_eye), 1.0);
 }
+
+// The cylinder while it holds the fill: its far half only (the facets whose inside faces the
+// camera), so that the particles inside stay in view.
+struct WallOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) @interpolate(perspective, sample) world: vec3<f32>,
+}
+
+@vertex
+fn cylinder_vs(@builtin(vertex_index) vi: u32) -> WallOut {
+    let seg = vi / 6u;
+    let q = quad_corner(vi);
+    let a = 6.283185307 * (f32(seg) + 0.5 * (q.x + 1.0)) / f32(BASE_SEGMENTS);
+    let c = view.cylinder;
+    let z = select(c.y, c.z, q.y > 0.0);
+    let p = vec3<f32>(view.base.x + c.x * cos(a), view.base.y + c.x * sin(a), z);
+    var o: WallOut;
+    o.clip = view.view_proj * vec4<f32>(p, 1.0);
+    o.world = p;
+    return o;
+}
+
+@fragment
+fn cylinder_fs(in: WallOut) -> @location(0) vec4<f32> {
+    var to_eye = -view.forward.xyz;
+    if (view.eye.w > 0.5) {
+        to_eye = normalize(view.eye.xyz - in.world);
+    }
+    let inward = -normalize(vec3<f32>(in.world.xy - view.base.xy, 0.0));
+    if (dot(inward, to_eye) < 0.0) {
+        discard;
+    }
+    return vec4<f32>(shade(vec3<f32>(0.80, 0.84, 0.88), inward, to_eye), 1.0);
+}

@@ -29,6 +29,9 @@ struct View {
     counts: vec4<u32>,
     // Silhouette: cos(az), sin(az), 1 / pixel (1/m); w: unused.
     sil: vec4<f32>,
+    // The cylinder while it holds the fill: radius, bottom and top z (m from the anchor),
+    // w: 1 when drawn.
+    cylinder: vec4<f32>,
 }
 
 const MODE_MATERIAL: u32 = 0u;

@@ -1019,6 +1019,8 @@ impl GpuSolver {
             origin: self.origin,
             wall_slots_per_particle: self.params.walls.len().max(1) as u32,
             time_s: self.time_s,
+            wall_active: self.walls.iter().map(|w| w.flags & W_ACTIVE != 0).collect(),
+            lift_m: crate::render::source::lift_m(&self.params, self.lift_start_s, self.time_s),
         }
     }
 

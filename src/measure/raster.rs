@@ -136,7 +136,12 @@ pub struct Frame {
 /// The silhouette frame of [`try_rasterise`] (see there) for spheres of largest radius
 /// `r_max` whose highest top is `top` above the base (m); shared with the GPU silhouette so
 /// the two rasters cover the same pixels.
-pub fn frame(r_max: f64, top: f64, base_diameter_m: f64, pixel_m: f64) -> Result<Frame, MeasureError> {
+pub fn frame(
+    r_max: f64,
+    top: f64,
+    base_diameter_m: f64,
+    pixel_m: f64,
+) -> Result<Frame, MeasureError> {
     check_pixel(pixel_m)?;
     check_diameter(base_diameter_m)?;
     let top = top.max(0.0);

@@ -4,10 +4,11 @@
 //!
 //! The maps are Matt Zucker's 6th-order polynomial fits to matplotlib's tables
 //! (<https://www.shadertoy.com/view/WlfXRN>, CC0), evaluated in Horner form
-//! `c0 + t (c1 + t (c2 + t (c3 + t (c4 + t (c5 + t c6)))))`. Like matplotlib's tables they give
-//! **sRGB-encoded** components in [0, 1] (not linear light); the fit is within about 0.01 of the
-//! tables. `tests/figure.rs` checks that the coefficients written in the WGSL equal
-//! [`VIRIDIS`] and [`INFERNO`], so the two sides cannot drift.
+//! `c0 + t (c1 + t (c2 + t (c3 + t (c4 + t (c5 + t c6)))))`. Like matplotlib's tables they
+//! give **sRGB-encoded** components in [0, 1] (not linear light). At t = 0, 1/4, 1/2, 3/4 and 1
+//! the fits are within 0.017 (viridis) and 0.025 (inferno) of the tables, per component.
+//! `tests/figure.rs` checks that the coefficients written in the WGSL equal [`VIRIDIS`] and
+//! [`INFERNO`], so the two sides cannot drift.
 
 /// The WGSL twin of this module: `fn colormap(which: u32, t: f32) -> vec3<f32>` (`which` as
 /// [`ColourMap::shader_index`]) and `fn normalise(v: f32, lo: f32, hi: f32, log_scale: u32) ->
@@ -15,7 +16,6 @@
 pub const WGSL: &str = include_str!("../../shaders/render/colormap.wgsl");
 
 /// Viridis polynomial coefficients `c0..=c6`, each `[r, g, b]`.
-#[allow(clippy::excessive_precision)] // the published literals, kept verbatim to match the WGSL
 pub const VIRIDIS: [[f64; 3]; 7] = [
     [0.2777273272234177, 0.005407344544966578, 0.3340998053353061],
     [0.1050930431085774, 1.404613529898575, 1.384590162594685],
@@ -27,7 +27,6 @@ pub const VIRIDIS: [[f64; 3]; 7] = [
 ];
 
 /// Inferno polynomial coefficients `c0..=c6`, each `[r, g, b]`.
-#[allow(clippy::excessive_precision)] // the published literals, kept verbatim to match the WGSL
 pub const INFERNO: [[f64; 3]; 7] = [
     [
         0.0002189403691192265,

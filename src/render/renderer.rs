@@ -46,6 +46,9 @@ pub fn module_source(kind: Module) -> String {
     parts.join("\n")
 }
 
+/// One render pass's draw calls (the passes of a picture share its target).
+type PassFn<'r> = Box<dyn FnOnce(&mut wgpu::RenderPass<'_>) + 'r>;
+
 /// The shader modules of the renderer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Module {
@@ -72,6 +75,7 @@ impl Module {
 struct SpherePipes {
     spheres: wgpu::RenderPipeline,
     base: wgpu::RenderPipeline,
+    cylinder: wgpu::RenderPipeline,
 }
 
 /// Pipelines, made when first needed (nothing is compiled for a view nobody asked for).
@@ -96,6 +100,8 @@ pub struct Prepared<'a> {
     /// The view's anchor: the base's top centre (or the state's centre without a base), m.
     pub anchor: DVec3,
     base: Option<(usize, f64)>,
+    /// The active cylinder: radius, bottom and top z from the anchor, 1.
+    cylinder: Option<[f32; 4]>,
     n_walls: u32,
     pub stats: Stats,
 }
@@ -123,7 +129,11 @@ fn module(ctx: &GpuContext, label: &str, m: Module) -> wgpu::ShaderModule {
         })
 }
 
-fn storage_entry(binding: u32, read_only: bool, vis: wgpu::ShaderStages) -> wgpu::BindGroupLayoutEntry {
+fn storage_entry(
+    binding: u32,
+    read_only: bool,
+    vis: wgpu::ShaderStages,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: vis,
@@ -284,6 +294,7 @@ impl Renderer {
             SpherePipes {
                 spheres: self.pipeline(ctx, &m, "sphere_vs", "sphere_fs", COLOUR, true, MSAA),
                 base: self.pipeline(ctx, &m, "base_vs", "base_fs", COLOUR, true, MSAA),
+                cylinder: self.pipeline(ctx, &m, "cylinder_vs", "cylinder_fs", COLOUR, true, MSAA),
             }
         })
     }
@@ -306,6 +317,25 @@ impl Renderer {
             None => src.origin,
         };
         let n_walls = src.wall_slots_per_particle;
+        let cylinder = params
+            .cylinder_wall
+            .and_then(|w| match params.walls[w].kind {
+                WallKind::Cylinder {
+                    centre,
+                    radius,
+                    z_top,
+                    ..
+                } if src.wall_active.get(w).copied().unwrap_or(false) => {
+                    let z0 = centre[2] + src.lift_m - anchor.z;
+                    Some([
+                        radius as f32,
+                        z0 as f32,
+                        (z_top + src.lift_m - anchor.z) as f32,
+                        1.0,
+                    ])
+                }
+                _ => None,
+            });
         let mut v = anchor_view(&src, anchor);
         v.counts = [
             src.n,
@@ -316,7 +346,8 @@ impl Renderer {
         if let Some((_, _, r)) = base {
             v.base = [0.0, 0.0, 0.0, r as f32];
         }
-        ctx.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&v));
+        ctx.queue
+            .write_buffer(&self.uniform, 0, bytemuck::bytes_of(&v));
         let storage = wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC;
         use wgpu::util::DeviceExt;
         let id_map = dev.create_buffer(&wgpu::BufferDescriptor {
@@ -391,6 +422,7 @@ impl Renderer {
             group,
             anchor,
             base: base.map(|(w, _, r)| (w, r)),
+            cylinder,
             n_walls,
             stats,
         })
@@ -427,7 +459,15 @@ impl Renderer {
         v.viewport[2] = f.centre_col as f32;
         let pipe = self.silhouette.get_or_init(|| {
             let m = module(ctx, "silhouette", Module::Silhouette);
-            self.pipeline(ctx, &m, "sil_vs", "sil_fs", wgpu::TextureFormat::R8Unorm, false, 1)
+            self.pipeline(
+                ctx,
+                &m,
+                "sil_vs",
+                "sil_fs",
+                wgpu::TextureFormat::R8Unorm,
+                false,
+                1,
+            )
         });
         let bytes = self.draw(ctx, p, &v, wgpu::TextureFormat::R8Unorm, 1, false, |pass| {
             pass.set_pipeline(pipe);
@@ -479,7 +519,7 @@ impl Renderer {
         self.draw_passes(ctx, p, v, format, samples, depth, vec![Box::new(record)])
     }
 
-    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    #[allow(clippy::too_many_arguments)]
     fn draw_passes<'r>(
         &self,
         ctx: &GpuContext,
@@ -488,11 +528,12 @@ impl Renderer {
         format: wgpu::TextureFormat,
         samples: u32,
         depth: bool,
-        passes: Vec<Box<dyn FnOnce(&mut wgpu::RenderPass<'_>) + 'r>>,
+        passes: Vec<PassFn<'r>>,
     ) -> anyhow::Result<Vec<u8>> {
         let dev = &ctx.device;
         let (w, h) = (v.viewport[0] as u32, v.viewport[1] as u32);
-        ctx.queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(v));
+        ctx.queue
+            .write_buffer(&self.uniform, 0, bytemuck::bytes_of(v));
         let size = wgpu::Extent3d {
             width: w,
             height: h,
@@ -562,7 +603,11 @@ impl Renderer {
             pass.set_bind_group(0, &p.group, &[]);
             record(&mut pass);
         }
-        let texel = if format == wgpu::TextureFormat::R8Unorm { 1 } else { 4 };
+        let texel = if format == wgpu::TextureFormat::R8Unorm {
+            1
+        } else {
+            4
+        };
         let row = (w * texel).div_ceil(256) * 256;
         let staging = dev.create_buffer(&wgpu::BufferDescriptor {
             label: Some("picture readback"),
@@ -628,16 +673,21 @@ impl Renderer {
         let st = &p.stats;
         let mut v = self.base_view(p, w, h);
         let mut bar: Option<(ColourMap, f64, f64, bool, String)> = None;
-        let mut set_range = |v: &mut View, map: ColourMap, lo: f64, hi: f64, log: bool, label: &str| {
-            let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
-            v.range = [
-                lo as f32,
-                hi as f32,
-                if log { 1.0 } else { 0.0 },
-                if map == ColourMap::Inferno { 1.0 } else { 0.0 },
-            ];
-            bar = Some((map, lo, hi, log, label.to_string()));
-        };
+        let mut set_range =
+            |v: &mut View, map: ColourMap, lo: f64, hi: f64, log: bool, label: &str| {
+                let (lo, hi) = if hi > lo {
+                    (lo, hi)
+                } else {
+                    (lo - 0.5, lo + 0.5)
+                };
+                v.range = [
+                    lo as f32,
+                    hi as f32,
+                    if log { 1.0 } else { 0.0 },
+                    if map == ColourMap::Inferno { 1.0 } else { 0.0 },
+                ];
+                bar = Some((map, lo, hi, log, label.to_string()));
+            };
         let scale_m_per_px;
         let bytes = if pic.view == ViewKind::BaseStress {
             let Some((_, radius)) = p.base else {
@@ -649,7 +699,14 @@ impl Renderer {
             v.viewport[3] = m_per_px as f32;
             scale_m_per_px = m_per_px;
             let (_, hi) = st.stress_pa.unwrap_or((0.0, 1.0));
-            set_range(&mut v, ColourMap::Viridis, 0.0, hi as f64, false, "base normal stress (Pa)");
+            set_range(
+                &mut v,
+                ColourMap::Viridis,
+                0.0,
+                hi as f64,
+                false,
+                "base normal stress (Pa)",
+            );
             let pipe = self.stress.get_or_init(|| {
                 let m = module(ctx, "base_stress", Module::BaseStress);
                 self.pipeline(ctx, &m, "stress_vs", "stress_fs", COLOUR, false, MSAA)
@@ -660,7 +717,9 @@ impl Renderer {
                 pass.draw(0..6, 0..n + 1);
             })?
         } else {
-            let cam = pic.camera.unwrap_or_else(|| self.frame_camera(p, cfg, aspect));
+            let cam = pic
+                .camera
+                .unwrap_or_else(|| self.frame_camera(p, cfg, aspect));
             set_camera(&mut v, &cam, aspect);
             scale_m_per_px = cam.metres_per_pixel(h);
             let module_kind = if pic.view == ViewKind::Temperature {
@@ -672,7 +731,14 @@ impl Renderer {
                 ViewKind::Temperature => {
                     v.counts[1] = view::MODE_TEMPERATURE;
                     let (lo, hi) = st.temp_k.unwrap_or((0.0, 0.0));
-                    set_range(&mut v, ColourMap::Inferno, lo as f64, hi as f64, false, "temperature (K)");
+                    set_range(
+                        &mut v,
+                        ColourMap::Inferno,
+                        lo as f64,
+                        hi as f64,
+                        false,
+                        "temperature (K)",
+                    );
                     if cfg.section_cut {
                         // Remove the half nearer the camera: the cut face looks at it.
                         let n = Vec3::new(-cam.forward.x, -cam.forward.y, 0.0).normalize_or_zero();
@@ -683,8 +749,19 @@ impl Renderer {
                     v.style[0] = 0.8;
                     let (lo, hi) = st.force_n.unwrap_or((0.0, 1.0));
                     let log = cfg.force_scale == ForceScale::Log;
-                    let lo = if log { (lo as f64).max(hi as f64 * 1e-4) } else { 0.0 };
-                    set_range(&mut v, ColourMap::Viridis, lo, hi as f64, log, "normal force (N)");
+                    let lo = if log {
+                        (lo as f64).max(hi as f64 * 1e-4)
+                    } else {
+                        0.0
+                    };
+                    set_range(
+                        &mut v,
+                        ColourMap::Viridis,
+                        lo,
+                        hi as f64,
+                        log,
+                        "normal force (N)",
+                    );
                     // Width from 6% to 40% of a particle diameter.
                     let d_px = 2.0 * st.radius_max_m.unwrap_or(0.0) as f64 / scale_m_per_px;
                     v.style[1] = (0.06 * d_px).max(1.0) as f32;
@@ -707,15 +784,25 @@ impl Renderer {
             let pipes = self.sphere_pipes(ctx, module_kind);
             let n = p.src.n;
             let has_base = p.base.is_some();
-            let mut passes: Vec<Box<dyn FnOnce(&mut wgpu::RenderPass<'_>)>> =
-                vec![Box::new(move |pass: &mut wgpu::RenderPass<'_>| {
-                    if has_base {
-                        pass.set_pipeline(&pipes.base);
-                        pass.draw(0..192, 0..1);
-                    }
-                    pass.set_pipeline(&pipes.spheres);
-                    pass.draw(0..6, 0..n);
-                })];
+            let has_cylinder = p.cylinder.is_some();
+            if let Some(mut c) = p.cylinder {
+                // Drawn up to a little above the particles, not its whole height.
+                let top = st.top_m.unwrap_or(c[1]) + 2.0 * st.radius_max_m.unwrap_or(0.0);
+                c[2] = c[2].min(top.max(c[1]));
+                v.cylinder = c;
+            }
+            let mut passes: Vec<PassFn> = vec![Box::new(move |pass: &mut wgpu::RenderPass<'_>| {
+                if has_base {
+                    pass.set_pipeline(&pipes.base);
+                    pass.draw(0..192, 0..1);
+                }
+                if has_cylinder {
+                    pass.set_pipeline(&pipes.cylinder);
+                    pass.draw(0..6 * 64, 0..1);
+                }
+                pass.set_pipeline(&pipes.spheres);
+                pass.draw(0..6, 0..n);
+            })];
             if pic.view == ViewKind::ForceChains {
                 let chains = self.chains.get_or_init(|| {
                     let m = module(ctx, "force_chains", Module::ForceChains);
@@ -754,7 +841,18 @@ impl Renderer {
                     .unwrap_or(0);
                 let need = (labels::text_size(&label, px).0).max(bw + ticks + px as u32);
                 let x = w as i32 - need as i32 - margin;
-                labels::colour_bar(&mut img, x, (h / 4) as i32, bw, bh, map, lo, hi, log, &label);
+                labels::colour_bar(
+                    &mut img,
+                    x,
+                    (h / 4) as i32,
+                    bw,
+                    bh,
+                    map,
+                    lo,
+                    hi,
+                    log,
+                    &label,
+                );
             }
         }
         Ok(img)
@@ -783,7 +881,12 @@ impl Renderer {
 
 fn set_camera(v: &mut View, cam: &Camera, aspect: f32) {
     v.view_proj = cam.view_proj(aspect).to_cols_array_2d();
-    v.eye = [cam.eye.x, cam.eye.y, cam.eye.z, if cam.perspective { 1.0 } else { 0.0 }];
+    v.eye = [
+        cam.eye.x,
+        cam.eye.y,
+        cam.eye.z,
+        if cam.perspective { 1.0 } else { 0.0 },
+    ];
     v.forward = [cam.forward.x, cam.forward.y, cam.forward.z, 0.0];
     v.right = [cam.right.x, cam.right.y, cam.right.z, 0.0];
     v.up = [cam.up.x, cam.up.y, cam.up.z, 0.0];

@@ -7,6 +7,7 @@ use wgpu::util::DeviceExt;
 use crate::gpu::context::GpuContext;
 use crate::gpu::layout::{Props, Slot, K_SLOTS, P_ACTIVE, P_FIXED};
 use crate::output::Checkpoint;
+use crate::scene::{SimParams, WallKind};
 
 /// Borrowed buffers in the solver's layout (shaders/shared/layout.wgsl) and what is needed
 /// to read them.
@@ -30,6 +31,10 @@ pub struct Source<'a> {
     pub wall_slots_per_particle: u32,
     /// Simulated time of the state (s).
     pub time_s: f64,
+    /// Which walls act (the cylinder is inactive once released).
+    pub wall_active: Vec<bool>,
+    /// How far a lifting cylinder has risen (m).
+    pub lift_m: f64,
 }
 
 /// A checkpoint uploaded into buffers of the solver's layout.
@@ -47,6 +52,8 @@ pub struct Uploaded {
     origin: DVec3,
     wall_slots_per_particle: u32,
     time_s: f64,
+    wall_active: Vec<bool>,
+    lift_m: f64,
 }
 
 const EMPTY_SLOT: Slot = Slot {
@@ -57,9 +64,10 @@ const EMPTY_SLOT: Slot = Slot {
 };
 
 impl Uploaded {
-    /// Upload the active particles of `c` with their contacts; `n_walls` is the number of
-    /// walls of its scene (the wall-slot stride).
-    pub fn new(ctx: &GpuContext, c: &Checkpoint, n_walls: usize) -> anyhow::Result<Self> {
+    /// Upload the active particles of `c` with their contacts and the walls' state;
+    /// `params` is its scene (the wall-slot stride, the cylinder's lift speed).
+    pub fn new(ctx: &GpuContext, c: &Checkpoint, params: &SimParams) -> anyhow::Result<Self> {
+        let n_walls = params.walls.len();
         let parts = &c.particles;
         // Buffers may not be empty: an empty state is one inactive entry.
         let n = parts.len().max(1);
@@ -156,6 +164,8 @@ impl Uploaded {
             origin,
             wall_slots_per_particle: nw as u32,
             time_s: c.time_s,
+            wall_active: c.wall_active.clone(),
+            lift_m: lift_m(params, c.lift_start_s, c.time_s),
         })
     }
 
@@ -174,8 +184,21 @@ impl Uploaded {
             origin: self.origin,
             wall_slots_per_particle: self.wall_slots_per_particle,
             time_s: self.time_s,
+            wall_active: self.wall_active.clone(),
+            lift_m: self.lift_m,
         }
     }
 }
 
 use bytemuck::Zeroable as _;
+
+/// How far the scene's cylinder has risen at `time_s` when it started lifting at `start_s`.
+pub fn lift_m(params: &SimParams, start_s: Option<f64>, time_s: f64) -> f64 {
+    let speed = params
+        .cylinder_wall
+        .map_or(0.0, |w| match params.walls[w].kind {
+            WallKind::Cylinder { lift_speed, .. } => lift_speed,
+            _ => 0.0,
+        });
+    start_s.map_or(0.0, |t0| speed * (time_s - t0).max(0.0))
+}

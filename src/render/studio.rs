@@ -81,7 +81,7 @@ impl Studio {
                     .own
                     .as_ref()
                     .context("a studio on the solver's device got a host state")?;
-                let up = Uploaded::new(ctx, c, params.walls.len())?;
+                let up = Uploaded::new(ctx, c, params)?;
                 let p = self.renderer.prepare(ctx, up.source(), params)?;
                 f(ctx, &self.renderer, &p)
             }
@@ -89,7 +89,13 @@ impl Studio {
     }
 
     /// The still of `view` as the scene sets it (size, camera), framed on the state.
-    pub fn picture(&self, view: ViewKind, size: (u32, u32), azimuth_deg: f64, params: &SimParams) -> Picture {
+    pub fn picture(
+        &self,
+        view: ViewKind,
+        size: (u32, u32),
+        azimuth_deg: f64,
+        params: &SimParams,
+    ) -> Picture {
         Picture {
             view,
             width: size.0,
@@ -102,12 +108,32 @@ impl Studio {
     }
 
     /// Render one picture of `state`.
-    pub fn render(&self, state: State<'_>, params: &SimParams, pic: &Picture) -> anyhow::Result<Rgba> {
-        self.with_state(state, params, |ctx, r, p| r.picture(ctx, p, pic, &params.render))
+    pub fn render(
+        &self,
+        state: State<'_>,
+        params: &SimParams,
+        pic: &Picture,
+    ) -> anyhow::Result<Rgba> {
+        self.with_state(state, params, |ctx, r, p| {
+            r.picture(ctx, p, pic, &params.render)
+        })
+    }
+
+    /// Frame the videos afresh at their next frame (at each stage: the loose fill, then the
+    /// heap as it runs off).
+    pub fn reframe(&mut self) {
+        for t in &mut self.tracks {
+            t.camera = None;
+        }
     }
 
     /// Render every video view of the scene as the next frame, into `out/<view>/`.
-    pub fn video_frame(&mut self, state: State<'_>, params: &SimParams, out: &Path) -> anyhow::Result<()> {
+    pub fn video_frame(
+        &mut self,
+        state: State<'_>,
+        params: &SimParams,
+        out: &Path,
+    ) -> anyhow::Result<()> {
         if self.tracks.is_empty() {
             return Ok(());
         }
@@ -118,7 +144,9 @@ impl Studio {
         let mut tracks = std::mem::take(&mut self.tracks);
         let res = self.with_state(state, params, |ctx, r, p| {
             for t in tracks.iter_mut() {
-                let cam = *t.camera.get_or_insert_with(|| r.frame_camera(p, cfg, aspect));
+                let cam = *t
+                    .camera
+                    .get_or_insert_with(|| r.frame_camera(p, cfg, aspect));
                 let pic = Picture {
                     view: t.view,
                     width: size.0,
@@ -157,12 +185,24 @@ impl Studio {
     }
 
     /// Write the scene's stills of `state` as `out/<view>.png`; returns the files.
-    pub fn stills(&self, state: State<'_>, params: &SimParams, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    pub fn stills(
+        &self,
+        state: State<'_>,
+        params: &SimParams,
+        out: &Path,
+    ) -> anyhow::Result<Vec<PathBuf>> {
         let cfg = &params.render;
         let pics: Vec<Picture> = cfg
             .stills
             .iter()
-            .map(|&v| self.picture(v, (cfg.width, cfg.height), cfg.silhouette_azimuth_deg, params))
+            .map(|&v| {
+                self.picture(
+                    v,
+                    (cfg.width, cfg.height),
+                    cfg.silhouette_azimuth_deg,
+                    params,
+                )
+            })
             .collect();
         self.with_state(state, params, |ctx, r, p| {
             let mut files = Vec::new();

@@ -23,6 +23,7 @@ pub struct View {
     pub viewport: [f32; 4],
     pub counts: [u32; 4],
     pub sil: [f32; 4],
+    pub cylinder: [f32; 4],
 }
 
 /// Colour modes (`View.counts[1]`).
