@@ -1,11 +1,12 @@
 //! CPU-only checks of the GPU code: every shared struct has the same size and field offsets
 //! in WGSL (parsed by naga) as in Rust, and the whole compute module (every kernel) passes
-//! naga's validation.
+//! naga's validation, and so do the render modules and the render uniform.
 
 use std::mem::{offset_of, size_of};
 
 use repose::gpu::kernels;
 use repose::gpu::layout::*;
+use repose::render::renderer as render;
 
 fn parse(src: &str) -> naga::Module {
     naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(src)))
@@ -245,5 +246,112 @@ fn bind_slots_match_bindings_wgsl() {
             .1;
         let rb = g.binding.as_ref().unwrap();
         assert_eq!((rb.group, rb.binding), (0, b as u32), "{name}");
+    }
+}
+
+/// The render uniform: WGSL `View` (shaders/render/view.wgsl) against Rust `View`.
+#[test]
+fn render_view_matches_rust_layout() {
+    use repose::render::view::View;
+    let m = parse(&render::module_source(render::Module::Shaded));
+    check!(
+        &m,
+        View,
+        [
+            view_proj,
+            eye,
+            forward,
+            right,
+            up,
+            light,
+            anchor,
+            anchor_frac,
+            base,
+            range,
+            style,
+            cut,
+            cut_point,
+            viewport,
+            counts,
+            sil,
+            cylinder,
+            content
+        ]
+    );
+}
+
+/// Every render module passes naga's validator (with every capability: the impostors'
+/// per-sample interpolation needs MULTISAMPLED_SHADING, which Vulkan devices with
+/// sampleRateShading have, lavapipe included), has the entry points the renderer names, and
+/// declares the bind slots of src/render/view.rs under the same names.
+#[test]
+fn every_render_module_validates_with_its_slots() {
+    use repose::render::view::slot;
+    for module in render::Module::ALL {
+        let src = render::module_source(module);
+        let m = parse(&src);
+        naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::all(),
+        )
+        .validate(&m)
+        .unwrap_or_else(|e| panic!("{module:?}: {}", e.emit_to_string(&src)));
+        let entries: &[&str] = match module {
+            render::Module::Prepare => &["prepare"],
+            render::Module::Shaded | render::Module::Temperature => &[
+                "sphere_vs",
+                "sphere_fs",
+                "base_vs",
+                "base_fs",
+                "cylinder_vs",
+                "cylinder_fs",
+            ],
+            render::Module::ForceChains => &["chain_vs", "chain_fs"],
+            render::Module::Silhouette => &["sil_vs", "sil_fs"],
+            render::Module::BaseStress => &["stress_vs", "stress_fs"],
+        };
+        for e in entries {
+            assert!(
+                m.entry_points.iter().any(|p| p.name == *e),
+                "{module:?}: entry point {e} missing"
+            );
+        }
+        let mut names = vec![
+            (slot::VIEW, "view"),
+            (slot::POS, "pos"),
+            (slot::VEL, "vel"),
+            (slot::PROPS, "props"),
+            (slot::FLAGS, "pflags"),
+            (slot::TEMP, "temp"),
+            (slot::SLOTS, "slots"),
+            (slot::WALL_SLOTS, "wall_slots"),
+            (slot::ID_MAP, "id_map"),
+        ];
+        if module == render::Module::Prepare {
+            names.push((slot::STATS, "stats"));
+        }
+        for (b, name) in names {
+            let g = m
+                .global_variables
+                .iter()
+                .find(|(_, g)| g.name.as_deref() == Some(name))
+                .unwrap_or_else(|| panic!("{module:?}: {name} not declared"))
+                .1;
+            let rb = g.binding.as_ref().unwrap();
+            assert_eq!((rb.group, rb.binding), (0, b), "{module:?}: {name}");
+        }
+    }
+}
+
+/// The stats' ordered encoding keeps the order of f32 (for atomic min/max) and inverts.
+#[test]
+fn ordered_floats_sort_as_floats() {
+    use repose::render::view::{ordered, unordered};
+    let v = [-3.5e3f32, -1.0, -1e-30, 0.0, 1e-30, 0.002, 1.0, 7e5];
+    for w in v.windows(2) {
+        assert!(ordered(w[0]) < ordered(w[1]), "{} vs {}", w[0], w[1]);
+    }
+    for x in v {
+        assert_eq!(unordered(ordered(x)), x);
     }
 }

@@ -12,7 +12,7 @@ struct StressOut {
 
 fn top_view_px(c: vec2<f32>) -> vec2<f32> {
     let m = view.viewport.w;
-    return vec2<f32>(0.5 * view.viewport.x + c.x / m, 0.5 * view.viewport.y - c.y / m);
+    return vec2<f32>(view.content.x + c.x / m, view.content.y - c.y / m);
 }
 
 fn px_to_clip(p: vec2<f32>) -> vec4<f32> {

@@ -32,6 +32,8 @@ struct View {
     // The cylinder while it holds the fill: radius, bottom and top z (m from the anchor),
     // w: 1 when drawn.
     cylinder: vec4<f32>,
+    // The picture's area clear of the labels: centre x, y and width, height (px).
+    content: vec4<f32>,
 }
 
 const MODE_MATERIAL: u32 = 0u;

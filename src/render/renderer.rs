@@ -440,8 +440,12 @@ impl Renderer {
         let Some((_, radius)) = p.base else {
             bail!("the silhouette needs a base disk");
         };
-        let top = p.stats.top_m.unwrap_or(0.0) as f64;
-        let r_max = p.stats.radius_max_m.unwrap_or(0.0) as f64;
+        // The f32 extents as the shortest decimals that give the same f32 (a radius of
+        // 0.002 m, not 0.0020000000949), so the frame is the CPU raster's, whose size steps
+        // at whole pixels of these lengths.
+        let snap = |x: Option<f32>| -> f64 { x.unwrap_or(0.0).to_string().parse().unwrap_or(0.0) };
+        let top = snap(p.stats.top_m);
+        let r_max = snap(p.stats.radius_max_m);
         let f = crate::measure::frame(r_max, top, 2.0 * radius, pixel_m)?;
         if f.width > ctx.limits.max_texture_dimension_2d as usize
             || f.height > ctx.limits.max_texture_dimension_2d as usize
@@ -669,25 +673,61 @@ impl Renderer {
                 .collect();
             return Rgba::from_raw(sw, sh, data);
         }
-        let aspect = w as f32 / h as f32;
         let st = &p.stats;
         let mut v = self.base_view(p, w, h);
-        let mut bar: Option<(ColourMap, f64, f64, bool, String)> = None;
-        let mut set_range =
-            |v: &mut View, map: ColourMap, lo: f64, hi: f64, log: bool, label: &str| {
-                let (lo, hi) = if hi > lo {
-                    (lo, hi)
-                } else {
-                    (lo - 0.5, lo + 0.5)
-                };
-                v.range = [
-                    lo as f32,
-                    hi as f32,
-                    if log { 1.0 } else { 0.0 },
-                    if map == ColourMap::Inferno { 1.0 } else { 0.0 },
-                ];
-                bar = Some((map, lo, hi, log, label.to_string()));
-            };
+        // The colour scale of the view: (map, lo, hi, log, label).
+        let bar: Option<(ColourMap, f64, f64, bool, &str)> = match pic.view {
+            ViewKind::BaseStress => {
+                let (_, hi) = st.stress_pa.unwrap_or((0.0, 1.0));
+                Some((ColourMap::Viridis, 0.0, hi as f64, false, "base normal stress (Pa)"))
+            }
+            ViewKind::Temperature => {
+                v.counts[1] = view::MODE_TEMPERATURE;
+                let (lo, hi) = st.temp_k.unwrap_or((0.0, 0.0));
+                Some((ColourMap::Inferno, lo as f64, hi as f64, false, "temperature (K)"))
+            }
+            ViewKind::ForceChains => {
+                v.style[0] = 0.8;
+                let (lo, hi) = st.force_n.unwrap_or((0.0, 1.0));
+                let log = cfg.force_scale == ForceScale::Log;
+                let lo = if log { (lo as f64).max(hi as f64 * 1e-4) } else { 0.0 };
+                Some((ColourMap::Viridis, lo, hi as f64, log, "normal force (N)"))
+            }
+            _ => match cfg.colour_by {
+                ColourBy::Material => None,
+                ColourBy::Speed => {
+                    v.counts[1] = view::MODE_SPEED;
+                    let hi = st.speed_max_m_s.unwrap_or(0.0) as f64;
+                    Some((ColourMap::Viridis, 0.0, hi, false, "speed (m/s)"))
+                }
+                ColourBy::Height => {
+                    v.counts[1] = view::MODE_HEIGHT;
+                    let hi = st.top_m.unwrap_or(0.0) as f64;
+                    Some((ColourMap::Viridis, 0.0, hi, false, "height (m)"))
+                }
+            },
+        };
+        let bar = bar.map(|(map, lo, hi, log, label)| {
+            let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
+            v.range = [
+                lo as f32,
+                hi as f32,
+                if log { 1.0 } else { 0.0 },
+                map.shader_index() as f32,
+            ];
+            (map, lo, hi, log, label)
+        });
+        let mut lines = Vec::new();
+        if !pic.title.is_empty() {
+            lines.push(pic.title.clone());
+        }
+        lines.push(format!(
+            "{}  t = {:.3} s",
+            pic.view.name().replace('_', " "),
+            p.src.time_s
+        ));
+        let lay = Layout::new(w, h, cfg.labels, lines.len(), bar.map(|b| (b.1, b.2, b.4)));
+        v.content = [lay.centre.0, lay.centre.1, lay.size.0, lay.size.1];
         let scale_m_per_px;
         let bytes = if pic.view == ViewKind::BaseStress {
             let Some((_, radius)) = p.base else {
@@ -695,18 +735,9 @@ impl Renderer {
             };
             // Top view: the base disk and a margin of a particle diameter.
             let extent = 2.0 * (radius + 2.0 * st.radius_max_m.unwrap_or(0.0) as f64);
-            let m_per_px = extent / (w.min(h) as f64 * 0.9);
+            let m_per_px = extent / (lay.size.0.min(lay.size.1) as f64 * 0.95);
             v.viewport[3] = m_per_px as f32;
             scale_m_per_px = m_per_px;
-            let (_, hi) = st.stress_pa.unwrap_or((0.0, 1.0));
-            set_range(
-                &mut v,
-                ColourMap::Viridis,
-                0.0,
-                hi as f64,
-                false,
-                "base normal stress (Pa)",
-            );
             let pipe = self.stress.get_or_init(|| {
                 let m = module(ctx, "base_stress", Module::BaseStress);
                 self.pipeline(ctx, &m, "stress_vs", "stress_fs", COLOUR, false, MSAA)
@@ -717,70 +748,28 @@ impl Renderer {
                 pass.draw(0..6, 0..n + 1);
             })?
         } else {
+            let aspect = lay.size.0 / lay.size.1;
             let cam = pic
                 .camera
                 .unwrap_or_else(|| self.frame_camera(p, cfg, aspect));
-            set_camera(&mut v, &cam, aspect);
-            scale_m_per_px = cam.metres_per_pixel(h);
+            set_camera(&mut v, &cam, aspect, &lay, w, h);
+            scale_m_per_px = cam.metres_per_pixel(lay.size.1.round() as u32);
+            if pic.view == ViewKind::Temperature && cfg.section_cut {
+                // Remove the half nearer the camera: the cut face looks at it.
+                let n = Vec3::new(-cam.forward.x, -cam.forward.y, 0.0).normalize_or_zero();
+                v.cut = [n.x, n.y, n.z, 1.0];
+            }
+            if pic.view == ViewKind::ForceChains {
+                // Width from 6% to 40% of a particle diameter.
+                let d_px = 2.0 * st.radius_max_m.unwrap_or(0.0) as f64 / scale_m_per_px;
+                v.style[1] = (0.06 * d_px).max(1.0) as f32;
+                v.style[2] = (0.4 * d_px).max(2.0) as f32;
+            }
             let module_kind = if pic.view == ViewKind::Temperature {
                 Module::Temperature
             } else {
                 Module::Shaded
             };
-            match pic.view {
-                ViewKind::Temperature => {
-                    v.counts[1] = view::MODE_TEMPERATURE;
-                    let (lo, hi) = st.temp_k.unwrap_or((0.0, 0.0));
-                    set_range(
-                        &mut v,
-                        ColourMap::Inferno,
-                        lo as f64,
-                        hi as f64,
-                        false,
-                        "temperature (K)",
-                    );
-                    if cfg.section_cut {
-                        // Remove the half nearer the camera: the cut face looks at it.
-                        let n = Vec3::new(-cam.forward.x, -cam.forward.y, 0.0).normalize_or_zero();
-                        v.cut = [n.x, n.y, n.z, 1.0];
-                    }
-                }
-                ViewKind::ForceChains => {
-                    v.style[0] = 0.8;
-                    let (lo, hi) = st.force_n.unwrap_or((0.0, 1.0));
-                    let log = cfg.force_scale == ForceScale::Log;
-                    let lo = if log {
-                        (lo as f64).max(hi as f64 * 1e-4)
-                    } else {
-                        0.0
-                    };
-                    set_range(
-                        &mut v,
-                        ColourMap::Viridis,
-                        lo,
-                        hi as f64,
-                        log,
-                        "normal force (N)",
-                    );
-                    // Width from 6% to 40% of a particle diameter.
-                    let d_px = 2.0 * st.radius_max_m.unwrap_or(0.0) as f64 / scale_m_per_px;
-                    v.style[1] = (0.06 * d_px).max(1.0) as f32;
-                    v.style[2] = (0.4 * d_px).max(2.0) as f32;
-                }
-                _ => match cfg.colour_by {
-                    ColourBy::Material => {}
-                    ColourBy::Speed => {
-                        v.counts[1] = view::MODE_SPEED;
-                        let hi = st.speed_max_m_s.unwrap_or(0.0) as f64;
-                        set_range(&mut v, ColourMap::Viridis, 0.0, hi, false, "speed (m/s)");
-                    }
-                    ColourBy::Height => {
-                        v.counts[1] = view::MODE_HEIGHT;
-                        let hi = st.top_m.unwrap_or(0.0) as f64;
-                        set_range(&mut v, ColourMap::Viridis, 0.0, hi, false, "height (m)");
-                    }
-                },
-            }
             let pipes = self.sphere_pipes(ctx, module_kind);
             let n = p.src.n;
             let has_base = p.base.is_some();
@@ -817,42 +806,12 @@ impl Renderer {
         };
         let mut img = Rgba::from_raw(w, h, bytes)?;
         if cfg.labels {
-            let mut lines = Vec::new();
-            if !pic.title.is_empty() {
-                lines.push(pic.title.clone());
-            }
-            lines.push(format!(
-                "{}  t = {:.3} s",
-                pic.view.name().replace('_', " "),
-                p.src.time_s
-            ));
             labels::caption(&mut img, &lines);
-            let margin = (h / 40).max(8) as i32;
-            labels::scale_bar(&mut img, margin, h as i32 - margin, scale_m_per_px, w / 4);
+            let m = lay.margin as i32;
+            labels::scale_bar(&mut img, m, h as i32 - m, scale_m_per_px, w / 4);
             if let Some((map, lo, hi, log, label)) = bar {
-                let bw = (w / 40).max(10);
-                let bh = h / 2;
-                // Room for the label above and the tick labels to the right.
-                let px = labels::label_px(h);
-                let ticks = [lo, hi]
-                    .iter()
-                    .map(|v| labels::text_size(&labels::format_value(*v), px).0)
-                    .max()
-                    .unwrap_or(0);
-                let need = (labels::text_size(&label, px).0).max(bw + ticks + px as u32);
-                let x = w as i32 - need as i32 - margin;
-                labels::colour_bar(
-                    &mut img,
-                    x,
-                    (h / 4) as i32,
-                    bw,
-                    bh,
-                    map,
-                    lo,
-                    hi,
-                    log,
-                    &label,
-                );
+                let (x, y, bw, bh) = lay.bar;
+                labels::colour_bar(&mut img, x, y, bw, bh, map, lo, hi, log, label);
             }
         }
         Ok(img)
@@ -879,8 +838,69 @@ impl Renderer {
     }
 }
 
-fn set_camera(v: &mut View, cam: &Camera, aspect: f32) {
-    v.view_proj = cam.view_proj(aspect).to_cols_array_2d();
+/// Where the picture goes in the target, clear of the labels: the caption above, the scale
+/// bar below, the colour bar to the right.
+struct Layout {
+    /// Centre and size of the picture's area (px).
+    centre: (f32, f32),
+    size: (f32, f32),
+    margin: u32,
+    /// The colour bar: x, y, width, height (px).
+    bar: (i32, i32, u32, u32),
+}
+
+impl Layout {
+    /// `bar`: the colour bar's lo, hi and label.
+    fn new(w: u32, h: u32, labels: bool, lines: usize, bar: Option<(f64, f64, &str)>) -> Layout {
+        let margin = (h / 40).max(8);
+        let (wf, hf) = (w as f32, h as f32);
+        if !labels {
+            return Layout {
+                centre: (0.5 * wf, 0.5 * hf),
+                size: (wf, hf),
+                margin,
+                bar: (0, 0, 0, 0),
+            };
+        }
+        let px = labels::label_px(h);
+        let top = margin as f32 + 1.2 * px * lines as f32;
+        let bottom = margin as f32 + 1.6 * px;
+        let (mut right, mut bar_rect) = (0.0, (0, 0, 0, 0));
+        if let Some((lo, hi, label)) = bar {
+            let bw = (w / 40).max(10);
+            let bh = h / 2;
+            // Room for the label above and the tick labels to the right.
+            let ticks = [lo, hi, 0.5 * (lo + hi)]
+                .iter()
+                .map(|v| labels::text_size(&labels::format_value(*v), px).0)
+                .max()
+                .unwrap_or(0);
+            let need = labels::text_size(label, px).0.max(bw + ticks + px as u32);
+            let x = w as i32 - need as i32 - margin as i32;
+            bar_rect = (x, (h / 4) as i32, bw, bh);
+            right = (need + 2 * margin) as f32;
+        }
+        let size = ((wf - right).max(1.0), (hf - top - bottom).max(1.0));
+        Layout {
+            centre: (0.5 * size.0, top + 0.5 * size.1),
+            size,
+            margin,
+            bar: bar_rect,
+        }
+    }
+}
+
+/// The camera into the uniform; the projection maps onto the layout's area of the
+/// `w` x `h` target.
+fn set_camera(v: &mut View, cam: &Camera, aspect: f32, lay: &Layout, w: u32, h: u32) {
+    let (wf, hf) = (w as f32, h as f32);
+    let to_area = glam::Mat4::from_cols(
+        glam::Vec4::new(lay.size.0 / wf, 0.0, 0.0, 0.0),
+        glam::Vec4::new(0.0, lay.size.1 / hf, 0.0, 0.0),
+        glam::Vec4::Z,
+        glam::Vec4::new(2.0 * lay.centre.0 / wf - 1.0, 1.0 - 2.0 * lay.centre.1 / hf, 0.0, 1.0),
+    );
+    v.view_proj = (to_area * cam.view_proj(aspect)).to_cols_array_2d();
     v.eye = [
         cam.eye.x,
         cam.eye.y,

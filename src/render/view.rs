@@ -24,6 +24,7 @@ pub struct View {
     pub counts: [u32; 4],
     pub sil: [f32; 4],
     pub cylinder: [f32; 4],
+    pub content: [f32; 4],
 }
 
 /// Colour modes (`View.counts[1]`).
