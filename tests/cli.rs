@@ -137,6 +137,15 @@ max_time_s = 0.3
 [measure]
 azimuths = 4
 pixel_mm = 0.2
+
+[render]
+stills = ["shaded", "force_chains", "temperature", "base_stress", "silhouette"]
+video = ["shaded", "force_chains"]
+frame_every_steps = 20000
+width = 200
+height = 150
+video_width = 160
+video_height = 120
 "#;
 
 /// A short free fall of a few spheres onto a plane (no base: nothing to measure).
@@ -291,6 +300,165 @@ fn run_tiny_heap_writes_a_complete_result() {
         "left over: {:?}",
         tmp_files(&h.dir)
     );
+}
+
+/// PNG size and, for an animated PNG, its frame count.
+fn png_info(p: &Path) -> (u32, u32, Option<u32>) {
+    let f = std::fs::File::open(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let r = png::Decoder::new(std::io::BufReader::new(f))
+        .read_info()
+        .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let i = r.info();
+    (i.width, i.height, i.animation_control.map(|a| a.num_frames))
+}
+
+#[test]
+fn run_writes_the_stills_frames_and_animations_the_scene_asks_for() {
+    let h = tiny_heap();
+    assert!(h.out.status.success(), "{}", show(&h.out));
+    let r = read_json(&h.dir.join("result.json"));
+    assert_eq!(r["silhouettes_from"], "cpu");
+    let renders: Vec<&str> = r["renders"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap())
+        .collect();
+    for v in ["shaded", "force_chains", "temperature", "base_stress"] {
+        let f = format!("{v}.png");
+        assert!(renders.contains(&f.as_str()), "{renders:?}");
+        assert_eq!(png_info(&h.dir.join(&f)), (200, 150, None), "{f}");
+    }
+    // The silhouette still is the binary raster at the measurement's pixel (0.2 mm): the
+    // 12 mm base radius and a margin of twice the particle radius, 4 mm, each side make 160
+    // columns; it is the measured silhouette at azimuth 0, byte for byte.
+    let (sw, _, anim) = png_info(&h.dir.join("silhouette.png"));
+    assert_eq!((sw, anim), (160, None));
+    assert_eq!(
+        std::fs::read(h.dir.join("silhouette.png")).unwrap(),
+        std::fs::read(h.dir.join("silhouette_az000.png")).unwrap()
+    );
+    // Frames at 0, every 20,000 steps, and the final state; one APNG per video view with
+    // every frame.
+    let steps = int(&r, "steps");
+    let frames = int(&r, "video_frames") as u32;
+    let want = 1 + steps / 20000 + u64::from(steps % 20000 != 0);
+    assert_eq!(frames as u64, want, "{steps} steps");
+    for v in ["shaded", "force_chains"] {
+        let n = std::fs::read_dir(h.dir.join(v)).unwrap().count() as u32;
+        assert_eq!(n, frames, "{v} frames");
+        assert_eq!(
+            png_info(&h.dir.join(v).join("frame_00000.png")),
+            (160, 120, None)
+        );
+        let f = format!("{v}_animation.png");
+        assert!(renders.contains(&f.as_str()), "{renders:?}");
+        assert_eq!(png_info(&h.dir.join(&f)), (160, 120, Some(frames)));
+    }
+    assert!(tmp_files(&h.dir).is_empty());
+}
+
+#[test]
+fn render_a_checkpoint_of_a_run() {
+    let h = tiny_heap();
+    assert!(h.out.status.success(), "{}", show(&h.out));
+    let cp = h.dir.join("checkpoint_run_off.json");
+    let out = h.dir.join("again.png");
+    let o = repose(&[
+        "render",
+        cp.to_str().unwrap(),
+        "--view",
+        "force_chains",
+        "--size",
+        "240x180",
+        "--azimuth",
+        "60",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    assert_eq!(png_info(&out), (240, 180, None));
+    // The same view from the run's own still at another size is a different file; the same
+    // request twice gives the same bytes.
+    let again = h.dir.join("again2.png");
+    let o = repose(&[
+        "render",
+        cp.to_str().unwrap(),
+        "--view",
+        "force_chains",
+        "--size",
+        "240x180",
+        "--azimuth",
+        "60",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&again).unwrap());
+
+    // Bad requests: the view's name, the size, a checkpoint with no scene beside it.
+    let o = repose(&[
+        "render",
+        cp.to_str().unwrap(),
+        "--view",
+        "xray",
+        "--out",
+        "x.png",
+    ]);
+    assert!(!o.status.success());
+    let e = text(&o.stderr);
+    assert!(e.contains("xray") && e.contains("force_chains"), "{e}");
+    let o = repose(&[
+        "render",
+        cp.to_str().unwrap(),
+        "--size",
+        "9x9",
+        "--out",
+        "x.png",
+    ]);
+    assert!(!o.status.success());
+    assert!(text(&o.stderr).contains("[16, 8192]"), "{}", show(&o));
+    let lone = temp_dir("lone");
+    let moved = lone.join("checkpoint.json");
+    std::fs::copy(&cp, &moved).unwrap();
+    let o = repose(&["render", moved.to_str().unwrap(), "--out", "x.png"]);
+    assert!(!o.status.success());
+    assert!(text(&o.stderr).contains("--scene"), "{}", show(&o));
+    assert!(!Path::new("x.png").exists());
+}
+
+#[test]
+fn bad_render_settings_name_the_field() {
+    let dir = temp_dir("bad-render");
+    let scene = write(
+        &dir,
+        "bad-render.toml",
+        &drop_scene("\n[render]\nwidth = 5\n"),
+    );
+    let o = repose(&["check", scene.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let e = text(&o.stderr);
+    assert!(
+        e.contains("render.width") && e.contains("[16, 8192]"),
+        "{e}"
+    );
+    // A silhouette needs a base; the drop scene has a plane only.
+    let scene = write(
+        &dir,
+        "no-base.toml",
+        &drop_scene("\n[render]\nstills = [\"silhouette\"]\n"),
+    );
+    let o = repose(&["check", scene.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(text(&o.stderr).contains("needs a base"), "{}", show(&o));
+    let scene = write(
+        &dir,
+        "bad-view.toml",
+        &drop_scene("\n[render]\nstills = [\"xray\"]\n"),
+    );
+    let o = repose(&["check", scene.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert!(text(&o.stderr).contains("render"), "{}", show(&o));
 }
 
 #[test]

@@ -26,7 +26,9 @@ const MAX_FRACTION: f64 = 0.005;
 const MM: f64 = 1e-3;
 
 fn data(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/data")
+        .join(rel)
 }
 
 fn golden(name: &str) -> PathBuf {
@@ -38,8 +40,8 @@ fn golden(name: &str) -> PathBuf {
 /// A fixed checkpoint and its scene (with overrides).
 fn case(dir: &str, sets: &[&str]) -> (Checkpoint, SimParams) {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-    let (_, p) = scene::load(&data(&format!("{dir}/scene.toml")), &sets)
-        .unwrap_or_else(|e| panic!("{e}"));
+    let (_, p) =
+        scene::load(&data(&format!("{dir}/scene.toml")), &sets).unwrap_or_else(|e| panic!("{e}"));
     let c = Checkpoint::load(&data(&format!("{dir}/checkpoint.json"))).unwrap();
     (c, p)
 }
@@ -90,7 +92,11 @@ fn golden_small_heap_shaded_force_chains_base_stress() {
     let chains = picture(&s, &c, &p, ViewKind::ForceChains);
     check(&chains, "heap_force_chains");
     // The faded spheres are pale: the colour comes from the chains and the colour bar.
-    assert!(coloured(&chains) < ink, "chains {} vs shaded {ink}", coloured(&chains));
+    assert!(
+        coloured(&chains) < ink,
+        "chains {} vs shaded {ink}",
+        coloured(&chains)
+    );
 
     let stress = picture(&s, &c, &p, ViewKind::BaseStress);
     check(&stress, "heap_base_stress");
@@ -106,7 +112,11 @@ fn golden_temperature_with_half_section() {
     let (c2, p2) = case("heat", &["render.section_cut=false"]);
     let whole = picture(&studio(&p2), &c2, &p2, ViewKind::Temperature);
     let (d, _) = canvas::diff(&img, &whole, THRESHOLD).unwrap();
-    assert!(d.over > img.pixels() / 50, "cut changes only {} pixels", d.over);
+    assert!(
+        d.over > img.pixels() / 50,
+        "cut changes only {} pixels",
+        d.over
+    );
 }
 
 #[test]
@@ -148,12 +158,24 @@ fn gpu_vs_cpu(c: &Checkpoint, p: &SimParams, azimuths: &[f64]) -> f64 {
     let mut worst: f64 = 0.0;
     for &az in azimuths {
         let gpu = s
-            .with_state(State::Host(c), p, |ctx, r, prep| r.silhouette(ctx, prep, az, px))
+            .with_state(State::Host(c), p, |ctx, r, prep| {
+                r.silhouette(ctx, prep, az, px)
+            })
             .unwrap();
         let cpu = rasterise(&spheres, centre, 2.0 * radius, az, px);
         assert_eq!(
-            (gpu.image.width, gpu.image.height, gpu.base_row, gpu.centre_col),
-            (cpu.image.width, cpu.image.height, cpu.base_row, cpu.centre_col),
+            (
+                gpu.image.width,
+                gpu.image.height,
+                gpu.base_row,
+                gpu.centre_col
+            ),
+            (
+                cpu.image.width,
+                cpu.image.height,
+                cpu.base_row,
+                cpu.centre_col
+            ),
             "frame at az {az}"
         );
         let xor = gpu
@@ -174,7 +196,10 @@ fn gpu_vs_cpu(c: &Checkpoint, p: &SimParams, azimuths: &[f64]) -> f64 {
             mc.angle_deg
         );
         assert!(rel < 0.005, "area differs by {rel}");
-        assert!(xor as f64 <= 1e-3 * cpu.image.count() as f64, "{xor} pixels differ");
+        assert!(
+            xor as f64 <= 1e-3 * cpu.image.count() as f64,
+            "{xor} pixels differ"
+        );
         worst = worst.max(rel);
     }
     worst
@@ -234,7 +259,10 @@ fn gpu_silhouette_of_a_known_packing_has_the_discs_area() {
         .unwrap();
     let one = PI * (2.0 * MM).powi(2);
     let a90 = side.image.count() as f64 * (0.05 * MM).powi(2);
-    assert!((a90 - one).abs() / one < 0.005, "az 90: {a90:.4e} vs {one:.4e}");
+    assert!(
+        (a90 - one).abs() / one < 0.005,
+        "az 90: {a90:.4e} vs {one:.4e}"
+    );
 }
 
 /// A sphere at rest at `pos` (m) of radius `r` (m).
@@ -308,7 +336,11 @@ fn gpu_silhouettes_of_cones_recover_their_angle() {
             "cone {theta}: equal-area {:.3}, profile {:?}",
             m.angle_deg, m.profile_angle_deg
         );
-        assert!((m.angle_deg - theta).abs() < 0.5, "{} vs {theta}", m.angle_deg);
+        assert!(
+            (m.angle_deg - theta).abs() < 0.5,
+            "{} vs {theta}",
+            m.angle_deg
+        );
         let prof = m.profile_angle_deg.unwrap();
         assert!((prof - theta).abs() < 0.5, "profile {prof} vs {theta}");
     }
@@ -327,8 +359,8 @@ fn rendering_from_the_gpu_solvers_buffers() {
     })
     .unwrap();
     c.restore_into(&mut cpu).unwrap();
-    let g = GpuSolver::from_state(GpuContext::new().unwrap_or_else(|e| panic!("{e:#}")), &cpu)
-        .unwrap();
+    let g =
+        GpuSolver::from_state(GpuContext::new().unwrap_or_else(|e| panic!("{e:#}")), &cpu).unwrap();
     let studio = Studio::new(Some(&g.ctx), &p).unwrap();
     let (m, _, _) = studio
         .measure(State::Gpu(&g.ctx, g.render_source()), &p)
@@ -384,4 +416,79 @@ fn render_errors_name_the_problem() {
     let prep = r.prepare(&ctx, up.source(), &p).unwrap();
     let e = r.silhouette(&ctx, &prep, 0.0, 1e-4).unwrap_err();
     assert!(format!("{e:#}").contains("base"), "{e:#}");
+}
+
+/// A short run on the GPU backend: the angle in result.json comes from the GPU silhouettes
+/// (and equals the exact raster's of the final state to 0.02 deg), and the stills are
+/// rendered from the solver's buffers.
+#[test]
+fn gpu_backend_run_measures_on_gpu_silhouettes() {
+    let text = r#"name = "gpu-tiny"
+[simulation]
+dt_rayleigh = 0.2
+seed = 3
+[materials.particle]
+diameter_m = 0.004
+[materials.wall]
+[base]
+radius_m = 0.012
+[cylinder]
+radius_m = 0.012
+height_m = 0.1
+[fill]
+count = 60
+packing = "loose"
+[[stages]]
+kind = "run"
+name = "fall"
+duration_s = 0.02
+[[stages]]
+kind = "release"
+[[stages]]
+kind = "run"
+name = "spread"
+duration_s = 0.005
+[measure]
+pixel_mm = 0.2
+[render]
+stills = ["shaded", "silhouette"]
+width = 160
+height = 120
+"#;
+    let (sc, params) =
+        scene::load_str(text, "gpu-tiny.toml", &[]).unwrap_or_else(|e| panic!("{e}"));
+    let out = std::env::temp_dir().join(format!("repose-gpu-run-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let r = repose::run::run(
+        &sc,
+        params.clone(),
+        &repose::run::RunOptions {
+            out_dir: out.clone(),
+            backend: repose::run::Backend::Gpu,
+            progress: false,
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e:#}"));
+    assert!(r.backend.starts_with("gpu"), "{}", r.backend);
+    assert_eq!(r.silhouettes_from.as_deref(), Some("gpu"));
+    let c = Checkpoint::load(&out.join("checkpoint_spread.json")).unwrap();
+    let spheres: Vec<[f64; 4]> = c
+        .particles
+        .iter()
+        .map(|q| [q.pos.x, q.pos.y, q.pos.z, q.radius])
+        .collect();
+    let (cpu, _, _) = repose::run::measure_spheres(&params, &spheres)
+        .unwrap()
+        .unwrap();
+    let gpu = r.angle_deg.unwrap();
+    eprintln!(
+        "GPU run: {gpu:.4} deg on GPU silhouettes, {:.4} on the raster",
+        cpu.angle_deg
+    );
+    assert!((gpu - cpu.angle_deg).abs() < 0.02);
+    assert_eq!(r.renders, vec!["shaded.png", "silhouette.png"]);
+    let img = canvas::read_png(&out.join("shaded.png")).unwrap();
+    assert_eq!((img.width, img.height), (160, 120));
+    assert!(coloured(&img) > 200, "the heap is drawn");
+    let _ = std::fs::remove_dir_all(&out);
 }

@@ -1,9 +1,9 @@
 //! Offscreen rendering: figure and video frames, silhouettes for the measurement.
 
+pub mod camera;
 pub mod canvas;
 pub mod colormap;
 pub mod labels;
-pub mod camera;
 pub mod renderer;
 pub mod source;
 pub mod view;

@@ -679,18 +679,34 @@ impl Renderer {
         let bar: Option<(ColourMap, f64, f64, bool, &str)> = match pic.view {
             ViewKind::BaseStress => {
                 let (_, hi) = st.stress_pa.unwrap_or((0.0, 1.0));
-                Some((ColourMap::Viridis, 0.0, hi as f64, false, "base normal stress (Pa)"))
+                Some((
+                    ColourMap::Viridis,
+                    0.0,
+                    hi as f64,
+                    false,
+                    "base normal stress (Pa)",
+                ))
             }
             ViewKind::Temperature => {
                 v.counts[1] = view::MODE_TEMPERATURE;
                 let (lo, hi) = st.temp_k.unwrap_or((0.0, 0.0));
-                Some((ColourMap::Inferno, lo as f64, hi as f64, false, "temperature (K)"))
+                Some((
+                    ColourMap::Inferno,
+                    lo as f64,
+                    hi as f64,
+                    false,
+                    "temperature (K)",
+                ))
             }
             ViewKind::ForceChains => {
                 v.style[0] = 0.8;
                 let (lo, hi) = st.force_n.unwrap_or((0.0, 1.0));
                 let log = cfg.force_scale == ForceScale::Log;
-                let lo = if log { (lo as f64).max(hi as f64 * 1e-4) } else { 0.0 };
+                let lo = if log {
+                    (lo as f64).max(hi as f64 * 1e-4)
+                } else {
+                    0.0
+                };
                 Some((ColourMap::Viridis, lo, hi as f64, log, "normal force (N)"))
             }
             _ => match cfg.colour_by {
@@ -708,7 +724,11 @@ impl Renderer {
             },
         };
         let bar = bar.map(|(map, lo, hi, log, label)| {
-            let (lo, hi) = if hi > lo { (lo, hi) } else { (lo - 0.5, lo + 0.5) };
+            let (lo, hi) = if hi > lo {
+                (lo, hi)
+            } else {
+                (lo - 0.5, lo + 0.5)
+            };
             v.range = [
                 lo as f32,
                 hi as f32,
@@ -898,7 +918,12 @@ fn set_camera(v: &mut View, cam: &Camera, aspect: f32, lay: &Layout, w: u32, h: 
         glam::Vec4::new(lay.size.0 / wf, 0.0, 0.0, 0.0),
         glam::Vec4::new(0.0, lay.size.1 / hf, 0.0, 0.0),
         glam::Vec4::Z,
-        glam::Vec4::new(2.0 * lay.centre.0 / wf - 1.0, 1.0 - 2.0 * lay.centre.1 / hf, 0.0, 1.0),
+        glam::Vec4::new(
+            2.0 * lay.centre.0 / wf - 1.0,
+            1.0 - 2.0 * lay.centre.1 / hf,
+            0.0,
+            1.0,
+        ),
     );
     v.view_proj = (to_area * cam.view_proj(aspect)).to_cols_array_2d();
     v.eye = [
