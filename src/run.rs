@@ -303,7 +303,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     // Pictures of the final state, and the videos joined.
     let mut renders = Vec::new();
     // The last frame shows the final state, whatever the cadence.
-    if frame_every > 0 && s.steps() % frame_every != 0 {
+    if frame_every > 0 && !s.steps().is_multiple_of(frame_every) {
         log.video_frame(s.as_ref())?;
     }
     let studio = log.studio.take();

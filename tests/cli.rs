@@ -342,7 +342,7 @@ fn run_writes_the_stills_frames_and_animations_the_scene_asks_for() {
     // every frame.
     let steps = int(&r, "steps");
     let frames = int(&r, "video_frames") as u32;
-    let want = 1 + steps / 20000 + u64::from(steps % 20000 != 0);
+    let want = 1 + steps / 20000 + u64::from(!steps.is_multiple_of(20000));
     assert_eq!(frames as u64, want, "{steps} steps");
     for v in ["shaded", "force_chains"] {
         let n = std::fs::read_dir(h.dir.join(v)).unwrap().count() as u32;
@@ -583,6 +583,20 @@ fn set_reaches_the_result() {
     // No base: no angle, and the summary says so.
     assert!(r["angle_deg"].is_null());
     assert!(text(&o.stdout).contains("not measured"), "{}", show(&o));
+    // Nothing was asked to render: no picture, no frame folder.
+    assert_eq!(r["renders"].as_array().map(|a| a.len()), Some(0));
+    assert_eq!(r["video_frames"], 0);
+    assert!(r["silhouettes_from"].is_null());
+    let files: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        files
+            .iter()
+            .all(|f| f.ends_with(".json") || f == "scene.toml"),
+        "{files:?}"
+    );
 }
 
 #[test]

@@ -492,3 +492,34 @@ height = 120
     assert!(coloured(&img) > 200, "the heap is drawn");
     let _ = std::fs::remove_dir_all(&out);
 }
+
+/// The camera and colour settings of the scene reach the picture: an orthographic camera
+/// from above coloured by height (golden), and the log force scale changes the chains.
+#[test]
+fn golden_orthographic_height_and_log_force_scale() {
+    let (c, p) = case(
+        "heap",
+        &[
+            "render.camera=\"orthographic\"",
+            "render.colour_by=\"height\"",
+            "render.elevation_deg=60",
+            "render.azimuth_deg=-45",
+        ],
+    );
+    let s = studio(&p);
+    let img = picture(&s, &c, &p, ViewKind::Shaded);
+    check(&img, "heap_orthographic_height");
+    let (c1, p1) = case("heap", &[]);
+    let persp = picture(&studio(&p1), &c1, &p1, ViewKind::Shaded);
+    let (d, _) = canvas::diff(&img, &persp, THRESHOLD).unwrap();
+    assert!(d.over > img.pixels() / 10, "only {} pixels differ", d.over);
+    let linear = picture(&studio(&p1), &c1, &p1, ViewKind::ForceChains);
+    let (c2, p2) = case("heap", &["render.force_scale=\"log\""]);
+    let log = picture(&studio(&p2), &c2, &p2, ViewKind::ForceChains);
+    let (d, _) = canvas::diff(&linear, &log, THRESHOLD).unwrap();
+    assert!(
+        d.over > linear.pixels() / 100,
+        "log scale changes {} pixels",
+        d.over
+    );
+}

@@ -719,7 +719,7 @@ impl Renderer {
                 ColourBy::Height => {
                     v.counts[1] = view::MODE_HEIGHT;
                     let hi = st.top_m.unwrap_or(0.0) as f64;
-                    Some((ColourMap::Viridis, 0.0, hi, false, "height (m)"))
+                    Some((ColourMap::Viridis, 0.0, hi, false, "height (mm)"))
                 }
             },
         };
@@ -735,7 +735,9 @@ impl Renderer {
                 if log { 1.0 } else { 0.0 },
                 map.shader_index() as f32,
             ];
-            (map, lo, hi, log, label)
+            // The shader works in SI units; the bar may show another (mm for heights).
+            let show = if label.ends_with("(mm)") { 1e3 } else { 1.0 };
+            (map, lo * show, hi * show, log, label)
         });
         let mut lines = Vec::new();
         if !pic.title.is_empty() {
