@@ -258,6 +258,25 @@ fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
     }
     output::write_json(&a.out, &cases)?;
     println!("written {}", a.out.display());
+    if a.sizes.is_empty() {
+        // The renderer on the settled column and on the default heap's final state.
+        let mut rc = bench::render_cases(
+            "paper-default settled column",
+            &root.join("scenes/paper-default.toml"),
+            &root.join("scenes/bench/paper-default-settled.json"),
+            a.repeats,
+        )?;
+        rc.extend(bench::render_cases(
+            "paper-default final heap",
+            &root.join("scenes/paper-default.toml"),
+            &root.join("tests/data/heap/checkpoint.json"),
+            a.repeats,
+        )?);
+        print!("{}", bench::render_table(&rc));
+        let path = a.out.with_file_name("render.json");
+        output::write_json(&path, &rc)?;
+        println!("written {}", path.display());
+    }
     Ok(())
 }
 

@@ -104,3 +104,136 @@ pub fn table(cases: &[BenchCase]) -> String {
     }
     s
 }
+
+/// One timed render step (milliseconds, median of repeats, after one untimed warm-up that
+/// compiles the pipelines).
+#[derive(Clone, Debug, Serialize)]
+pub struct RenderCase {
+    pub case: String,
+    pub particles: usize,
+    pub step: String,
+    pub device: String,
+    pub repeats: usize,
+    pub ms_median: f64,
+    pub ms_min: f64,
+    pub ms_max: f64,
+}
+
+fn time_ms(repeats: usize, mut f: impl FnMut() -> anyhow::Result<()>) -> anyhow::Result<Vec<f64>> {
+    f()?;
+    let mut v = Vec::new();
+    for _ in 0..repeats.max(1) {
+        let t = Instant::now();
+        f()?;
+        v.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    Ok(v)
+}
+
+/// The renderer's costs on one state: the upload of a host state (what the CPU backend pays
+/// per picture), the prepare pass, the GPU silhouette against the exact CPU raster, and the
+/// figures at the scene's still size, from the GPU solver's own buffers.
+pub fn render_cases(
+    case: &str,
+    scene_file: &Path,
+    start: &Path,
+    repeats: usize,
+) -> anyhow::Result<Vec<RenderCase>> {
+    use crate::render::{Renderer, Uploaded};
+    use crate::scene::ViewKind;
+    let (_, params) = scene::load(scene_file, &[])?;
+    let cp = crate::output::Checkpoint::load(start)?;
+    let mut s = Solver::new(params.clone()).map_err(|e| anyhow::anyhow!(e))?;
+    cp.restore_into(&mut s)?;
+    let g = GpuSolver::from_state(GpuContext::new()?, &s)?;
+    let ctx = &g.ctx;
+    let device = g.ctx.info.name.clone();
+    let r = Renderer::new(ctx)?;
+    let n = cp.particles.len();
+    let px = params.measure.pixel_mm * 1e-3;
+    let mut out = Vec::new();
+    let mut push = |step: &str, v: Vec<f64>| {
+        out.push(RenderCase {
+            case: case.into(),
+            particles: n,
+            step: step.into(),
+            device: device.clone(),
+            repeats: v.len(),
+            ms_median: v[v.len() / 2],
+            ms_min: v[0],
+            ms_max: v[v.len() - 1],
+        })
+    };
+    push(
+        "upload a host state (CPU backend, per picture)",
+        time_ms(repeats, || Uploaded::new(ctx, &cp, &params).map(|_| ()))?,
+    );
+    push(
+        "prepare (id map, extents, ranges)",
+        time_ms(repeats, || {
+            r.prepare(ctx, g.render_source(), &params).map(|_| ())
+        })?,
+    );
+    let prep = r.prepare(ctx, g.render_source(), &params)?;
+    push(
+        &format!(
+            "silhouette {} mm, GPU pass + readback",
+            params.measure.pixel_mm
+        ),
+        time_ms(repeats, || r.silhouette(ctx, &prep, 0.0, px).map(|_| ()))?,
+    );
+    let spheres: Vec<[f64; 4]> = cp
+        .particles
+        .iter()
+        .map(|p| [p.pos.x, p.pos.y, p.pos.z, p.radius])
+        .collect();
+    let (centre, radius) = crate::run::base_disk(&params).unwrap_or(([0.0; 3], 0.02));
+    push(
+        &format!(
+            "silhouette {} mm, exact CPU raster",
+            params.measure.pixel_mm
+        ),
+        time_ms(repeats, || {
+            crate::measure::try_rasterise(&spheres, centre, 2.0 * radius, 0.0, px)
+                .map(|_| ())
+                .map_err(Into::into)
+        })?,
+    );
+    let cfg = &params.render;
+    for view in [ViewKind::Shaded, ViewKind::ForceChains] {
+        let pic = crate::render::Picture {
+            view,
+            width: cfg.width,
+            height: cfg.height,
+            camera: None,
+            azimuth_deg: 0.0,
+            pixel_m: px,
+            title: params.name.clone(),
+        };
+        push(
+            &format!(
+                "{} {}x{}, 4x MSAA, labelled",
+                view.name(),
+                cfg.width,
+                cfg.height
+            ),
+            time_ms(repeats, || r.picture(ctx, &prep, &pic, cfg).map(|_| ()))?,
+        );
+    }
+    Ok(out)
+}
+
+/// Markdown table of render cases.
+pub fn render_table(cases: &[RenderCase]) -> String {
+    let mut s = String::from(
+        "| case | particles | step | device | ms (median) | min | max |\n|---|---|---|---|---|---|---|\n",
+    );
+    for c in cases {
+        s += &format!(
+            "| {} | {} | {} | {} | {:.2} | {:.2} | {:.2} |\n",
+            c.case, c.particles, c.step, c.device, c.ms_median, c.ms_min, c.ms_max
+        );
+    }
+    s
+}
