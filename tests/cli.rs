@@ -98,55 +98,7 @@ fn tmp_files(dir: &Path) -> Vec<String> {
 
 /// 60 spheres of 4 mm in a 12 mm-radius cylinder on a 12 mm base: loose fill, settle,
 /// release, run off, settle (about 60,000 steps, under 2 s on one core).
-const TINY_HEAP: &str = r#"name = "tiny-heap"
-
-[simulation]
-dt_rayleigh = 0.2
-seed = 3
-
-[materials.particle]
-diameter_m = 0.004
-
-[materials.wall]
-
-[base]
-radius_m = 0.012
-
-[cylinder]
-radius_m = 0.012
-height_m = 0.1
-
-[fill]
-count = 60
-packing = "loose"
-
-[[stages]]
-kind = "settle"
-name = "fill"
-max_time_s = 0.15
-min_time_s = 0.05
-
-[[stages]]
-kind = "release"
-
-[[stages]]
-kind = "settle"
-name = "run_off"
-max_time_s = 0.3
-
-[measure]
-azimuths = 4
-pixel_mm = 0.2
-
-[render]
-stills = ["shaded", "force_chains", "temperature", "base_stress", "silhouette"]
-video = ["shaded", "force_chains"]
-frame_every_steps = 20000
-width = 200
-height = 150
-video_width = 160
-video_height = 120
-"#;
+const TINY_HEAP: &str = include_str!("data/tiny-heap.toml");
 
 /// A short free fall of a few spheres onto a plane (no base: nothing to measure).
 fn drop_scene(extra: &str) -> String {
@@ -363,36 +315,27 @@ fn render_a_checkpoint_of_a_run() {
     let h = tiny_heap();
     assert!(h.out.status.success(), "{}", show(&h.out));
     let cp = h.dir.join("checkpoint_run_off.json");
+    let render = |out: &Path| {
+        repose(&[
+            "render",
+            cp.to_str().unwrap(),
+            "--view",
+            "force_chains",
+            "--size",
+            "240x180",
+            "--azimuth",
+            "60",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+    };
     let out = h.dir.join("again.png");
-    let o = repose(&[
-        "render",
-        cp.to_str().unwrap(),
-        "--view",
-        "force_chains",
-        "--size",
-        "240x180",
-        "--azimuth",
-        "60",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = render(&out);
     assert!(o.status.success(), "{}", show(&o));
     assert_eq!(png_info(&out), (240, 180, None));
-    // The same view from the run's own still at another size is a different file; the same
-    // request twice gives the same bytes.
+    // The same request twice gives the same bytes.
     let again = h.dir.join("again2.png");
-    let o = repose(&[
-        "render",
-        cp.to_str().unwrap(),
-        "--view",
-        "force_chains",
-        "--size",
-        "240x180",
-        "--azimuth",
-        "60",
-        "--out",
-        again.to_str().unwrap(),
-    ]);
+    let o = render(&again);
     assert!(o.status.success(), "{}", show(&o));
     assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&again).unwrap());
 

@@ -423,40 +423,18 @@ fn render_errors_name_the_problem() {
 /// rendered from the solver's buffers.
 #[test]
 fn gpu_backend_run_measures_on_gpu_silhouettes() {
-    let text = r#"name = "gpu-tiny"
-[simulation]
-dt_rayleigh = 0.2
-seed = 3
-[materials.particle]
-diameter_m = 0.004
-[materials.wall]
-[base]
-radius_m = 0.012
-[cylinder]
-radius_m = 0.012
-height_m = 0.1
-[fill]
-count = 60
-packing = "loose"
-[[stages]]
-kind = "run"
-name = "fall"
-duration_s = 0.02
-[[stages]]
-kind = "release"
-[[stages]]
-kind = "run"
-name = "spread"
-duration_s = 0.005
-[measure]
-pixel_mm = 0.2
-[render]
-stills = ["shaded", "silhouette"]
-width = 160
-height = 120
-"#;
+    // The 60-particle heap of tests/cli.rs, cut short: the measurement works on any state.
+    let sets: Vec<String> = [
+        r#"stages=[{kind="run",name="fall",duration_s=0.02},{kind="release"},{kind="run",name="spread",duration_s=0.005}]"#,
+        r#"render.stills=["shaded","silhouette"]"#,
+        "render.video=[]",
+        "render.width=160",
+        "render.height=120",
+    ]
+    .map(String::from)
+    .to_vec();
     let (sc, params) =
-        scene::load_str(text, "gpu-tiny.toml", &[]).unwrap_or_else(|e| panic!("{e}"));
+        scene::load(&data("tiny-heap.toml"), &sets).unwrap_or_else(|e| panic!("{e}"));
     let out = std::env::temp_dir().join(format!("repose-gpu-run-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
     let r = repose::run::run(

@@ -380,20 +380,8 @@ impl Renderer {
                 resource: b.as_entire_binding(),
             });
         }
-        let mut prep_entries = entries.clone();
-        prep_entries.push(wgpu::BindGroupEntry {
-            binding: slot::ID_MAP,
-            resource: id_map.as_entire_binding(),
-        });
-        prep_entries.push(wgpu::BindGroupEntry {
-            binding: slot::STATS,
-            resource: stats.as_entire_binding(),
-        });
-        let prep_group = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("prepare"),
-            layout: &self.prepare_bgl,
-            entries: &prep_entries,
-        });
+        // The render group and the prepare group differ only in the stats buffer (and in
+        // the id map being writable, which the layouts say).
         entries.push(wgpu::BindGroupEntry {
             binding: slot::ID_MAP,
             resource: id_map.as_entire_binding(),
@@ -401,6 +389,15 @@ impl Renderer {
         let group = dev.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("render"),
             layout: &self.render_bgl,
+            entries: &entries,
+        });
+        entries.push(wgpu::BindGroupEntry {
+            binding: slot::STATS,
+            resource: stats.as_entire_binding(),
+        });
+        let prep_group = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("prepare"),
+            layout: &self.prepare_bgl,
             entries: &entries,
         });
         let mut enc = dev.create_command_encoder(&Default::default());
