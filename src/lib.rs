@@ -2,7 +2,8 @@
 //!
 //! Data flow of one run (see ARCHITECTURE.md): `scene` (TOML -> validated `SimParams`)
 //! -> `physics` (the CPU reference solver) driven by `run` (the stage machine)
-//! -> `measure` (silhouette -> area -> angle) -> `output` (result.json, trace.csv).
+//! -> `measure` (silhouette -> area -> angle) -> `output` (result.json, trace.csv); `render`
+//! draws figures, video frames and the GPU silhouettes from the solver's buffers.
 
 pub mod app;
 pub mod bench;

@@ -850,9 +850,6 @@ impl Renderer {
         } else {
             st.bottom_m.unwrap_or(0.0)
         };
-        if std::env::var_os("REPOSE_DEBUG_RENDER").is_some() {
-            eprintln!("stats {st:?}");
-        }
         Camera::framing(cfg, rho, bottom, top, aspect)
     }
 }
