@@ -4,9 +4,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
-use crate::cli::{BenchArgs, Cli, Command, MeasureArgs, RenderArgs, RunArgs, SceneArgs};
+use crate::cli::{
+    BenchArgs, Cli, Command, MeasureArgs, MergeArgs, RenderArgs, RunArgs, SceneArgs, SweepArgs,
+};
 use crate::scene::ViewKind;
-use crate::{bench, measure, output, render, run, scene};
+use crate::{bench, measure, output, render, run, scene, sweep};
 
 pub fn main(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
@@ -25,6 +27,8 @@ pub fn main(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Measure(a)) => measure_cmd(a),
         Some(Command::Bench(a)) => bench_cmd(a),
         Some(Command::Render(a)) => render_cmd(a),
+        Some(Command::Sweep(a)) => sweep_cmd(a),
+        Some(Command::Merge(a)) => merge_cmd(a),
         Some(Command::Info) => info_cmd(),
     }
 }
@@ -83,6 +87,67 @@ fn render_cmd(a: RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+fn sweep_cmd(a: SweepArgs) -> anyhow::Result<()> {
+    let s = sweep::Sweep::load(&a.sweep)?;
+    let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
+    anyhow::ensure!(
+        a.threads_per_job >= 1,
+        "--threads-per-job must be at least 1"
+    );
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = a.jobs.unwrap_or((cores / a.threads_per_job).max(1));
+    anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("renders").join(s.name()));
+    let n = s.expand().len();
+    eprintln!(
+        "repose sweep: {} ({} runs{}) -> {}, {jobs} at once, {} thread(s) each",
+        a.sweep.display(),
+        n,
+        shard.map_or(String::new(), |(k, m)| format!(", shard {k}/{m}")),
+        out.display(),
+        a.threads_per_job
+    );
+    let sum = sweep::run_sweep(
+        &s,
+        &sweep::SweepOptions {
+            out_dir: out.clone(),
+            backend: a.backend.into(),
+            jobs,
+            threads_per_job: a.threads_per_job,
+            shard,
+            progress: !a.quiet,
+            retry_failed: a.retry_failed,
+        },
+    )?;
+    println!(
+        "runs             {} in the sweep, {} in this shard: {} done before, {} run now, {} failed",
+        sum.runs_total, sum.runs_in_shard, sum.already_done, sum.ran, sum.failed
+    );
+    println!("results          {}", out.join("results.csv").display());
+    if sum.failed > 0 {
+        anyhow::bail!("{} runs failed (see runs/*/failed.txt)", sum.failed);
+    }
+    Ok(())
+}
+
+fn merge_cmd(a: MergeArgs) -> anyhow::Result<()> {
+    let m = sweep::merge(&a.shards, &a.out)?;
+    println!(
+        "merged           {} of {} runs done, {} failed, {} missing -> {}",
+        m.done,
+        m.runs_total,
+        m.failed,
+        m.missing.len(),
+        a.out.join("results.csv").display()
+    );
+    if !m.missing.is_empty() {
+        println!("missing          {}", m.missing.join(" "));
+    }
+    Ok(())
+}
+
 /// `WIDTHxHEIGHT`, each in [16, 8192].
 fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
     let bad = || anyhow::anyhow!("--size {s}: expected WIDTHxHEIGHT, each in [16, 8192]");
@@ -128,6 +193,7 @@ fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
             out_dir: out_dir.clone(),
             progress: !a.quiet,
             backend: a.backend.into(),
+            stage_lines: true,
         },
     )?;
     println!("scene            {} (backend {})", r.scene_name, r.backend);

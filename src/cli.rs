@@ -26,6 +26,10 @@ pub enum Command {
     Bench(BenchArgs),
     /// Render a checkpoint written by a run: one view into one PNG.
     Render(RenderArgs),
+    /// Run (or resume) a parameter sweep: runs in parallel, results.csv and results.json.
+    Sweep(SweepArgs),
+    /// Join the output folders of sweep shards into one.
+    Merge(MergeArgs),
     /// The GPU adapter, its backend and the limits that matter.
     Info,
 }
@@ -51,6 +55,43 @@ pub struct RenderArgs {
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub sets: Vec<String>,
     /// The PNG to write.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// A sweep file (scenes/sweeps/*.toml).
+    pub sweep: PathBuf,
+    /// Output folder. Default: renders/<sweep name>/
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Runs at once. Default: the cores divided by --threads-per-job.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Solver threads of each run (results do not depend on it).
+    #[arg(long, default_value_t = 1)]
+    pub threads_per_job: usize,
+    /// Run only shard K of N (every N-th run from the K-th, 1 <= K <= N), e.g. for a Slurm
+    /// array job: --shard $((SLURM_ARRAY_TASK_ID + 1))/$SLURM_ARRAY_TASK_COUNT
+    #[arg(long)]
+    pub shard: Option<String>,
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    pub backend: Backend,
+    /// Run again the runs that failed before (otherwise a failure is kept as a result).
+    #[arg(long)]
+    pub retry_failed: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct MergeArgs {
+    /// The shards' output folders.
+    #[arg(required = true)]
+    pub shards: Vec<PathBuf>,
+    /// The merged folder (may be one of the shards).
     #[arg(long)]
     pub out: PathBuf,
 }

@@ -16,3 +16,4 @@ pub mod render;
 pub mod run;
 pub mod scene;
 pub mod sim;
+pub mod sweep;

@@ -22,6 +22,8 @@ pub struct RunOptions {
     pub backend: Backend,
     /// Draw a progress bar on stderr (hidden when stderr is not a terminal).
     pub progress: bool,
+    /// Print a line on stderr as each stage ends.
+    pub stage_lines: bool,
 }
 
 /// How one stage ended.
@@ -271,7 +273,8 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             summary.particles,
             summary.kinetic_energy_j
         );
-        if log.pb.is_hidden() {
+        if !opts.stage_lines {
+        } else if log.pb.is_hidden() {
             eprintln!("{line}");
         } else {
             log.pb.println(line);

@@ -402,6 +402,8 @@ fn gpu_small_heap_angle_within_cpu_seed_spread() {
         "stages.2.max_time_s=0.6",
         "output.checkpoints=false",
         "output.silhouettes=false",
+        "render.stills=[]",
+        "render.video=[]",
     ];
     let dir = std::env::temp_dir().join(format!("repose-gpu-heap-{}", std::process::id()));
     let angle = |seed: u64, backend: Backend| -> f64 {
@@ -418,6 +420,7 @@ fn gpu_small_heap_angle_within_cpu_seed_spread() {
                 out_dir: out,
                 progress: false,
                 backend,
+                stage_lines: false,
             },
         )
         .unwrap();

@@ -444,6 +444,7 @@ fn gpu_backend_run_measures_on_gpu_silhouettes() {
             out_dir: out.clone(),
             backend: repose::run::Backend::Gpu,
             progress: false,
+            stage_lines: false,
         },
     )
     .unwrap_or_else(|e| panic!("{e:#}"));

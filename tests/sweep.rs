@@ -1,0 +1,431 @@
+//! `repose sweep` and `repose merge`: the expansion of a sweep file, sharding (every run in
+//! exactly one shard), merging shards (every run exactly once), and the resume of a killed
+//! sweep (nothing redone, nothing lost). The runs are the 60-particle heap of tests/cli.rs,
+//! cut to a few thousand steps.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use repose::sweep::{self, Parameter, Sweep};
+use serde_json::Value;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("repose-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn repose(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_repose"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("cannot start repose")
+}
+
+fn show(o: &Output) -> String {
+    format!(
+        "status {:?}\nstdout:\n{}\nstderr:\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn tiny_heap() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-heap.toml")
+}
+
+/// A sweep of sliding friction over `values` and `seeds` on the tiny heap, each run
+/// `duration_s` after a short fill.
+fn sweep_file(dir: &Path, values: &[f64], seeds: &[u64], duration_s: f64) -> PathBuf {
+    let text = format!(
+        r#"name = "friction"
+scene = "{}"
+set = [
+  'stages=[{{kind="settle",name="fill",min_time_s=0.005,max_time_s=0.01}},{{kind="release"}},{{kind="run",name="spread",duration_s={duration_s}}}]',
+  "render.stills=[]",
+  "render.video=[]",
+]
+seeds = {seeds:?}
+
+[[parameters]]
+path = "materials.particle.sliding_friction"
+also = ["materials.wall.sliding_friction"]
+values = {values:?}
+label = "sliding friction"
+"#,
+        tiny_heap().display()
+    );
+    let p = dir.join("friction.toml");
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+fn param(path: &str, values: &[f64]) -> Parameter {
+    Parameter {
+        path: path.into(),
+        also: vec![],
+        values: values.to_vec(),
+        label: None,
+        display_factor: 1.0,
+    }
+}
+
+fn two_d() -> Sweep {
+    Sweep {
+        name: Some("surface".into()),
+        scene: tiny_heap(),
+        set: vec!["render.video=[]".into()],
+        seeds: vec![4, 5],
+        parameters: vec![
+            Parameter {
+                also: vec!["materials.wall.sliding_friction".into()],
+                ..param("materials.particle.sliding_friction", &[0.2, 0.5])
+            },
+            param("materials.particle.rolling_friction", &[0.0, 1.5, 10.0]),
+        ],
+        study: Default::default(),
+    }
+}
+
+#[test]
+fn expansion_orders_runs_and_names_them() {
+    let s = two_d();
+    let runs = s.expand();
+    assert_eq!(runs.len(), 2 * 3 * 2);
+    for (i, r) in runs.iter().enumerate() {
+        assert_eq!(r.index, i);
+    }
+    // First parameter outermost, seeds innermost.
+    let order: Vec<(f64, f64, u64)> = runs
+        .iter()
+        .map(|r| (r.values[0], r.values[1], r.seed))
+        .collect();
+    assert_eq!(order[0], (0.2, 0.0, 4));
+    assert_eq!(order[1], (0.2, 0.0, 5));
+    assert_eq!(order[2], (0.2, 1.5, 4));
+    assert_eq!(order[11], (0.5, 10.0, 5));
+    assert_eq!(
+        runs[3].key,
+        "sliding_friction=0.2_rolling_friction=1.5_seed=5"
+    );
+    assert_eq!(
+        runs[3].sets,
+        vec![
+            "render.video=[]",
+            "materials.particle.sliding_friction=0.2",
+            "materials.wall.sliding_friction=0.2",
+            "materials.particle.rolling_friction=1.5",
+            "simulation.seed=5",
+        ]
+    );
+    let mut keys: Vec<&str> = runs.iter().map(|r| r.key.as_str()).collect();
+    keys.sort();
+    keys.dedup();
+    assert_eq!(keys.len(), runs.len(), "keys are unique");
+    // Every run's overrides make a valid scene with the swept values in it.
+    let (_, p) = repose::scene::load(&s.scene, &runs[11].sets).unwrap();
+    assert_eq!(p.seed, 5);
+    assert_eq!(
+        p.materials[p.fill.as_ref().unwrap().material].sliding_friction,
+        0.5
+    );
+
+    // The same last segment in two paths: the keys use the whole paths.
+    let clash = Sweep {
+        parameters: vec![
+            param("materials.particle.sliding_friction", &[0.2]),
+            param("materials.wall.sliding_friction", &[0.4]),
+        ],
+        ..two_d()
+    };
+    assert_eq!(
+        clash.expand()[0].key,
+        "materials-particle-sliding_friction=0.2_materials-wall-sliding_friction=0.4_seed=4"
+    );
+    assert_eq!(sweep::toml_number(5e-3), "0.005");
+    assert_eq!(sweep::toml_number(1e9), "1000000000");
+}
+
+#[test]
+fn bad_sweeps_name_the_field() {
+    let three = Sweep {
+        parameters: vec![param("a", &[1.0]), param("b", &[1.0]), param("c", &[1.0])],
+        ..two_d()
+    };
+    assert_eq!(three.check().unwrap_err().0, "parameters");
+    let repeat = Sweep {
+        parameters: vec![param("a", &[1.0, 2.0, 1.0])],
+        ..two_d()
+    };
+    assert_eq!(repeat.check().unwrap_err().0, "parameters.0.values");
+    let none = Sweep {
+        seeds: vec![],
+        ..two_d()
+    };
+    assert_eq!(none.check().unwrap_err().0, "seeds");
+    for bad in ["0/3", "4/3", "3", "a/b", "1/0"] {
+        assert!(sweep::parse_shard(bad).is_err(), "{bad}");
+    }
+    assert_eq!(sweep::parse_shard("2/8").unwrap(), (2, 8));
+    // A value the scene rejects stops the sweep before any run, naming the run and field.
+    let dir = temp_dir("bad");
+    let f = sweep_file(&dir, &[0.3, -1.0], &[1], 0.001);
+    let o = repose(&[
+        "sweep",
+        f.to_str().unwrap(),
+        "--out",
+        dir.join("out").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("sliding_friction=-1") && e.contains("sliding_friction"),
+        "{e}"
+    );
+    assert!(!dir
+        .join("out/runs/sliding_friction=0.3_seed=1/result.json")
+        .exists());
+}
+
+#[test]
+fn shards_partition_the_runs() {
+    let runs = two_d().expand();
+    for n in 1..=5 {
+        let mut seen = vec![0; runs.len()];
+        for k in 1..=n {
+            for r in sweep::shard(&runs, Some((k, n))) {
+                seen[r.index] += 1;
+            }
+        }
+        assert!(seen.iter().all(|&c| c == 1), "N = {n}: {seen:?}");
+    }
+    assert_eq!(sweep::shard(&runs, None).len(), runs.len());
+}
+
+fn results(dir: &Path) -> Vec<Value> {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap()).unwrap()
+}
+
+#[test]
+fn sharded_runs_merge_to_the_whole_sweep() {
+    let dir = temp_dir("shards");
+    let f = sweep_file(&dir, &[0.3, 0.9], &[1, 2], 0.002);
+    let (a, b, whole, merged) = (
+        dir.join("a"),
+        dir.join("b"),
+        dir.join("whole"),
+        dir.join("merged"),
+    );
+    for (shard, out) in [("1/2", &a), ("2/2", &b)] {
+        let o = repose(&[
+            "sweep",
+            f.to_str().unwrap(),
+            "--shard",
+            shard,
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", show(&o));
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            stdout.contains("4 in the sweep, 2 in this shard"),
+            "{stdout}"
+        );
+    }
+    // Each shard's results list all four runs, two of them missing.
+    let ra = results(&a);
+    assert_eq!(ra.len(), 4);
+    assert_eq!(ra.iter().filter(|r| r["status"] == "done").count(), 2);
+    let o = repose(&[
+        "merge",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("4 of 4 runs done, 0 failed, 0 missing"),
+        "{}",
+        show(&o)
+    );
+    let rm = results(&merged);
+    assert_eq!(rm.len(), 4);
+    assert!(rm.iter().all(|r| r["status"] == "done"));
+    // The CSV has a header and one line per run, with the swept value and seed.
+    let csv = std::fs::read_to_string(merged.join("results.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 5);
+    assert!(
+        lines[0].starts_with("run,index,seed,materials.particle.sliding_friction,status,"),
+        "{}",
+        lines[0]
+    );
+    assert!(lines[0].contains("angle_deg"));
+    // The same sweep unsharded gives the same angles (a run's bits do not depend on where
+    // or beside what it ran).
+    let o = repose(&[
+        "sweep",
+        f.to_str().unwrap(),
+        "--out",
+        whole.to_str().unwrap(),
+        "--quiet",
+        "--jobs",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    let rw = results(&whole);
+    for (x, y) in rm.iter().zip(&rw) {
+        assert_eq!(x["run"], y["run"]);
+        assert_eq!(x["angle_deg"], y["angle_deg"], "{}", x["run"]);
+        assert_eq!(x["particles_final"], y["particles_final"]);
+    }
+    // Merging a shard with itself changes nothing; a conflicting copy of a run is refused.
+    let o = repose(&[
+        "merge",
+        a.to_str().unwrap(),
+        a.to_str().unwrap(),
+        "--out",
+        dir.join("self").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("2 of 4 runs done, 0 failed, 2 missing"),
+        "{}",
+        show(&o)
+    );
+    let key = rw[0]["run"].as_str().unwrap();
+    let tampered = dir.join("tampered");
+    std::fs::create_dir_all(tampered.join("runs").join(key)).unwrap();
+    std::fs::copy(whole.join("sweep.json"), tampered.join("sweep.json")).unwrap();
+    std::fs::write(
+        tampered.join("runs").join(key).join("result.json"),
+        "{\"angle_deg\": 1.0}",
+    )
+    .unwrap();
+    let o = repose(&[
+        "merge",
+        whole.to_str().unwrap(),
+        tampered.to_str().unwrap(),
+        "--out",
+        dir.join("x").to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("different results"),
+        "{}",
+        show(&o)
+    );
+    // Another sweep into the same folder is refused.
+    let g = sweep_file(&dir, &[0.3], &[7], 0.002);
+    let o = repose(&[
+        "sweep",
+        g.to_str().unwrap(),
+        "--out",
+        whole.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("another sweep"),
+        "{}",
+        show(&o)
+    );
+}
+
+#[test]
+fn a_killed_sweep_resumes_without_redoing_runs() {
+    let dir = temp_dir("resume");
+    // Runs of ~0.5 s each, one at a time, so the kill lands between results.
+    let f = sweep_file(&dir, &[0.3, 0.5, 0.7, 0.9], &[1], 0.5);
+    let out = dir.join("out");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_repose"))
+        .args([
+            "sweep",
+            f.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+            "--jobs",
+            "1",
+        ])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .spawn()
+        .unwrap();
+    let first = out.join("runs/sliding_friction=0.3_seed=1/result.json");
+    let t0 = std::time::Instant::now();
+    while !first.exists() {
+        assert!(t0.elapsed().as_secs() < 120, "no run finished in 2 minutes");
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the sweep ended before the kill"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let done_before: Vec<(PathBuf, Vec<u8>, std::time::SystemTime)> =
+        std::fs::read_dir(out.join("runs"))
+            .unwrap()
+            .map(|e| e.unwrap().path().join("result.json"))
+            .filter(|p| p.exists())
+            .map(|p| {
+                let m = std::fs::metadata(&p).unwrap().modified().unwrap();
+                (p.clone(), std::fs::read(&p).unwrap(), m)
+            })
+            .collect();
+    assert!(
+        !done_before.is_empty() && done_before.len() < 4,
+        "{} done at the kill",
+        done_before.len()
+    );
+    let o = repose(&[
+        "sweep",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let want = format!(
+        "{} done before, {} run now",
+        done_before.len(),
+        4 - done_before.len()
+    );
+    assert!(stdout.contains(&want), "{stdout}");
+    for (p, bytes, m) in &done_before {
+        assert_eq!(
+            &std::fs::read(p).unwrap(),
+            bytes,
+            "{} rewritten",
+            p.display()
+        );
+        assert_eq!(&std::fs::metadata(p).unwrap().modified().unwrap(), m);
+    }
+    let r = results(&out);
+    assert_eq!(r.len(), 4);
+    assert!(r.iter().all(|x| x["status"] == "done"), "{r:?}");
+    // No temporary file was left behind by the kill.
+    for e in walk(&out) {
+        assert!(!e.to_string_lossy().ends_with(".tmp"), "{}", e.display());
+    }
+}
+
+fn walk(d: &Path) -> Vec<PathBuf> {
+    let mut v = Vec::new();
+    for e in std::fs::read_dir(d).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            v.extend(walk(&p));
+        } else {
+            v.push(p);
+        }
+    }
+    v
+}
