@@ -29,6 +29,11 @@ pub fn main(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Render(a)) => render_cmd(a),
         Some(Command::Sweep(a)) => sweep_cmd(a),
         Some(Command::Merge(a)) => merge_cmd(a),
+        Some(Command::Report(a)) => {
+            let index = crate::study::report::report(&a.inputs, &a.out)?;
+            println!("report           {}", index.display());
+            Ok(())
+        }
         Some(Command::Info) => info_cmd(),
     }
 }

@@ -30,6 +30,8 @@ pub enum Command {
     Sweep(SweepArgs),
     /// Join the output folders of sweep shards into one.
     Merge(MergeArgs),
+    /// The study reproduced: tables, charts and findings from sweep and run folders.
+    Report(ReportArgs),
     /// The GPU adapter, its backend and the limits that matter.
     Info,
 }
@@ -84,6 +86,16 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ReportArgs {
+    /// Sweep folders (renders/<sweep>/), run folders, or folders of runs (renders/seeds/).
+    #[arg(required = true)]
+    pub inputs: Vec<PathBuf>,
+    /// Where index.md and its PNGs go.
+    #[arg(long, default_value = "renders/report")]
+    pub out: PathBuf,
 }
 
 #[derive(Args, Debug)]

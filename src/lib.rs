@@ -16,4 +16,5 @@ pub mod render;
 pub mod run;
 pub mod scene;
 pub mod sim;
+pub mod study;
 pub mod sweep;

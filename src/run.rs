@@ -505,9 +505,8 @@ pub fn measure_spheres(
     if !p.measure.enabled {
         return Ok(None);
     }
-    if spheres.is_empty() {
-        anyhow::bail!("no particle is left on the base: nothing to measure");
-    }
+    // No particle left (all ran off a frictionless base): an empty silhouette, angle 0,
+    // which is what the heap is; a run that keeps nothing is a result, not a failure.
     let px = p.measure.pixel_mm * 1e-3;
     let (m, sils) = measure::measure_heap(spheres, centre, 2.0 * radius, p.measure.azimuths, px)?;
     let (coarse, _) =

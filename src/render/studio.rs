@@ -239,9 +239,7 @@ impl Studio {
         let px = params.measure.pixel_mm * 1e-3;
         let n = params.measure.azimuths;
         self.with_state(state, params, |ctx, r, p| {
-            if p.stats.active == 0 {
-                anyhow::bail!("no particle is left on the base: nothing to measure");
-            }
+            // No particle left: empty silhouettes, angle 0 (as the CPU raster).
             let at = |pixel: f64| -> anyhow::Result<(HeapMeasurement, Vec<Silhouette>)> {
                 let mut per = Vec::new();
                 let mut sils = Vec::new();

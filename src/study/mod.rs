@@ -1,0 +1,5 @@
+//! The study: sweeps' results, fits, charts and the report.
+
+pub mod charts;
+pub mod fit;
+pub mod report;
