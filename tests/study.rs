@@ -257,7 +257,7 @@ eq13 = true
     )
     .unwrap();
     let rep = dir.join("report");
-    let index = report::report(&[out.clone()], &rep).unwrap();
+    let index = report::report(std::slice::from_ref(&out), &rep).unwrap();
     let md = std::fs::read_to_string(&index).unwrap();
     let rows = repose::sweep::collect(&out).unwrap();
     for v in ["0.2", "0.6"] {

@@ -375,6 +375,25 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
         } else {
             plan.sweep.study.finding.clone()
         };
+        // The level at Table 1, from the sliding-friction sweep's 0.35.
+        if p.path.ends_with("sliding_friction") {
+            if let Some(q) = pts.iter().find(|q| (q.x - MU_S).abs() < 1e-9) {
+                let study = STUDY.eval(MU_S, MU_R);
+                let text = format!(
+                    "{:.1} +- {:.1} deg ({} seeds; +- {:.1} deg over azimuths), {:.1} deg above the study; SPEC section 3 reports 38-44 deg from LIGGGHTS for this heap too: on a 40 mm base the 3-4 layers that stay give a steep equal-area angle",
+                    q.mean(),
+                    q.sd(),
+                    q.angles.len(),
+                    mean(&q.azimuth_spreads),
+                    q.mean() - study
+                );
+                findings.push(Finding {
+                    finding: format!("The angle at Table 1: about 21 deg (eq. 13: {study:.1} deg)."),
+                    ok: Some((q.mean() - study).abs() <= 3.0),
+                    ours: text,
+                });
+            }
+        }
         if pts.len() >= 2 {
             if let Some(e) = expectation(&p.path) {
                 let (ok, text) = verdict(e, &pts, &label);
