@@ -107,6 +107,8 @@ fn toml_files(dir: &Path, out: &mut Vec<PathBuf>) {
 fn every_shipped_scene_loads_and_validates() {
     let mut files = Vec::new();
     toml_files(&scene::shipped("scenes"), &mut files);
+    // Sweep files are not scenes (tests/sweep.rs checks them and the scenes they make).
+    files.retain(|f| !f.components().any(|c| c.as_os_str() == "sweeps"));
     files.sort();
     assert!(
         files.len() >= 7,

@@ -429,3 +429,36 @@ fn walk(d: &Path) -> Vec<PathBuf> {
     }
     v
 }
+
+/// Every shipped sweep loads, has at least 3 seeds, and every run it makes is a valid scene
+/// whose swept fields hold the run's values.
+#[test]
+fn shipped_sweeps_make_valid_scenes() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/sweeps");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let f = e.unwrap().path();
+        if f.extension().is_none_or(|x| x != "toml") {
+            continue;
+        }
+        let s = Sweep::load(&f).unwrap_or_else(|e| panic!("{e:#}"));
+        assert!(s.seeds.len() >= 3, "{}", f.display());
+        for r in s.expand() {
+            let (sc, _) = repose::scene::load(&s.scene, &r.sets)
+                .unwrap_or_else(|e| panic!("{}: {}: {e}", f.display(), r.key));
+            let v = toml::Value::try_from(&sc).unwrap();
+            for (p, x) in s.parameters.iter().zip(&r.values) {
+                for path in std::iter::once(&p.path).chain(&p.also) {
+                    let got = path
+                        .split('.')
+                        .try_fold(&v, |t, k| t.get(k))
+                        .and_then(|t| t.as_float().or(t.as_integer().map(|i| i as f64)));
+                    assert_eq!(got, Some(*x), "{}: {} {path}", f.display(), r.key);
+                }
+            }
+            assert!(sc.render.stills.is_empty() && sc.render.video.is_empty());
+        }
+        n += 1;
+    }
+    assert!(n >= 6, "{n} sweeps shipped");
+}

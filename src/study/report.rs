@@ -388,7 +388,9 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
                     q.mean() - study
                 );
                 findings.push(Finding {
-                    finding: format!("The angle at Table 1: about 21 deg (eq. 13: {study:.1} deg)."),
+                    finding: format!(
+                        "The angle at Table 1: about 21 deg (eq. 13: {study:.1} deg)."
+                    ),
                     ok: Some((q.mean() - study).abs() <= 3.0),
                     ours: text,
                 });
