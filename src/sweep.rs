@@ -388,6 +388,9 @@ pub struct Plan {
     pub runs: Vec<RunSpec>,
 }
 
+/// A folder may take a sweep whose runs agree with the ones it holds: the same key must
+/// have the same overrides (so values or seeds can be added to a sweep and only the new
+/// runs run), otherwise the folder holds another sweep and is refused.
 fn check_plan(out: &Path, plan: &Plan) -> anyhow::Result<()> {
     let path = out.join("sweep.json");
     if !path.exists() {
@@ -395,11 +398,16 @@ fn check_plan(out: &Path, plan: &Plan) -> anyhow::Result<()> {
     }
     let old: Plan = serde_json::from_str(&std::fs::read_to_string(&path)?)
         .with_context(|| format!("{}: not a sweep plan", path.display()))?;
-    if old.runs != plan.runs {
-        bail!(
-            "{} holds another sweep (different runs); give this one another --out or name",
-            out.display()
-        );
+    for r in &plan.runs {
+        if let Some(o) = old.runs.iter().find(|o| o.key == r.key) {
+            if o.sets != r.sets {
+                bail!(
+                    "{} holds another sweep: run {} was made with other settings; give this one another --out or name",
+                    out.display(),
+                    r.key
+                );
+            }
+        }
     }
     Ok(())
 }

@@ -321,8 +321,13 @@ fn sharded_runs_merge_to_the_whole_sweep() {
         "{}",
         show(&o)
     );
-    // Another sweep into the same folder is refused.
-    let g = sweep_file(&dir, &[0.3], &[7], 0.002);
+    // A sweep with other settings for the same runs is refused in the same folder; adding a
+    // value runs only the new runs.
+    let text = std::fs::read_to_string(&f)
+        .unwrap()
+        .replace("duration_s=0.002", "duration_s=0.003");
+    let g = dir.join("other.toml");
+    std::fs::write(&g, text).unwrap();
     let o = repose(&[
         "sweep",
         g.to_str().unwrap(),
@@ -336,6 +341,21 @@ fn sharded_runs_merge_to_the_whole_sweep() {
         "{}",
         show(&o)
     );
+    let wider = sweep_file(&dir, &[0.3, 0.6, 0.9], &[1, 2], 0.002);
+    let o = repose(&[
+        "sweep",
+        wider.to_str().unwrap(),
+        "--out",
+        whole.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("6 in the sweep, 6 in this shard: 4 done before, 2 run now"),
+        "{stdout}"
+    );
+    assert_eq!(results(&whole).len(), 6);
 }
 
 #[test]

@@ -380,10 +380,11 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
             if let Some(q) = pts.iter().find(|q| (q.x - MU_S).abs() < 1e-9) {
                 let study = STUDY.eval(MU_S, MU_R);
                 let text = format!(
-                    "{:.1} +- {:.1} deg ({} seeds; +- {:.1} deg over azimuths), {:.1} deg above the study; SPEC section 3 reports 38-44 deg from LIGGGHTS for this heap too: on a 40 mm base the 3-4 layers that stay give a steep equal-area angle",
+                    "{:.1} +- {:.1} deg ({} seed{}; +- {:.1} deg over azimuths), {:.1} deg above the study; SPEC section 3 reports 38-44 deg from LIGGGHTS for this heap too: on a 40 mm base the 3-4 layers that stay give a steep equal-area angle",
                     q.mean(),
                     q.sd(),
                     q.angles.len(),
+                    if q.angles.len() == 1 { "" } else { "s" },
                     mean(&q.azimuth_spreads),
                     q.mean() - study
                 );
@@ -518,9 +519,18 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
                 let at = |s: f64, r: f64| (ours.eval(s, r), STUDY.eval(s, r));
                 let (o1, s1v) = at(MU_S, MU_R);
                 let (o2, s2v) = at(1.0, MU_R);
+                let worst = pts
+                    .iter()
+                    .map(|p| (p, p.2 - ours.eval(p.0, p.1)))
+                    .max_by(|a, b| a.1.abs().partial_cmp(&b.1.abs()).unwrap())
+                    .unwrap();
                 let text = format!(
-                    "our fitted surface gives {o1:.1} deg at Table 1 (study {s1v:.1}) and {o2:.1} deg at mu_s = 1 (study {s2v:.1}); RMS {:.1} deg",
-                    ft.rms_deg
+                    "our fitted surface gives {o1:.1} deg at Table 1 (study {s1v:.1}) and {o2:.1} deg at mu_s = 1 (study {s2v:.1}); RMS residual {:.1} deg, the largest {:+.1} deg at mu_s = {}, mu_r = {} (a cubic without cross terms cannot follow our jump from no rolling resistance to mu_r = {}: a finer mu_r grid below it is the next sweep)",
+                    ft.rms_deg,
+                    worst.1,
+                    sweep::toml_number(worst.0 .0),
+                    sweep::toml_number(worst.0 .1),
+                    sweep::toml_number(ps[1].values.get(1).copied().unwrap_or(0.0)),
                 );
                 writeln!(body, "Ours: {text}.\n")?;
                 findings.push(Finding {
