@@ -399,7 +399,18 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
         }
         if pts.len() >= 2 {
             if let Some(e) = expectation(&p.path) {
-                let (ok, text) = verdict(e, &pts, &label);
+                // In the chart's unit (GPa, mm).
+                let shown: Vec<Point> = pts
+                    .iter()
+                    .map(|q| Point {
+                        x: q.x * f,
+                        ..q.clone()
+                    })
+                    .collect();
+                let (ok, mut text) = verdict(e, &shown, &label);
+                if pts.iter().all(|q| q.angles.len() == 1) {
+                    text += "; with one seed per value the noise is the spread over azimuths (at least 1 deg), below the seed-to-seed spread of the default heap (1.2 deg)";
+                }
                 writeln!(body, "Study: {study_text} Ours: {text}.\n")?;
                 findings.push(Finding {
                     finding: study_text,
