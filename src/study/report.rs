@@ -155,10 +155,22 @@ pub fn verdict(expect: Expect, points: &[Point], x_label: &str) -> (bool, String
             } else {
                 " (beyond twice the noise, "
             };
+            // Where it changes most: the largest step between neighbouring values.
+            let k = (1..ms.len())
+                .max_by(|&a, &b| {
+                    (ms[a] - ms[a - 1])
+                        .abs()
+                        .partial_cmp(&(ms[b] - ms[b - 1]).abs())
+                        .unwrap()
+                })
+                .unwrap_or(1);
             (
                 ok,
                 format!(
-                    "from {first:.1} deg at {x0} to {last:.1} deg at {x1}: {how}{sig}{n:.1} deg)"
+                    "from {first:.1} deg at {x0} to {last:.1} deg at {x1}: {how}{sig}{n:.1} deg); the largest step is {:+.1} deg, from {} to {}",
+                    ms[k] - ms[k - 1],
+                    points[k - 1].x,
+                    points[k].x
                 ),
             )
         }
