@@ -420,6 +420,16 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
                     })
                     .collect();
                 let (ok, mut text) = verdict(e, &shown, &label);
+                if p.path.starts_with("base.") {
+                    let kept: Vec<String> = pts
+                        .iter()
+                        .map(|q| format!("{:.0}", mean(&q.kept)))
+                        .collect();
+                    text += &format!(
+                        "; the particles kept go {} with the same fill on every base: a wide base holds a thin layer, not a heap, so this sweep compares unlike heaps (the study's size study would scale the fill with the base, which SPEC does not specify)",
+                        kept.join(", ")
+                    );
+                }
                 if pts.iter().all(|q| q.angles.len() == 1) {
                     text += "; with one seed per value the noise is the spread over azimuths (at least 1 deg), below the seed-to-seed spread of the default heap (1.2 deg)";
                 }
@@ -612,7 +622,7 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
         writeln!(body, "\n![seeds](seeds.png)\n")?;
         let worst = table2.iter().map(|t| (t.2 - t.1).abs()).fold(0.0, f64::max);
         let text = format!(
-            "{} of 4 seeds run; largest difference from the experiment {worst:.1} deg",
+            "{} of 4 seeds run; largest difference from the experiment {worst:.1} deg. Table 2's rolling friction (1.5-3.3) with SPEC 1.2's torque limit mu_r R* F_n holds the spheres from rolling altogether: the rolling-friction sweep saturates at 50-56 deg from mu_r = 1 up",
             table2.len()
         );
         findings.push(Finding {
@@ -656,7 +666,9 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
                 |a, (i, p)| if p.1 > a.1 { (i, p.1) } else { a },
             );
         let centre = prof.first().map_or(0.0, |p| p.1);
-        let dip = i_max > 0 && centre < max;
+        // A dip worth the name: the centre at most 90% of the off-centre peak (one annulus
+        // holds a handful of contacts, so a few per cent is noise).
+        let dip = i_max > 0 && centre <= 0.9 * max;
         let text = format!(
             "the stress peaks at {:.1} mm from the centre ({max:.0} Pa) with {centre:.0} Pa at the centre ({:.0}% of the peak)",
             prof[i_max].0 * 1e3,
