@@ -80,6 +80,8 @@ pub struct GpuSolver {
     pub last: Scalars,
     /// Particles at the start.
     n0: usize,
+    /// One more than the largest particle id (compaction removes ids, never adds them).
+    id_count: u32,
     removed_before: usize,
     reorder: Reorder,
     last_reorder_step: u64,
@@ -559,6 +561,7 @@ impl GpuSolver {
             steps: cpu.steps,
             last: Scalars::default(),
             n0: n,
+            id_count: parts.iter().map(|p| p.id + 1).max().unwrap_or(1),
             removed_before: cpu.removed,
             reorder,
             last_reorder_step: cpu.steps,
@@ -1014,7 +1017,7 @@ impl GpuSolver {
             slots: &self.bufs.slots[self.parity],
             wall_slots: &self.bufs.wall_slots,
             n: self.gp.n,
-            id_count: self.props.iter().map(|p| p.id + 1).max().unwrap_or(1),
+            id_count: self.id_count,
             unit_m: self.unit_m,
             origin: self.origin,
             wall_slots_per_particle: self.params.walls.len().max(1) as u32,

@@ -322,7 +322,7 @@ pub(crate) fn check_diameter(d: f64) -> Result<(), MeasureError> {
 }
 
 /// Mean and sample standard deviation (n - 1; 0 for one value). `None` for no values.
-fn mean_spread(v: &[f64]) -> Option<(f64, f64)> {
+pub fn mean_spread(v: &[f64]) -> Option<(f64, f64)> {
     if v.is_empty() {
         return None;
     }

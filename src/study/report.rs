@@ -76,20 +76,14 @@ impl Point {
     }
 }
 
+/// Mean over the seeds (NaN for none): `measure::mean_spread`, as the azimuths use.
 pub fn mean(v: &[f64]) -> f64 {
-    if v.is_empty() {
-        f64::NAN
-    } else {
-        v.iter().sum::<f64>() / v.len() as f64
-    }
+    crate::measure::mean_spread(v).map_or(f64::NAN, |m| m.0)
 }
 
+/// Sample standard deviation over the seeds (0 for one or none).
 pub fn sd(v: &[f64]) -> f64 {
-    if v.len() < 2 {
-        return 0.0;
-    }
-    let m = mean(v);
-    (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (v.len() - 1) as f64).sqrt()
+    crate::measure::mean_spread(v).map_or(0.0, |m| m.1)
 }
 
 /// The noise a change must clear: the pooled seed spread where there are several seeds,
