@@ -38,6 +38,10 @@ pub struct StageSummary {
     pub steps: u64,
     pub particles: usize,
     pub kinetic_energy_j: f64,
+    /// Heat was conducted in this stage.
+    pub heat: bool,
+    /// Mean particle temperature at the stage's end, K (heat on in the scene).
+    pub mean_temperature_k: Option<f64>,
 }
 
 /// result.json.
@@ -72,6 +76,8 @@ pub struct RunResult {
     pub normal_force_clamped: bool,
     pub rolling_resistance: bool,
     pub heat: bool,
+    /// `physics.heat_time_scale`: heat times are simulated time x this.
+    pub heat_time_scale: f64,
     pub mean_temperature_k: Option<f64>,
     pub stages: Vec<StageSummary>,
     /// Where the measured silhouettes came from: `gpu` (the render pass over the solver's
@@ -149,7 +155,19 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     } else {
         None
     };
-    if let Some(t) = trace.as_mut() {
+    let traced = |name: &str| {
+        s.params()
+            .output
+            .trace_stages
+            .as_ref()
+            .is_none_or(|l| l.iter().any(|n| n == name))
+    };
+    let first_traced = s
+        .params()
+        .stages
+        .first()
+        .is_some_and(|st| traced(st.name()));
+    if let Some(t) = trace.as_mut().filter(|_| first_traced) {
         t.record(&s.checkpoint("trace")?)?;
     }
     let pb = if opts.progress {
@@ -164,6 +182,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     let check_every = ((1e-4 / dt).round() as u64).max(1);
     let mut log = Log {
         trace,
+        trace_on: first_traced,
         pb,
         last: Instant::now(),
         particle_steps: 0.0,
@@ -177,7 +196,31 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     let mut stages = Vec::new();
     let stage_list = s.params().stages.clone();
     let mut result: anyhow::Result<()> = Ok(());
+    // The scene's heat switch; `physics.heat_stages` turns conduction on only in the stages
+    // it names.
+    let heat_scene = s.params().heat;
+    let heat_stages = s.params().heat_stages.clone();
     'stages: for (k, stage) in stage_list.iter().enumerate() {
+        let heat_now = heat_scene
+            && heat_stages
+                .as_ref()
+                .is_none_or(|l| l.iter().any(|n| n == stage.name()));
+        if heat_scene {
+            s.set_heat(heat_now);
+        }
+        // The trace records in the stages `output.trace_stages` names, each from its start.
+        let trace_on = s
+            .params()
+            .output
+            .trace_stages
+            .as_ref()
+            .is_none_or(|l| l.iter().any(|n| n == stage.name()));
+        if trace_on && !log.trace_on && k > 0 {
+            if let Some(t) = log.trace.as_mut() {
+                t.record(&s.checkpoint("trace")?)?;
+            }
+        }
+        log.trace_on = trace_on;
         if let Some(st) = log.studio.as_mut().filter(|_| k > 0) {
             st.reframe();
         }
@@ -263,6 +306,12 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             steps: s.steps() - steps0,
             particles: s.particle_count(),
             kinetic_energy_j: s.kinetic_energy(),
+            heat: heat_now,
+            mean_temperature_k: if heat_scene {
+                Some(s.mean_temperature_k()?)
+            } else {
+                None
+            },
         };
         let line = format!(
             "stage {:<10} ended by {:<8} at t = {:.4} s ({} steps), {} particles, KE {:.3e} J",
@@ -376,8 +425,9 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         translational_kinetic_energy_j: s.translational_kinetic_energy(),
         normal_force_clamped: p.clamp_normal,
         rolling_resistance: p.rolling,
-        heat: p.heat,
-        mean_temperature_k: if p.heat {
+        heat: heat_scene,
+        heat_time_scale: p.heat_time_scale,
+        mean_temperature_k: if heat_scene {
             Some(s.mean_temperature_k()?)
         } else {
             None
@@ -420,6 +470,8 @@ fn with_state<R>(s: &dyn Dem, f: impl FnOnce(State<'_>) -> R) -> anyhow::Result<
 /// particle-steps.
 struct Log {
     trace: Option<Trace>,
+    /// The current stage is one the trace records in.
+    trace_on: bool,
     pb: ProgressBar,
     last: Instant,
     particle_steps: f64,
@@ -460,7 +512,7 @@ fn advance_chunk(
         return Ok(Err(e));
     }
     let every = s.params().output.trace_every_steps;
-    if let Some(t) = log.trace.as_mut() {
+    if let Some(t) = log.trace.as_mut().filter(|_| log.trace_on) {
         if every > 0 && s.steps().is_multiple_of(every) {
             t.record(&s.checkpoint("trace")?)?;
         }

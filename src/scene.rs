@@ -95,6 +95,20 @@ pub struct Physics {
     /// (the lens of the two spheres, as LIGGGHTS), `radius` (sqrt(A) replaced by a, as EDEM).
     #[serde(default)]
     pub heat_contact_area: HeatArea,
+    /// Thermal time scaling: the temperatures advance this many times faster than the
+    /// mechanics (C_p divided by it), a standard DEM device for conduction times far beyond
+    /// the simulated time. Exact for a still heap: its temperatures at simulated time t are
+    /// those of the unscaled heap at t x scale. Range [1, 1e6]; default 1 (no scaling).
+    #[serde(default = "one_f64")]
+    pub heat_time_scale: f64,
+    /// The stages (by name) during which heat is conducted; the temperatures stay as they are
+    /// in the others, and their heat pass is not run. Default: every stage.
+    #[serde(default)]
+    pub heat_stages: Option<Vec<String>>,
+}
+
+fn one_f64() -> f64 {
+    1.0
 }
 
 impl Default for Physics {
@@ -104,6 +118,8 @@ impl Default for Physics {
             heat: false,
             clamp_normal_force: false,
             heat_contact_area: HeatArea::Hertz,
+            heat_time_scale: 1.0,
+            heat_stages: None,
         }
     }
 }
@@ -312,6 +328,16 @@ pub enum Stage {
     },
 }
 
+impl Stage {
+    /// The stage's name (`release` for a release).
+    pub fn name(&self) -> &str {
+        match self {
+            Stage::Settle { name, .. } | Stage::Run { name, .. } => name,
+            Stage::Release => "release",
+        }
+    }
+}
+
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Removal {
@@ -364,6 +390,10 @@ pub struct Output {
     /// Also trace the contacts of the traced particles. Default true.
     #[serde(default = "yes")]
     pub trace_contacts: bool,
+    /// The stages (by name) the trace records in, each from its first step. Default: every
+    /// stage, from t = 0.
+    #[serde(default)]
+    pub trace_stages: Option<Vec<String>>,
     /// Write checkpoint_<stage>.json at the end of every stage. Default true.
     #[serde(default = "yes")]
     pub checkpoints: bool,
@@ -378,6 +408,7 @@ impl Default for Output {
             trace_every_steps: 0,
             trace_particles: None,
             trace_contacts: true,
+            trace_stages: None,
             checkpoints: true,
             silhouettes: true,
         }
@@ -988,9 +1019,14 @@ pub struct SimParams {
     pub rayleigh_time_s: f64,
     pub seed: u64,
     pub rolling: bool,
+    /// Heat conducted now (the scene's switch, turned off in stages outside `heat_stages`).
     pub heat: bool,
     pub clamp_normal: bool,
     pub heat_area: HeatArea,
+    /// Thermal time scaling (`physics.heat_time_scale`).
+    pub heat_time_scale: f64,
+    /// The stages that conduct heat (None: every stage).
+    pub heat_stages: Option<Vec<String>>,
     pub materials: Vec<MaterialParams>,
     /// pairs[a * n + b]
     pub pairs: Vec<PairParams>,
@@ -1417,6 +1453,32 @@ impl SimParams {
         } else {
             s.stages.clone()
         };
+        let hs = s.physics.heat_time_scale;
+        if !(hs.is_finite() && (1.0..=1e6).contains(&hs)) {
+            return bad(
+                "physics.heat_time_scale",
+                format!("{hs} is outside [1, 1e6]"),
+            );
+        }
+        let known: Vec<&str> = stages.iter().map(Stage::name).collect();
+        for (field, names) in [
+            ("physics.heat_stages", &s.physics.heat_stages),
+            ("output.trace_stages", &s.output.trace_stages),
+        ] {
+            if let Some(n) = names
+                .iter()
+                .flatten()
+                .find(|n| !known.contains(&n.as_str()))
+            {
+                return bad(
+                    field,
+                    format!(
+                        "no stage is named `{n}`; the stages are {}",
+                        known.join(", ")
+                    ),
+                );
+            }
+        }
 
         if s.measure.azimuths == 0 || s.measure.azimuths > 360 {
             return bad(
@@ -1452,6 +1514,8 @@ impl SimParams {
             heat: s.physics.heat,
             clamp_normal: s.physics.clamp_normal_force,
             heat_area: s.physics.heat_contact_area,
+            heat_time_scale: s.physics.heat_time_scale,
+            heat_stages: s.physics.heat_stages.clone(),
             materials,
             pairs,
             walls,

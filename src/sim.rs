@@ -25,6 +25,8 @@ pub trait Dem {
     fn max_overlap_ratio(&self) -> f64;
     fn hertz_time_s(&self, v: f64) -> f64;
     fn release_cylinder(&mut self);
+    /// Conduct heat, or stop, from now on (`physics.heat_stages`).
+    fn set_heat(&mut self, on: bool);
     /// The full state on the host (a copy from the GPU).
     fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint>;
     /// Spheres [x, y, z, r] for the measurement.
@@ -78,6 +80,9 @@ impl Dem for Solver {
     }
     fn release_cylinder(&mut self) {
         Solver::release_cylinder(self)
+    }
+    fn set_heat(&mut self, on: bool) {
+        Solver::set_heat(self, on)
     }
     fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint> {
         Ok(Checkpoint::of(self, stage))
@@ -133,6 +138,9 @@ impl Dem for GpuSolver {
     }
     fn release_cylinder(&mut self) {
         GpuSolver::release_cylinder(self)
+    }
+    fn set_heat(&mut self, on: bool) {
+        GpuSolver::set_heat(self, on)
     }
     fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint> {
         GpuSolver::checkpoint(self, stage)

@@ -261,6 +261,46 @@ fn gpu_heat_pair_relaxes_with_closed_form_time_constant() {
     }
 }
 
+/// `physics.heat_stages` on the GPU: with the heat flag off the temperatures do not move;
+/// back on, they relax as before; Table 1's c_p scaled x 1000 (`heat_time_scale`) relaxes as
+/// c_p / 1000 does (f32: 1e-4 K).
+#[test]
+fn gpu_heat_switch_and_time_scale() {
+    let mut g = gpu("scenes/verify/heat-pair.toml", &[DT_LONG]);
+    g.set_heat(false);
+    g.advance(2_000).unwrap();
+    let p = particles(&g);
+    assert_eq!(
+        (p[0].temp, p[1].temp),
+        (400.0, 300.0),
+        "no conduction while off"
+    );
+    g.set_heat(true);
+    g.advance(2_000).unwrap();
+    let on = particles(&g);
+    assert!(on[0].temp - on[1].temp < 99.0, "conduction when back on");
+    let mut f = gpu("scenes/verify/heat-pair.toml", &[DT_LONG]);
+    f.advance(2_000).unwrap();
+    let fresh = particles(&f);
+    assert!((on[0].temp - fresh[0].temp).abs() < 1e-4 && (on[1].temp - fresh[1].temp).abs() < 1e-4);
+    let mut sc = gpu(
+        "scenes/verify/heat-pair.toml",
+        &[
+            DT_LONG,
+            "materials.particle.heat_capacity_j_kg_k=1260",
+            "physics.heat_time_scale=1000",
+        ],
+    );
+    sc.advance(2_000).unwrap();
+    let scaled = particles(&sc);
+    assert!(
+        (scaled[0].temp - fresh[0].temp).abs() < 1e-4,
+        "{} vs {}",
+        scaled[0].temp,
+        fresh[0].temp
+    );
+}
+
 /// The CPU reference passes the dt-sensitive checks above at dt = 5e-6 s too, so the larger
 /// step is not what the GPU tests lean on.
 #[test]

@@ -336,6 +336,30 @@ fn heat_pair_relaxes_with_closed_form_time_constant() {
     }
 }
 
+/// Thermal time scaling divides the heat capacity by the scale, and nothing else: Table 1's
+/// c_p = 1260 at heat_time_scale = 1000 gives the temperatures of c_p = 1.26 unscaled, bit
+/// for bit (1260 / 1000 rounds to the double nearest 1.26); unscaled runs keep their bits.
+#[test]
+fn heat_time_scale_is_the_heat_capacity_over_the_scale() {
+    let temps = |sets: &[&str]| {
+        let mut s = solver("scenes/verify/heat-pair.toml", sets);
+        run(&mut s, 2_000, |_| false);
+        [s.particles[0].temp.to_bits(), s.particles[1].temp.to_bits()]
+    };
+    let scaled = temps(&[
+        "materials.particle.heat_capacity_j_kg_k=1260",
+        "physics.heat_time_scale=1000",
+    ]);
+    let fast = temps(&[]);
+    assert_eq!(scaled, fast);
+    let slow = temps(&["materials.particle.heat_capacity_j_kg_k=1260"]);
+    assert_ne!(slow, fast, "the scale must matter");
+    // Unscaled, the difference decays 1000 times slower: ln(dT / dT0) is 1000 times smaller.
+    let decay = |b: [u64; 2]| ((f64::from_bits(b[0]) - f64::from_bits(b[1])) / 100.0).ln();
+    let ratio = decay(fast) / decay(slow);
+    assert!((ratio / 1000.0 - 1.0).abs() < 0.01, "{ratio}");
+}
+
 /// SPEC 1.4: with a reduced modulus the contact radius is corrected by
 /// (E*_sim / E*_real)^(1/3): E_real = 100 E gives a rate 100^(-1/3) as fast (1%).
 #[test]

@@ -171,10 +171,15 @@ fn paper_heat_is_paper_default_with_heat() {
     assert_eq!(f.count, d.fill.as_ref().unwrap().count);
     assert_eq!(p.dt_s, d.dt_s);
     assert_eq!(p.stages.len(), d.stages.len() + 1);
+    // Conduction and the trace in the heat stage only, its heating scaled x 1e4.
+    assert_eq!(p.heat_stages, Some(vec!["heat".to_string()]));
+    assert_eq!(p.output.trace_stages, Some(vec!["heat".to_string()]));
+    assert_eq!(p.heat_time_scale, 1e3);
+    assert!(p.output.trace_every_steps > 0 && !p.output.trace_contacts);
     match p.stages.last().unwrap() {
         Stage::Run { name, duration_s } => {
             assert_eq!(name, "heat");
-            assert_eq!(*duration_s, 0.5);
+            assert_eq!(*duration_s, 1.0);
         }
         s => panic!("the last stage should be the heat run, is {s:?}"),
     }
@@ -706,4 +711,32 @@ fn set_with_spaces_around_the_equals_sign_reports_no_line() {
     let e = fail(GOOD, &["materials.particle.poisson_ratio = 0.7"]);
     assert_eq!(e.field, "materials.particle.poisson_ratio", "{e}");
     assert_eq!(e.line, None, "{e}");
+}
+
+#[test]
+fn heat_and_trace_stages_name_real_stages_and_the_scale_is_in_range() {
+    for field in ["physics.heat_stages", "output.trace_stages"] {
+        let e = fail(GOOD, &[&format!("{field}=[\"run_off\", \"heat\"]")]);
+        assert_eq!(e.field, field, "{e}");
+        // The stages by name: the first settle's default name, the release, the run-off.
+        assert!(
+            e.message.contains("`heat`") && e.message.contains("settle, release, run_off"),
+            "{e}"
+        );
+        let (_, p) = ok(GOOD, &[&format!("{field}=[\"run_off\"]")]);
+        let got = if field.starts_with("physics") {
+            p.heat_stages
+        } else {
+            p.output.trace_stages
+        };
+        assert_eq!(got, Some(vec!["run_off".to_string()]));
+    }
+    for bad in ["0.5", "2e6", "nan"] {
+        let e = fail(GOOD, &[&format!("physics.heat_time_scale={bad}")]);
+        assert_eq!(e.field, "physics.heat_time_scale", "{e}");
+        assert!(e.message.contains("[1, 1e6]"), "{e}");
+    }
+    let (_, p) = ok(GOOD, &["physics.heat_time_scale=1e4"]);
+    assert_eq!(p.heat_time_scale, 1e4);
+    assert_eq!(ok(GOOD, &[]).1.heat_time_scale, 1.0);
 }

@@ -268,7 +268,8 @@ impl GpuSolver {
                 mass: p.mass as f32,
                 inertia: p.inertia as f32,
                 material: p.material,
-                heat_capacity: (cp[p.material as usize].heat_capacity_j_kg_k * p.mass) as f32,
+                heat_capacity: (cp[p.material as usize].heat_capacity_j_kg_k * p.mass
+                    / params.heat_time_scale) as f32,
                 id: p.id,
                 pad0: 0,
                 pad1: 0,
@@ -832,6 +833,20 @@ impl GpuSolver {
             v,
         )
         .2
+    }
+
+    /// Conduct heat from now on, or stop (`physics.heat_stages`): the heat flag of the
+    /// parameters uniform; off, the kernels skip the conductance and the temperature update.
+    pub fn set_heat(&mut self, on: bool) {
+        self.params.heat = on;
+        if on {
+            self.gp.flags |= FLAG_HEAT;
+        } else {
+            self.gp.flags &= !FLAG_HEAT;
+        }
+        self.ctx
+            .queue
+            .write_buffer(&self.bufs.params, 0, bytemuck::bytes_of(&self.gp));
     }
 
     /// Remove the cylinder, or start lifting it (a wall flag; the buffer is 64 bytes a wall;

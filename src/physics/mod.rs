@@ -206,7 +206,9 @@ impl Solver {
         let cp = params
             .materials
             .iter()
-            .map(|m| m.heat_capacity_j_kg_k)
+            // Thermal time scaling: the capacity over the scale (x / 1 is x: unscaled runs
+            // keep their bits).
+            .map(|m| m.heat_capacity_j_kg_k / params.heat_time_scale)
             .collect();
         let mut s = Solver {
             wall_active: vec![true; params.walls.len()],
@@ -289,6 +291,12 @@ impl Solver {
     }
 
     /// Release the cylinder: remove it at once, or start lifting it.
+    /// Conduct heat from now on, or stop (`physics.heat_stages`); no-op when the scene has
+    /// heat off.
+    pub fn set_heat(&mut self, on: bool) {
+        self.params.heat = on;
+    }
+
     pub fn release_cylinder(&mut self) {
         if let Some(c) = self.params.cylinder_wall {
             match self.params.walls[c].kind {
@@ -556,7 +564,7 @@ impl Solver {
             .sum()
     }
 
-    /// Sum of C_i T_i, J (insulated systems conserve it).
+    /// Sum of C_i T_i, J, with C_i over the thermal time scale (insulated systems conserve it).
     pub fn heat_content(&self) -> f64 {
         self.particles
             .iter()
