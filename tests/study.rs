@@ -284,3 +284,212 @@ eq13 = true
     let e = report::report(&[dir.join("nothing")], &rep).unwrap_err();
     assert!(format!("{e:#}").contains("nothing"), "{e:#}");
 }
+
+/// Particles of a synthetic heat trace: (id, x, z) with y = 0; three layers of 4 mm above a
+/// base at z = 0: layer 0 four at r = 2 mm (centre) and four at 16 mm (edge), layer 1 two at
+/// 1 mm and two at 10 mm, layer 2 one on the axis.
+const HEAT_HEAP: [(u32, f64, f64); 13] = [
+    (0, 0.002, 0.002),
+    (1, -0.002, 0.002),
+    (2, 0.0, 0.002),
+    (3, 0.0, 0.002),
+    (4, 0.016, 0.002),
+    (5, -0.016, 0.002),
+    (6, 0.0, 0.002),
+    (7, 0.0, 0.002),
+    (8, 0.001, 0.0055),
+    (9, -0.001, 0.0055),
+    (10, 0.01, 0.0055),
+    (11, -0.01, 0.0055),
+    (12, 0.0, 0.009),
+];
+
+/// y of the synthetic particles (ids 2, 3 and 6, 7 sit on the y axis).
+fn heat_y(id: u32) -> f64 {
+    match id {
+        2 => 0.002,
+        3 => -0.002,
+        6 => 0.016,
+        7 => -0.016,
+        _ => 0.0,
+    }
+}
+
+/// A heat run's folder with a synthetic trace: records at t = 1.00, 1.01, 1.02, 1.03 s of a
+/// stage `heat` scaled x 100 (heating times 0, 1, 2, 3 s); the first record has no rates (as
+/// at a stage's first step). Edge temperatures rise by `edge_k` per second, centre ones by
+/// `centre_k`; the layers' net heat rates per particle are `rates[record - 1]`.
+fn heat_run(dir: &Path, edge_k: f64, centre_k: f64, rates: [[f64; 3]; 3]) {
+    std::fs::create_dir_all(dir).unwrap();
+    std::fs::write(
+        dir.join("scene.toml"),
+        "name = \"synthetic-heat\"\n[materials.particle]\ndiameter_m = 0.004\n[base]\nradius_m = 0.02\n[cylinder]\nradius_m = 0.02\nheight_m = 0.1\n[fill]\ncount = 13\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("result.json"),
+        r#"{"scene_name": "synthetic-heat", "heat": true, "heat_time_scale": 100.0,
+            "stages": [{"name": "fill", "kind": "settle", "start_s": 0.0, "end_s": 1.0, "heat": false},
+                       {"name": "heat", "kind": "run", "start_s": 1.0, "end_s": 1.03, "heat": true}]}"#,
+    )
+    .unwrap();
+    let mut csv = String::from(repose::output::trace::HEADER);
+    csv.push('\n');
+    for k in 0..4 {
+        let t = 1.0 + 0.01 * k as f64;
+        for &(id, x, z) in &HEAT_HEAP {
+            let y = heat_y(id);
+            let layer = (z / 0.004) as usize;
+            let edge = (x * x + y * y).sqrt() > 0.005 || layer == 2;
+            let temp = 300.0 + k as f64 * if edge { edge_k } else { centre_k };
+            let q = if k == 0 { 0.0 } else { rates[k - 1][layer] };
+            csv += &format!(
+                "{t:.9e},particle,{id},,{x:e},{y:e},{z:e},0,0,0,0,0,0,0,0,0,0,0,0,{temp:e},{q:e},0,,,\n"
+            );
+        }
+    }
+    std::fs::write(dir.join("trace.csv"), csv).unwrap();
+}
+
+/// The heat analysis on a synthetic trace with known answers: layers and parts, the net rate,
+/// the layer of the maximum, and each finding's verdict both ways.
+#[test]
+fn heat_findings_on_a_synthetic_trace() {
+    use repose::study::heat;
+    let dir = temp_dir("heat");
+    let rising = [[3.0, 1.0, 0.5], [1.0, 2.0, 0.5], [0.2, 0.5, 1.0]];
+    heat_run(&dir.join("edge"), 10.0, 5.0, rising);
+    let a = heat::analyse(&dir.join("edge")).unwrap();
+    assert_eq!(a.stage, "heat");
+    assert_eq!(a.layer_counts, [8, 4, 1]);
+    assert_eq!(a.edge_counts, [(4, 4), (2, 2), (1, 0)]);
+    assert_eq!(a.compared_layers(), [0, 1]);
+    for (got, want) in a.times_s.iter().zip([0.0, 1.0, 2.0, 3.0]) {
+        assert!((got - want).abs() < 1e-9, "{:?}", a.times_s);
+    }
+    assert!(a.net_w[0].is_nan(), "the first record has no rates");
+    for (got, want) in a.net_w[1..].iter().zip([28.5, 16.5, 4.6]) {
+        assert!((got - want).abs() < 1e-12, "{:?}", a.net_w);
+    }
+    assert_eq!((a.max_layer(1), a.max_layer(2), a.max_layer(3)), (0, 1, 2));
+    assert_eq!(a.rises(0, 2), (20.0, 10.0));
+    let f = heat::findings(&a).unwrap();
+    assert_eq!(f.len(), 3);
+    assert!(f.iter().all(|f| f.ok), "{f:#?}");
+    // The edge's lead: 0, 5, 10, 15 K at the four records, in both compared layers.
+    assert!(
+        f[0].ours
+            .contains("+7.5 K against the centre's on average, +15.0 K at most (after 3 s)"),
+        "{}",
+        f[0].ours
+    );
+    assert!(
+        f[0].ours.contains("leads in 2 of 2 layers"),
+        "{}",
+        f[0].ours
+    );
+    assert!(
+        f[1].ours.contains("28.500 W") && f[1].ours.contains("4.600 W"),
+        "{}",
+        f[1].ours
+    );
+    assert!(
+        f[2].ours
+            .contains("layer 0 from 1 s, layer 1 from 2 s, layer 2 from 3 s"),
+        "{}",
+        f[2].ours
+    );
+
+    // The centre ahead, a rate that does not fall and a maximum that stays at the bottom.
+    let flat = [[3.0, 1.0, 0.5], [3.0, 1.0, 0.5], [3.1, 1.0, 0.5]];
+    heat_run(&dir.join("centre"), 5.0, 10.0, flat);
+    let f = heat::findings(&heat::analyse(&dir.join("centre")).unwrap()).unwrap();
+    assert!(f.iter().all(|f| !f.ok), "{f:#?}");
+
+    // No trace, or a run without heat: named errors.
+    std::fs::remove_file(dir.join("centre/trace.csv")).unwrap();
+    let e = format!("{:#}", heat::analyse(&dir.join("centre")).unwrap_err());
+    assert!(e.contains("trace_every_steps"), "{e}");
+}
+
+/// A real heat run of the tiny heap: conduction only in the stage `heat_stages` names (the
+/// temperatures are the fill's, bit for bit, before it), the trace only in that stage from its
+/// first step, and the report's heat section with its three findings.
+#[test]
+fn heat_stages_trace_stages_and_the_heat_report() {
+    let dir = temp_dir("heat-run");
+    let tiny = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-heap.toml");
+    let sets: Vec<String> = [
+        "physics.heat=true",
+        "physics.heat_time_scale=1000",
+        "physics.heat_stages=[\"heat\"]",
+        "base.temperature_k=800",
+        "fill.temperature_k=300",
+        "stages=[{kind=\"settle\",name=\"fill\",min_time_s=0.02,max_time_s=0.04},{kind=\"release\"},{kind=\"settle\",name=\"run_off\",max_time_s=0.05},{kind=\"run\",name=\"heat\",duration_s=0.01}]",
+        "output.trace_every_steps=100",
+        "output.trace_contacts=false",
+        "output.trace_stages=[\"heat\"]",
+        "render.stills=[]",
+        "render.video=[]",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    let (scene, params) = repose::scene::load(&tiny, &sets).unwrap();
+    let out = dir.join("run");
+    let res = repose::run::run(
+        &scene,
+        params,
+        &repose::run::RunOptions {
+            out_dir: out.clone(),
+            backend: repose::run::Backend::Cpu,
+            progress: false,
+            stage_lines: false,
+        },
+    )
+    .unwrap();
+    assert!(res.heat && res.heat_time_scale == 1000.0);
+    let st = &res.stages;
+    assert_eq!(st.len(), 4);
+    for s in &st[..3] {
+        assert!(!s.heat, "{}", s.name);
+        assert_eq!(
+            s.mean_temperature_k,
+            Some(300.0),
+            "{}: no conduction",
+            s.name
+        );
+    }
+    assert!(st[3].heat);
+    let heated = st[3].mean_temperature_k.unwrap();
+    assert!(heated > 300.5 && heated < 800.0, "{heated}");
+    // The trace: records only in the heat stage, the first at its first step.
+    let csv = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    let times: std::collections::BTreeSet<String> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').next().unwrap().to_string())
+        .collect();
+    let t: Vec<f64> = times.iter().map(|s| s.parse().unwrap()).collect();
+    let t0 = t.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(
+        (t0 - st[3].start_s).abs() < 1e-9,
+        "{t0} vs {}",
+        st[3].start_s
+    );
+    assert!(t.iter().all(|&x| x <= st[3].end_s + 1e-9));
+    assert!(t.len() >= 3, "{} records", t.len());
+    let rep = dir.join("report");
+    let index = report::report(std::slice::from_ref(&out), &rep).unwrap();
+    let md = std::fs::read_to_string(index).unwrap();
+    for f in [
+        "Edge particles heat faster",
+        "The net heat rate falls",
+        "moves from the bottom of the heap to the top",
+    ] {
+        assert!(md.contains(f), "no finding `{f}` in\n{md}");
+    }
+    for png in ["run-net-heat-rate.png", "run-layer-heat-rate.png"] {
+        assert!(rep.join(png).exists(), "{png}");
+    }
+}

@@ -2,4 +2,5 @@
 
 pub mod charts;
 pub mod fit;
+pub mod heat;
 pub mod report;

@@ -10,6 +10,7 @@ use serde_json::Value;
 
 use super::charts::{self, Series, Style};
 use super::fit::{self, STUDY};
+use super::heat;
 use crate::output::{self, Checkpoint};
 use crate::scene::{self, WallKind};
 use crate::sweep::{self, Plan};
@@ -414,13 +415,36 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
                     })
                     .collect();
                 let (ok, mut text) = verdict(e, &shown, &label);
-                if p.path.starts_with("base.") {
+                if p.path.starts_with("base.") && p.with.is_empty() {
                     let kept: Vec<String> = pts
                         .iter()
                         .map(|q| format!("{:.0}", mean(&q.kept)))
                         .collect();
                     text += &format!(
                         "; the particles kept go {} with the same fill on every base: a wide base holds a thin layer, not a heap, so this sweep compares unlike heaps (the study's size study would scale the fill with the base, which SPEC does not specify)",
+                        kept.join(", ")
+                    );
+                }
+                if p.path.starts_with("base.") && !p.with.is_empty() {
+                    let kept: Vec<String> = pts
+                        .iter()
+                        .map(|q| format!("{:.0}", mean(&q.kept)))
+                        .collect();
+                    text += &format!(
+                        "; with the fill scaled with the base ({}) the particles kept go {}",
+                        p.with
+                            .iter()
+                            .map(|t| format!(
+                                "{} {}",
+                                t.path,
+                                t.values
+                                    .iter()
+                                    .map(|v| sweep::toml_number(*v))
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            ))
+                            .collect::<Vec<_>>()
+                            .join("; "),
                         kept.join(", ")
                     );
                 }
@@ -688,6 +712,14 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
         writeln!(body)?;
     }
 
+    // The heat findings, from heat runs with a trace.
+    for d in runs.iter().filter(|d| d.join("trace.csv").exists()) {
+        let r: Value = serde_json::from_str(&std::fs::read_to_string(d.join("result.json"))?)?;
+        if r["heat"] == Value::Bool(true) {
+            heat_section(d, out, &mut body, &mut findings)?;
+        }
+    }
+
     writeln!(md, "# repose against the study\n")?;
     writeln!(
         md,
@@ -717,6 +749,115 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
     let index = out.join("index.md");
     output::write_atomic(&index, md.as_bytes())?;
     Ok(index)
+}
+
+/// The heat section of a heat run's folder: its charts and the three heat findings.
+fn heat_section(
+    d: &Path,
+    out: &Path,
+    body: &mut String,
+    findings: &mut Vec<Finding>,
+) -> anyhow::Result<()> {
+    let a = heat::analyse(d)?;
+    let name = d
+        .file_name()
+        .map_or("heat".into(), |n| n.to_string_lossy().to_string());
+    writeln!(body, "## Heat: `{}`\n", d.display())?;
+    writeln!(
+        body,
+        "Stage `{}` from t = {:.4} s, heating times x {} (`physics.heat_time_scale`); the heap in layers {:.0} mm high above the base, each split at r_layer / sqrt 2 into an edge and a centre of equal area ({} particles per layer from the bottom: {}).\n",
+        a.stage,
+        a.start_s,
+        sweep::toml_number(a.time_scale),
+        a.layer_m * 1e3,
+        a.layer_counts.iter().sum::<usize>(),
+        a.layer_counts.iter().map(|n| n.to_string()).collect::<Vec<_>>().join(", ")
+    )?;
+    let t = |k: usize| a.times_s[k];
+    let png_net = format!("{name}-net-heat-rate.png");
+    charts::xy_chart(
+        &out.join(&png_net),
+        "Net heat rate into the heap",
+        "heating time (s)",
+        "net heat rate (W)",
+        &[Series {
+            label: "repose: sum of the particles' net heat rates".into(),
+            style: Style::Line,
+            points: (0..a.times_s.len())
+                .map(|k| (t(k), a.net_w[k], 0.0))
+                .collect(),
+        }],
+        false,
+    )?;
+    let layer_series: Vec<Series> = (0..a.layer_counts.len())
+        .map(|l| Series {
+            label: format!(
+                "layer {l}: z {:.0}-{:.0} mm ({} particles)",
+                l as f64 * a.layer_m * 1e3,
+                (l + 1) as f64 * a.layer_m * 1e3,
+                a.layer_counts[l]
+            ),
+            style: Style::Line,
+            points: (0..a.times_s.len())
+                .map(|k| (t(k), 1e3 * a.layer_w[k][l], 0.0))
+                .collect(),
+        })
+        .collect();
+    let png_layers = format!("{name}-layer-heat-rate.png");
+    charts::xy_chart(
+        &out.join(&png_layers),
+        "Mean net heat rate per particle, by layer",
+        "heating time (s)",
+        "net heat rate per particle (mW)",
+        &layer_series,
+        false,
+    )?;
+    let mut edge_series = Vec::new();
+    for l in a.compared_layers().into_iter().take(2) {
+        for (what, v, style) in [
+            ("edge", &a.edge_k[l], Style::Line),
+            ("centre", &a.centre_k[l], Style::DashedLine),
+        ] {
+            edge_series.push(Series {
+                label: format!("layer {l}, {what}"),
+                style,
+                points: (0..a.times_s.len()).map(|k| (t(k), v[k], 0.0)).collect(),
+            });
+        }
+    }
+    let png_edge = format!("{name}-edge-centre.png");
+    if !edge_series.is_empty() {
+        charts::xy_chart(
+            &out.join(&png_edge),
+            "Mean temperature of the edge and the centre of the lowest layers",
+            "heating time (s)",
+            "temperature (K)",
+            &edge_series,
+            false,
+        )?;
+    }
+    for f in heat::findings(&a)? {
+        writeln!(body, "Study: {} Ours: {}.\n", f.finding, f.ours)?;
+        findings.push(Finding {
+            finding: f.finding.into(),
+            ok: Some(f.ok),
+            ours: f.ours,
+        });
+    }
+    writeln!(
+        body,
+        "![net heat rate]({png_net}) ![heat rate by layer]({png_layers})"
+    )?;
+    if !edge_series.is_empty() {
+        writeln!(body, "![edge and centre]({png_edge})")?;
+    }
+    if d.join("temperature.png").exists() {
+        let to = format!("{name}-temperature.png");
+        output::write_atomic(&out.join(&to), &std::fs::read(d.join("temperature.png"))?)?;
+        writeln!(body, "![temperature, half section]({to})")?;
+    }
+    writeln!(body)?;
+    Ok(())
 }
 
 /// The radial profile of normal stress on the base: the base contacts' normal forces summed
