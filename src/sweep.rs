@@ -31,6 +31,11 @@ pub struct Parameter {
     pub also: Vec<String>,
     /// The values, in the field's unit.
     pub values: Vec<f64>,
+    /// Other fields that take their own value with each of this parameter's values (the
+    /// same number of values), e.g. the fill count scaled with the base:
+    /// `with = [{ path = "fill.count", values = [1500, 3375, 6000] }]`.
+    #[serde(default)]
+    pub with: Vec<Tied>,
     /// Axis label for charts. Default: the path.
     #[serde(default)]
     pub label: Option<String>,
@@ -42,6 +47,14 @@ pub struct Parameter {
 
 fn one() -> f64 {
     1.0
+}
+
+/// A field set along a parameter, value by value (`Parameter::with`).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Tied {
+    pub path: String,
+    pub values: Vec<f64>,
 }
 
 /// What the study reports for this sweep (for the report).
@@ -143,6 +156,30 @@ impl Sweep {
                     format!("`{}` is not a field path", p.path),
                 ));
             }
+            for (j, t) in p.with.iter().enumerate() {
+                if t.path.trim().is_empty() || t.path.contains('=') {
+                    return Err((
+                        format!("parameters.{i}.with.{j}.path"),
+                        format!("`{}` is not a field path", t.path),
+                    ));
+                }
+                if t.values.len() != p.values.len() {
+                    return Err((
+                        format!("parameters.{i}.with.{j}.values"),
+                        format!(
+                            "{} values given; one for each of the parameter's {} values is needed",
+                            t.values.len(),
+                            p.values.len()
+                        ),
+                    ));
+                }
+                if let Some(v) = t.values.iter().find(|v| !v.is_finite()) {
+                    return Err((
+                        format!("parameters.{i}.with.{j}.values"),
+                        format!("{v} is not finite"),
+                    ));
+                }
+            }
         }
         if self.seeds.is_empty() {
             return Err(("seeds".into(), "at least one seed is needed".into()));
@@ -162,25 +199,34 @@ impl Sweep {
     /// Every run, in the sweep's order.
     pub fn expand(&self) -> Vec<RunSpec> {
         let p0 = &self.parameters[0];
-        let combos: Vec<Vec<f64>> = match self.parameters.get(1) {
-            None => p0.values.iter().map(|&v| vec![v]).collect(),
-            Some(p1) => p0
-                .values
-                .iter()
-                .flat_map(|&a| p1.values.iter().map(move |&b| vec![a, b]))
+        // Value indices of each run, the first parameter outermost.
+        let combos: Vec<Vec<usize>> = match self.parameters.get(1) {
+            None => (0..p0.values.len()).map(|a| vec![a]).collect(),
+            Some(p1) => (0..p0.values.len())
+                .flat_map(|a| (0..p1.values.len()).map(move |b| vec![a, b]))
                 .collect(),
         };
         let short = self.short_names();
         let mut runs = Vec::new();
-        for values in combos {
+        for at in combos {
+            let values: Vec<f64> = self
+                .parameters
+                .iter()
+                .zip(&at)
+                .map(|(p, &k)| p.values[k])
+                .collect();
             for &seed in &self.seeds {
                 let mut sets = self.set.clone();
                 let mut key = String::new();
-                for ((p, v), name) in self.parameters.iter().zip(&values).zip(&short) {
+                for ((p, &k), name) in self.parameters.iter().zip(&at).zip(&short) {
+                    let v = p.values[k];
                     for path in std::iter::once(&p.path).chain(&p.also) {
-                        sets.push(format!("{path}={}", toml_number(*v)));
+                        sets.push(format!("{path}={}", toml_number(v)));
                     }
-                    key += &format!("{name}={}_", toml_number(*v));
+                    for t in &p.with {
+                        sets.push(format!("{}={}", t.path, toml_number(t.values[k])));
+                    }
+                    key += &format!("{name}={}_", toml_number(v));
                 }
                 sets.push(format!("simulation.seed={seed}"));
                 key += &format!("seed={seed}");

@@ -68,6 +68,7 @@ fn param(path: &str, values: &[f64]) -> Parameter {
         path: path.into(),
         also: vec![],
         values: values.to_vec(),
+        with: vec![],
         label: None,
         display_factor: 1.0,
     }
@@ -145,6 +146,24 @@ fn expansion_orders_runs_and_names_them() {
         clash.expand()[0].key,
         "materials-particle-sliding_friction=0.2_materials-wall-sliding_friction=0.4_seed=4"
     );
+    // A tied field takes the value at the same position; the keys do not change.
+    let tied = Sweep {
+        parameters: vec![Parameter {
+            with: vec![sweep::Tied {
+                path: "fill.count".into(),
+                values: vec![100.0, 225.0],
+            }],
+            ..param("base.radius_m", &[0.02, 0.03])
+        }],
+        ..two_d()
+    };
+    let runs = tied.expand();
+    assert_eq!(runs.len(), 4);
+    assert_eq!(runs[2].key, "radius_m=0.03_seed=4");
+    assert_eq!(
+        runs[2].sets[1..],
+        ["base.radius_m=0.03", "fill.count=225", "simulation.seed=4"]
+    );
     assert_eq!(sweep::toml_number(5e-3), "0.005");
     assert_eq!(sweep::toml_number(1e9), "1000000000");
 }
@@ -166,6 +185,23 @@ fn bad_sweeps_name_the_field() {
         ..two_d()
     };
     assert_eq!(none.check().unwrap_err().0, "seeds");
+    let short = Sweep {
+        parameters: vec![Parameter {
+            with: vec![sweep::Tied {
+                path: "fill.count".into(),
+                values: vec![100.0],
+            }],
+            ..param("base.radius_m", &[0.02, 0.03])
+        }],
+        ..two_d()
+    };
+    let e = short.check().unwrap_err();
+    assert_eq!(e.0, "parameters.0.with.0.values");
+    assert!(
+        e.1.contains("1 values given") && e.1.contains("2 values"),
+        "{}",
+        e.1
+    );
     for bad in ["0/3", "4/3", "3", "a/b", "1/0"] {
         assert!(sweep::parse_shard(bad).is_err(), "{bad}");
     }
@@ -467,18 +503,30 @@ fn shipped_sweeps_make_valid_scenes() {
             let (sc, _) = repose::scene::load(&s.scene, &r.sets)
                 .unwrap_or_else(|e| panic!("{}: {}: {e}", f.display(), r.key));
             let v = toml::Value::try_from(&sc).unwrap();
+            let field = |path: &str| {
+                path.split('.')
+                    .try_fold(&v, |t, k| t.get(k))
+                    .and_then(|t| t.as_float().or(t.as_integer().map(|i| i as f64)))
+            };
             for (p, x) in s.parameters.iter().zip(&r.values) {
                 for path in std::iter::once(&p.path).chain(&p.also) {
-                    let got = path
-                        .split('.')
-                        .try_fold(&v, |t, k| t.get(k))
-                        .and_then(|t| t.as_float().or(t.as_integer().map(|i| i as f64)));
-                    assert_eq!(got, Some(*x), "{}: {} {path}", f.display(), r.key);
+                    assert_eq!(field(path), Some(*x), "{}: {} {path}", f.display(), r.key);
+                }
+                // Tied fields hold the value at the same position.
+                let k = p.values.iter().position(|y| y == x).unwrap();
+                for t in &p.with {
+                    assert_eq!(
+                        field(&t.path),
+                        Some(t.values[k]),
+                        "{}: {}",
+                        f.display(),
+                        r.key
+                    );
                 }
             }
             assert!(sc.render.stills.is_empty() && sc.render.video.is_empty());
         }
         n += 1;
     }
-    assert!(n >= 6, "{n} sweeps shipped");
+    assert!(n >= 7, "{n} sweeps shipped");
 }
