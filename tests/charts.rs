@@ -9,6 +9,9 @@ use repose::study::charts::{
     PlotRect, Series, Style, HEIGHT, PALETTE, WIDTH,
 };
 
+mod common;
+use common::files::dir_names;
+
 /// A decoded chart: RGB pixels, top row first.
 struct Img {
     w: u32,
@@ -68,16 +71,6 @@ fn decode(path: &Path) -> Img {
         h: info.height,
         rgba: buf,
     }
-}
-
-/// The names in `dir`, sorted (hidden temporaries included).
-fn dir_names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 /// Pixel position of data (`x`, `y`) in plot rect `r` with axis ranges `xr`, `yr`.

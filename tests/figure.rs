@@ -7,6 +7,9 @@ use repose::render::canvas::{self, ImageDiff, Rgba};
 use repose::render::colormap::{self, ColourMap};
 use repose::render::labels;
 
+mod common;
+use common::files::dir_names;
+
 const WHITE: [u8; 4] = [255, 255, 255, 255];
 
 /// A deterministic pattern with every channel (alpha included) varying.
@@ -28,15 +31,6 @@ fn pattern(w: u32, h: u32, seed: u32) -> Rgba {
         }
     }
     img
-}
-
-fn dir_names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 /// Encode raw 8-bit samples of `color` with the png crate directly.

@@ -2,11 +2,14 @@
 //! the study's findings, the radial base-stress profile, and a report written from a real
 //! (tiny) sweep.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use repose::physics::{Contact, Load, Particle};
 use repose::study::fit::{self, Eq13, STUDY};
 use repose::study::report::{self, Expect, Point};
+
+mod common;
+use common::files::temp_dir;
 
 /// A deterministic pseudo-random sequence in [-1, 1] (no rand dependency needed here).
 fn jitter(i: usize) -> f64 {
@@ -204,13 +207,6 @@ fn base_stress_profile_sums_forces_over_annuli() {
     assert!((prof[1].1 - 4e-3 / a1).abs() < 1e-9, "{:?}", prof[1]);
     assert_eq!(prof[2].1, 0.0);
     assert!((prof[1].0 - 0.006).abs() < 1e-12);
-}
-
-fn temp_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("repose-study-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// A real sweep of the tiny heap over sliding friction, then the report on it: the table

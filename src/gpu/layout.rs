@@ -7,6 +7,31 @@
 use bytemuck::{Pod, Zeroable};
 
 /// Flags in `Params::flags`.
+/// The 32-bit fixed-point position encoding shared by the solver and the render upload:
+/// units of `unit_m` = L / 2^30 around `origin`, L the power of two of at least four times
+/// the half extent (1 mm at the least), so the box and whatever leaves it stay in range.
+#[derive(Clone, Copy, Debug)]
+pub struct FixedPoint {
+    pub origin: glam::DVec3,
+    pub unit_m: f64,
+}
+
+impl FixedPoint {
+    pub fn new(origin: glam::DVec3, half_extent_m: f64) -> Self {
+        let l = (4.0 * half_extent_m).max(1e-3).log2().ceil().exp2();
+        FixedPoint {
+            origin,
+            unit_m: l / (1u64 << 30) as f64,
+        }
+    }
+
+    /// A position in units (w = 0).
+    pub fn to_units(&self, x: glam::DVec3) -> [i32; 4] {
+        let q = ((x - self.origin) / self.unit_m).round();
+        [q.x as i32, q.y as i32, q.z as i32, 0]
+    }
+}
+
 pub const FLAG_ROLLING: u32 = 1;
 pub const FLAG_HEAT: u32 = 2;
 pub const FLAG_CLAMP: u32 = 4;

@@ -133,12 +133,9 @@ impl GpuSolver {
         let centre = 0.5 * (lo + hi);
         let half = 0.5 * (hi - lo).max_element();
         // Room for particles that leave the grid box (they land in edge cells).
-        let l = (4.0 * half).max(1e-3).log2().ceil().exp2();
-        let unit_m = l / (1u64 << 30) as f64;
-        let to_units = |x: DVec3| -> [i32; 4] {
-            let q = ((x - centre) / unit_m).round();
-            [q.x as i32, q.y as i32, q.z as i32, 0]
-        };
+        let fixed = FixedPoint::new(centre, half);
+        let unit_m = fixed.unit_m;
+        let to_units = |x: DVec3| fixed.to_units(x);
         // Neighbour skin: a tenth of the largest diameter (as the CPU's Verlet list).
         let skin_units = (0.1 * d_max / unit_m).ceil().max(1.0) as i32;
         let cell_units = (d_max / unit_m).ceil().max(1.0) as i32 + skin_units;

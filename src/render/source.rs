@@ -5,7 +5,7 @@ use glam::DVec3;
 use wgpu::util::DeviceExt;
 
 use crate::gpu::context::GpuContext;
-use crate::gpu::layout::{Props, Slot, K_SLOTS, P_ACTIVE, P_FIXED};
+use crate::gpu::layout::{FixedPoint, Props, Slot, K_SLOTS, P_ACTIVE, P_FIXED};
 use crate::output::Checkpoint;
 use crate::scene::{SimParams, WallKind};
 
@@ -85,12 +85,10 @@ impl Uploaded {
         } else {
             (0.5 * (lo + hi), 0.5 * (hi - lo).max_element())
         };
-        // As the solver: a power of two of at least four times the half extent over 2^30.
-        let unit_m = (4.0 * half).max(1e-3).log2().ceil().exp2() / (1u64 << 30) as f64;
-        let to_units = |x: DVec3| {
-            let q = ((x - origin) / unit_m).round();
-            [q.x as i32, q.y as i32, q.z as i32, 0]
-        };
+        // The solver's encoding.
+        let fixed = FixedPoint::new(origin, half);
+        let unit_m = fixed.unit_m;
+        let to_units = |x: DVec3| fixed.to_units(x);
         let mut pos = vec![[0i32; 4]; n];
         let mut vel = vec![[0f32; 4]; n];
         let mut props = vec![Props::zeroed(); n];

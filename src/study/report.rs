@@ -415,38 +415,29 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
                     })
                     .collect();
                 let (ok, mut text) = verdict(e, &shown, &label);
-                if p.path.starts_with("base.") && p.with.is_empty() {
+                if p.path.starts_with("base.") {
                     let kept: Vec<String> = pts
                         .iter()
                         .map(|q| format!("{:.0}", mean(&q.kept)))
                         .collect();
-                    text += &format!(
-                        "; the particles kept go {} with the same fill on every base: a wide base holds a thin layer, not a heap, so this sweep compares unlike heaps (the study's size study would scale the fill with the base, which SPEC does not specify)",
-                        kept.join(", ")
-                    );
-                }
-                if p.path.starts_with("base.") && !p.with.is_empty() {
-                    let kept: Vec<String> = pts
-                        .iter()
-                        .map(|q| format!("{:.0}", mean(&q.kept)))
-                        .collect();
-                    text += &format!(
-                        "; with the fill scaled with the base ({}) the particles kept go {}",
-                        p.with
+                    let kept = kept.join(", ");
+                    text += &if p.with.is_empty() {
+                        format!("; the particles kept go {kept} with the same fill on every base: a wide base holds a thin layer, not a heap, so this sweep compares unlike heaps (the study's size study would scale the fill with the base, which SPEC does not specify)")
+                    } else {
+                        let tied: Vec<String> = p
+                            .with
                             .iter()
-                            .map(|t| format!(
-                                "{} {}",
-                                t.path,
-                                t.values
-                                    .iter()
-                                    .map(|v| sweep::toml_number(*v))
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            ))
-                            .collect::<Vec<_>>()
-                            .join("; "),
-                        kept.join(", ")
-                    );
+                            .map(|t| {
+                                let v: Vec<String> =
+                                    t.values.iter().map(|v| sweep::toml_number(*v)).collect();
+                                format!("{} {}", t.path, v.join(", "))
+                            })
+                            .collect();
+                        format!(
+                            "; with the fill scaled with the base ({}) the particles kept go {kept}",
+                            tied.join("; ")
+                        )
+                    };
                 }
                 if pts.iter().all(|q| q.angles.len() == 1) {
                     text += "; with one seed per value the noise is the spread over azimuths (at least 1 deg), below the seed-to-seed spread of the default heap (1.2 deg)";

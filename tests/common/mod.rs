@@ -1,6 +1,8 @@
 //! Helpers and independent references shared by the physics tests of both backends.
 #![allow(dead_code)]
 
+pub mod files;
+
 use repose::physics::Solver;
 use repose::scene::{self, beta_of};
 
