@@ -489,3 +489,46 @@ fn heat_stages_trace_stages_and_the_heat_report() {
         assert!(rep.join(png).exists(), "{png}");
     }
 }
+
+/// The Table 2 validation takes each seed's runs at Table 2's rolling friction for the
+/// finding, and lists runs of the same seed at another mu_r beside them.
+#[test]
+fn table2_validation_separates_other_rolling_friction() {
+    let dir = temp_dir("table2");
+    let seed = |sub: &str, name: &str, mu_r: f64, angle: f64| {
+        let d = dir.join("seeds").join(sub);
+        std::fs::create_dir_all(&d).unwrap();
+        let r = serde_json::json!({
+            "scene_name": name, "angle_deg": angle, "angle_spread_deg": 0.5,
+            "particles_initial": 1000, "particles_final": 300, "heat": false,
+            "scene": {"materials": {"particle": {"rolling_friction": mu_r}}}
+        });
+        std::fs::write(d.join("result.json"), r.to_string()).unwrap();
+    };
+    seed("wheat", "wheat", 3.1, 29.0);
+    seed("wheat-low", "wheat", 0.031, 20.0);
+    seed("rye", "rye", 1.5, 24.0);
+    let rep = dir.join("report");
+    let index = report::report(&[dir.join("seeds")], &rep).unwrap();
+    let md = std::fs::read_to_string(index).unwrap();
+    assert!(
+        md.contains("| wheat | 3.1 (Table 2) | 27 | 29.0 +- 0.5 | +2.0 | 300 of 1000 |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("| wheat | 0.031 | 27 | 20.0 +- 0.5 | -7.0 |"),
+        "{md}"
+    );
+    // The finding: the Table 2 runs only (largest difference 3.0, rye), within a few degrees;
+    // the other run is named with its own difference.
+    let line = md
+        .lines()
+        .find(|l| l.contains("four seeds' experimental angles"))
+        .unwrap();
+    assert!(line.contains("| yes |") && line.contains("2 of 4 seeds run at Table 2's mu_r; largest difference from the experiment 3.0 deg"), "{line}");
+    assert!(
+        line.contains("wheat at mu_r = 0.031: 20.0 deg (-7.0)"),
+        "{line}"
+    );
+    assert!(rep.join("seeds.png").exists());
+}

@@ -19,13 +19,28 @@ use crate::sweep::{self, Plan};
 const MU_S: f64 = 0.35;
 const MU_R: f64 = 0.15;
 
-/// Table 2 (SPEC section 4): seed, experimental angle (deg).
-pub const TABLE2: [(&str, f64); 4] = [
-    ("rapeseed", 26.0),
-    ("rye", 21.0),
-    ("wheat", 27.0),
-    ("faba-bean", 28.0),
+/// Table 2 (SPEC section 4): seed, experimental angle (deg), rolling friction.
+pub const TABLE2: [(&str, f64, f64); 4] = [
+    ("rapeseed", 26.0, 3.0),
+    ("rye", 21.0, 1.5),
+    ("wheat", 27.0, 3.1),
+    ("faba-bean", 28.0, 3.3),
 ];
+
+/// A run of one of Table 2's seed scenes.
+struct SeedRun {
+    dir: PathBuf,
+    name: String,
+    /// The experimental angle, deg.
+    exp: f64,
+    mu_r: f64,
+    /// At Table 2's rolling friction.
+    standard: bool,
+    angle: f64,
+    spread: f64,
+    n0: usize,
+    n1: usize,
+}
 
 /// What the study says a parameter does, for the verdict.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -586,69 +601,112 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
     }
 
     // Validation against Table 2, and the heap structure of the wheat heap.
-    let mut table2: Vec<(String, f64, f64, f64, usize, usize)> = Vec::new();
+    let mut table2: Vec<SeedRun> = Vec::new();
     for d in &runs {
         let r: Value = serde_json::from_str(&std::fs::read_to_string(d.join("result.json"))?)?;
         let name = r["scene_name"].as_str().unwrap_or("").to_string();
-        if let Some((_, exp)) = TABLE2.iter().find(|(n, _)| *n == name) {
-            table2.push((
-                name.clone(),
-                *exp,
-                num(&r, "angle_deg").unwrap_or(f64::NAN),
-                num(&r, "angle_spread_deg").unwrap_or(0.0),
-                num(&r, "particles_initial").unwrap_or(0.0) as usize,
-                num(&r, "particles_final").unwrap_or(0.0) as usize,
-            ));
+        if let Some(&(_, exp, table_mu_r)) = TABLE2.iter().find(|(n, _, _)| *n == name) {
+            let mu_r = r["scene"]["materials"]["particle"]["rolling_friction"]
+                .as_f64()
+                .unwrap_or(f64::NAN);
+            table2.push(SeedRun {
+                dir: d.clone(),
+                name: name.clone(),
+                exp,
+                mu_r,
+                standard: mu_r == table_mu_r,
+                angle: num(&r, "angle_deg").unwrap_or(f64::NAN),
+                spread: num(&r, "angle_spread_deg").unwrap_or(0.0),
+                n0: num(&r, "particles_initial").unwrap_or(0.0) as usize,
+                n1: num(&r, "particles_final").unwrap_or(0.0) as usize,
+            });
         }
     }
+    // Table 2's mu_r first, then the other runs of each seed.
+    table2.sort_by_key(|t| !t.standard);
     if !table2.is_empty() {
         writeln!(
             body,
             "## Validation against the seed experiments (Table 2)\n"
         )?;
-        writeln!(body, "| seed | experiment (deg) | repose (deg, +- over azimuths) | difference | particles (kept of) |\n|---|---|---|---|---|")?;
-        for (n, e, a, s, n0, n1) in &table2 {
+        writeln!(body, "| seed | rolling friction mu_r | experiment (deg) | repose (deg, +- over azimuths) | difference | particles (kept of) |\n|---|---|---|---|---|---|")?;
+        for t in &table2 {
             writeln!(
                 body,
-                "| {n} | {e} | {a:.1} +- {s:.1} | {:+.1} | {n1} of {n0} |",
-                a - e
+                "| {} | {}{} | {} | {:.1} +- {:.1} | {:+.1} | {} of {} |",
+                t.name,
+                sweep::toml_number(t.mu_r),
+                if t.standard { " (Table 2)" } else { "" },
+                t.exp,
+                t.angle,
+                t.spread,
+                t.angle - t.exp,
+                t.n1,
+                t.n0
             )?;
         }
-        let cats: Vec<String> = TABLE2.iter().map(|(n, _)| n.to_string()).collect();
-        let get = |n: &str| table2.iter().find(|t| t.0 == n);
-        let exp: Vec<(f64, f64)> = TABLE2.iter().map(|(_, e)| (*e, 0.0)).collect();
-        let sim: Vec<(f64, f64)> = TABLE2
-            .iter()
-            .map(|(n, _)| get(n).map_or((f64::NAN, 0.0), |t| (t.2, t.3)))
-            .collect();
+        let cats: Vec<String> = TABLE2.iter().map(|(n, _, _)| n.to_string()).collect();
+        let get = |n: &str, standard: bool| {
+            table2
+                .iter()
+                .find(|t| t.name == n && t.standard == standard)
+                .map_or((f64::NAN, 0.0), |t| (t.angle, t.spread))
+        };
+        let exp: Vec<(f64, f64)> = TABLE2.iter().map(|(_, e, _)| (*e, 0.0)).collect();
+        let sim: Vec<(f64, f64)> = TABLE2.iter().map(|(n, _, _)| get(n, true)).collect();
+        let mut bars = vec![
+            ("experiment".to_string(), exp),
+            ("repose, Table 2's mu_r".to_string(), sim),
+        ];
+        if table2.iter().any(|t| !t.standard) {
+            bars.push((
+                "repose, the other mu_r in the table".to_string(),
+                TABLE2.iter().map(|(n, _, _)| get(n, false)).collect(),
+            ));
+        }
         charts::bar_chart(
             &out.join("seeds.png"),
             "Angle of repose: experiment and simulation (Table 2)",
             "angle of repose (deg)",
             &cats,
-            &[("experiment".into(), exp), ("repose".into(), sim)],
+            &bars,
         )?;
         writeln!(body, "\n![seeds](seeds.png)\n")?;
-        let worst = table2.iter().map(|t| (t.2 - t.1).abs()).fold(0.0, f64::max);
-        let text = format!(
-            "{} of 4 seeds run; largest difference from the experiment {worst:.1} deg. Table 2's rolling friction (1.5-3.3) with SPEC 1.2's torque limit mu_r R* F_n holds the spheres from rolling altogether: the rolling-friction sweep saturates at 50-56 deg from mu_r = 1 up",
-            table2.len()
+        let standard: Vec<&SeedRun> = table2.iter().filter(|t| t.standard).collect();
+        let worst = standard
+            .iter()
+            .map(|t| (t.angle - t.exp).abs())
+            .fold(0.0, f64::max);
+        let mut text = format!(
+            "{} of 4 seeds run at Table 2's mu_r; largest difference from the experiment {worst:.1} deg. Table 2's rolling friction (1.5-3.3) with SPEC 1.2's torque limit mu_r R* F_n holds the spheres from rolling altogether: the rolling-friction sweep saturates at 50-56 deg from mu_r = 1 up",
+            standard.len()
         );
+        let others: Vec<String> = table2
+            .iter()
+            .filter(|t| !t.standard)
+            .map(|t| {
+                format!(
+                    "{} at mu_r = {}: {:.1} deg ({:+.1})",
+                    t.name,
+                    sweep::toml_number(t.mu_r),
+                    t.angle,
+                    t.angle - t.exp
+                )
+            })
+            .collect();
+        if !others.is_empty() {
+            text += &format!("; with other mu_r, {}", others.join(", "));
+        }
         findings.push(Finding {
             finding: "The study's DEM matched the four seeds' experimental angles within a few degrees (Fig. 5).".into(),
-            ok: Some(worst <= 5.0),
+            ok: Some(!standard.is_empty() && worst <= 5.0),
             ours: text,
         });
     }
-    for d in runs
-        .iter()
-        .filter(|d| d.join("checkpoint_run_off.json").exists())
-    {
-        let r: Value = serde_json::from_str(&std::fs::read_to_string(d.join("result.json"))?)?;
-        let name = r["scene_name"].as_str().unwrap_or("run").to_string();
-        if name != "wheat" {
-            continue;
-        }
+    for t in table2.iter().filter(|t| {
+        t.standard && t.name == "wheat" && t.dir.join("checkpoint_run_off.json").exists()
+    }) {
+        let (d, name) = (&t.dir, &t.name);
         let (_, params) = scene::load(&d.join("scene.toml"), &[])?;
         let cp = Checkpoint::load(&d.join("checkpoint_run_off.json"))?;
         let prof = stress_profile(&cp, &params)?;
