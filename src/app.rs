@@ -131,6 +131,13 @@ fn sweep_cmd(a: SweepArgs) -> anyhow::Result<()> {
         sum.runs_total, sum.runs_in_shard, sum.already_done, sum.ran, sum.failed
     );
     println!("results          {}", out.join("results.csv").display());
+    if !sum.held.is_empty() {
+        println!(
+            "left to others   {} runs held by another live process: {} (remove runs/<key>/running.lock if that process is gone)",
+            sum.held.len(),
+            sum.held.join(", ")
+        );
+    }
     if sum.failed > 0 {
         anyhow::bail!("{} runs failed (see runs/*/failed.txt)", sum.failed);
     }

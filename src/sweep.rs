@@ -320,10 +320,92 @@ pub struct SweepSummary {
     pub already_done: usize,
     pub ran: usize,
     pub failed: usize,
+    /// Runs left to another live process that holds their lock (`runs/<key>/running.lock`).
+    pub held: Vec<String>,
 }
 
 const RESULT: &str = "result.json";
 const FAILED: &str = "failed.txt";
+const LOCK: &str = "running.lock";
+
+/// How one run of this process went.
+enum Outcome {
+    /// Finished: its angle (None when not measured).
+    Done(Option<f64>),
+    /// Another process holds the run's lock (the holder, as `host pid N`).
+    Held(String),
+}
+
+/// This machine's name (for run locks), or `unknown`.
+fn host_name() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .or_else(|_| std::fs::read_to_string("/etc/hostname"))
+        .map(|h| h.trim().to_string())
+        .ok()
+        .filter(|h| !h.is_empty())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// A process of this machine is alive (Linux: /proc/PID; elsewhere every holder counts as
+/// alive, so a stale lock is removed by hand).
+fn alive(pid: u32) -> bool {
+    if cfg!(target_os = "linux") {
+        Path::new("/proc").join(pid.to_string()).exists()
+    } else {
+        true
+    }
+}
+
+/// A run's lock, removed when dropped: two processes (two sweeps into one folder, shards
+/// sharing it) never run the same run at once. A lock left by a killed process of this
+/// machine is taken over.
+struct RunLock(PathBuf);
+
+impl RunLock {
+    /// Ok(Ok(lock)): the run is ours; Ok(Err(holder)): a live process has it.
+    fn claim(dir: &Path) -> anyhow::Result<Result<RunLock, String>> {
+        let path = dir.join(LOCK);
+        let me = format!("{} pid {}", host_name(), std::process::id());
+        for _ in 0..2 {
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(mut f) => {
+                    use std::io::Write as _;
+                    writeln!(f, "{me}")
+                        .with_context(|| format!("cannot write {}", path.display()))?;
+                    return Ok(Ok(RunLock(path)));
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let holder = std::fs::read_to_string(&path).unwrap_or_default();
+                    let holder = holder.trim().to_string();
+                    let stale = holder
+                        .rsplit_once(" pid ")
+                        .filter(|(h, _)| *h == host_name())
+                        .and_then(|(_, p)| p.parse::<u32>().ok())
+                        .is_some_and(|p| !alive(p));
+                    if !stale {
+                        return Ok(Err(holder));
+                    }
+                    std::fs::remove_file(&path)
+                        .with_context(|| format!("cannot remove {}", path.display()))?;
+                }
+                Err(e) => {
+                    return Err(e).with_context(|| format!("cannot create {}", path.display()))
+                }
+            }
+        }
+        Ok(Err(format!("{} (lock taken over twice)", path.display())))
+    }
+}
+
+impl Drop for RunLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
 
 /// Run (or resume) a sweep into `opts.out_dir`.
 pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary> {
@@ -371,6 +453,7 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
     }
     let next = AtomicUsize::new(0);
     let failed = AtomicUsize::new(0);
+    let held: Mutex<Vec<String>> = Mutex::new(Vec::new());
     let first_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
     let jobs = opts.jobs.clamp(1, todo.len().max(1));
     std::thread::scope(|scope| {
@@ -393,11 +476,15 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
                     let i = next.fetch_add(1, Ordering::SeqCst);
                     let Some(r) = todo.get(i) else { return };
                     match pool.install(|| one_run(s, r, out, opts.backend)) {
-                        Ok(Ok(angle)) => pb.set_message(format!(
+                        Ok(Ok(Outcome::Done(angle))) => pb.set_message(format!(
                             "{}: {}",
                             r.key,
                             angle.map_or("no angle".into(), |a| format!("{a:.2} deg"))
                         )),
+                        Ok(Ok(Outcome::Held(by))) => {
+                            pb.println(format!("run {} is being run by {by}: left to it", r.key));
+                            held.lock().unwrap().push(format!("{} ({by})", r.key));
+                        }
                         Ok(Err(e)) => {
                             failed.fetch_add(1, Ordering::SeqCst);
                             pb.println(format!("run {} failed: {e:#}", r.key));
@@ -424,6 +511,7 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
         already_done: already,
         ran: todo.len(),
         failed: failed.into_inner(),
+        held: held.into_inner().unwrap(),
     })
 }
 
@@ -458,16 +546,24 @@ fn check_plan(out: &Path, plan: &Plan) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// One run into `runs/<key>/`. Outer error: an output failure (stops the sweep); inner: the
-/// run failed (kept as `failed.txt`).
+/// One run into `runs/<key>/`, under its lock. Outer error: an output failure (stops the
+/// sweep); inner: the run failed (kept as `failed.txt`).
 fn one_run(
     s: &Sweep,
     r: &RunSpec,
     out: &Path,
     backend: Backend,
-) -> anyhow::Result<anyhow::Result<Option<f64>>> {
+) -> anyhow::Result<anyhow::Result<Outcome>> {
     let dir = out.join("runs").join(&r.key);
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    let _lock = match RunLock::claim(&dir)? {
+        Ok(l) => l,
+        Err(holder) => return Ok(Ok(Outcome::Held(holder))),
+    };
+    // Finished by another process between the plan and the lock.
+    if dir.join(RESULT).exists() {
+        return Ok(Ok(Outcome::Done(None)));
+    }
     let _ = std::fs::remove_file(dir.join(FAILED));
     output::write_json(&dir.join("run.json"), r)?;
     let res = scene::load(&s.scene, &r.sets)
@@ -485,7 +581,7 @@ fn one_run(
             )
         });
     match res {
-        Ok(res) => Ok(Ok(res.angle_deg)),
+        Ok(res) => Ok(Ok(Outcome::Done(res.angle_deg))),
         Err(e) => {
             output::write_atomic(&dir.join(FAILED), format!("{e:#}\n").as_bytes())?;
             Ok(Err(e))

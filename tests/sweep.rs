@@ -509,3 +509,48 @@ fn shipped_sweeps_make_valid_scenes() {
     }
     assert!(n >= 7, "{n} sweeps shipped");
 }
+
+/// Two processes never run one run: a run whose lock a live process of this machine holds is
+/// left to it and named in the summary; a lock left by a dead process is taken over.
+#[test]
+fn a_run_locked_by_a_live_process_is_left_to_it() {
+    let dir = temp_dir("lock");
+    let f = sweep_file(&dir, &[0.3, 0.5], &[1], 0.002);
+    let out = dir.join("out");
+    let host = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .unwrap()
+        .trim()
+        .to_string();
+    let live = out.join("runs/sliding_friction=0.3_seed=1");
+    let dead = out.join("runs/sliding_friction=0.5_seed=1");
+    for (d, pid) in [(&live, std::process::id()), (&dead, u32::MAX)] {
+        std::fs::create_dir_all(d).unwrap();
+        std::fs::write(d.join("running.lock"), format!("{host} pid {pid}\n")).unwrap();
+    }
+    let o = repose(&[
+        "sweep",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("1 runs held by another live process: sliding_friction=0.3_seed=1"),
+        "{stdout}"
+    );
+    assert!(!live.join("result.json").exists(), "the held run was run");
+    assert!(
+        live.join("running.lock").exists(),
+        "the live holder's lock was touched"
+    );
+    assert!(
+        dead.join("result.json").exists(),
+        "the stale lock was not taken over"
+    );
+    assert!(
+        !dead.join("running.lock").exists(),
+        "the lock outlived its run"
+    );
+}
