@@ -532,3 +532,14 @@ fn table2_validation_separates_other_rolling_friction() {
     );
     assert!(rep.join("seeds.png").exists());
 }
+
+/// Values in the verdicts are shown to 12 significant digits: 3e8 Pa in GPa is 0.3.
+#[test]
+fn verdict_values_are_shown_without_float_noise() {
+    let (_, text) = report::verdict(
+        Expect::None,
+        &[pt(3e8 * 1e-9, &[40.0, 41.0]), pt(1.0, &[40.5, 40.0])],
+        "E (GPa)",
+    );
+    assert!(text.contains("E (GPa) 0.3-1 "), "{text}");
+}

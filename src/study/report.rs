@@ -137,7 +137,7 @@ pub fn verdict(expect: Expect, points: &[Point], x_label: &str) -> (bool, String
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &m| {
             (a.min(m), b.max(m))
         });
-    let (x0, x1) = (points[0].x, points[points.len() - 1].x);
+    let (x0, x1) = (shown(points[0].x), shown(points[points.len() - 1].x));
     match expect {
         Expect::None => {
             let ok = hi - lo <= 2.0 * n;
@@ -179,8 +179,8 @@ pub fn verdict(expect: Expect, points: &[Point], x_label: &str) -> (bool, String
                 format!(
                     "from {first:.1} deg at {x0} to {last:.1} deg at {x1}: {how}{sig}{n:.1} deg); the largest step is {:+.1} deg, from {} to {}",
                     ms[k] - ms[k - 1],
-                    points[k - 1].x,
-                    points[k].x
+                    shown(points[k - 1].x),
+                    shown(points[k].x)
                 ),
             )
         }
@@ -196,7 +196,7 @@ pub fn verdict(expect: Expect, points: &[Point], x_label: &str) -> (bool, String
                 format!(
                     "from {first:.1} deg at {x0} to {last:.1} deg at {x1} (x{ratio:.2}; {:.1} deg at Table 1's {}); the study: about {target} deg at {x1}. {}",
                     ms[i_ref],
-                    points[i_ref].x,
+                    shown(points[i_ref].x),
                     if ok { "The rise is reproduced" } else { "No significant rise" }
                 ),
             )
@@ -218,7 +218,7 @@ pub fn verdict(expect: Expect, points: &[Point], x_label: &str) -> (bool, String
                 ok,
                 format!(
                     "rises by {rise:.1} deg from {x0} to {} and by at most {after:.1} deg beyond (noise {n:.1} deg): {}",
-                    points[k].x,
+                    shown(points[k].x),
                     if ok { "rises, then levels off, as the study" } else { "not the study's shape" }
                 ),
             )
@@ -235,6 +235,12 @@ fn eq13_along(path: &str, x: f64) -> f64 {
     } else {
         STUDY.eval(MU_S, MU_R)
     }
+}
+
+/// A value in a chart's unit, to 12 significant digits (3e8 Pa x 1e-9 is 0.3 GPa, not
+/// 0.30000000000000004).
+fn shown(v: f64) -> String {
+    sweep::toml_number(format!("{v:.11e}").parse().unwrap_or(v))
 }
 
 fn num(v: &Value, k: &str) -> Option<f64> {
@@ -344,7 +350,7 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
             writeln!(
                 body,
                 "| {} | {} | {:.2} +- {:.2} | {:.1} | {:.0} | {:.1} |",
-                sweep::toml_number(q.x * f),
+                shown(q.x * f),
                 q.angles.len(),
                 q.mean(),
                 q.sd(),
