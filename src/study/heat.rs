@@ -108,7 +108,8 @@ pub fn analyse(dir: &Path) -> anyhow::Result<HeatAnalysis> {
         );
     }
     let stages = r["stages"].as_array().cloned().unwrap_or_default();
-    // The last stage that conducted heat (runs before `heat` in stage summaries: the last).
+    // The last stage that conducted heat (a result.json without per-stage `heat`: the last
+    // stage that takes time).
     let stage = stages
         .iter()
         .rev()
