@@ -5,8 +5,11 @@
 # here when no Vulkan driver is found and apt is available (as root); otherwise this stops
 # and names what to install.
 
+# True when either ICD folder holds a driver manifest (`ls a b` fails when one folder is
+# missing, so each is tested on its own).
 have_icd() {
-  ls /usr/share/vulkan/icd.d/*.json /etc/vulkan/icd.d/*.json >/dev/null 2>&1
+  compgen -G '/usr/share/vulkan/icd.d/*.json' >/dev/null ||
+    compgen -G '/etc/vulkan/icd.d/*.json' >/dev/null
 }
 
 if ! have_icd; then
