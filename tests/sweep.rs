@@ -12,6 +12,19 @@ use serde_json::Value;
 mod common;
 use common::files::{repose, show, temp_dir};
 
+/// `repose sweep FILE --out OUT --quiet EXTRA...`.
+fn sweep(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    repose(&args)
+}
+
 fn tiny_heap() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tiny-heap.toml")
 }
@@ -188,13 +201,7 @@ fn bad_sweeps_name_the_field() {
     // A value the scene rejects stops the sweep before any run, naming the run and field.
     let dir = temp_dir("bad");
     let f = sweep_file(&dir, &[0.3, -1.0], &[1], 0.001);
-    let o = repose(&[
-        "sweep",
-        f.to_str().unwrap(),
-        "--out",
-        dir.join("out").to_str().unwrap(),
-        "--quiet",
-    ]);
+    let o = sweep(&f, &dir.join("out"), &[]);
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(
@@ -236,15 +243,7 @@ fn sharded_runs_merge_to_the_whole_sweep() {
         dir.join("merged"),
     );
     for (shard, out) in [("1/2", &a), ("2/2", &b)] {
-        let o = repose(&[
-            "sweep",
-            f.to_str().unwrap(),
-            "--shard",
-            shard,
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
+        let o = sweep(&f, &out, &["--shard", shard]);
         assert!(o.status.success(), "{}", show(&o));
         let stdout = String::from_utf8_lossy(&o.stdout);
         assert!(
@@ -284,15 +283,7 @@ fn sharded_runs_merge_to_the_whole_sweep() {
     assert!(lines[0].contains("angle_deg"));
     // The same sweep unsharded gives the same angles (a run's bits do not depend on where
     // or beside what it ran).
-    let o = repose(&[
-        "sweep",
-        f.to_str().unwrap(),
-        "--out",
-        whole.to_str().unwrap(),
-        "--quiet",
-        "--jobs",
-        "2",
-    ]);
+    let o = sweep(&f, &whole, &["--jobs", "2"]);
     assert!(o.status.success(), "{}", show(&o));
     let rw = results(&whole);
     for (x, y) in rm.iter().zip(&rw) {
@@ -343,13 +334,7 @@ fn sharded_runs_merge_to_the_whole_sweep() {
         .replace("duration_s=0.002", "duration_s=0.003");
     let g = dir.join("other.toml");
     std::fs::write(&g, text).unwrap();
-    let o = repose(&[
-        "sweep",
-        g.to_str().unwrap(),
-        "--out",
-        whole.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let o = sweep(&g, &whole, &[]);
     assert!(!o.status.success());
     assert!(
         String::from_utf8_lossy(&o.stderr).contains("another sweep"),
@@ -357,13 +342,7 @@ fn sharded_runs_merge_to_the_whole_sweep() {
         show(&o)
     );
     let wider = sweep_file(&dir, &[0.3, 0.6, 0.9], &[1, 2], 0.002);
-    let o = repose(&[
-        "sweep",
-        wider.to_str().unwrap(),
-        "--out",
-        whole.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let o = sweep(&wider, &whole, &[]);
     assert!(o.status.success(), "{}", show(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -419,13 +398,7 @@ fn a_killed_sweep_resumes_without_redoing_runs() {
         "{} done at the kill",
         done_before.len()
     );
-    let o = repose(&[
-        "sweep",
-        f.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let o = sweep(&f, &out, &[]);
     assert!(o.status.success(), "{}", show(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
     let want = format!(
@@ -527,13 +500,7 @@ fn a_run_locked_by_a_live_process_is_left_to_it() {
         std::fs::create_dir_all(d).unwrap();
         std::fs::write(d.join("running.lock"), format!("{host} pid {pid}\n")).unwrap();
     }
-    let o = repose(&[
-        "sweep",
-        f.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ]);
+    let o = sweep(&f, &out, &[]);
     assert!(o.status.success(), "{}", show(&o));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
