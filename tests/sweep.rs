@@ -243,7 +243,7 @@ fn sharded_runs_merge_to_the_whole_sweep() {
         dir.join("merged"),
     );
     for (shard, out) in [("1/2", &a), ("2/2", &b)] {
-        let o = sweep(&f, &out, &["--shard", shard]);
+        let o = sweep(&f, out, &["--shard", shard]);
         assert!(o.status.success(), "{}", show(&o));
         let stdout = String::from_utf8_lossy(&o.stdout);
         assert!(
