@@ -134,7 +134,15 @@ fn verdicts_follow_the_numbers() {
         pt(7.0, &[40.0]),
         pt(10.0, &[40.5]),
     ];
-    assert!(report::verdict(Expect::Plateau(7.0), &plateau, "mu_r").0);
+    let (ok, text) = report::verdict(Expect::Plateau(7.0), &plateau, "mu_r");
+    assert!(
+        ok && text.contains("rises by 20.0 deg from 0 to 7 and by at most 0.5 deg beyond"),
+        "{text}"
+    );
+    // A fall past 7 is no further rise, said as such.
+    let falls = [pt(0.0, &[20.0]), pt(7.0, &[40.0]), pt(10.0, &[39.0])];
+    let (ok, text) = report::verdict(Expect::Plateau(7.0), &falls, "mu_r");
+    assert!(ok && text.contains("and not at all beyond"), "{text}");
     let steady = [
         pt(0.0, &[20.0]),
         pt(3.0, &[30.0]),

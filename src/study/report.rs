@@ -217,9 +217,18 @@ pub fn verdict(expect: Expect, points: &[Point], x_label: &str) -> (bool, String
             (
                 ok,
                 format!(
-                    "rises by {rise:.1} deg from {x0} to {} and by at most {after:.1} deg beyond (noise {n:.1} deg): {}",
+                    "rises by {rise:.1} deg from {x0} to {} and {} beyond (noise {n:.1} deg): {}",
                     shown(points[k].x),
-                    if ok { "rises, then levels off, as the study" } else { "not the study's shape" }
+                    if after < 0.05 {
+                        "not at all".to_string()
+                    } else {
+                        format!("by at most {after:.1} deg")
+                    },
+                    if ok {
+                        "rises, then levels off, as the study"
+                    } else {
+                        "not the study's shape"
+                    }
                 ),
             )
         }
