@@ -5,8 +5,8 @@ use std::path::Path;
 
 use repose::render::colormap::{to_u8, ColourMap};
 use repose::study::charts::{
-    bar_chart, contour_layout, contour_pair, map_range, xy_chart, xy_plot_rect, xy_ranges,
-    PlotRect, Series, Style, HEIGHT, PALETTE, WIDTH,
+    bar_chart, contour_layout, contour_pair, legend_corner, map_range, xy_chart, xy_plot_rect,
+    xy_ranges, Corner, PlotRect, Series, Style, HEIGHT, PALETTE, WIDTH,
 };
 
 mod common;
@@ -431,4 +431,41 @@ fn writing_into_a_missing_folder_errors_naming_the_path() {
     }
     assert!(!missing.exists());
     assert!(dir_names(dir.path()).is_empty(), "nothing written");
+}
+
+/// The legend goes to the first corner (upper left, then clockwise) with the fewest points:
+/// a point in the upper left (the 40 mm heap of base-diameter-scaled once hid under the
+/// legend) moves it, and with only the lower right clear it goes there.
+#[test]
+fn legend_takes_the_emptiest_corner() {
+    // Values 0..100 on both axes onto a 100 x 100 pixel plot, y upwards.
+    let to_px = |x: f64, y: f64| (x as i32, (100.0 - y) as i32);
+    let range = (0..100, 0..100);
+    let s = |points: Vec<(f64, f64, f64)>| Series {
+        label: "s".into(),
+        style: Style::ErrorBars,
+        points,
+    };
+    let clear = [s(vec![(50.0, 50.0, 0.0)])];
+    assert_eq!(
+        legend_corner(&clear, to_px, range.clone()),
+        Corner::UpperLeft
+    );
+    let upper_left = [s(vec![(10.0, 90.0, 1.0), (50.0, 50.0, 0.0)])];
+    assert_eq!(
+        legend_corner(&upper_left, to_px, range.clone()),
+        Corner::UpperRight
+    );
+    let all_but_lower_right = [s(vec![
+        (10.0, 90.0, 0.0),
+        (90.0, 90.0, 0.0),
+        (10.0, 10.0, 0.0),
+    ])];
+    assert_eq!(
+        legend_corner(&all_but_lower_right, to_px, range.clone()),
+        Corner::LowerRight
+    );
+    // An error bar reaching into a corner counts there too.
+    let bar = [s(vec![(10.0, 50.0, 45.0), (90.0, 90.0, 0.0)])];
+    assert_eq!(legend_corner(&bar, to_px, range), Corner::LowerRight);
 }

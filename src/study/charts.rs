@@ -354,9 +354,76 @@ where
         };
     }
     if any_label {
-        legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+        let area = chart.plotting_area();
+        let corner = legend_corner(
+            t.series,
+            |x, y| area.map_coordinate(&(x, y)),
+            area.get_pixel_range(),
+        );
+        legend(&mut chart, corner.position())?;
     }
     Ok(())
+}
+
+/// A corner of the plot for the legend.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Corner {
+    UpperLeft,
+    UpperRight,
+    LowerRight,
+    LowerLeft,
+}
+
+impl Corner {
+    fn position(self) -> SeriesLabelPosition {
+        match self {
+            Corner::UpperLeft => SeriesLabelPosition::UpperLeft,
+            Corner::UpperRight => SeriesLabelPosition::UpperRight,
+            Corner::LowerRight => SeriesLabelPosition::LowerRight,
+            Corner::LowerLeft => SeriesLabelPosition::LowerLeft,
+        }
+    }
+}
+
+/// The legend's corner: of the four (upper left first, then clockwise), the first whose box
+/// (the outer 45% of the plot's width by the outer 35% of its height, larger than the legend)
+/// holds the fewest data points and error-bar ends, so the legend hides no data where it can
+/// help it. `to_px` maps a value to pixels; `range` is the plot's pixel range (x, y).
+pub fn legend_corner(
+    series: &[Series],
+    to_px: impl Fn(f64, f64) -> (i32, i32),
+    range: (std::ops::Range<i32>, std::ops::Range<i32>),
+) -> Corner {
+    let (xr, yr) = range;
+    let w = f64::from((xr.end - xr.start).max(1));
+    let h = f64::from((yr.end - yr.start).max(1));
+    let mut count = [0usize; 4];
+    for &(x, y, e) in series.iter().flat_map(|s| &s.points) {
+        if !(x.is_finite() && y.is_finite()) {
+            continue;
+        }
+        let e = half_error(e);
+        let ends = [y - e, y, y + e];
+        for &v in if e > 0.0 { &ends[..] } else { &ends[1..2] } {
+            let (px, py) = to_px(x, v);
+            let fx = f64::from(px - xr.start) / w;
+            let fy = f64::from(py - yr.start) / h;
+            let (left, right) = (fx < 0.45, fx > 0.55);
+            let (top, bottom) = (fy < 0.35, fy > 0.65);
+            count[0] += usize::from(top && left);
+            count[1] += usize::from(top && right);
+            count[2] += usize::from(bottom && right);
+            count[3] += usize::from(bottom && left);
+        }
+    }
+    let corners = [
+        Corner::UpperLeft,
+        Corner::UpperRight,
+        Corner::LowerRight,
+        Corner::LowerLeft,
+    ];
+    let best = (0..4).min_by_key(|&i| count[i]).unwrap_or(0);
+    corners[best]
 }
 
 /// Two filled-contour panels side by side (e.g. our fitted surface and the study's), same colour scale (viridis) and levels, each with its title; contour bands are the function evaluated on a fine grid (e.g. 160 x 160 cells) and coloured by the band its value falls in (levels sorted ascending; values below the first / above the last get the end colours), with the band edges drawn as thin dark lines where neighbouring cells fall in different bands; `points` are marked as small white-edged dots on both panels (the sampled combinations); a colour bar at the right labelled with the levels and `z_label`.
