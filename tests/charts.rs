@@ -157,10 +157,16 @@ fn xy_chart_draws_series_where_the_data_lie() {
         let (px, py) = p(x, 6.0);
         assert!(img.near(px, py, 1, ORANGE, 40), "orange dot at x = {x}");
     }
-    // The legend, top-left inside the plot (where no data lie), shows the red trend swatch.
+    // The legend, in the lower right (the one corner its box leaves the data clear: the
+    // unlabelled dashed line runs along the top, the trend and the bars through the lower
+    // left), shows the red trend swatch; the upper left, where it used to go, has none.
     assert!(
-        img.count((r.x0, r.x0 + 220), (r.y0, r.y0 + 110), RED, 40) > 10,
+        img.count((r.x1 - 220, r.x1), (r.y1 - 110, r.y1), RED, 40) > 10,
         "legend"
+    );
+    assert!(
+        img.count((r.x0, r.x0 + 150), (r.y0, r.y0 + 90), RED, 40) == 0,
+        "no legend in the upper left"
     );
     // A title in the strip above the plot: dark glyph pixels.
     assert!(
@@ -433,14 +439,14 @@ fn writing_into_a_missing_folder_errors_naming_the_path() {
     assert!(dir_names(dir.path()).is_empty(), "nothing written");
 }
 
-/// The legend goes to the first corner (upper left, then clockwise) with the fewest points:
-/// a point in the upper left (the 40 mm heap of base-diameter-scaled once hid under the
+/// The legend goes to the first corner (upper left, then clockwise) whose legend box covers
+/// the fewest data: a point in the upper left (the 40 mm heap of base-diameter-scaled once hid under the
 /// legend) moves it, and with only the lower right clear it goes there.
 #[test]
 fn legend_takes_the_emptiest_corner() {
-    // Values 0..100 on both axes onto a 100 x 100 pixel plot, y upwards.
-    let to_px = |x: f64, y: f64| (x as i32, (100.0 - y) as i32);
-    let range = (0..100, 0..100);
+    // Values 0..100 on both axes onto a 1000 x 1000 pixel plot, y upwards.
+    let to_px = |x: f64, y: f64| ((10.0 * x) as i32, (10.0 * (100.0 - y)) as i32);
+    let range = (0..1000, 0..1000);
     let s = |points: Vec<(f64, f64, f64)>| Series {
         label: "s".into(),
         style: Style::ErrorBars,
@@ -451,21 +457,33 @@ fn legend_takes_the_emptiest_corner() {
         legend_corner(&clear, to_px, range.clone()),
         Corner::UpperLeft
     );
-    let upper_left = [s(vec![(10.0, 90.0, 1.0), (50.0, 50.0, 0.0)])];
+    let upper_left = [s(vec![(5.0, 95.0, 1.0), (50.0, 50.0, 0.0)])];
     assert_eq!(
         legend_corner(&upper_left, to_px, range.clone()),
         Corner::UpperRight
     );
     let all_but_lower_right = [s(vec![
-        (10.0, 90.0, 0.0),
-        (90.0, 90.0, 0.0),
-        (10.0, 10.0, 0.0),
+        (3.0, 97.0, 0.0),
+        (95.0, 97.0, 0.0),
+        (3.0, 3.0, 0.0),
     ])];
     assert_eq!(
         legend_corner(&all_but_lower_right, to_px, range.clone()),
         Corner::LowerRight
     );
-    // An error bar reaching into a corner counts there too.
-    let bar = [s(vec![(10.0, 50.0, 45.0), (90.0, 90.0, 0.0)])];
-    assert_eq!(legend_corner(&bar, to_px, range), Corner::LowerRight);
+    // An error bar's ends count, and so does a line crossing a corner's box.
+    let bar = [s(vec![(5.0, 50.0, 45.0), (95.0, 95.0, 0.0)])];
+    assert_eq!(
+        legend_corner(&bar, to_px, range.clone()),
+        Corner::LowerRight
+    );
+    let line = Series {
+        label: String::new(),
+        style: Style::Line,
+        points: vec![(0.0, 97.0, 0.0), (100.0, 97.0, 0.0)],
+    };
+    assert_eq!(
+        legend_corner(&[clear[0].clone(), line], to_px, range),
+        Corner::LowerRight
+    );
 }

@@ -385,45 +385,71 @@ impl Corner {
     }
 }
 
-/// The legend's corner: of the four (upper left first, then clockwise), the first whose box
-/// (the outer 45% of the plot's width by the outer 35% of its height, larger than the legend)
-/// holds the fewest data points and error-bar ends, so the legend hides no data where it can
-/// help it. `to_px` maps a value to pixels; `range` is the plot's pixel range (x, y).
+/// The legend's corner: of the four (upper left first, then clockwise), the first where the
+/// legend's box (its size estimated from the labels: 16 px text about 9 px a character, a
+/// 30 px swatch, 25 px a row, 10 px margins) covers the fewest data: points, error-bar ends
+/// and lines sampled every 4 px, so the legend hides no data where it can help it. `to_px`
+/// maps a value to pixels; `range` is the plot's pixel range (x, y).
 pub fn legend_corner(
     series: &[Series],
     to_px: impl Fn(f64, f64) -> (i32, i32),
     range: (std::ops::Range<i32>, std::ops::Range<i32>),
 ) -> Corner {
     let (xr, yr) = range;
-    let w = f64::from((xr.end - xr.start).max(1));
-    let h = f64::from((yr.end - yr.start).max(1));
+    let labelled: Vec<&Series> = series.iter().filter(|s| !s.label.is_empty()).collect();
+    let chars = labelled
+        .iter()
+        .map(|s| s.label.chars().count())
+        .max()
+        .unwrap_or(0);
+    let (w, h) = (9 * chars as i32 + 60, 25 * labelled.len() as i32 + 20);
+    let (x0, x1) = (xr.start + 10, xr.end - 10 - w);
+    let (y0, y1) = (yr.start + 10, yr.end - 10 - h);
+    let corners = [
+        (Corner::UpperLeft, x0, y0),
+        (Corner::UpperRight, x1, y0),
+        (Corner::LowerRight, x1, y1),
+        (Corner::LowerLeft, x0, y1),
+    ];
     let mut count = [0usize; 4];
-    for &(x, y, e) in series.iter().flat_map(|s| &s.points) {
-        if !(x.is_finite() && y.is_finite()) {
-            continue;
+    let mut hit = |(px, py): (i32, i32)| {
+        for (c, &(_, cx, cy)) in count.iter_mut().zip(&corners) {
+            *c += usize::from((cx..cx + w).contains(&px) && (cy..cy + h).contains(&py));
         }
-        let e = half_error(e);
-        let ends = [y - e, y, y + e];
-        for &v in if e > 0.0 { &ends[..] } else { &ends[1..2] } {
-            let (px, py) = to_px(x, v);
-            let fx = f64::from(px - xr.start) / w;
-            let fy = f64::from(py - yr.start) / h;
-            let (left, right) = (fx < 0.45, fx > 0.55);
-            let (top, bottom) = (fy < 0.35, fy > 0.65);
-            count[0] += usize::from(top && left);
-            count[1] += usize::from(top && right);
-            count[2] += usize::from(bottom && right);
-            count[3] += usize::from(bottom && left);
+    };
+    for s in series {
+        let pts: Vec<(f64, f64, f64)> = s
+            .points
+            .iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .collect();
+        match s.style {
+            Style::Line | Style::DashedLine => {
+                for pair in pts.windows(2) {
+                    let (a, b) = (to_px(pair[0].0, pair[0].1), to_px(pair[1].0, pair[1].1));
+                    let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()) / 4).max(1);
+                    for i in 0..=n {
+                        let f = f64::from(i) / f64::from(n);
+                        let lerp = |p: i32, q: i32| p + (f * f64::from(q - p)).round() as i32;
+                        hit((lerp(a.0, b.0), lerp(a.1, b.1)));
+                    }
+                }
+            }
+            Style::Dots | Style::ErrorBars => {
+                for &(x, y, e) in &pts {
+                    let e = half_error(e);
+                    hit(to_px(x, y));
+                    if e > 0.0 {
+                        hit(to_px(x, y - e));
+                        hit(to_px(x, y + e));
+                    }
+                }
+            }
         }
     }
-    let corners = [
-        Corner::UpperLeft,
-        Corner::UpperRight,
-        Corner::LowerRight,
-        Corner::LowerLeft,
-    ];
     let best = (0..4).min_by_key(|&i| count[i]).unwrap_or(0);
-    corners[best]
+    corners[best].0
 }
 
 /// Two filled-contour panels side by side (e.g. our fitted surface and the study's), same colour scale (viridis) and levels, each with its title; contour bands are the function evaluated on a fine grid (e.g. 160 x 160 cells) and coloured by the band its value falls in (levels sorted ascending; values below the first / above the last get the end colours), with the band edges drawn as thin dark lines where neighbouring cells fall in different bands; `points` are marked as small white-edged dots on both panels (the sampled combinations); a colour bar at the right labelled with the levels and `z_label`.
