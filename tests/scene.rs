@@ -5,7 +5,7 @@
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
-use repose::scene::{self, load, load_str, SceneError, SimParams, Stage};
+use repose::scene::{self, load, load_str, SceneError, SimParams, Stage, ViewKind};
 
 /// A minimal valid heap: two materials, base, cylinder, a fill and the three stages. Line
 /// numbers matter to the tests below; keep the layout.
@@ -232,6 +232,16 @@ fn seed_scenes_follow_table_2() {
         assert_eq!(f.column_height_m, Some(0.07), "{seed}");
         let want = (0.6 * PI * r * r * 0.07 / (PI / 6.0 * d * d * d)).round() as usize;
         assert_eq!(p.fill.as_ref().unwrap().count, want, "{seed}");
+        // The wheat heap draws the report's heap structure (force chains, base contacts).
+        if seed == "wheat" {
+            for v in [
+                ViewKind::Shaded,
+                ViewKind::ForceChains,
+                ViewKind::BaseStress,
+            ] {
+                assert!(sc.render.stills.contains(&v), "wheat renders {v:?}");
+            }
+        }
         // The file comment quotes the count `repose check` prints.
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(
