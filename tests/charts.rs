@@ -452,38 +452,44 @@ fn legend_takes_the_emptiest_corner() {
         style: Style::ErrorBars,
         points,
     };
-    let clear = [s(vec![(50.0, 50.0, 0.0)])];
-    assert_eq!(
-        legend_corner(&clear, to_px, range.clone()),
-        Corner::UpperLeft
-    );
-    let upper_left = [s(vec![(5.0, 95.0, 1.0), (50.0, 50.0, 0.0)])];
-    assert_eq!(
-        legend_corner(&upper_left, to_px, range.clone()),
-        Corner::UpperRight
-    );
-    let all_but_lower_right = [s(vec![
-        (3.0, 97.0, 0.0),
-        (95.0, 97.0, 0.0),
-        (3.0, 3.0, 0.0),
-    ])];
-    assert_eq!(
-        legend_corner(&all_but_lower_right, to_px, range.clone()),
-        Corner::LowerRight
-    );
-    // An error bar's ends count, and so does a line crossing a corner's box.
-    let bar = [s(vec![(5.0, 50.0, 45.0), (95.0, 95.0, 0.0)])];
-    assert_eq!(
-        legend_corner(&bar, to_px, range.clone()),
-        Corner::LowerRight
-    );
     let line = Series {
         label: String::new(),
         style: Style::Line,
         points: vec![(0.0, 97.0, 0.0), (100.0, 97.0, 0.0)],
     };
-    assert_eq!(
-        legend_corner(&[clear[0].clone(), line], to_px, range),
-        Corner::LowerRight
-    );
+    let cases = [
+        (
+            "nothing in a corner",
+            vec![s(vec![(50.0, 50.0, 0.0)])],
+            Corner::UpperLeft,
+        ),
+        (
+            "a bar in the upper left",
+            vec![s(vec![(5.0, 95.0, 1.0), (50.0, 50.0, 0.0)])],
+            Corner::UpperRight,
+        ),
+        (
+            "all but the lower right",
+            vec![s(vec![
+                (3.0, 97.0, 0.0),
+                (95.0, 97.0, 0.0),
+                (3.0, 3.0, 0.0),
+            ])],
+            Corner::LowerRight,
+        ),
+        // An error bar's ends count, and so does a line crossing a corner's box.
+        (
+            "a long bar on the left",
+            vec![s(vec![(5.0, 50.0, 45.0), (95.0, 95.0, 0.0)])],
+            Corner::LowerRight,
+        ),
+        (
+            "a line along the top",
+            vec![s(vec![(50.0, 50.0, 0.0)]), line],
+            Corner::LowerRight,
+        ),
+    ];
+    for (what, series, want) in cases {
+        assert_eq!(legend_corner(&series, to_px, range.clone()), want, "{what}");
+    }
 }
