@@ -172,19 +172,25 @@ fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
     Ok((w, h))
 }
 
-fn threads(n: Option<usize>) -> anyhow::Result<()> {
+/// Run `f` on a pool of `n` threads (default: all cores), so that the solver steps on a
+/// pool thread: with one thread it steps serially, with more it keeps the pool hot.
+fn in_pool<R: Send>(n: Option<usize>, f: impl FnOnce() -> R + Send) -> anyhow::Result<R> {
+    let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(n) = n {
         anyhow::ensure!(n >= 1, "--threads must be at least 1");
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .context("cannot set the thread count")?;
+        b = b.num_threads(n);
     }
-    Ok(())
+    Ok(b.build()
+        .context("cannot start the thread pool")?
+        .install(f))
 }
 
 fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
-    threads(a.threads)?;
+    let threads = a.threads;
+    in_pool(threads, move || run_in_pool(a))?
+}
+
+fn run_in_pool(a: RunArgs) -> anyhow::Result<()> {
     let (sc, params) = scene::load(&a.scene.scene, &a.scene.sets)?;
     let out_dir = a
         .out
@@ -277,66 +283,67 @@ fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
 }
 
 fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
-    threads(a.threads)?;
     let root = scene::shipped("");
     let backends: Vec<bool> = match a.backend {
         crate::cli::Backend::Cpu => vec![false],
         crate::cli::Backend::Gpu => vec![true],
         crate::cli::Backend::Auto => vec![false, true],
     };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let mut thread_counts = if a.threads.is_empty() {
+        vec![1, cores]
+    } else {
+        a.threads.clone()
+    };
+    thread_counts.sort_unstable();
+    thread_counts.dedup();
+    anyhow::ensure!(
+        thread_counts.iter().all(|&t| t >= 1),
+        "--threads must be at least 1"
+    );
     let mut cases = Vec::new();
+    for name in &a.cases {
+        cases.push(bench::Case::named(name, &root, a.steps)?);
+    }
+    for &n in &a.sizes {
+        cases.push(bench::Case::box_of(n, &root, a.steps));
+    }
+    let mut results = Vec::new();
     for gpu in backends {
-        if a.sizes.is_empty() {
-            cases.push(bench::bench_case(
-                "paper-default (1,500, settled column)",
-                &root.join("scenes/paper-default.toml"),
-                &[],
-                Some(&root.join("scenes/bench/paper-default-settled.json")),
-                200,
-                a.steps,
-                a.repeats,
-                gpu,
-            )?);
-            cases.push(bench::bench_case(
-                "box-20k (20,000, settling)",
-                &root.join("scenes/bench/box-20k.toml"),
-                &[],
-                None,
-                50,
-                (a.steps / 10).max(20),
-                a.repeats,
-                gpu,
-            )?);
-        }
-        for &n in &a.sizes {
-            // About 2e7 particle-steps a repeat, at least 10 steps.
-            let steps = (2e7 as u64 / n.max(1) as u64).clamp(10, a.steps);
-            let sets = vec![format!("fill.count={n}")];
-            match bench::bench_case(
-                &format!("box ({n}, settling)"),
-                &root.join("scenes/bench/box-20k.toml"),
-                &sets,
-                None,
-                10,
-                steps,
-                a.repeats,
-                gpu,
-            ) {
-                Ok(c) => cases.push(c),
-                Err(e) => eprintln!(
-                    "skipped box {n} on {}: {e:#}",
-                    if gpu { "gpu" } else { "cpu" }
-                ),
+        for case in &cases {
+            // The GPU solver's host side is not threaded: one row.
+            let counts = if gpu {
+                &thread_counts[..1]
+            } else {
+                &thread_counts[..]
+            };
+            for &t in counts {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(t)
+                    .build()
+                    .context("cannot start the thread pool")?;
+                match pool.install(|| bench::bench_case(case, a.repeats, gpu)) {
+                    Ok(c) => {
+                        eprintln!("{}", bench::row(&c));
+                        results.push(c)
+                    }
+                    Err(e) => eprintln!(
+                        "skipped {} on {}: {e:#}",
+                        case.name,
+                        if gpu { "gpu" } else { "cpu" }
+                    ),
+                }
             }
         }
     }
-    print!("{}", bench::table(&cases));
+    bench::add_efficiency(&mut results);
+    print!("{}", bench::table(&results));
     if let Some(dir) = a.out.parent() {
         std::fs::create_dir_all(dir).ok();
     }
-    output::write_json(&a.out, &cases)?;
+    output::write_json(&a.out, &results)?;
     println!("written {}", a.out.display());
-    if a.sizes.is_empty() {
+    if a.render {
         // The renderer on the settled column and on the default heap's final state.
         let mut rc = bench::render_cases(
             "paper-default settled column",

@@ -1,13 +1,16 @@
-//! `repose bench`: particle-steps per second, median of repeats. A benchmark, not a test.
+//! `repose bench`: particle-steps per second, median of repeats, at each thread count with
+//! the parallel efficiency. A benchmark, not a test.
 //!
-//! Cases: the paper-default heap from its settled column (scenes/bench/paper-default-settled.json,
-//! the fill stage's checkpoint of `repose run scenes/paper-default.toml`, about 4 contacts
-//! per particle: the costliest phase of the run), and a 20,000-particle packing settling in
-//! a box from a lattice (scenes/bench/box-20k.toml). With `--sizes`, the box case at each
-//! size (the box keeps its 0.2 m x 0.2 m floor and fills upwards). The GPU is timed through
-//! whole batches (`advance`), including the scalar readback that ends each one.
+//! Cases: `column`, the paper-default heap from its settled column
+//! (scenes/bench/paper-default-settled.json, the fill stage's checkpoint of `repose run
+//! scenes/paper-default.toml`, about 4 contacts per particle: the costliest phase of the
+//! run); `box-20k` and `box-200k`, packings settling in a box from a lattice
+//! (scenes/bench/box-20k.toml; other sizes with `--sizes`: the box keeps its 0.2 m x 0.2 m
+//! floor and fills upwards). Each CPU row runs on a pool of its thread count. The GPU is
+//! timed through whole batches (`advance`), including the scalar readback that ends each
+//! one.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde::Serialize;
@@ -29,22 +32,68 @@ pub struct BenchCase {
     pub particle_steps_per_s_median: f64,
     pub particle_steps_per_s_min: f64,
     pub particle_steps_per_s_max: f64,
+    /// Median rate over (threads x the same case's 1-thread median), CPU rows.
+    pub parallel_efficiency: Option<f64>,
 }
 
-/// Run one case: `warmup` untimed steps, then `steps` timed, `repeats` times from fresh.
-#[allow(clippy::too_many_arguments)]
-pub fn bench_case(
-    case: &str,
-    scene_file: &Path,
-    sets: &[String],
-    start: Option<&Path>,
+/// A benchmark case: a scene, its overrides, a start state, and how many steps.
+pub struct Case {
+    pub name: String,
+    scene: PathBuf,
+    sets: Vec<String>,
+    start: Option<PathBuf>,
     warmup: u64,
     steps: u64,
-    repeats: usize,
-    gpu: bool,
-) -> anyhow::Result<BenchCase> {
-    let (_, params) = scene::load(scene_file, sets)?;
-    let start = start.map(crate::output::Checkpoint::load).transpose()?;
+}
+
+impl Case {
+    /// `column`, `box-20k` or `box-200k`; `steps` is the column's timed steps per repeat.
+    pub fn named(name: &str, root: &Path, steps: u64) -> anyhow::Result<Case> {
+        match name {
+            "column" => Ok(Case {
+                name: "paper-default (1,500, settled column)".into(),
+                scene: root.join("scenes/paper-default.toml"),
+                sets: vec![],
+                start: Some(root.join("scenes/bench/paper-default-settled.json")),
+                warmup: 200,
+                steps,
+            }),
+            "box-20k" => Ok(Case {
+                name: "box-20k (20,000, settling)".into(),
+                scene: root.join("scenes/bench/box-20k.toml"),
+                sets: vec![],
+                start: None,
+                warmup: 50,
+                steps: (steps / 10).max(20),
+            }),
+            "box-200k" => Ok(Case::box_of(200_000, root, steps)),
+            _ => anyhow::bail!("--cases {name}: expected column, box-20k or box-200k"),
+        }
+    }
+
+    /// The box case at `n` particles (the box keeps its 0.2 m x 0.2 m floor and fills
+    /// upwards), about 2e7 particle-steps a repeat, at least 10 steps.
+    pub fn box_of(n: usize, root: &Path, steps: u64) -> Case {
+        Case {
+            name: format!("box ({n}, settling)"),
+            scene: root.join("scenes/bench/box-20k.toml"),
+            sets: vec![format!("fill.count={n}")],
+            start: None,
+            warmup: 10,
+            steps: (2e7 as u64 / n.max(1) as u64).clamp(10, steps),
+        }
+    }
+}
+
+/// Run one case on the current rayon pool: `warmup` untimed steps, then `steps` timed,
+/// `repeats` times from fresh.
+pub fn bench_case(case: &Case, repeats: usize, gpu: bool) -> anyhow::Result<BenchCase> {
+    let (_, params) = scene::load(&case.scene, &case.sets)?;
+    let start = case
+        .start
+        .as_deref()
+        .map(crate::output::Checkpoint::load)
+        .transpose()?;
     let mut rates = Vec::new();
     let mut n = 0;
     let mut cpp = 0.0;
@@ -60,47 +109,70 @@ pub fn bench_case(
             Box::new(s)
         };
         backend = sim.backend();
-        sim.advance(warmup)?;
+        sim.advance(case.warmup)?;
         n = sim.particle_count();
         let t = Instant::now();
-        sim.advance(steps)?;
+        sim.advance(case.steps)?;
         let el = t.elapsed().as_secs_f64();
-        rates.push(n as f64 * steps as f64 / el);
+        rates.push(n as f64 * case.steps as f64 / el);
         let c = sim.checkpoint("bench")?;
         cpp = 2.0 * c.contacts.len() as f64 / n as f64;
     }
     rates.sort_by(|a, b| a.partial_cmp(b).unwrap());
     Ok(BenchCase {
-        case: case.into(),
+        case: case.name.clone(),
         backend,
-        threads: rayon::current_num_threads(),
+        threads: if gpu { 1 } else { rayon::current_num_threads() },
         particles: n,
-        steps_per_repeat: steps,
+        steps_per_repeat: case.steps,
         repeats: rates.len(),
         contacts_per_particle: cpp,
         particle_steps_per_s_median: rates[rates.len() / 2],
         particle_steps_per_s_min: rates[0],
         particle_steps_per_s_max: *rates.last().unwrap(),
+        parallel_efficiency: None,
     })
+}
+
+/// Fill in each CPU row's parallel efficiency against its case's 1-thread row.
+pub fn add_efficiency(rows: &mut [BenchCase]) {
+    let one: Vec<(String, f64)> = rows
+        .iter()
+        .filter(|r| r.backend == "cpu" && r.threads == 1)
+        .map(|r| (r.case.clone(), r.particle_steps_per_s_median))
+        .collect();
+    for r in rows.iter_mut().filter(|r| r.backend == "cpu") {
+        if let Some((_, base)) = one.iter().find(|(c, _)| *c == r.case) {
+            r.parallel_efficiency = Some(r.particle_steps_per_s_median / (r.threads as f64 * base));
+        }
+    }
+}
+
+/// One row of the table (also printed as each case ends).
+pub fn row(c: &BenchCase) -> String {
+    format!(
+        "| {} | {} | {} | {} | {:.2} | {:.3e} | {:.3e} | {:.3e} | {} |",
+        c.case,
+        c.backend,
+        c.threads,
+        c.particles,
+        c.contacts_per_particle,
+        c.particle_steps_per_s_median,
+        c.particle_steps_per_s_min,
+        c.particle_steps_per_s_max,
+        c.parallel_efficiency
+            .map_or("".into(), |e| format!("{:.0}%", 100.0 * e))
+    )
 }
 
 /// Markdown table of cases.
 pub fn table(cases: &[BenchCase]) -> String {
     let mut s = String::from(
-        "| case | backend | threads | particles | contacts/particle | particle-steps/s (median) | min | max |\n|---|---|---|---|---|---|---|---|\n",
+        "| case | backend | threads | particles | contacts/particle | particle-steps/s (median) | min | max | parallel efficiency |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for c in cases {
-        s += &format!(
-            "| {} | {} | {} | {} | {:.2} | {:.3e} | {:.3e} | {:.3e} |\n",
-            c.case,
-            c.backend,
-            c.threads,
-            c.particles,
-            c.contacts_per_particle,
-            c.particle_steps_per_s_median,
-            c.particle_steps_per_s_min,
-            c.particle_steps_per_s_max
-        );
+        s += &row(c);
+        s += "\n";
     }
     s
 }

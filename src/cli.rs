@@ -22,7 +22,7 @@ pub enum Command {
     Check(SceneArgs),
     /// Measure the angle of repose of any binarised image (a photograph of a heap included).
     Measure(MeasureArgs),
-    /// Particle-steps per second on the paper-default heap and a 20,000-particle box.
+    /// Particle-steps per second at 1 and all threads: the settled column, 20k and 200k boxes.
     Bench(BenchArgs),
     /// Render a checkpoint written by a run: one view into one PNG.
     Render(RenderArgs),
@@ -184,18 +184,26 @@ pub struct BenchArgs {
     /// cpu, gpu, or both side by side (`auto`).
     #[arg(long, value_enum, default_value_t = Backend::Cpu)]
     pub backend: Backend,
-    /// Box packings of these sizes instead of the default cases, e.g. 2000,20000,200000.
+    /// Cases: `column` (the paper-default heap's settled column, 1,500), `box-20k`,
+    /// `box-200k` (packings settling in a box).
+    #[arg(long, value_delimiter = ',', default_value = "column,box-20k,box-200k")]
+    pub cases: Vec<String>,
+    /// Box packings of these sizes besides the cases, e.g. 2000,1000000.
     #[arg(long, value_delimiter = ',')]
     pub sizes: Vec<usize>,
     /// Repeats per case (the median is reported).
     #[arg(long, default_value_t = 5)]
     pub repeats: usize,
-    /// Timed steps per repeat (scaled down for large cases).
+    /// Timed steps per repeat of the column (scaled down for larger cases).
     #[arg(long, default_value_t = 1000)]
     pub steps: u64,
-    /// Worker threads (default: all cores).
+    /// CPU thread counts, each case run at each (default: 1 and all cores); the table gives
+    /// the parallel efficiency against the 1-thread rate.
+    #[arg(long, value_delimiter = ',')]
+    pub threads: Vec<usize>,
+    /// Also time the renderer (needs a Vulkan adapter): its table goes to render.json.
     #[arg(long)]
-    pub threads: Option<usize>,
+    pub render: bool,
     /// Where to write the JSON table.
     #[arg(long, default_value = "renders/bench/bench.json")]
     pub out: PathBuf,

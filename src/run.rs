@@ -69,6 +69,10 @@ pub struct RunResult {
     pub hertz_time_1m_s_s: f64,
     pub sim_time_s: f64,
     pub wall_s: f64,
+    /// Particles stepped, summed over the steps (removals counted as they happen).
+    pub particle_steps: f64,
+    /// `particle_steps` over the time spent stepping (the stages, not the set-up, the
+    /// pictures or the measurement), 1/s.
     pub particle_steps_per_s: f64,
     pub max_overlap_ratio: f64,
     pub kinetic_energy_j: f64,
@@ -415,6 +419,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         hertz_time_1m_s_s: s.hertz_time_s(1.0),
         sim_time_s: s.time_s(),
         wall_s,
+        particle_steps: log.particle_steps,
         particle_steps_per_s: if stepping_s > 0.0 {
             log.particle_steps / stepping_s
         } else {

@@ -1,14 +1,8 @@
 //! The CPU reference solver (rayon, f64): the executable spec of every GPU kernel.
 //!
-//! One step (`Solver::step`) is a list of labelled passes:
-//! 1. `kick_drift`: half kick with the old loads, then drift (velocity Verlet);
-//! 2. `remove`: particles fallen below the removal height leave, counted;
-//! 3. `neighbours`: Verlet list of half pairs from a cell grid, rebuilt only when some
-//!    particle moved more than half the skin (history carried by id);
-//! 4. `pairs`: each listed pair once, in parallel: Hertz-Mindlin, EPSD rolling,
-//!    conduction, its history updated (canonical orientation: lower id = a);
-//! 5. `gather`: each particle sums its pairs in a fixed order, then its walls;
-//! 6. `kick_heat`: second half kick, explicit Euler for temperature.
+//! This module holds the state and the contact laws of one pair (`pair`, `wall_pair`);
+//! `step` holds the step as its list of passes (kick-drift, removal, neighbours, pairs,
+//! gather and kick) and `advance`, which runs them with two synchronisations a step.
 //!
 //! Forces of a pair are equal and opposite to the bit, and no sum depends on the thread
 //! count: the same scene gives the same bits with any number of threads.
@@ -19,10 +13,10 @@ pub mod grid;
 pub mod heat;
 pub mod neighbours;
 pub mod rolling;
+pub mod step;
 pub mod walls;
 
 use glam::DVec3;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::scene::{SimParams, WallKind};
@@ -228,7 +222,7 @@ impl Solver {
         };
         // Loads at t = 0 for the first half kick; the springs are not advanced.
         s.update_neighbours();
-        s.compute_loads(false);
+        s.initial_loads();
         Ok(s)
     }
 
@@ -285,7 +279,7 @@ impl Solver {
         }
         match loads {
             Some(l) if l.len() == n => self.loads = l,
-            _ => self.compute_loads(false),
+            _ => self.initial_loads(),
         }
         Ok(())
     }
@@ -305,228 +299,6 @@ impl Solver {
                 }
                 _ => self.wall_active[c] = false,
             }
-        }
-    }
-
-    /// One velocity-Verlet step.
-    pub fn step(&mut self) -> Result<(), StepError> {
-        let dt = self.params.dt_s;
-        self.kick_drift(dt);
-        self.remove_fallen();
-        self.update_neighbours();
-        self.compute_loads(true);
-        self.kick_heat(dt);
-        self.time_s += dt;
-        self.steps += 1;
-        self.check()
-    }
-
-    /// Pass 1: v += dt/2 F/m, w += dt/2 T/I, x += v dt.
-    fn kick_drift(&mut self, dt: f64) {
-        self.particles
-            .par_iter_mut()
-            .zip(self.loads.par_iter())
-            .with_min_len(512)
-            .for_each(|(p, l)| {
-                if p.fixed {
-                    return;
-                }
-                p.vel += 0.5 * dt * l.force / p.mass;
-                p.omega += 0.5 * dt * l.torque / p.inertia;
-                p.pos += p.vel * dt;
-            });
-    }
-
-    /// Pass 5: second half kick; explicit Euler for temperature (heat on only).
-    fn kick_heat(&mut self, dt: f64) {
-        let heat = self.params.heat;
-        let cp = &self.cp;
-        self.particles
-            .par_iter_mut()
-            .zip(self.loads.par_iter())
-            .with_min_len(512)
-            .for_each(|(p, l)| {
-                if heat {
-                    p.temp += dt * l.heat_w / (cp[p.material as usize] * p.mass);
-                }
-                if p.fixed {
-                    return;
-                }
-                p.vel += 0.5 * dt * l.force / p.mass;
-                p.omega += 0.5 * dt * l.torque / p.inertia;
-            });
-    }
-
-    /// Pass 2: particles below the removal height leave (order kept, counted).
-    fn remove_fallen(&mut self) {
-        let Some(zmin) = self.params.removal_z_m else {
-            return;
-        };
-        if !self.particles.iter().any(|p| p.pos.z < zmin) {
-            return;
-        }
-        let keep: Vec<bool> = self.particles.iter().map(|p| p.pos.z >= zmin).collect();
-        let before = self.particles.len();
-        retain_by(&mut self.particles, &keep);
-        retain_by(&mut self.loads, &keep);
-        retain_by(&mut self.wall_contacts, &keep);
-        retain_by(&mut self.next_wall_contacts, &keep);
-        self.removed += before - self.particles.len();
-    }
-
-    /// Pass 3: rebuild the Verlet list when it is stale.
-    fn update_neighbours(&mut self) {
-        if self.nb.stale(&self.particles) {
-            self.nb.rebuild(&self.particles, self.cell.max(1e-9));
-        }
-    }
-
-    /// Passes 4 and 5. With `commit` false (t = 0) the springs are evaluated but not kept.
-    fn compute_loads(&mut self, commit: bool) {
-        let dt = self.params.dt_s;
-        let params = &self.params;
-        let parts = &self.particles;
-        let saved = (!commit).then(|| (self.nb.hist.clone(), self.nb.touching.clone()));
-        // Pass 4: every listed pair once.
-        {
-            let nb = &mut self.nb;
-            nb.hist
-                .par_iter_mut()
-                .zip(nb.touching.par_iter_mut())
-                .zip(nb.out.par_iter_mut())
-                .zip(nb.owner.par_iter().zip(nb.partner.par_iter()))
-                .with_min_len(1024)
-                .for_each(|(((h, touching), out), (&a, &b))| {
-                    let pa = &parts[a as usize];
-                    let pb = &parts[b as usize];
-                    let reach = pa.radius + pb.radius;
-                    if (pa.pos - pb.pos).length_squared() >= reach * reach {
-                        if *touching {
-                            *h = Contact::empty(pb.id);
-                            *touching = false;
-                        }
-                        return;
-                    }
-                    let prev = if *touching { Some(&*h) } else { None };
-                    let (o, hist) = pair(params, pa, pb, prev, dt);
-                    *out = o;
-                    *h = Contact {
-                        partner: pb.id,
-                        ..hist
-                    };
-                    *touching = true;
-                });
-        }
-        // Pass 5: each particle gathers its pairs (owned, then as side b), then its walls.
-        let nb = &self.nb;
-        let old_w = &self.wall_contacts;
-        let wall_active = &self.wall_active;
-        let lift_dt = self.lift_start_s.map(|t0| self.time_s + dt - t0);
-        let g = DVec3::from(params.gravity);
-        self.loads
-            .par_iter_mut()
-            .zip(self.next_wall_contacts.par_iter_mut())
-            .enumerate()
-            .with_min_len(512)
-            .for_each(|(i, (load, next_w))| {
-                let p = &parts[i];
-                let mut acc = Load {
-                    force: p.mass * g,
-                    ..Load::default()
-                };
-                for s in nb.start[i] as usize..nb.start[i + 1] as usize {
-                    if nb.touching[s] {
-                        let o = &nb.out[s];
-                        acc.force += o.force_a;
-                        acc.torque += o.torque_a;
-                        acc.heat_w += o.heat_a;
-                        acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
-                    }
-                }
-                for &s in &nb.rev_slot[nb.rev_start[i] as usize..nb.rev_start[i + 1] as usize] {
-                    let s = s as usize;
-                    if nb.touching[s] {
-                        let o = &nb.out[s];
-                        acc.force -= o.force_a;
-                        acc.torque += o.torque_b;
-                        acc.heat_w -= o.heat_a;
-                        acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
-                    }
-                }
-                next_w.clear();
-                for (w, wall) in params.walls.iter().enumerate() {
-                    if !wall_active[w] {
-                        continue;
-                    }
-                    let Some(hit) = walls::wall_contact(&wall.kind, p.pos, p.radius, lift_dt)
-                    else {
-                        continue;
-                    };
-                    let prev = old_w[i].iter().find(|c| c.partner == w as u32);
-                    let (out, hist) = wall_pair(params, p, w, &hit, prev, dt);
-                    acc.force += out.force_a;
-                    acc.torque += out.torque_a;
-                    acc.heat_w += out.heat_a;
-                    acc.max_overlap_ratio = acc.max_overlap_ratio.max(out.overlap_ratio);
-                    next_w.push(hist);
-                }
-                // A non-finite state shows as an infinite overlap ratio, so the check after
-                // the step needs no pass of its own over the particles.
-                if !(p.pos.is_finite() && acc.force.is_finite() && acc.torque.is_finite()) {
-                    acc.max_overlap_ratio = f64::INFINITY;
-                }
-                *load = acc;
-            });
-        if commit {
-            std::mem::swap(&mut self.wall_contacts, &mut self.next_wall_contacts);
-        } else if let Some((h, t)) = saved {
-            self.nb.hist = h;
-            self.nb.touching = t;
-        }
-        self.max_overlap_ratio = self
-            .loads
-            .iter()
-            .map(|l| l.max_overlap_ratio)
-            .fold(0.0, f64::max);
-    }
-
-    fn check(&self) -> Result<(), StepError> {
-        if self.max_overlap_ratio <= 0.5 {
-            return Ok(());
-        }
-        let bad_state = self
-            .particles
-            .iter()
-            .zip(&self.loads)
-            .find(|(p, l)| {
-                !(p.pos.is_finite()
-                    && p.vel.is_finite()
-                    && l.force.is_finite()
-                    && l.torque.is_finite())
-            })
-            .map(|(p, _)| p);
-        let what = if let Some(p) = bad_state {
-            Some(format!(
-                "particle {} has a non-finite position, velocity or force",
-                p.id
-            ))
-        } else if self.max_overlap_ratio > 0.5 {
-            Some(format!(
-                "an overlap reached {:.0}% of a radius",
-                100.0 * self.max_overlap_ratio
-            ))
-        } else {
-            None
-        };
-        match what {
-            None => Ok(()),
-            Some(what) => Err(StepError::blow_up(
-                &self.params,
-                self.time_s,
-                self.steps,
-                what,
-                self.hertz_time_s(1.0),
-            )),
         }
     }
 
@@ -593,7 +365,7 @@ impl Solver {
     }
 }
 
-fn retain_by<T>(v: &mut Vec<T>, keep: &[bool]) {
+pub(crate) fn retain_by<T>(v: &mut Vec<T>, keep: &[bool]) {
     let mut k = keep.iter();
     v.retain(|_| *k.next().unwrap());
 }

@@ -57,32 +57,52 @@ impl Neighbours {
             .any(|(p, r)| (p.pos - *r).length_squared() > lim2)
     }
 
-    /// Rebuild over `parts` with cells of at least `cell` (m), carrying histories by id.
-    pub fn rebuild(&mut self, parts: &[Particle], cell: f64) {
+    /// Whether the list must be rebuilt for `n` particles of which the farthest moved
+    /// sqrt(`max_disp2`) m since the build (the drift measures it).
+    pub fn stale_after(&self, n: usize, max_disp2: f64) -> bool {
+        self.ref_ids.len() != n
+            || self.start.len() != n + 1
+            || max_disp2 > (0.5 * self.skin).powi(2)
+    }
+
+    /// Particle i's position at the build (None when the list is not built for it).
+    #[inline]
+    pub fn reference(&self, i: usize) -> Option<&DVec3> {
+        self.ref_pos.get(i)
+    }
+
+    /// Rebuild over `parts` with cells of at least `cell` (m), carrying histories by id; the
+    /// search in parallel when `threads` > 1.
+    pub fn rebuild(&mut self, parts: &[Particle], cell: f64, threads: usize) {
         let n = parts.len();
         let skin = self.skin;
         self.grid.build(parts.iter().map(|p| p.pos), n, cell + skin);
         let grid = &self.grid;
-        let lists: Vec<Vec<u32>> = (0..n)
-            .into_par_iter()
-            .with_min_len(256)
-            .map(|i| {
-                let p = &parts[i];
-                let mut v = Vec::new();
-                grid.for_each_near(i, |j| {
-                    if j <= i {
-                        return;
-                    }
-                    let q = &parts[j];
-                    let reach = p.radius + q.radius + skin;
-                    if (p.pos - q.pos).length_squared() < reach * reach {
-                        v.push(j as u32);
-                    }
-                });
-                v.sort_unstable();
-                v
-            })
-            .collect();
+        let near = |i: usize| {
+            let p = &parts[i];
+            let mut v = Vec::new();
+            grid.for_each_near(i, |j| {
+                if j <= i {
+                    return;
+                }
+                let q = &parts[j];
+                let reach = p.radius + q.radius + skin;
+                if (p.pos - q.pos).length_squared() < reach * reach {
+                    v.push(j as u32);
+                }
+            });
+            v.sort_unstable();
+            v
+        };
+        let lists: Vec<Vec<u32>> = if threads > 1 {
+            (0..n)
+                .into_par_iter()
+                .with_min_len(super::step::chunk_len(n, threads))
+                .map(near)
+                .collect()
+        } else {
+            (0..n).map(near).collect()
+        };
         let total: usize = lists.iter().map(Vec::len).sum();
         let mut start = Vec::with_capacity(n + 1);
         let mut owner = Vec::with_capacity(total);

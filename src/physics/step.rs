@@ -1,0 +1,484 @@
+//! The step: velocity Verlet as a list of passes, and `advance`, which runs many steps with
+//! two synchronisations a step.
+//!
+//! One step is, in order:
+//! 1. `kick_drift`: half kick with the old loads, then drift; it notes the largest
+//!    displacement since the neighbour build and whether any particle fell below the
+//!    removal height (so neither needs a pass of its own);
+//! 2. `remove` (only when one fell): particles below the removal height leave, counted;
+//! 3. `neighbours` (only when stale or after a removal): the Verlet list rebuilt;
+//! 4. `pairs`: every listed pair once (Hertz-Mindlin, EPSD rolling, conduction, history);
+//! 5. `gather`: each particle sums its pairs in a fixed order, then its walls, then
+//!    `kick_heat`: the second half kick and explicit Euler for temperature.
+//!
+//! `advance(n)` fuses pass 1 of the next step into pass 5 of this one: per particle the
+//! same operations in the same order, so the same bits as `n` single steps, and a step
+//! synchronises only twice (after `pairs` and after `gather`). With one thread
+//! (`rayon::current_num_threads() == 1`) every pass is a plain loop and rayon is never
+//! called; with more, each pass is split into chunks sized to the scene ([`chunk_len`]) and
+//! the whole loop runs on a pool thread, so no pass hands work from an outside thread.
+//! No result depends on the thread count: every sum runs in a fixed order within one
+//! element, and the reductions across chunks are maxima and ors.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::{pair, wall_pair, walls, Contact, Load, Particle, Solver, StepError};
+use crate::scene::SimParams;
+
+/// A pass gives each thread this many chunks (some balance for uneven work) ...
+const CHUNKS_PER_THREAD: usize = 2;
+/// ... of at least this many particles or pair slots (below it a chunk's work does not pay
+/// for handing it to another thread).
+const MIN_CHUNK: usize = 128;
+
+/// Elements per chunk for a pass over `len` elements on `threads` threads: one chunk (the
+/// whole pass) on one thread.
+pub fn chunk_len(len: usize, threads: usize) -> usize {
+    if threads <= 1 {
+        return len.max(1);
+    }
+    len.div_ceil(CHUNKS_PER_THREAD * threads).max(MIN_CHUNK)
+}
+
+/// What the drift found: the largest squared displacement since the neighbour build (m^2)
+/// and whether a particle fell below the removal height.
+#[derive(Clone, Copy, Debug, Default)]
+struct Moved {
+    max_disp2: f64,
+    fell: bool,
+}
+
+impl Moved {
+    fn merge(self, o: Moved) -> Moved {
+        Moved {
+            max_disp2: self.max_disp2.max(o.max_disp2),
+            fell: self.fell || o.fell,
+        }
+    }
+}
+
+/// What follows the gather of a particle's loads.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Then {
+    /// Nothing: the loads at t = 0 (springs not kept).
+    Nothing,
+    /// The second half kick (pass 5).
+    Kick,
+    /// The second half kick, then pass 1 of the next step.
+    KickDrift,
+}
+
+/// Pass 1 for one particle: v += dt/2 F/m, w += dt/2 T/I, x += v dt.
+#[inline]
+fn kick_drift_one(
+    p: &mut Particle,
+    l: &Load,
+    dt: f64,
+    reference: Option<&DVec3>,
+    zmin: f64,
+) -> Moved {
+    if !p.fixed {
+        p.vel += 0.5 * dt * l.force / p.mass;
+        p.omega += 0.5 * dt * l.torque / p.inertia;
+        p.pos += p.vel * dt;
+    }
+    Moved {
+        max_disp2: reference.map_or(f64::INFINITY, |r| (p.pos - *r).length_squared()),
+        fell: p.pos.z < zmin,
+    }
+}
+
+/// Pass 5's kick for one particle: explicit Euler for temperature (heat on only), then
+/// the second half kick.
+#[inline]
+fn kick_heat_one(p: &mut Particle, l: &Load, dt: f64, heat: bool, cp: &[f64]) {
+    if heat {
+        p.temp += dt * l.heat_w / (cp[p.material as usize] * p.mass);
+    }
+    if !p.fixed {
+        p.vel += 0.5 * dt * l.force / p.mass;
+        p.omega += 0.5 * dt * l.torque / p.inertia;
+    }
+}
+
+/// What pass 5 reads, shared by every chunk.
+struct GatherIn<'a> {
+    params: &'a SimParams,
+    nb: &'a super::neighbours::Neighbours,
+    old_w: &'a [Vec<Contact>],
+    wall_active: &'a [bool],
+    lift_dt: Option<f64>,
+    gravity: DVec3,
+    dt: f64,
+    cp: &'a [f64],
+    zmin: f64,
+    then: Then,
+}
+
+/// Pass 5 over the particles `base..base + parts.len()`: loads, wall histories, then (as
+/// `then` says) the kicks and the next drift. Returns the largest overlap ratio (infinite
+/// for a non-finite state) and what the drift found.
+fn gather_chunk(
+    g: &GatherIn,
+    base: usize,
+    parts: &mut [Particle],
+    loads: &mut [Load],
+    next_w: &mut [Vec<Contact>],
+) -> (f64, Moved) {
+    let nb = g.nb;
+    let params = g.params;
+    let mut max_ratio: f64 = 0.0;
+    let mut moved = Moved::default();
+    for (k, ((p, load), next_w)) in parts.iter_mut().zip(loads).zip(next_w).enumerate() {
+        let i = base + k;
+        let mut acc = Load {
+            force: p.mass * g.gravity,
+            ..Load::default()
+        };
+        for s in nb.start[i] as usize..nb.start[i + 1] as usize {
+            if nb.touching[s] {
+                let o = &nb.out[s];
+                acc.force += o.force_a;
+                acc.torque += o.torque_a;
+                acc.heat_w += o.heat_a;
+                acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
+            }
+        }
+        for &s in &nb.rev_slot[nb.rev_start[i] as usize..nb.rev_start[i + 1] as usize] {
+            let s = s as usize;
+            if nb.touching[s] {
+                let o = &nb.out[s];
+                acc.force -= o.force_a;
+                acc.torque += o.torque_b;
+                acc.heat_w -= o.heat_a;
+                acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
+            }
+        }
+        next_w.clear();
+        for (w, wall) in params.walls.iter().enumerate() {
+            if !g.wall_active[w] {
+                continue;
+            }
+            let Some(hit) = walls::wall_contact(&wall.kind, p.pos, p.radius, g.lift_dt) else {
+                continue;
+            };
+            let prev = g.old_w[i].iter().find(|c| c.partner == w as u32);
+            let (out, hist) = wall_pair(params, p, w, &hit, prev, g.dt);
+            acc.force += out.force_a;
+            acc.torque += out.torque_a;
+            acc.heat_w += out.heat_a;
+            acc.max_overlap_ratio = acc.max_overlap_ratio.max(out.overlap_ratio);
+            next_w.push(hist);
+        }
+        // A non-finite state shows as an infinite overlap ratio, so the check after the
+        // step needs no pass of its own over the particles.
+        if !(p.pos.is_finite() && acc.force.is_finite() && acc.torque.is_finite()) {
+            acc.max_overlap_ratio = f64::INFINITY;
+        }
+        max_ratio = max_ratio.max(acc.max_overlap_ratio);
+        *load = acc;
+        if g.then != Then::Nothing {
+            kick_heat_one(p, load, g.dt, params.heat, g.cp);
+        }
+        if g.then == Then::KickDrift {
+            moved = moved.merge(kick_drift_one(p, load, g.dt, nb.reference(i), g.zmin));
+        }
+    }
+    (max_ratio, moved)
+}
+
+/// What pass 4 reads, shared by every chunk.
+struct PairsIn<'a> {
+    params: &'a SimParams,
+    parts: &'a [Particle],
+    owner: &'a [u32],
+    partner: &'a [u32],
+    dt: f64,
+}
+
+/// Pass 4 over the slots `base..base + hist.len()`: each listed pair once, its history
+/// updated (canonical orientation: lower id = a).
+fn pairs_chunk(
+    g: &PairsIn,
+    base: usize,
+    hist: &mut [Contact],
+    touching: &mut [bool],
+    out: &mut [super::PairOut],
+) {
+    let (params, parts, dt) = (g.params, g.parts, g.dt);
+    let owner = &g.owner[base..base + hist.len()];
+    let partner = &g.partner[base..base + hist.len()];
+    for ((((h, touching), out), &a), &b) in hist
+        .iter_mut()
+        .zip(touching)
+        .zip(out)
+        .zip(owner)
+        .zip(partner)
+    {
+        let pa = &parts[a as usize];
+        let pb = &parts[b as usize];
+        let reach = pa.radius + pb.radius;
+        if (pa.pos - pb.pos).length_squared() >= reach * reach {
+            if *touching {
+                *h = Contact::empty(pb.id);
+                *touching = false;
+            }
+            continue;
+        }
+        let prev = if *touching { Some(&*h) } else { None };
+        let (o, new) = pair(params, pa, pb, prev, dt);
+        *out = o;
+        *h = Contact {
+            partner: pb.id,
+            ..new
+        };
+        *touching = true;
+    }
+}
+
+/// A pool thread's part of a multi-threaded `advance`: run the pool's pending work (the
+/// passes' chunks) until the stepping thread is `done`, spinning while there is none. A
+/// helper that lands on the stepping thread itself (`owner`) returns at once: it must not
+/// wait there for the loop beneath it.
+fn help_until(done: &AtomicBool, owner: Option<usize>) {
+    if rayon::current_thread_index() == owner {
+        return;
+    }
+    while !done.load(Ordering::Acquire) {
+        match rayon::yield_now() {
+            Some(rayon::Yield::Executed) => {}
+            Some(rayon::Yield::Idle) => std::hint::spin_loop(),
+            None => return,
+        }
+    }
+}
+
+impl Solver {
+    /// The solver's thread count: the current rayon pool's.
+    fn threads(&self) -> usize {
+        rayon::current_num_threads()
+    }
+
+    /// One velocity-Verlet step.
+    pub fn step(&mut self) -> Result<(), StepError> {
+        self.advance(1)
+    }
+
+    /// `steps` velocity-Verlet steps, two synchronisations each; stops at a blow-up (the
+    /// state then is that of the failed step, drifted once more when steps followed it).
+    pub fn advance(&mut self, steps: u64) -> Result<(), StepError> {
+        if steps == 0 {
+            return Ok(());
+        }
+        if self.threads() == 1 {
+            return self.advance_here(steps);
+        }
+        // On a pool thread (hopping there once for the whole chunk, not once per pass),
+        // with the pool's other threads kept hot for the chunk: each runs a helper that
+        // takes the passes' chunks as they appear and spins (no sleep, no system call)
+        // in between.
+        let done = AtomicBool::new(false);
+        let done = &done;
+        rayon::scope(|scope| {
+            let owner = rayon::current_thread_index();
+            for _ in 1..self.threads() {
+                scope.spawn(move |_| help_until(done, owner));
+            }
+            let r = self.advance_here(steps);
+            done.store(true, Ordering::Release);
+            r
+        })
+    }
+
+    fn advance_here(&mut self, steps: u64) -> Result<(), StepError> {
+        let dt = self.params.dt_s;
+        let mut moved = self.kick_drift(dt);
+        for k in 0..steps {
+            self.remove_and_rebuild(moved);
+            self.pairs(dt);
+            let then = if k + 1 < steps {
+                Then::KickDrift
+            } else {
+                Then::Kick
+            };
+            moved = self.gather(then);
+            self.time_s += dt;
+            self.steps += 1;
+            self.check()?;
+        }
+        Ok(())
+    }
+
+    /// Pass 1 over every particle.
+    fn kick_drift(&mut self, dt: f64) -> Moved {
+        let zmin = self.params.removal_z_m.unwrap_or(f64::NEG_INFINITY);
+        let nb = &self.nb;
+        let c = chunk_len(self.particles.len(), self.threads());
+        let chunk = |base: usize, parts: &mut [Particle], loads: &[Load]| {
+            parts
+                .iter_mut()
+                .zip(loads)
+                .enumerate()
+                .fold(Moved::default(), |m, (k, (p, l))| {
+                    m.merge(kick_drift_one(p, l, dt, nb.reference(base + k), zmin))
+                })
+        };
+        if self.threads() == 1 {
+            return chunk(0, &mut self.particles, &self.loads);
+        }
+        self.particles
+            .par_chunks_mut(c)
+            .zip(self.loads.par_chunks(c))
+            .enumerate()
+            .map(|(k, (p, l))| chunk(k * c, p, l))
+            .reduce(Moved::default, Moved::merge)
+    }
+
+    /// Passes 2 and 3: removal when a particle fell, the neighbour rebuild when stale.
+    fn remove_and_rebuild(&mut self, moved: Moved) {
+        if moved.fell {
+            self.remove_fallen();
+        }
+        if moved.fell || self.nb.stale_after(self.particles.len(), moved.max_disp2) {
+            self.nb
+                .rebuild(&self.particles, self.cell.max(1e-9), self.threads());
+        }
+    }
+
+    /// Pass 2: particles below the removal height leave (order kept, counted).
+    fn remove_fallen(&mut self) {
+        let Some(zmin) = self.params.removal_z_m else {
+            return;
+        };
+        let keep: Vec<bool> = self.particles.iter().map(|p| p.pos.z >= zmin).collect();
+        let before = self.particles.len();
+        super::retain_by(&mut self.particles, &keep);
+        super::retain_by(&mut self.loads, &keep);
+        super::retain_by(&mut self.wall_contacts, &keep);
+        super::retain_by(&mut self.next_wall_contacts, &keep);
+        self.removed += before - self.particles.len();
+    }
+
+    /// Rebuild the Verlet list when it is stale (after a restore or at t = 0).
+    pub(super) fn update_neighbours(&mut self) {
+        if self.nb.stale(&self.particles) {
+            self.nb
+                .rebuild(&self.particles, self.cell.max(1e-9), self.threads());
+        }
+    }
+
+    /// Pass 4 over every slot.
+    fn pairs(&mut self, dt: f64) {
+        let nb = &mut self.nb;
+        let g = PairsIn {
+            params: &self.params,
+            parts: &self.particles,
+            owner: &nb.owner,
+            partner: &nb.partner,
+            dt,
+        };
+        let threads = rayon::current_num_threads();
+        if threads == 1 {
+            pairs_chunk(&g, 0, &mut nb.hist, &mut nb.touching, &mut nb.out);
+            return;
+        }
+        let c = chunk_len(nb.hist.len(), threads);
+        nb.hist
+            .par_chunks_mut(c)
+            .zip(nb.touching.par_chunks_mut(c))
+            .zip(nb.out.par_chunks_mut(c))
+            .enumerate()
+            .for_each(|(k, ((h, t), o))| pairs_chunk(&g, k * c, h, t, o));
+    }
+
+    /// Pass 5 over every particle, then what `then` says; keeps the largest overlap ratio
+    /// and returns what the drift found.
+    fn gather(&mut self, then: Then) -> Moved {
+        let dt = self.params.dt_s;
+        let g = GatherIn {
+            params: &self.params,
+            nb: &self.nb,
+            old_w: &self.wall_contacts,
+            wall_active: &self.wall_active,
+            lift_dt: self.lift_start_s.map(|t0| self.time_s + dt - t0),
+            gravity: DVec3::from(self.params.gravity),
+            dt,
+            cp: &self.cp,
+            zmin: self.params.removal_z_m.unwrap_or(f64::NEG_INFINITY),
+            then,
+        };
+        let threads = rayon::current_num_threads();
+        let (ratio, moved) = if threads == 1 {
+            gather_chunk(
+                &g,
+                0,
+                &mut self.particles,
+                &mut self.loads,
+                &mut self.next_wall_contacts,
+            )
+        } else {
+            let c = chunk_len(self.particles.len(), threads);
+            self.particles
+                .par_chunks_mut(c)
+                .zip(self.loads.par_chunks_mut(c))
+                .zip(self.next_wall_contacts.par_chunks_mut(c))
+                .enumerate()
+                .map(|(k, ((p, l), w))| gather_chunk(&g, k * c, p, l, w))
+                .reduce(
+                    || (0.0, Moved::default()),
+                    |a, b| (a.0.max(b.0), a.1.merge(b.1)),
+                )
+        };
+        self.max_overlap_ratio = ratio;
+        if then != Then::Nothing {
+            std::mem::swap(&mut self.wall_contacts, &mut self.next_wall_contacts);
+        }
+        moved
+    }
+
+    /// Passes 4 and 5 at t = 0 (or after a restore without loads): the loads for the first
+    /// half kick; the springs are evaluated but not kept.
+    pub(super) fn initial_loads(&mut self) {
+        let saved = (self.nb.hist.clone(), self.nb.touching.clone());
+        self.pairs(self.params.dt_s);
+        self.gather(Then::Nothing);
+        (self.nb.hist, self.nb.touching) = saved;
+    }
+
+    fn check(&self) -> Result<(), StepError> {
+        if self.max_overlap_ratio <= 0.5 {
+            return Ok(());
+        }
+        let bad_state = self
+            .particles
+            .iter()
+            .zip(&self.loads)
+            .find(|(p, l)| {
+                !(p.pos.is_finite()
+                    && p.vel.is_finite()
+                    && l.force.is_finite()
+                    && l.torque.is_finite())
+            })
+            .map(|(p, _)| p);
+        let what = match bad_state {
+            Some(p) => format!(
+                "particle {} has a non-finite position, velocity or force",
+                p.id
+            ),
+            None => format!(
+                "an overlap reached {:.0}% of a radius",
+                100.0 * self.max_overlap_ratio
+            ),
+        };
+        Err(StepError::blow_up(
+            &self.params,
+            self.time_s,
+            self.steps,
+            what,
+            self.hertz_time_s(1.0),
+        ))
+    }
+}
