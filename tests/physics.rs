@@ -551,6 +551,65 @@ fn bitwise_determinism_across_thread_counts() {
     assert!(a == b, "results differ between 1 and 2 threads");
 }
 
+/// `advance(n)` (each step's gather fused with the next step's kick-drift, two
+/// synchronisations a step) gives the same bits as n single steps, on 1 and 2 threads and
+/// whatever the chunking, through neighbour rebuilds and removals.
+#[test]
+fn advance_matches_single_steps_bit_for_bit() {
+    let go = |threads: usize, chunks: &[u64]| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut s = solver(
+                "scenes/paper-default.toml",
+                &[
+                    "fill.count=150",
+                    "fill.packing=\"lattice\"",
+                    "simulation.dt_s=4e-6",
+                    "base.radius_m=0.012",
+                    "physics.heat=true",
+                    "base.temperature_k=800.0",
+                ],
+            );
+            // The column collapses at once; those outside the smaller base fall off.
+            s.release_cylinder();
+            for &c in chunks {
+                s.advance(c).unwrap();
+            }
+            let bits: Vec<u64> = s
+                .particles
+                .iter()
+                .flat_map(|p| [p.pos.x, p.pos.z, p.vel.y, p.omega.x, p.temp].map(f64::to_bits))
+                .collect();
+            (bits, s.removed, s.nb.builds, s.steps)
+        })
+    };
+    let total = 30_000;
+    let single = go(1, &vec![1; total]);
+    assert!(single.1 > 0, "some particles must leave: {}", single.1);
+    assert!(single.2 > 10, "the list must be rebuilt: {}", single.2);
+    for (threads, chunks) in [
+        (1, vec![7, 993, 9_000, 20_000]),
+        (2, vec![10_000; 3]),
+        (2, vec![1; total]),
+    ] {
+        let r = go(threads, &chunks);
+        assert_eq!(r.3, total as u64);
+        assert_eq!(
+            (r.1, r.2),
+            (single.1, single.2),
+            "{threads} threads, chunks {:?}",
+            &chunks[..1]
+        );
+        assert!(
+            r.0 == single.0,
+            "{threads} threads: the state differs from single steps"
+        );
+    }
+}
+
 /// Particles that run off the base edge leave and are counted, never silently lost.
 #[test]
 fn fallen_particles_are_removed_and_counted() {

@@ -38,7 +38,7 @@ pub struct HertzForce {
 }
 
 /// Rotate a history vector onto the tangent plane of `n`, keeping its length.
-#[inline]
+#[inline(always)]
 pub fn rotate_onto_plane(v: DVec3, n: DVec3) -> DVec3 {
     let len2 = v.length_squared();
     if len2 == 0.0 {
@@ -54,7 +54,7 @@ pub fn rotate_onto_plane(v: DVec3, n: DVec3) -> DVec3 {
 }
 
 /// Hertz-Mindlin force on `a`; updates the tangential spring `xi` (m).
-#[inline]
+#[inline(always)]
 pub fn hertz_mindlin(
     g: &Geometry,
     a: &Side,
@@ -117,7 +117,7 @@ pub fn hertz_mindlin(
 
 /// Torque on a sphere of lever `r` from the tangential force `f_t` acting on it at -r n
 /// (SPEC 1.1: tau = (-r n) x F_t, the same expression for both spheres).
-#[inline]
+#[inline(always)]
 pub fn tangential_torque(n: DVec3, lever: f64, f_t: DVec3) -> DVec3 {
     (-lever * n).cross(f_t)
 }

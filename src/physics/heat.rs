@@ -7,7 +7,7 @@ use crate::scene::{HeatArea, PairParams};
 /// `lens_radius2` is the squared radius of the geometric lens of the two bodies (used by
 /// `HeatArea::Geometric`); the Hertz radius is sqrt(R* delta). Both are corrected by
 /// `pp.area_correction` = (E*_sim / E*_real)^(1/3) for a reduced Young's modulus.
-#[inline]
+#[inline(always)]
 pub fn conductance(
     pp: &PairParams,
     area: HeatArea,
@@ -24,7 +24,7 @@ pub fn conductance(
 }
 
 /// Squared radius of the circle where two spheres at centre distance `d` intersect.
-#[inline]
+#[inline(always)]
 pub fn lens_radius2(r_i: f64, r_j: f64, d: f64) -> f64 {
     let x = (d * d + r_i * r_i - r_j * r_j) / (2.0 * d);
     r_i * r_i - x * x

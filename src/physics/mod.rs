@@ -383,7 +383,7 @@ pub struct PairOut {
 
 /// A particle pair in canonical orientation (a.id < b.id): forces, torques, heat and the
 /// updated history (its `partner` field is left for the caller).
-#[inline]
+#[inline(always)]
 pub fn pair(
     params: &SimParams,
     a: &Particle,
@@ -435,7 +435,7 @@ pub fn pair(
 /// the tangential torques on both sides, EPSD rolling (rolling inertia `i_r`), and the
 /// updated history (`partner` left 0 for the caller).
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 fn mechanics(
     params: &SimParams,
     pp: &crate::scene::PairParams,
@@ -488,7 +488,7 @@ fn mechanics(
 }
 
 /// A particle against wall `w` (R_j, m_j -> inf; the wall does not spin).
-#[inline]
+#[inline(always)]
 pub fn wall_pair(
     params: &SimParams,
     p: &Particle,

@@ -10,7 +10,7 @@ use crate::scene::PairParams;
 ///
 /// `i_r` is the rolling inertia, 1/I_r = 1/(I_a + m_a R_a^2) + 1/(I_b + m_b R_b^2).
 #[allow(clippy::too_many_arguments)]
-#[inline]
+#[inline(always)]
 pub fn epsd(
     n: DVec3,
     k_n: f64,

@@ -15,7 +15,7 @@ pub struct WallHit {
 
 /// The contact of a sphere (centre `x`, radius `r`) with a wall at time `t`, where the
 /// cylinder (if lifting) started at `lift_t0`. None when they do not touch.
-#[inline]
+#[inline(always)]
 pub fn wall_contact(kind: &WallKind, x: DVec3, r: f64, lift_dt: Option<f64>) -> Option<WallHit> {
     let (nearest, wall_vel) = match *kind {
         WallKind::Plane { point, normal } => {
@@ -54,7 +54,15 @@ pub fn wall_contact(kind: &WallKind, x: DVec3, r: f64, lift_dt: Option<f64>) -> 
             let c = DVec3::from(centre);
             let z_bottom = c.z + lift_speed * lift_dt.unwrap_or(0.0);
             let rel = x - c;
-            let rxy = (rel.x * rel.x + rel.y * rel.y).sqrt();
+            let rxy2 = rel.x * rel.x + rel.y * rel.y;
+            // Most spheres are well inside: tell them without the root. The margin (a
+            // relative 1e-9 of the squared clearance, far above rounding) keeps this a
+            // strict subset of the exact test below, so no result changes.
+            let clear = radius - r;
+            if clear > 1e-3 * radius && rxy2 < clear * clear * (1.0 - 1e-9) {
+                return None;
+            }
+            let rxy = rxy2.sqrt();
             if radius - rxy >= r || rxy == 0.0 || x.z < z_bottom - r || x.z > z_top + r {
                 return None;
             }
