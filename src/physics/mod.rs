@@ -381,13 +381,38 @@ pub struct PairOut {
     pub overlap_ratio: f64,
 }
 
-/// A particle pair in canonical orientation (a.id < b.id): forces, torques, heat and the
-/// updated history (its `partner` field is left for the caller).
+/// What a particle pair keeps while it is listed (its spheres never change): the effective
+/// radius R* (m) and mass m* (kg), and the rolling inertia 1/I_r = 1/(I_a + m_a R_a^2) +
+/// 1/(I_b + m_b R_b^2) (kg m^2). The neighbour list holds one per slot, so a step divides
+/// three times less per pair.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairConsts {
+    pub r_star: f64,
+    pub m_star: f64,
+    pub i_r: f64,
+}
+
+impl PairConsts {
+    #[inline(always)]
+    pub fn of(a: &Particle, b: &Particle) -> Self {
+        let ia = a.inertia + a.mass * a.radius * a.radius;
+        let ib = b.inertia + b.mass * b.radius * b.radius;
+        PairConsts {
+            r_star: a.radius * b.radius / (a.radius + b.radius),
+            m_star: a.mass * b.mass / (a.mass + b.mass),
+            i_r: ia * ib / (ia + ib),
+        }
+    }
+}
+
+/// A particle pair in canonical orientation (a.id < b.id) with its constants `k`: forces,
+/// torques, heat and the updated history (its `partner` field is left for the caller).
 #[inline(always)]
 pub fn pair(
     params: &SimParams,
     a: &Particle,
     b: &Particle,
+    k: &PairConsts,
     prev: Option<&Contact>,
     dt: f64,
 ) -> (PairOut, Contact) {
@@ -396,8 +421,7 @@ pub fn pair(
     let dist = d.length();
     let n = d / dist;
     let delta = a.radius + b.radius - dist;
-    let r_star = a.radius * b.radius / (a.radius + b.radius);
-    let m_star = a.mass * b.mass / (a.mass + b.mass);
+    let (r_star, m_star) = (k.r_star, k.m_star);
     let geom = Geometry {
         n,
         delta,
@@ -414,9 +438,7 @@ pub fn pair(
         omega: b.omega,
         lever: b.radius,
     };
-    let ia = a.inertia + a.mass * a.radius * a.radius;
-    let ib = b.inertia + b.mass * b.radius * b.radius;
-    let (mut out, hist) = mechanics(params, pp, &geom, &sa, &sb, ia * ib / (ia + ib), prev, dt);
+    let (mut out, hist) = mechanics(params, pp, &geom, &sa, &sb, k.i_r, prev, dt);
     if params.heat {
         let h = heat::conductance(
             pp,

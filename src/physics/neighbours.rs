@@ -12,7 +12,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::{grid::Grid, Contact, PairOut, Particle};
+use super::{grid::Grid, Contact, PairConsts, PairOut, Particle};
 
 #[derive(Default)]
 pub struct Neighbours {
@@ -26,6 +26,8 @@ pub struct Neighbours {
     pub touching: Vec<bool>,
     /// This step's result per slot (valid where touching).
     pub out: Vec<PairOut>,
+    /// The pair's constants per slot (R*, m*, rolling inertia).
+    pub consts: Vec<PairConsts>,
     /// Slots where particle b is side b: rev_slot[rev_start[b]..rev_start[b+1]].
     pub rev_start: Vec<u32>,
     pub rev_slot: Vec<u32>,
@@ -157,6 +159,12 @@ impl Neighbours {
         self.hist = hist;
         self.touching = touching;
         self.out = vec![PairOut::default(); total];
+        self.consts = self
+            .owner
+            .iter()
+            .zip(&self.partner)
+            .map(|(&a, &b)| PairConsts::of(&parts[a as usize], &parts[b as usize]))
+            .collect();
         self.rev_start = rev_start;
         self.rev_slot = rev_slot;
         self.ref_pos = parts.iter().map(|p| p.pos).collect();

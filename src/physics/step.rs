@@ -196,6 +196,7 @@ struct PairsIn<'a> {
     parts: &'a [Particle],
     owner: &'a [u32],
     partner: &'a [u32],
+    consts: &'a [super::PairConsts],
     dt: f64,
 }
 
@@ -211,12 +212,14 @@ fn pairs_chunk(
     let (params, parts, dt) = (g.params, g.parts, g.dt);
     let owner = &g.owner[base..base + hist.len()];
     let partner = &g.partner[base..base + hist.len()];
-    for ((((h, touching), out), &a), &b) in hist
+    let consts = &g.consts[base..base + hist.len()];
+    for (((((h, touching), out), &a), &b), k) in hist
         .iter_mut()
         .zip(touching)
         .zip(out)
         .zip(owner)
         .zip(partner)
+        .zip(consts)
     {
         let pa = &parts[a as usize];
         let pb = &parts[b as usize];
@@ -229,7 +232,7 @@ fn pairs_chunk(
             continue;
         }
         let prev = if *touching { Some(&*h) } else { None };
-        let (o, new) = pair(params, pa, pb, prev, dt);
+        let (o, new) = pair(params, pa, pb, k, prev, dt);
         *out = o;
         *h = Contact {
             partner: pb.id,
@@ -378,6 +381,7 @@ impl Solver {
             parts: &self.particles,
             owner: &nb.owner,
             partner: &nb.partner,
+            consts: &nb.consts,
             dt,
         };
         let threads = rayon::current_num_threads();
