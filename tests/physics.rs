@@ -556,6 +556,10 @@ fn bitwise_determinism_across_thread_counts() {
 /// whatever the chunking, through neighbour rebuilds and removals.
 #[test]
 fn advance_matches_single_steps_bit_for_bit() {
+    use repose::physics::step::{chunk_len, MIN_CHUNK_PARTICLES};
+    // Enough particles that two threads split the passes (small scenes run serially).
+    let n = 600;
+    assert!(chunk_len(n, 2, MIN_CHUNK_PARTICLES) < n);
     let go = |threads: usize, chunks: &[u64]| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -565,7 +569,7 @@ fn advance_matches_single_steps_bit_for_bit() {
             let mut s = solver(
                 "scenes/paper-default.toml",
                 &[
-                    "fill.count=150",
+                    &format!("fill.count={n}"),
                     "fill.packing=\"lattice\"",
                     "simulation.dt_s=4e-6",
                     "base.radius_m=0.012",
@@ -586,13 +590,13 @@ fn advance_matches_single_steps_bit_for_bit() {
             (bits, s.removed, s.nb.builds, s.steps)
         })
     };
-    let total = 30_000;
+    let total = 15_000;
     let single = go(1, &vec![1; total]);
     assert!(single.1 > 0, "some particles must leave: {}", single.1);
     assert!(single.2 > 10, "the list must be rebuilt: {}", single.2);
     for (threads, chunks) in [
-        (1, vec![7, 993, 9_000, 20_000]),
-        (2, vec![10_000; 3]),
+        (1, vec![7, 993, 4_000, 10_000]),
+        (2, vec![5_000; 3]),
         (2, vec![1; total]),
     ] {
         let r = go(threads, &chunks);

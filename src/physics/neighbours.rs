@@ -96,12 +96,9 @@ impl Neighbours {
             v.sort_unstable();
             v
         };
-        let lists: Vec<Vec<u32>> = if threads > 1 {
-            (0..n)
-                .into_par_iter()
-                .with_min_len(super::step::chunk_len(n, threads))
-                .map(near)
-                .collect()
+        let c = super::step::chunk_len(n, threads, super::step::MIN_CHUNK_PARTICLES);
+        let lists: Vec<Vec<u32>> = if c < n {
+            (0..n).into_par_iter().with_min_len(c).map(near).collect()
         } else {
             (0..n).map(near).collect()
         };

@@ -30,17 +30,21 @@ use crate::scene::SimParams;
 
 /// A pass gives each thread this many chunks (some balance for uneven work) ...
 const CHUNKS_PER_THREAD: usize = 2;
-/// ... of at least this many particles or pair slots (below it a chunk's work does not pay
-/// for handing it to another thread).
-const MIN_CHUNK: usize = 128;
+/// ... of at least this many particles (kick-drift, gather: some 50-100 ns each) ...
+pub const MIN_CHUNK_PARTICLES: usize = 256;
+/// ... or pair slots (half of them touching: some 30-60 ns each). Below that a chunk's
+/// work (10-20 us) does not pay for handing it to another thread on a virtual machine.
+const MIN_CHUNK_SLOTS: usize = 512;
 
-/// Elements per chunk for a pass over `len` elements on `threads` threads: one chunk (the
-/// whole pass) on one thread.
-pub fn chunk_len(len: usize, threads: usize) -> usize {
-    if threads <= 1 {
+/// Elements per chunk for a pass over `len` elements on `threads` threads, chunks of at
+/// least `min` elements: `len` itself (the pass runs as one plain loop on the calling
+/// thread) when one chunk covers it.
+pub fn chunk_len(len: usize, threads: usize, min: usize) -> usize {
+    let chunks = (CHUNKS_PER_THREAD * threads).min(len / min.max(1));
+    if chunks <= 1 {
         return len.max(1);
     }
-    len.div_ceil(CHUNKS_PER_THREAD * threads).max(MIN_CHUNK)
+    len.div_ceil(chunks)
 }
 
 /// What the drift found: the largest squared displacement since the neighbour build (m^2)
@@ -276,7 +280,15 @@ impl Solver {
         if steps == 0 {
             return Ok(());
         }
-        if self.threads() == 1 {
+        let t = self.threads();
+        let n = self.particles.len();
+        let slots = self.nb.hist.len();
+        // One thread, or a scene too small to split (the passes would run as plain loops):
+        // no pool at all.
+        if t == 1
+            || (chunk_len(n, t, MIN_CHUNK_PARTICLES) >= n
+                && chunk_len(slots, t, MIN_CHUNK_SLOTS) >= slots)
+        {
             return self.advance_here(steps);
         }
         // On a pool thread (hopping there once for the whole chunk, not once per pass),
@@ -287,7 +299,7 @@ impl Solver {
         let done = &done;
         rayon::scope(|scope| {
             let owner = rayon::current_thread_index();
-            for _ in 1..self.threads() {
+            for _ in 1..t {
                 scope.spawn(move |_| help_until(done, owner));
             }
             let r = self.advance_here(steps);
@@ -319,7 +331,8 @@ impl Solver {
     fn kick_drift(&mut self, dt: f64) -> Moved {
         let zmin = self.params.removal_z_m.unwrap_or(f64::NEG_INFINITY);
         let nb = &self.nb;
-        let c = chunk_len(self.particles.len(), self.threads());
+        let n = self.particles.len();
+        let c = chunk_len(n, self.threads(), MIN_CHUNK_PARTICLES);
         let chunk = |base: usize, parts: &mut [Particle], loads: &[Load]| {
             parts
                 .iter_mut()
@@ -329,7 +342,7 @@ impl Solver {
                     m.merge(kick_drift_one(p, l, dt, nb.reference(base + k), zmin))
                 })
         };
-        if self.threads() == 1 {
+        if c >= n {
             return chunk(0, &mut self.particles, &self.loads);
         }
         self.particles
@@ -384,12 +397,11 @@ impl Solver {
             consts: &nb.consts,
             dt,
         };
-        let threads = rayon::current_num_threads();
-        if threads == 1 {
+        let c = chunk_len(nb.hist.len(), rayon::current_num_threads(), MIN_CHUNK_SLOTS);
+        if c >= nb.hist.len() {
             pairs_chunk(&g, 0, &mut nb.hist, &mut nb.touching, &mut nb.out);
             return;
         }
-        let c = chunk_len(nb.hist.len(), threads);
         nb.hist
             .par_chunks_mut(c)
             .zip(nb.touching.par_chunks_mut(c))
@@ -414,8 +426,9 @@ impl Solver {
             zmin: self.params.removal_z_m.unwrap_or(f64::NEG_INFINITY),
             then,
         };
-        let threads = rayon::current_num_threads();
-        let (ratio, moved) = if threads == 1 {
+        let n = self.particles.len();
+        let c = chunk_len(n, rayon::current_num_threads(), MIN_CHUNK_PARTICLES);
+        let (ratio, moved) = if c >= n {
             gather_chunk(
                 &g,
                 0,
@@ -424,7 +437,6 @@ impl Solver {
                 &mut self.next_wall_contacts,
             )
         } else {
-            let c = chunk_len(self.particles.len(), threads);
             self.particles
                 .par_chunks_mut(c)
                 .zip(self.loads.par_chunks_mut(c))
