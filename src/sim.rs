@@ -49,10 +49,7 @@ impl Dem for Solver {
         "cpu".into()
     }
     fn advance(&mut self, steps: u64) -> anyhow::Result<()> {
-        for _ in 0..steps {
-            self.step()?;
-        }
-        Ok(())
+        Ok(Solver::advance(self, steps)?)
     }
     fn time_s(&self) -> f64 {
         self.time_s
