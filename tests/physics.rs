@@ -515,15 +515,20 @@ fn mechanical_energy_never_rises_with_damping() {
     assert!(worst < 1e-4);
 }
 
+/// `f` on a pool of `threads` threads (the solver takes its thread count from its pool).
+fn on_threads<R: Send>(threads: usize, f: impl FnOnce() -> R + Send) -> R {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
 /// The same scene gives the same bits with 1 and 2 threads.
 #[test]
 fn bitwise_determinism_across_thread_counts() {
     let go = |threads: usize| -> Vec<u64> {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let mut s = solver(
                 "scenes/paper-default.toml",
                 &[
@@ -561,11 +566,7 @@ fn advance_matches_single_steps_bit_for_bit() {
     let n = 600;
     assert!(chunk_len(n, 2, MIN_CHUNK_PARTICLES) < n);
     let go = |threads: usize, chunks: &[u64]| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap();
-        pool.install(|| {
+        on_threads(threads, || {
             let mut s = solver(
                 "scenes/paper-default.toml",
                 &[
