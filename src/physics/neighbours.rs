@@ -24,7 +24,8 @@ pub struct Neighbours {
     pub hist: Vec<Contact>,
     /// Whether the pair touched at the last evaluation.
     pub touching: Vec<bool>,
-    /// This step's result per slot (valid where touching).
+    /// This step's result per slot; +0.0 everywhere where the pair does not touch (the
+    /// gather sums every slot).
     pub out: Vec<PairOut>,
     /// The pair's constants per slot (R*, m*, rolling inertia).
     pub consts: Vec<PairConsts>,

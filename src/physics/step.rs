@@ -142,24 +142,22 @@ fn gather_chunk(
             force: p.mass * g.gravity,
             ..Load::default()
         };
-        for s in nb.start[i] as usize..nb.start[i + 1] as usize {
-            if nb.touching[s] {
-                let o = &nb.out[s];
-                acc.force += o.force_a;
-                acc.torque += o.torque_a;
-                acc.heat_w += o.heat_a;
-                acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
-            }
+        // Every slot, touching or not: a slot that does not touch holds +0.0 everywhere, and
+        // adding or subtracting +0.0 leaves every partial sum's bits as they are (none is
+        // -0.0: they start at +0.0 or m g_z < 0, and rounding to nearest never makes -0.0
+        // from a sum with a +0.0 in it). No branch to mispredict on half the slots.
+        for o in &nb.out[nb.start[i] as usize..nb.start[i + 1] as usize] {
+            acc.force += o.force_a;
+            acc.torque += o.torque_a;
+            acc.heat_w += o.heat_a;
+            acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
         }
         for &s in &nb.rev_slot[nb.rev_start[i] as usize..nb.rev_start[i + 1] as usize] {
-            let s = s as usize;
-            if nb.touching[s] {
-                let o = &nb.out[s];
-                acc.force -= o.force_a;
-                acc.torque += o.torque_b;
-                acc.heat_w -= o.heat_a;
-                acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
-            }
+            let o = &nb.out[s as usize];
+            acc.force -= o.force_a;
+            acc.torque += o.torque_b;
+            acc.heat_w -= o.heat_a;
+            acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
         }
         next_w.clear();
         for (w, wall) in params.walls.iter().enumerate() {
@@ -232,6 +230,8 @@ fn pairs_chunk(
             if *touching {
                 *h = Contact::empty(pb.id);
                 *touching = false;
+                // The gather sums every slot: one that stops touching holds zeros.
+                *out = super::PairOut::default();
             }
             continue;
         }
@@ -458,10 +458,14 @@ impl Solver {
     /// Passes 4 and 5 at t = 0 (or after a restore without loads): the loads for the first
     /// half kick; the springs are evaluated but not kept.
     pub(super) fn initial_loads(&mut self) {
-        let saved = (self.nb.hist.clone(), self.nb.touching.clone());
+        let saved = (
+            self.nb.hist.clone(),
+            self.nb.touching.clone(),
+            self.nb.out.clone(),
+        );
         self.pairs(self.params.dt_s);
         self.gather(Then::Nothing);
-        (self.nb.hist, self.nb.touching) = saved;
+        (self.nb.hist, self.nb.touching, self.nb.out) = saved;
     }
 
     fn check(&self) -> Result<(), StepError> {
