@@ -29,6 +29,8 @@ pub struct Neighbours {
     pub out: Vec<PairOut>,
     /// The pair's constants per slot (R*, m*, rolling inertia).
     pub consts: Vec<PairConsts>,
+    /// Scratch of the pair pass, one entry per slot: the touching slots of each chunk.
+    pub touch: Vec<u32>,
     /// Slots where particle b is side b: rev_slot[rev_start[b]..rev_start[b+1]].
     pub rev_start: Vec<u32>,
     pub rev_slot: Vec<u32>,
@@ -157,6 +159,7 @@ impl Neighbours {
         self.hist = hist;
         self.touching = touching;
         self.out = vec![PairOut::default(); total];
+        self.touch = vec![0; total];
         self.consts = self
             .owner
             .iter()

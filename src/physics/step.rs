@@ -203,46 +203,58 @@ struct PairsIn<'a> {
 }
 
 /// Pass 4 over the slots `base..base + hist.len()`: each listed pair once, its history
-/// updated (canonical orientation: lower id = a).
+/// updated (canonical orientation: lower id = a). First every slot is tested for touch and
+/// the touching ones noted in order in `touch` (the chunk's own part of a scratch list;
+/// half the slots touch, so a branch on it would mispredict every other slot), then the
+/// contact law runs on those alone.
 fn pairs_chunk(
     g: &PairsIn,
     base: usize,
     hist: &mut [Contact],
     touching: &mut [bool],
     out: &mut [super::PairOut],
+    touch: &mut [u32],
 ) {
     let (params, parts, dt) = (g.params, g.parts, g.dt);
     let owner = &g.owner[base..base + hist.len()];
     let partner = &g.partner[base..base + hist.len()];
     let consts = &g.consts[base..base + hist.len()];
-    for (((((h, touching), out), &a), &b), k) in hist
-        .iter_mut()
-        .zip(touching)
-        .zip(out)
-        .zip(owner)
+    let mut m = 0;
+    for (k, ((&a, &b), was)) in owner
+        .iter()
         .zip(partner)
-        .zip(consts)
+        .zip(touching.iter_mut())
+        .enumerate()
     {
         let pa = &parts[a as usize];
         let pb = &parts[b as usize];
         let reach = pa.radius + pb.radius;
-        if (pa.pos - pb.pos).length_squared() >= reach * reach {
-            if *touching {
-                *h = Contact::empty(pb.id);
-                *touching = false;
-                // The gather sums every slot: one that stops touching holds zeros.
-                *out = super::PairOut::default();
-            }
-            continue;
+        // `>=`, not `<`: a NaN distance counts as touching, so the law sees it and the
+        // blow-up check stops the run.
+        let apart = (pa.pos - pb.pos).length_squared() >= reach * reach;
+        let now = !apart;
+        if *was && !now {
+            hist[k] = Contact::empty(pb.id);
+            *was = false;
+            // The gather sums every slot: one that stops touching holds zeros.
+            out[k] = super::PairOut::default();
         }
-        let prev = if *touching { Some(&*h) } else { None };
-        let (o, new) = pair(params, pa, pb, k, prev, dt);
-        *out = o;
+        touch[m] = k as u32;
+        m += now as usize;
+    }
+    for &k in &touch[..m] {
+        let k = k as usize;
+        let pa = &parts[owner[k] as usize];
+        let pb = &parts[partner[k] as usize];
+        let h = &mut hist[k];
+        let prev = if touching[k] { Some(&*h) } else { None };
+        let (o, new) = pair(params, pa, pb, &consts[k], prev, dt);
+        out[k] = o;
         *h = Contact {
             partner: pb.id,
             ..new
         };
-        *touching = true;
+        touching[k] = true;
     }
 }
 
@@ -399,15 +411,23 @@ impl Solver {
         };
         let c = chunk_len(nb.hist.len(), rayon::current_num_threads(), MIN_CHUNK_SLOTS);
         if c >= nb.hist.len() {
-            pairs_chunk(&g, 0, &mut nb.hist, &mut nb.touching, &mut nb.out);
+            pairs_chunk(
+                &g,
+                0,
+                &mut nb.hist,
+                &mut nb.touching,
+                &mut nb.out,
+                &mut nb.touch,
+            );
             return;
         }
         nb.hist
             .par_chunks_mut(c)
             .zip(nb.touching.par_chunks_mut(c))
             .zip(nb.out.par_chunks_mut(c))
+            .zip(nb.touch.par_chunks_mut(c))
             .enumerate()
-            .for_each(|(k, ((h, t), o))| pairs_chunk(&g, k * c, h, t, o));
+            .for_each(|(k, (((h, t), o), i))| pairs_chunk(&g, k * c, h, t, o, i));
     }
 
     /// Pass 5 over every particle, then what `then` says; keeps the largest overlap ratio
