@@ -47,6 +47,18 @@ pub fn chunk_len(len: usize, threads: usize, min: usize) -> usize {
     len.div_ceil(chunks)
 }
 
+/// The larger of `a` (never NaN: the maxima start at 0) and `b`, a NaN `b` ignored: what
+/// `f64::max` gives there, in one `maxsd` instead of its NaN handling. Maxima do not depend
+/// on the order they are taken in.
+#[inline(always)]
+fn larger(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
+    }
+}
+
 /// What the drift found: the largest squared displacement since the neighbour build (m^2)
 /// and whether a particle fell below the removal height.
 #[derive(Clone, Copy, Debug, Default)]
@@ -58,7 +70,7 @@ struct Moved {
 impl Moved {
     fn merge(self, o: Moved) -> Moved {
         Moved {
-            max_disp2: self.max_disp2.max(o.max_disp2),
+            max_disp2: larger(self.max_disp2, o.max_disp2),
             fell: self.fell || o.fell,
         }
     }
@@ -150,14 +162,14 @@ fn gather_chunk(
             acc.force += o.force_a;
             acc.torque += o.torque_a;
             acc.heat_w += o.heat_a;
-            acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
+            acc.max_overlap_ratio = larger(acc.max_overlap_ratio, o.overlap_ratio);
         }
         for &s in &nb.rev_slot[nb.rev_start[i] as usize..nb.rev_start[i + 1] as usize] {
             let o = &nb.out[s as usize];
             acc.force -= o.force_a;
             acc.torque += o.torque_b;
             acc.heat_w -= o.heat_a;
-            acc.max_overlap_ratio = acc.max_overlap_ratio.max(o.overlap_ratio);
+            acc.max_overlap_ratio = larger(acc.max_overlap_ratio, o.overlap_ratio);
         }
         next_w.clear();
         for (w, wall) in params.walls.iter().enumerate() {
@@ -172,7 +184,7 @@ fn gather_chunk(
             acc.force += out.force_a;
             acc.torque += out.torque_a;
             acc.heat_w += out.heat_a;
-            acc.max_overlap_ratio = acc.max_overlap_ratio.max(out.overlap_ratio);
+            acc.max_overlap_ratio = larger(acc.max_overlap_ratio, out.overlap_ratio);
             next_w.push(hist);
         }
         // A non-finite state shows as an infinite overlap ratio, so the check after the
@@ -180,7 +192,7 @@ fn gather_chunk(
         if !(p.pos.is_finite() && acc.force.is_finite() && acc.torque.is_finite()) {
             acc.max_overlap_ratio = f64::INFINITY;
         }
-        max_ratio = max_ratio.max(acc.max_overlap_ratio);
+        max_ratio = larger(max_ratio, acc.max_overlap_ratio);
         *load = acc;
         if g.then != Then::Nothing {
             kick_heat_one(p, load, g.dt, params.heat, g.cp);
