@@ -15,6 +15,8 @@ pub struct Grid {
     cell_start: Vec<u32>,
     sorted: Vec<u32>,
     cell_of: Vec<u32>,
+    /// The counting sort's cursors (kept: a build allocates nothing once sized).
+    fill: Vec<u32>,
 }
 
 impl Grid {
@@ -58,9 +60,10 @@ impl Grid {
         }
         self.sorted.clear();
         self.sorted.resize(n, 0);
-        let mut fill: Vec<u32> = self.cell_start[..ncell].to_vec();
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.cell_start[..ncell]);
         for (i, &c) in self.cell_of.iter().enumerate() {
-            let slot = &mut fill[c as usize];
+            let slot = &mut self.fill[c as usize];
             self.sorted[*slot as usize] = i as u32;
             *slot += 1;
         }

@@ -40,6 +40,13 @@ pub struct Neighbours {
     pub skin: f64,
     pub builds: u64,
     grid: Grid,
+    /// The previous build's owners, histories and touch flags while a build carries them
+    /// over (their buffers come back for the next build: a build allocates nothing once
+    /// the lists have reached their size), and the reverse index's fill counters.
+    old_start: Vec<u32>,
+    old_hist: Vec<Contact>,
+    old_touching: Vec<bool>,
+    fill: Vec<u32>,
 }
 
 impl Neighbours {
@@ -77,15 +84,21 @@ impl Neighbours {
     }
 
     /// Rebuild over `parts` with cells of at least `cell` (m), carrying histories by id; the
-    /// search in parallel when `threads` > 1.
+    /// search in parallel when `threads` > 1 and the scene is large enough to split.
     pub fn rebuild(&mut self, parts: &[Particle], cell: f64, threads: usize) {
         let n = parts.len();
         let skin = self.skin;
         self.grid.build(parts.iter().map(|p| p.pos), n, cell + skin);
+        // The old list aside, for the histories.
+        std::mem::swap(&mut self.start, &mut self.old_start);
+        std::mem::swap(&mut self.hist, &mut self.old_hist);
+        std::mem::swap(&mut self.touching, &mut self.old_touching);
+        // Search: particle i's partners j > i within the skin, in index order, appended to
+        // `partner`; start[i + 1] where they end.
         let grid = &self.grid;
-        let near = |i: usize| {
+        let near = |i: usize, v: &mut Vec<u32>| {
             let p = &parts[i];
-            let mut v = Vec::new();
+            let s0 = v.len();
             grid.for_each_near(i, |j| {
                 if j <= i {
                     return;
@@ -96,80 +109,98 @@ impl Neighbours {
                     v.push(j as u32);
                 }
             });
-            v.sort_unstable();
-            v
+            v[s0..].sort_unstable();
         };
+        self.start.clear();
+        self.start.push(0);
+        self.partner.clear();
         let c = super::step::chunk_len(n, threads, super::step::MIN_CHUNK_PARTICLES);
-        let lists: Vec<Vec<u32>> = if c < n {
-            (0..n).into_par_iter().with_min_len(c).map(near).collect()
+        if c < n {
+            // Chunks of particles searched in parallel, then joined in order.
+            let lists: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(c))
+                .into_par_iter()
+                .map(|k| {
+                    let (mut v, mut ends) = (Vec::new(), Vec::with_capacity(c));
+                    for i in k * c..((k + 1) * c).min(n) {
+                        near(i, &mut v);
+                        ends.push(v.len() as u32);
+                    }
+                    (v, ends)
+                })
+                .collect();
+            for (v, ends) in lists {
+                let base = self.partner.len() as u32;
+                self.start.extend(ends.iter().map(|e| base + e));
+                self.partner.extend_from_slice(&v);
+            }
         } else {
-            (0..n).map(near).collect()
-        };
-        let total: usize = lists.iter().map(Vec::len).sum();
-        let mut start = Vec::with_capacity(n + 1);
-        let mut owner = Vec::with_capacity(total);
-        let mut partner = Vec::with_capacity(total);
-        let mut hist = Vec::with_capacity(total);
-        let mut touching = Vec::with_capacity(total);
-        start.push(0u32);
-        for (i, l) in lists.iter().enumerate() {
+            for i in 0..n {
+                near(i, &mut self.partner);
+                self.start.push(self.partner.len() as u32);
+            }
+        }
+        let total = self.partner.len();
+        // Histories carried over by id.
+        self.owner.clear();
+        self.hist.clear();
+        self.touching.clear();
+        for i in 0..n {
             // The old slots of this owner, found by id.
             let old_range = self
                 .ref_ids
                 .binary_search(&parts[i].id)
                 .ok()
-                .map(|oi| self.start[oi] as usize..self.start[oi + 1] as usize);
-            for &j in l {
-                let bid = parts[j as usize].id;
+                .map(|oi| self.old_start[oi] as usize..self.old_start[oi + 1] as usize);
+            for s in self.start[i] as usize..self.start[i + 1] as usize {
+                let bid = parts[self.partner[s] as usize].id;
                 let old = old_range
                     .clone()
-                    .and_then(|r| r.into_iter().find(|&s| self.hist[s].partner == bid));
-                owner.push(i as u32);
-                partner.push(j);
+                    .and_then(|mut r| r.find(|&o| self.old_hist[o].partner == bid));
+                self.owner.push(i as u32);
                 match old {
-                    Some(s) if self.touching[s] => {
-                        hist.push(self.hist[s]);
-                        touching.push(true);
+                    Some(o) if self.old_touching[o] => {
+                        self.hist.push(self.old_hist[o]);
+                        self.touching.push(true);
                     }
                     _ => {
-                        hist.push(Contact::empty(bid));
-                        touching.push(false);
+                        self.hist.push(Contact::empty(bid));
+                        self.touching.push(false);
                     }
                 }
             }
-            start.push(owner.len() as u32);
         }
         // Reverse index: for each b, its slots in owner order.
-        let mut rev_start = vec![0u32; n + 1];
-        for &b in &partner {
-            rev_start[b as usize + 1] += 1;
+        self.rev_start.clear();
+        self.rev_start.resize(n + 1, 0);
+        for &b in &self.partner {
+            self.rev_start[b as usize + 1] += 1;
         }
         for i in 0..n {
-            rev_start[i + 1] += rev_start[i];
+            self.rev_start[i + 1] += self.rev_start[i];
         }
-        let mut fill = rev_start[..n].to_vec();
-        let mut rev_slot = vec![0u32; total];
-        for (s, &b) in partner.iter().enumerate() {
-            rev_slot[fill[b as usize] as usize] = s as u32;
-            fill[b as usize] += 1;
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.rev_start[..n]);
+        self.rev_slot.clear();
+        self.rev_slot.resize(total, 0);
+        for (s, &b) in self.partner.iter().enumerate() {
+            self.rev_slot[self.fill[b as usize] as usize] = s as u32;
+            self.fill[b as usize] += 1;
         }
-        self.start = start;
-        self.owner = owner;
-        self.partner = partner;
-        self.hist = hist;
-        self.touching = touching;
-        self.out = vec![PairOut::default(); total];
-        self.touch = vec![0; total];
-        self.consts = self
-            .owner
-            .iter()
-            .zip(&self.partner)
-            .map(|(&a, &b)| PairConsts::of(&parts[a as usize], &parts[b as usize]))
-            .collect();
-        self.rev_start = rev_start;
-        self.rev_slot = rev_slot;
-        self.ref_pos = parts.iter().map(|p| p.pos).collect();
-        self.ref_ids = parts.iter().map(|p| p.id).collect();
+        self.out.clear();
+        self.out.resize(total, PairOut::default());
+        self.touch.clear();
+        self.touch.resize(total, 0);
+        self.consts.clear();
+        self.consts.extend(
+            self.owner
+                .iter()
+                .zip(&self.partner)
+                .map(|(&a, &b)| PairConsts::of(&parts[a as usize], &parts[b as usize])),
+        );
+        self.ref_pos.clear();
+        self.ref_pos.extend(parts.iter().map(|p| p.pos));
+        self.ref_ids.clear();
+        self.ref_ids.extend(parts.iter().map(|p| p.id));
         self.builds += 1;
     }
 
