@@ -31,10 +31,12 @@ use crate::scene::SimParams;
 /// A pass gives each thread this many chunks (some balance for uneven work) ...
 const CHUNKS_PER_THREAD: usize = 2;
 /// ... of at least this many particles (kick-drift, gather: some 50-100 ns each) ...
-pub const MIN_CHUNK_PARTICLES: usize = 256;
+pub const MIN_CHUNK_PARTICLES: usize = 128;
 /// ... or pair slots (half of them touching: some 30-60 ns each). Below that a chunk's
-/// work (10-20 us) does not pay for handing it to another thread on a virtual machine.
-const MIN_CHUNK_SLOTS: usize = 512;
+/// work (5-10 us) does not pay for handing it to another thread; measured on the 2-core
+/// VM, the study heap at dt 5e-6 s on 2 threads (bench/liggghts/heap.toml), back to back:
+/// 128 / 256 ran 4-7% faster than 256 / 512 and 64 / 128, 10-15% faster than 32 / 64.
+const MIN_CHUNK_SLOTS: usize = 256;
 
 /// Elements per chunk for a pass over `len` elements on `threads` threads, chunks of at
 /// least `min` elements: `len` itself (the pass runs as one plain loop on the calling
