@@ -158,6 +158,64 @@ fn paper_default_is_the_studys_heap() {
     assert!(!p.heat);
 }
 
+/// The LIGGGHTS benchmark's twin (bench/liggghts/heap.toml) is the study's heap as the deck
+/// runs it: paper-default's particles and materials, the deck's dt (5e-6 s), fixed stage
+/// times (70,000 and 140,000 steps), the deck's floor 10 mm below the base, and nothing
+/// measured or written that the deck does not do.
+#[test]
+fn liggghts_twin_is_the_decks_heap() {
+    let (_, p) = load(&scene::shipped("bench/liggghts/heap.toml"), &[]).unwrap();
+    let (_, d) = load(&scene::shipped("scenes/paper-default.toml"), &[]).unwrap();
+    assert_eq!(p.dt_s, 5e-6);
+    assert_eq!(
+        p.fill.as_ref().unwrap().count,
+        d.fill.as_ref().unwrap().count
+    );
+    for name in ["particle", "wall"] {
+        let (a, b) = (&p.materials[mat(&p, name)], &d.materials[mat(&d, name)]);
+        assert_eq!(
+            (
+                a.diameter_m,
+                a.youngs_modulus_pa,
+                a.poisson_ratio,
+                a.restitution
+            ),
+            (
+                b.diameter_m,
+                b.youngs_modulus_pa,
+                b.poisson_ratio,
+                b.restitution
+            )
+        );
+        assert_eq!(
+            (
+                a.density_kg_m3,
+                a.sliding_friction,
+                a.rolling_friction,
+                a.rolling_damping
+            ),
+            (
+                b.density_kg_m3,
+                b.sliding_friction,
+                b.rolling_friction,
+                b.rolling_damping
+            )
+        );
+    }
+    let steps: Vec<u64> = p
+        .stages
+        .iter()
+        .filter_map(|s| match s {
+            scene::Stage::Run { duration_s, .. } => Some((duration_s / p.dt_s).round() as u64),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(steps, [70_000, 140_000]);
+    assert!(matches!(p.stages[1], scene::Stage::Release));
+    assert!((p.removal_z_m.unwrap() + 0.01).abs() < 1e-12);
+    assert!(!p.measure.enabled && !p.output.checkpoints && !p.heat);
+}
+
 #[test]
 fn paper_heat_is_paper_default_with_heat() {
     let (sc, p) = load(&scene::shipped("scenes/paper-heat.toml"), &[]).unwrap();
