@@ -89,18 +89,25 @@ enum Then {
     KickDrift,
 }
 
-/// Pass 1 for one particle: v += dt/2 F/m, w += dt/2 T/I, x += v dt.
+/// Half a kick of load `l` on `p`: (dt/2 F/m, dt/2 T/I). The gather's second half kick and
+/// the fused next first half kick use the same load, so it is computed once for both.
+#[inline(always)]
+fn half_kick(p: &Particle, l: &Load, dt: f64) -> (DVec3, DVec3) {
+    (0.5 * dt * l.force / p.mass, 0.5 * dt * l.torque / p.inertia)
+}
+
+/// Pass 1 for one particle, given its half kick `(dv, dw)`: v += dv, w += dw, x += v dt.
 #[inline]
 fn kick_drift_one(
     p: &mut Particle,
-    l: &Load,
+    (dv, dw): (DVec3, DVec3),
     dt: f64,
     reference: Option<&DVec3>,
     zmin: f64,
 ) -> Moved {
     if !p.fixed {
-        p.vel += 0.5 * dt * l.force / p.mass;
-        p.omega += 0.5 * dt * l.torque / p.inertia;
+        p.vel += dv;
+        p.omega += dw;
         p.pos += p.vel * dt;
     }
     Moved {
@@ -109,16 +116,23 @@ fn kick_drift_one(
     }
 }
 
-/// Pass 5's kick for one particle: explicit Euler for temperature (heat on only), then
-/// the second half kick.
+/// Pass 5's kick for one particle, given its half kick `(dv, dw)`: explicit Euler for
+/// temperature (heat on only), then the second half kick.
 #[inline]
-fn kick_heat_one(p: &mut Particle, l: &Load, dt: f64, heat: bool, cp: &[f64]) {
+fn kick_heat_one(
+    p: &mut Particle,
+    l: &Load,
+    (dv, dw): (DVec3, DVec3),
+    dt: f64,
+    heat: bool,
+    cp: &[f64],
+) {
     if heat {
         p.temp += dt * l.heat_w / (cp[p.material as usize] * p.mass);
     }
     if !p.fixed {
-        p.vel += 0.5 * dt * l.force / p.mass;
-        p.omega += 0.5 * dt * l.torque / p.inertia;
+        p.vel += dv;
+        p.omega += dw;
     }
 }
 
@@ -197,10 +211,11 @@ fn gather_chunk(
         max_ratio = larger(max_ratio, acc.max_overlap_ratio);
         *load = acc;
         if g.then != Then::Nothing {
-            kick_heat_one(p, load, g.dt, params.heat, g.cp);
-        }
-        if g.then == Then::KickDrift {
-            moved = moved.merge(kick_drift_one(p, load, g.dt, nb.reference(i), g.zmin));
+            let kick = half_kick(p, load, g.dt);
+            kick_heat_one(p, load, kick, g.dt, params.heat, g.cp);
+            if g.then == Then::KickDrift {
+                moved = moved.merge(kick_drift_one(p, kick, g.dt, nb.reference(i), g.zmin));
+            }
         }
     }
     (max_ratio, moved)
@@ -365,7 +380,8 @@ impl Solver {
                 .zip(loads)
                 .enumerate()
                 .fold(Moved::default(), |m, (k, (p, l))| {
-                    m.merge(kick_drift_one(p, l, dt, nb.reference(base + k), zmin))
+                    let kick = half_kick(p, l, dt);
+                    m.merge(kick_drift_one(p, kick, dt, nb.reference(base + k), zmin))
                 })
         };
         if c >= n {
