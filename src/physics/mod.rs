@@ -138,6 +138,8 @@ pub struct Solver {
     pub max_overlap_ratio: f64,
     /// Heat capacity per material, J/(kg K) (cached).
     cp: Vec<f64>,
+    /// The removal's keep mask (kept: a removal allocates nothing).
+    keep: Vec<bool>,
 }
 
 impl Solver {
@@ -219,6 +221,7 @@ impl Solver {
             removed: 0,
             max_overlap_ratio: 0.0,
             cp,
+            keep: Vec::new(),
         };
         // Loads at t = 0 for the first half kick; the springs are not advanced.
         s.update_neighbours();

@@ -411,12 +411,14 @@ impl Solver {
         let Some(zmin) = self.params.removal_z_m else {
             return;
         };
-        let keep: Vec<bool> = self.particles.iter().map(|p| p.pos.z >= zmin).collect();
+        let keep = &mut self.keep;
+        keep.clear();
+        keep.extend(self.particles.iter().map(|p| p.pos.z >= zmin));
         let before = self.particles.len();
-        super::retain_by(&mut self.particles, &keep);
-        super::retain_by(&mut self.loads, &keep);
-        super::retain_by(&mut self.wall_contacts, &keep);
-        super::retain_by(&mut self.next_wall_contacts, &keep);
+        super::retain_by(&mut self.particles, keep);
+        super::retain_by(&mut self.loads, keep);
+        super::retain_by(&mut self.wall_contacts, keep);
+        super::retain_by(&mut self.next_wall_contacts, keep);
         self.removed += before - self.particles.len();
     }
 
