@@ -318,11 +318,7 @@ fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
                 &thread_counts[..]
             };
             for &t in counts {
-                let pool = rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build()
-                    .context("cannot start the thread pool")?;
-                match pool.install(|| bench::bench_case(case, a.repeats, gpu)) {
+                match in_pool(Some(t), || bench::bench_case(case, a.repeats, gpu))? {
                     Ok(c) => {
                         eprintln!("{}", bench::row(&c));
                         results.push(c)

@@ -224,7 +224,7 @@ impl Solver {
             keep: Vec::new(),
         };
         // Loads at t = 0 for the first half kick; the springs are not advanced.
-        s.update_neighbours();
+        s.build_neighbours();
         s.initial_loads();
         Ok(s)
     }
@@ -269,7 +269,7 @@ impl Solver {
         self.next_wall_contacts = vec![Vec::new(); n];
         self.loads = vec![Load::default(); n];
         self.nb = neighbours::Neighbours::new(self.nb.skin);
-        self.update_neighbours();
+        self.build_neighbours();
         let map: std::collections::HashMap<(u32, u32), Contact> =
             pairs.iter().map(|&(a, b, c)| ((a, b), c)).collect();
         for s in 0..self.nb.hist.len() {

@@ -57,21 +57,9 @@ impl Neighbours {
         }
     }
 
-    /// Whether the list must be rebuilt for these particles.
-    pub fn stale(&self, parts: &[Particle]) -> bool {
-        if self.ref_ids.len() != parts.len() || self.start.len() != parts.len() + 1 {
-            return true;
-        }
-        let lim2 = (0.5 * self.skin).powi(2);
-        parts
-            .iter()
-            .zip(&self.ref_pos)
-            .any(|(p, r)| (p.pos - *r).length_squared() > lim2)
-    }
-
     /// Whether the list must be rebuilt for `n` particles of which the farthest moved
     /// sqrt(`max_disp2`) m since the build (the drift measures it).
-    pub fn stale_after(&self, n: usize, max_disp2: f64) -> bool {
+    pub fn stale(&self, n: usize, max_disp2: f64) -> bool {
         self.ref_ids.len() != n
             || self.start.len() != n + 1
             || max_disp2 > (0.5 * self.skin).powi(2)

@@ -304,10 +304,15 @@ fn help_until(done: &AtomicBool, owner: Option<usize>) {
     }
 }
 
+/// The solver's thread count: the current rayon pool's.
+fn threads() -> usize {
+    rayon::current_num_threads()
+}
+
 impl Solver {
-    /// The solver's thread count: the current rayon pool's.
-    fn threads(&self) -> usize {
-        rayon::current_num_threads()
+    /// Particles below this height leave (m; -inf without removal).
+    fn removal_floor(&self) -> f64 {
+        self.params.removal_z_m.unwrap_or(f64::NEG_INFINITY)
     }
 
     /// One velocity-Verlet step.
@@ -321,7 +326,7 @@ impl Solver {
         if steps == 0 {
             return Ok(());
         }
-        let t = self.threads();
+        let t = threads();
         let n = self.particles.len();
         let slots = self.nb.hist.len();
         // One thread, or a scene too small to split (the passes would run as plain loops):
@@ -370,10 +375,10 @@ impl Solver {
 
     /// Pass 1 over every particle.
     fn kick_drift(&mut self, dt: f64) -> Moved {
-        let zmin = self.params.removal_z_m.unwrap_or(f64::NEG_INFINITY);
+        let zmin = self.removal_floor();
         let nb = &self.nb;
         let n = self.particles.len();
-        let c = chunk_len(n, self.threads(), MIN_CHUNK_PARTICLES);
+        let c = chunk_len(n, threads(), MIN_CHUNK_PARTICLES);
         let chunk = |base: usize, parts: &mut [Particle], loads: &[Load]| {
             parts
                 .iter_mut()
@@ -400,9 +405,8 @@ impl Solver {
         if moved.fell {
             self.remove_fallen();
         }
-        if moved.fell || self.nb.stale_after(self.particles.len(), moved.max_disp2) {
-            self.nb
-                .rebuild(&self.particles, self.cell.max(1e-9), self.threads());
+        if moved.fell || self.nb.stale(self.particles.len(), moved.max_disp2) {
+            self.build_neighbours();
         }
     }
 
@@ -422,12 +426,11 @@ impl Solver {
         self.removed += before - self.particles.len();
     }
 
-    /// Rebuild the Verlet list when it is stale (after a restore or at t = 0).
-    pub(super) fn update_neighbours(&mut self) {
-        if self.nb.stale(&self.particles) {
-            self.nb
-                .rebuild(&self.particles, self.cell.max(1e-9), self.threads());
-        }
+    /// Pass 3, and the list at t = 0 and after a restore: the Verlet list built afresh
+    /// (histories carried over by id).
+    pub(super) fn build_neighbours(&mut self) {
+        self.nb
+            .rebuild(&self.particles, self.cell.max(1e-9), threads());
     }
 
     /// Pass 4 over every slot.
@@ -441,7 +444,7 @@ impl Solver {
             consts: &nb.consts,
             dt,
         };
-        let c = chunk_len(nb.hist.len(), rayon::current_num_threads(), MIN_CHUNK_SLOTS);
+        let c = chunk_len(nb.hist.len(), threads(), MIN_CHUNK_SLOTS);
         if c >= nb.hist.len() {
             pairs_chunk(
                 &g,
@@ -475,11 +478,11 @@ impl Solver {
             gravity: DVec3::from(self.params.gravity),
             dt,
             cp: &self.cp,
-            zmin: self.params.removal_z_m.unwrap_or(f64::NEG_INFINITY),
+            zmin: self.removal_floor(),
             then,
         };
         let n = self.particles.len();
-        let c = chunk_len(n, rayon::current_num_threads(), MIN_CHUNK_PARTICLES);
+        let c = chunk_len(n, threads(), MIN_CHUNK_PARTICLES);
         let (ratio, moved) = if c >= n {
             gather_chunk(
                 &g,
@@ -497,7 +500,7 @@ impl Solver {
                 .map(|(k, ((p, l), w))| gather_chunk(&g, k * c, p, l, w))
                 .reduce(
                     || (0.0, Moved::default()),
-                    |a, b| (a.0.max(b.0), a.1.merge(b.1)),
+                    |a, b| (larger(a.0, b.0), a.1.merge(b.1)),
                 )
         };
         self.max_overlap_ratio = ratio;
