@@ -90,8 +90,9 @@ pub fn hertz_mindlin(
     // that one stores a spring opposite to friction while damping dominates at contact onset
     // and loses 3% of the gross-sliding impulse (tests/physics.rs, oblique impact).
     *xi = rotate_onto_plane(*xi, g.n) + v_t * dt;
-    // No friction without compression: the limit takes the repulsive part of F_n only.
-    let f_max = pp.mu_s * fn_scalar.max(0.0);
+    // No friction without compression: the limit takes the repulsive part of F_n only
+    // (written as a compare, not `max`, so that the lane law's select gives the same bits).
+    let f_max = pp.mu_s * if fn_scalar > 0.0 { fn_scalar } else { 0.0 };
     let spring = -s_t * *xi;
     let spring_len = spring.length();
     let f_t = if spring_len > f_max {

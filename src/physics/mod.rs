@@ -11,7 +11,10 @@ pub mod contact;
 pub mod fill;
 pub mod grid;
 pub mod heat;
+#[cfg(target_arch = "x86_64")]
+pub mod lanes;
 pub mod neighbours;
+pub mod pair4;
 pub mod rolling;
 pub mod step;
 pub mod walls;
@@ -365,6 +368,18 @@ impl Solver {
     /// Index of the particle with this id (ids are sorted).
     pub fn index_of(&self, id: u32) -> Option<usize> {
         self.particles.binary_search_by_key(&id, |p| p.id).ok()
+    }
+}
+
+/// The larger of `a` (never NaN: the maxima start at 0) and `b`, a NaN `b` ignored: what
+/// `f64::max` gives there, in one `maxsd` instead of its NaN handling. Maxima do not depend
+/// on the order they are taken in.
+#[inline(always)]
+pub(crate) fn larger(a: f64, b: f64) -> f64 {
+    if b > a {
+        b
+    } else {
+        a
     }
 }
 

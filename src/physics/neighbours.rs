@@ -12,7 +12,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::{grid::Grid, Contact, PairConsts, PairOut, Particle};
+use super::{grid::Grid, larger, Contact, Load, PairConsts, PairOut, Particle};
 
 #[derive(Default)]
 pub struct Neighbours {
@@ -190,6 +190,29 @@ impl Neighbours {
         self.ref_ids.clear();
         self.ref_ids.extend(parts.iter().map(|p| p.id));
         self.builds += 1;
+    }
+
+    /// Add particle i's slots to `acc`: first those it owns (side a), then those where it
+    /// is side b, in owner order; every slot, touching or not (one that does not touch
+    /// holds +0.0 everywhere, and adding or subtracting +0.0 leaves every partial sum's bits
+    /// as they are: none is -0.0, as they start at +0.0 or m g_z < 0 and rounding to
+    /// nearest never makes -0.0 from a sum with a +0.0 in it). No branch to mispredict on
+    /// half the slots.
+    #[inline(always)]
+    pub fn sum_into(&self, i: usize, acc: &mut Load) {
+        for o in &self.out[self.start[i] as usize..self.start[i + 1] as usize] {
+            acc.force += o.force_a;
+            acc.torque += o.torque_a;
+            acc.heat_w += o.heat_a;
+            acc.max_overlap_ratio = larger(acc.max_overlap_ratio, o.overlap_ratio);
+        }
+        for &s in &self.rev_slot[self.rev_start[i] as usize..self.rev_start[i + 1] as usize] {
+            let o = &self.out[s as usize];
+            acc.force -= o.force_a;
+            acc.torque += o.torque_b;
+            acc.heat_w -= o.heat_a;
+            acc.max_overlap_ratio = larger(acc.max_overlap_ratio, o.overlap_ratio);
+        }
     }
 
     /// The touching contacts of particle i, each with the partner's id (for traces).

@@ -25,7 +25,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::{pair, wall_pair, walls, Contact, Load, Particle, Solver, StepError};
+use super::pair4::{self, PairsIn, Slots};
+use super::{larger, pair, wall_pair, walls, Contact, Load, Particle, Solver, StepError};
 use crate::scene::SimParams;
 
 /// A pass gives each thread this many chunks (some balance for uneven work) ...
@@ -47,18 +48,6 @@ pub fn chunk_len(len: usize, threads: usize, min: usize) -> usize {
         return len.max(1);
     }
     len.div_ceil(chunks)
-}
-
-/// The larger of `a` (never NaN: the maxima start at 0) and `b`, a NaN `b` ignored: what
-/// `f64::max` gives there, in one `maxsd` instead of its NaN handling. Maxima do not depend
-/// on the order they are taken in.
-#[inline(always)]
-fn larger(a: f64, b: f64) -> f64 {
-    if b > a {
-        b
-    } else {
-        a
-    }
 }
 
 /// What the drift found: the largest squared displacement since the neighbour build (m^2)
@@ -170,23 +159,7 @@ fn gather_chunk(
             force: p.mass * g.gravity,
             ..Load::default()
         };
-        // Every slot, touching or not: a slot that does not touch holds +0.0 everywhere, and
-        // adding or subtracting +0.0 leaves every partial sum's bits as they are (none is
-        // -0.0: they start at +0.0 or m g_z < 0, and rounding to nearest never makes -0.0
-        // from a sum with a +0.0 in it). No branch to mispredict on half the slots.
-        for o in &nb.out[nb.start[i] as usize..nb.start[i + 1] as usize] {
-            acc.force += o.force_a;
-            acc.torque += o.torque_a;
-            acc.heat_w += o.heat_a;
-            acc.max_overlap_ratio = larger(acc.max_overlap_ratio, o.overlap_ratio);
-        }
-        for &s in &nb.rev_slot[nb.rev_start[i] as usize..nb.rev_start[i + 1] as usize] {
-            let o = &nb.out[s as usize];
-            acc.force -= o.force_a;
-            acc.torque += o.torque_b;
-            acc.heat_w -= o.heat_a;
-            acc.max_overlap_ratio = larger(acc.max_overlap_ratio, o.overlap_ratio);
-        }
+        nb.sum_into(i, &mut acc);
         next_w.clear();
         for (w, wall) in params.walls.iter().enumerate() {
             if !g.wall_active[w] {
@@ -219,16 +192,6 @@ fn gather_chunk(
         }
     }
     (max_ratio, moved)
-}
-
-/// What pass 4 reads, shared by every chunk.
-struct PairsIn<'a> {
-    params: &'a SimParams,
-    parts: &'a [Particle],
-    owner: &'a [u32],
-    partner: &'a [u32],
-    consts: &'a [super::PairConsts],
-    dt: f64,
 }
 
 /// Pass 4 over the slots `base..base + hist.len()`: each listed pair once, its history
@@ -271,7 +234,24 @@ fn pairs_chunk(
         touch[m] = k as u32;
         m += now as usize;
     }
-    for &k in &touch[..m] {
+    // Groups of four through the lane law, the rest (at most three) one by one: the same
+    // bits either way.
+    let mut slots = Slots {
+        owner,
+        partner,
+        consts,
+        hist,
+        touching,
+        out,
+    };
+    let grouped = pair4::pairs_grouped(g, &mut slots, &touch[..m]);
+    let Slots {
+        hist,
+        touching,
+        out,
+        ..
+    } = slots;
+    for &k in &touch[grouped..m] {
         let k = k as usize;
         let pa = &parts[owner[k] as usize];
         let pb = &parts[partner[k] as usize];
@@ -436,14 +416,8 @@ impl Solver {
     /// Pass 4 over every slot.
     fn pairs(&mut self, dt: f64) {
         let nb = &mut self.nb;
-        let g = PairsIn {
-            params: &self.params,
-            parts: &self.particles,
-            owner: &nb.owner,
-            partner: &nb.partner,
-            consts: &nb.consts,
-            dt,
-        };
+        let lists = (&nb.owner[..], &nb.partner[..], &nb.consts[..]);
+        let g = PairsIn::new(&self.params, &self.particles, lists, dt);
         let c = chunk_len(nb.hist.len(), threads(), MIN_CHUNK_SLOTS);
         if c >= nb.hist.len() {
             pairs_chunk(
