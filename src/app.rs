@@ -317,18 +317,34 @@ fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
             } else {
                 &thread_counts[..]
             };
-            for &t in counts {
-                match in_pool(Some(t), || bench::bench_case(case, a.repeats, gpu))? {
-                    Ok(c) => {
-                        eprintln!("{}", bench::row(&c));
-                        results.push(c)
+            let loaded = case.load()?;
+            // Round by round, every thread count once a round: the rows' repeats are
+            // side by side in time, so a slow spell of a shared machine hits them alike.
+            let mut runs: Vec<Vec<bench::Repeat>> = counts.iter().map(|_| Vec::new()).collect();
+            let mut failed = None;
+            'rounds: for _ in 0..a.repeats.max(1) {
+                for (k, &t) in counts.iter().enumerate() {
+                    match in_pool(Some(t), || bench::repeat(case, &loaded, gpu))? {
+                        Ok(r) => runs[k].push(r),
+                        Err(e) => {
+                            failed = Some(e);
+                            break 'rounds;
+                        }
                     }
-                    Err(e) => eprintln!(
-                        "skipped {} on {}: {e:#}",
-                        case.name,
-                        if gpu { "gpu" } else { "cpu" }
-                    ),
                 }
+            }
+            if let Some(e) = failed {
+                eprintln!(
+                    "skipped {} on {}: {e:#}",
+                    case.name,
+                    if gpu { "gpu" } else { "cpu" }
+                );
+                continue;
+            }
+            for (&t, r) in counts.iter().zip(&runs) {
+                let c = bench::summarise(case, if gpu { 1 } else { t }, r);
+                eprintln!("{}", bench::row(&c));
+                results.push(c);
             }
         }
     }

@@ -32,7 +32,11 @@ pub struct BenchCase {
     pub particle_steps_per_s_median: f64,
     pub particle_steps_per_s_min: f64,
     pub particle_steps_per_s_max: f64,
-    /// Median rate over (threads x the same case's 1-thread median), CPU rows.
+    /// Each repeat's rate in the order run: repeat k of every thread count ran in round
+    /// k, side by side.
+    pub particle_steps_per_s: Vec<f64>,
+    /// Median over rounds of rate / (threads x the same round's 1-thread rate), CPU rows:
+    /// each ratio from runs made back to back, so a slow spell of the machine cancels.
     pub parallel_efficiency: Option<f64>,
 }
 
@@ -85,65 +89,103 @@ impl Case {
     }
 }
 
-/// Run one case on the current rayon pool: `warmup` untimed steps, then `steps` timed,
-/// `repeats` times from fresh.
-pub fn bench_case(case: &Case, repeats: usize, gpu: bool) -> anyhow::Result<BenchCase> {
-    let (_, params) = scene::load(&case.scene, &case.sets)?;
-    let start = case
-        .start
-        .as_deref()
-        .map(crate::output::Checkpoint::load)
-        .transpose()?;
-    let mut rates = Vec::new();
-    let mut n = 0;
-    let mut cpp = 0.0;
-    let mut backend = String::from("cpu");
-    for _ in 0..repeats.max(1) {
-        let mut s = Solver::new(params.clone()).map_err(|e| anyhow::anyhow!(e))?;
-        if let Some(c) = &start {
-            c.restore_into(&mut s)?;
-        }
-        let mut sim: Box<dyn Dem> = if gpu {
-            Box::new(GpuSolver::from_state(GpuContext::new()?, &s)?)
-        } else {
-            Box::new(s)
-        };
-        backend = sim.backend();
-        sim.advance(case.warmup)?;
-        n = sim.particle_count();
-        let t = Instant::now();
-        sim.advance(case.steps)?;
-        let el = t.elapsed().as_secs_f64();
-        rates.push(n as f64 * case.steps as f64 / el);
-        let c = sim.checkpoint("bench")?;
-        cpp = 2.0 * c.contacts.len() as f64 / n as f64;
+/// A case's scene and start state, read once for all its repeats.
+pub struct Loaded {
+    params: scene::SimParams,
+    start: Option<crate::output::Checkpoint>,
+}
+
+impl Case {
+    pub fn load(&self) -> anyhow::Result<Loaded> {
+        let (_, params) = scene::load(&self.scene, &self.sets)?;
+        let start = self
+            .start
+            .as_deref()
+            .map(crate::output::Checkpoint::load)
+            .transpose()?;
+        Ok(Loaded { params, start })
     }
-    rates.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    Ok(BenchCase {
-        case: case.name.clone(),
-        backend,
-        threads: if gpu { 1 } else { rayon::current_num_threads() },
+}
+
+/// What one repeat measured.
+pub struct Repeat {
+    pub particle_steps_per_s: f64,
+    pub particles: usize,
+    pub contacts_per_particle: f64,
+    pub backend: String,
+}
+
+/// One repeat of a case on the current rayon pool, from fresh: `warmup` untimed steps,
+/// then `steps` timed.
+pub fn repeat(case: &Case, loaded: &Loaded, gpu: bool) -> anyhow::Result<Repeat> {
+    let mut s = Solver::new(loaded.params.clone()).map_err(|e| anyhow::anyhow!(e))?;
+    if let Some(c) = &loaded.start {
+        c.restore_into(&mut s)?;
+    }
+    let mut sim: Box<dyn Dem> = if gpu {
+        Box::new(GpuSolver::from_state(GpuContext::new()?, &s)?)
+    } else {
+        Box::new(s)
+    };
+    sim.advance(case.warmup)?;
+    let n = sim.particle_count();
+    let t = Instant::now();
+    sim.advance(case.steps)?;
+    let el = t.elapsed().as_secs_f64();
+    let c = sim.checkpoint("bench")?;
+    Ok(Repeat {
+        particle_steps_per_s: n as f64 * case.steps as f64 / el,
         particles: n,
-        steps_per_repeat: case.steps,
-        repeats: rates.len(),
-        contacts_per_particle: cpp,
-        particle_steps_per_s_median: rates[rates.len() / 2],
-        particle_steps_per_s_min: rates[0],
-        particle_steps_per_s_max: *rates.last().unwrap(),
-        parallel_efficiency: None,
+        contacts_per_particle: 2.0 * c.contacts.len() as f64 / n as f64,
+        backend: sim.backend(),
     })
 }
 
-/// Fill in each CPU row's parallel efficiency against its case's 1-thread row.
+/// The row of one case at one thread count from its repeats (in the order run).
+pub fn summarise(case: &Case, threads: usize, runs: &[Repeat]) -> BenchCase {
+    let rates: Vec<f64> = runs.iter().map(|r| r.particle_steps_per_s).collect();
+    let mut sorted = rates.clone();
+    sorted.sort_by(f64::total_cmp);
+    let last = runs.last().expect("at least one repeat");
+    BenchCase {
+        case: case.name.clone(),
+        backend: last.backend.clone(),
+        threads,
+        particles: last.particles,
+        steps_per_repeat: case.steps,
+        repeats: rates.len(),
+        contacts_per_particle: last.contacts_per_particle,
+        particle_steps_per_s_median: median(&sorted),
+        particle_steps_per_s_min: sorted[0],
+        particle_steps_per_s_max: sorted[sorted.len() - 1],
+        particle_steps_per_s: rates,
+        parallel_efficiency: None,
+    }
+}
+
+/// The middle of sorted values (the upper middle of an even count).
+fn median(sorted: &[f64]) -> f64 {
+    sorted[sorted.len() / 2]
+}
+
+/// Fill in each CPU row's parallel efficiency against its case's 1-thread row, round by
+/// round.
 pub fn add_efficiency(rows: &mut [BenchCase]) {
-    let one: Vec<(String, f64)> = rows
+    let one: Vec<(String, Vec<f64>)> = rows
         .iter()
         .filter(|r| r.backend == "cpu" && r.threads == 1)
-        .map(|r| (r.case.clone(), r.particle_steps_per_s_median))
+        .map(|r| (r.case.clone(), r.particle_steps_per_s.clone()))
         .collect();
     for r in rows.iter_mut().filter(|r| r.backend == "cpu") {
         if let Some((_, base)) = one.iter().find(|(c, _)| *c == r.case) {
-            r.parallel_efficiency = Some(r.particle_steps_per_s_median / (r.threads as f64 * base));
+            let mut e: Vec<f64> = r
+                .particle_steps_per_s
+                .iter()
+                .zip(base)
+                .map(|(x, b)| x / (r.threads as f64 * b))
+                .collect();
+            e.sort_by(f64::total_cmp);
+            r.parallel_efficiency = (!e.is_empty()).then(|| median(&e));
         }
     }
 }

@@ -191,7 +191,8 @@ pub struct BenchArgs {
     /// Box packings of these sizes besides the cases, e.g. 2000,1000000.
     #[arg(long, value_delimiter = ',')]
     pub sizes: Vec<usize>,
-    /// Repeats per case (the median is reported).
+    /// Repeats per case and thread count, in rounds that run every thread count once (the
+    /// median is reported; the parallel efficiency is the median of the rounds' ratios).
     #[arg(long, default_value_t = 5)]
     pub repeats: usize,
     /// Timed steps per repeat of the column (scaled down for larger cases).
