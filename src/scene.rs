@@ -782,12 +782,31 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
     Ok((scene, params))
 }
 
+/// Fields that say the same thing two ways (a scene gives one of each pair): an override of
+/// either replaces the other, so `--set simulation.dt_rayleigh=0.1` works on a scene that
+/// sets `dt_s`, and the other way round.
+const ALTERNATIVES: &[(&str, &str, &str)] = &[("simulation", "dt_s", "dt_rayleigh")];
+
 /// Apply one `a.b.c=value` override to the TOML tree. Numeric segments index arrays
 /// (`stages.0.duration_s=0.5`). The value is parsed as TOML, else taken as a string.
 pub fn apply_set(root: &mut toml::Value, set: &str) -> Result<(), String> {
     let (path, raw) = set
         .split_once('=')
         .ok_or_else(|| format!("expected path=value, got `{set}`"))?;
+    for &(table, a, b) in ALTERNATIVES {
+        let other = match path
+            .trim()
+            .strip_prefix(table)
+            .and_then(|k| k.strip_prefix('.'))
+        {
+            Some(k) if k == a => b,
+            Some(k) if k == b => a,
+            _ => continue,
+        };
+        if let Some(t) = root.get_mut(table).and_then(toml::Value::as_table_mut) {
+            t.remove(other);
+        }
+    }
     let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
         Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.into())),
         Err(_) => toml::Value::String(raw.to_string()),

@@ -808,3 +808,29 @@ fn heat_and_trace_stages_name_real_stages_and_the_scale_is_in_range() {
     assert_eq!(p.heat_time_scale, 1e4);
     assert_eq!(ok(GOOD, &[]).1.heat_time_scale, 1.0);
 }
+
+/// Issue 11: an override of the time step by either field replaces the other, so the
+/// blow-up advice (`--set simulation.dt_rayleigh=0.1`) works on a scene that sets `dt_s`.
+#[test]
+fn time_step_override_by_either_field_replaces_the_other() {
+    let (_, p) = scene::load(
+        &scene::shipped("scenes/paper-default.toml"),
+        &["simulation.dt_rayleigh=0.1".to_string()],
+    )
+    .expect("dt_rayleigh over a scene's dt_s");
+    assert!(
+        (p.dt_s / p.rayleigh_time_s - 0.1).abs() < 1e-12,
+        "{}",
+        p.dt_s
+    );
+    let (_, p) = scene::load(
+        &scene::shipped("tests/data/tiny-heap.toml"),
+        &["simulation.dt_s=2e-6".to_string()],
+    )
+    .expect("dt_s over a scene's dt_rayleigh");
+    assert_eq!(p.dt_s, 2e-6);
+    // In the file itself, both stay an error.
+    let text = "name = \"x\"\n[simulation]\ndt_s = 1e-6\ndt_rayleigh = 0.1\n[materials.particle]\ndiameter_m = 0.004\n[[particles]]\nposition_m = [0.0, 0.0, 0.01]\n";
+    let e = scene::load_str(text, "both.toml", &[]).expect_err("both given");
+    assert!(e.to_string().contains("not both"), "{e}");
+}
