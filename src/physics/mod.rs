@@ -101,9 +101,58 @@ pub enum StepError {
         ratio_c: f64,
         hertz_s: f64,
     },
+    #[error(
+        "particle {id} moved {moved_m:.3e} m in one step at t = {time_s:.6} s (step {step}), at \
+         {speed:.3e} m/s: more than {limit_m:.3e} m ({frac} of the smallest radius), so its \
+         contacts cannot be resolved and it may pass through a wall. The time step dt = \
+         {dt_s:.3e} s allows {max_speed:.3e} m/s; check the scene's velocities and what drives \
+         them, or use dt <= {dt_needed:.3e} s (--set simulation.dt_s=...)",
+        frac = MAX_STEP_RADII
+    )]
+    TooFast {
+        time_s: f64,
+        step: u64,
+        id: u32,
+        speed: f64,
+        moved_m: f64,
+        limit_m: f64,
+        dt_s: f64,
+        max_speed: f64,
+        dt_needed: f64,
+    },
 }
 
+/// The farthest a particle may move in one step, as a fraction of the smallest radius.
+/// Beyond it a contact is met at an overlap that is already a large share of a radius, and
+/// a sphere can cross a thin wall (the base disk) between two steps: LIGGGHTS's
+/// `check/timestep/gran` warns at a whole radius; a tenth keeps some ten steps for the
+/// approach. A heap's fastest grains (about 1.5 m/s after a 0.1 m fall) move 0.007 of a
+/// 2 mm radius a step at dt = 1e-6 s, 0.03 at dt = 0.9 T_R.
+pub const MAX_STEP_RADII: f64 = 0.1;
+
 impl StepError {
+    /// A particle (`id`, at `speed` m/s) moved more than `limit_m` in the step at `time_s`.
+    pub fn too_fast(
+        params: &SimParams,
+        time_s: f64,
+        step: u64,
+        id: u32,
+        speed: f64,
+        limit_m: f64,
+    ) -> Self {
+        StepError::TooFast {
+            time_s,
+            step,
+            id,
+            speed,
+            moved_m: speed * params.dt_s,
+            limit_m,
+            dt_s: params.dt_s,
+            max_speed: limit_m / params.dt_s,
+            dt_needed: limit_m / speed,
+        }
+    }
+
     /// A blow-up at `time_s`, with the time step set against the Rayleigh time and the
     /// Hertz contact time `hertz_s` (at 1 m/s) of the scene.
     pub fn blow_up(params: &SimParams, time_s: f64, step: u64, what: String, hertz_s: f64) -> Self {
@@ -143,6 +192,8 @@ pub struct Solver {
     cp: Vec<f64>,
     /// The removal's keep mask (kept: a removal allocates nothing).
     keep: Vec<bool>,
+    /// The smallest radius at creation or restore, m.
+    min_radius: f64,
 }
 
 impl Solver {
@@ -225,7 +276,9 @@ impl Solver {
             max_overlap_ratio: 0.0,
             cp,
             keep: Vec::new(),
+            min_radius: 0.0,
         };
+        s.min_radius = s.smallest_radius();
         // Loads at t = 0 for the first half kick; the springs are not advanced.
         s.build_neighbours();
         s.initial_loads();
@@ -259,6 +312,7 @@ impl Solver {
         }
         let n = particles.len();
         self.particles = particles;
+        self.min_radius = self.smallest_radius();
         self.time_s = time_s;
         self.steps = steps;
         self.removed = removed;
@@ -306,6 +360,19 @@ impl Solver {
                 _ => self.wall_active[c] = false,
             }
         }
+    }
+
+    fn smallest_radius(&self) -> f64 {
+        self.particles
+            .iter()
+            .map(|p| p.radius)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The farthest a particle may move in one step, m ([`MAX_STEP_RADII`] of the smallest
+    /// radius).
+    pub fn max_step_m(&self) -> f64 {
+        MAX_STEP_RADII * self.min_radius
     }
 
     /// Hertz contact duration of two of the smallest particles meeting at `v` m/s (SPEC 1.5).

@@ -50,11 +50,13 @@ pub fn chunk_len(len: usize, threads: usize, min: usize) -> usize {
     len.div_ceil(chunks)
 }
 
-/// What the drift found: the largest squared displacement since the neighbour build (m^2)
-/// and whether a particle fell below the removal height.
+/// What the drift found: the largest squared displacement since the neighbour build (m^2),
+/// the largest squared move of this drift (m^2), and whether a particle fell below the
+/// removal height.
 #[derive(Clone, Copy, Debug, Default)]
 struct Moved {
     max_disp2: f64,
+    max_step2: f64,
     fell: bool,
 }
 
@@ -62,6 +64,7 @@ impl Moved {
     fn merge(self, o: Moved) -> Moved {
         Moved {
             max_disp2: larger(self.max_disp2, o.max_disp2),
+            max_step2: larger(self.max_step2, o.max_step2),
             fell: self.fell || o.fell,
         }
     }
@@ -94,13 +97,16 @@ fn kick_drift_one(
     reference: Option<&DVec3>,
     zmin: f64,
 ) -> Moved {
+    let mut step = DVec3::ZERO;
     if !p.fixed {
         p.vel += dv;
         p.omega += dw;
-        p.pos += p.vel * dt;
+        step = p.vel * dt;
+        p.pos += step;
     }
     Moved {
         max_disp2: reference.map_or(f64::INFINITY, |r| (p.pos - *r).length_squared()),
+        max_step2: step.length_squared(),
         fell: p.pos.z < zmin,
     }
 }
@@ -338,6 +344,8 @@ impl Solver {
         let dt = self.params.dt_s;
         let mut moved = self.kick_drift(dt);
         for k in 0..steps {
+            // Before a removal could count a sphere that flew through a wall.
+            self.check_moves(&moved)?;
             self.remove_and_rebuild(moved);
             self.pairs(dt);
             let then = if k + 1 < steps {
@@ -495,6 +503,29 @@ impl Solver {
         self.pairs(self.params.dt_s);
         self.gather(Then::Nothing);
         (self.nb.hist, self.nb.touching, self.nb.out) = saved;
+    }
+
+    /// Stop when the last drift moved a particle farther than its contacts can resolve
+    /// (`max_step_m`), naming the fastest one.
+    fn check_moves(&self, moved: &Moved) -> Result<(), StepError> {
+        let limit = self.max_step_m();
+        if moved.max_step2 <= limit * limit {
+            return Ok(());
+        }
+        let fastest = self
+            .particles
+            .iter()
+            .filter(|p| !p.fixed)
+            .max_by(|a, b| a.vel.length_squared().total_cmp(&b.vel.length_squared()));
+        let (id, speed) = fastest.map_or((0, f64::NAN), |p| (p.id, p.vel.length()));
+        Err(StepError::too_fast(
+            &self.params,
+            self.time_s,
+            self.steps,
+            id,
+            speed,
+            limit,
+        ))
     }
 
     fn check(&self) -> Result<(), StepError> {
