@@ -3,7 +3,9 @@
 //             unit, the remainder carried in pos_frac: an increment below an f32 ulp of the
 //             coordinate is kept, without bias), then particles
 //             below the removal height become inactive; a particle that moved more than
-//             half the skin since the neighbour list was built marks the list stale.
+//             half the skin since the neighbour list was built marks the list stale, and
+//             one that moved farther in one step than a contact can resolve sets
+//             STATUS_TOO_FAST (CPU twin: Solver::check_moves).
 //             Thread w (< n_walls) raises a lifting cylinder by its speed times dt.
 // kick_heat:  v += dt/2 F/m, w += dt/2 T/I; T += dt Q / C when heat is on.
 // Inputs: force, torque, props, pflags; outputs: pos, vel, omega, temp, pflags.
@@ -34,6 +36,13 @@ fn kick_drift(@builtin(global_invocation_id) gid: vec3<u32>) {
     omega[i] = vec4<f32>(w, 0.0);
     let want = v * (params.dt * params.inv_unit) + pos_frac[i].xyz;
     let stepf = round(want);
+    // Farther than a contact can resolve: stop the run at the batch's end (before it
+    // could fly through a wall and count as removed).
+    let max_step = f32(params.cell_and_removal.w);
+    if (dot(stepf, stepf) > max_step * max_step) {
+        atomicOr(&status[0], STATUS_TOO_FAST);
+        atomicMax(&status[3], bitcast<u32>(length(v)));
+    }
     pos_frac[i] = vec4<f32>(want - stepf, 0.0);
     let p = pos[i].xyz + vec3<i32>(stepf);
     pos[i] = vec4<i32>(p, 0);

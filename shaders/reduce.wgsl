@@ -47,5 +47,6 @@ fn reduce(@builtin(local_invocation_id) lid: vec3<u32>) {
         scalars.active_count = act[0];
         scalars.status = atomicLoad(&status[0]);
         scalars.max_contacts = atomicLoad(&status[1]);
+        scalars.too_fast_speed = bitcast<f32>(atomicLoad(&status[3]));
     }
 }

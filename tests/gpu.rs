@@ -588,3 +588,30 @@ enabled = false
     );
     assert!(dv < 0.01 * b.vel.z, "velocities differ by {dv} m/s");
 }
+
+/// The GPU twin of `sphere_thrown_through_the_base_stops_with_its_speed` (tests/physics.rs):
+/// integrate.wgsl flags a move beyond the step limit, and the batch stops with the speed.
+#[test]
+fn gpu_sphere_thrown_through_the_base_stops_with_its_speed() {
+    use repose::physics::StepError;
+    for (speed, height) in [(1e3, 0.0021), (3e3, 0.05), (1e4, 1.0)] {
+        let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"));
+        let mut g = GpuSolver::new(ctx, thrown(speed, height)).unwrap_or_else(|e| panic!("{e:#}"));
+        let err = g.advance(200).expect_err("too fast to resolve");
+        let step_err = err.downcast_ref::<StepError>();
+        assert!(
+            matches!(step_err, Some(StepError::TooFast { .. })),
+            "{speed} m/s from {height} m: {err:#}"
+        );
+        // The speed it reports is the thrown one (f32).
+        if let Some(StepError::TooFast { speed: s, .. }) = step_err {
+            assert!((s / speed - 1.0).abs() < 1e-3, "{s} against {speed}");
+        }
+    }
+    let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"));
+    let mut g = GpuSolver::new(ctx, thrown(3.0, 0.01)).unwrap_or_else(|e| panic!("{e:#}"));
+    g.advance(10_000)
+        .unwrap_or_else(|e| panic!("3 m/s is resolved: {e:#}"));
+    assert_eq!(g.removed(), 0);
+    assert!(particles(&g)[0].vel.z > 0.0, "it bounced");
+}

@@ -111,7 +111,7 @@ fn shared_structs_match_rust_layout() {
             active_count,
             status,
             max_contacts,
-            pad0,
+            too_fast_speed,
             pad1
         ]
     );
@@ -148,6 +148,7 @@ fn shared_constants_match_rust() {
         ("STATUS_NB_OVERFLOW", STATUS_NB_OVERFLOW),
         ("STATUS_OVERFLOW", STATUS_OVERFLOW),
         ("STATUS_NONFINITE", STATUS_NONFINITE),
+        ("STATUS_TOO_FAST", STATUS_TOO_FAST),
     ] {
         assert_eq!(get(name), v, "{name}");
     }

@@ -8,7 +8,7 @@ use repose::scene;
 mod common;
 use common::{
     cpu as solver, e_star_table1, incline_sets, mass, pair_impact_sets, reference_impact, rel_err,
-    strs, wall_impact_sets, R,
+    strs, thrown, wall_impact_sets, R,
 };
 
 fn solver_str(text: &str) -> Solver {
@@ -663,33 +663,6 @@ fn checkpoint_restore_continues_bit_for_bit() {
     assert!(bits(&a) == bits(&b), "restored run diverged");
 }
 
-const THROWN: &str = r#"
-name = "thrown"
-[simulation]
-dt_s = 1e-6
-[materials.particle]
-diameter_m = 0.004
-[materials.wall]
-[base]
-radius_m = 0.02
-[removal]
-below_base_m = 0.012
-[[particles]]
-position_m = [0.0, 0.0, HEIGHT]
-velocity_m_s = [0.0, 0.0, -SPEED]
-[[stages]]
-kind = "run"
-duration_s = 0.01
-"#;
-
-fn thrown(speed: f64, height: f64) -> Solver {
-    solver_str(
-        &THROWN
-            .replace("SPEED", &format!("{speed:?}"))
-            .replace("HEIGHT", &format!("{height:?}")),
-    )
-}
-
 /// Issue 11: a sphere thrown at the base faster than a step can resolve (1,000-10,000 m/s:
 /// 0.5-5 radii a step at 1e-6 s) stops the run with its speed against the step, from any
 /// height, and is never counted as removed (at 3,000 m/s it used to fly through the thin
@@ -699,11 +672,11 @@ fn sphere_thrown_through_the_base_stops_with_its_speed() {
     use repose::physics::StepError;
     for speed in [1e3, 3e3, 1e4] {
         for height in [0.0021, 0.05, 1.0] {
-            let mut s = thrown(speed, height);
+            let mut s = Solver::new(thrown(speed, height)).expect("solver");
             let err = s.advance(20_000).expect_err("too fast to resolve");
             let msg = err.to_string();
             assert!(
-                matches!(err, StepError::TooFast { id: 0, .. }),
+                matches!(err, StepError::TooFast { id: Some(0), .. }),
                 "{speed} m/s from {height} m: {msg}"
             );
             assert_eq!(s.removed, 0, "{speed} m/s from {height} m: {msg}");
@@ -712,7 +685,7 @@ fn sphere_thrown_through_the_base_stops_with_its_speed() {
             assert!(msg.contains("m/s") && msg.contains("dt <="), "{msg}");
         }
     }
-    let mut s = thrown(3.0, 0.01);
+    let mut s = Solver::new(thrown(3.0, 0.01)).expect("solver");
     s.advance(10_000).expect("3 m/s is resolved");
     assert_eq!(s.removed, 0);
     assert!(

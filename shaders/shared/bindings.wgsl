@@ -24,7 +24,8 @@
 @group(0) @binding(16) var<storage, read_write> walls: array<WallGpu>;
 @group(0) @binding(17) var<storage, read_write> scalars: Scalars;
 // [0]: STATUS_* bits, [1]: most contacts of one particle, [2]: neighbour list stale
-// (set by kick_drift, cleared by forces).
+// (set by kick_drift, cleared by forces), [3]: the bits of the largest speed (f32) of a
+// particle that moved too far in one step (set by kick_drift).
 @group(0) @binding(18) var<storage, read_write> status: array<atomic<u32>, 4>;
 // The part of each particle's drift below one position unit, carried to the next step, so
 // that a constant slow velocity is integrated without a rounding bias.

@@ -18,6 +18,7 @@ const EMPTY: u32 = 0xffffffffu;
 const STATUS_OVERFLOW: u32 = 1u;
 const STATUS_NONFINITE: u32 = 2u;
 const STATUS_NB_OVERFLOW: u32 = 4u;
+const STATUS_TOO_FAST: u32 = 8u;
 
 struct Params {
     n: u32,
@@ -31,6 +32,7 @@ struct Params {
     gravity: vec4<f32>,
     grid_origin: vec4<i32>,
     grid_dims: vec4<u32>,
+    // cell edge, removal height, skin, the farthest move in one step (position units)
     cell_and_removal: vec4<i32>,
 }
 
@@ -84,7 +86,7 @@ struct Scalars {
     active_count: u32,
     status: u32,
     max_contacts: u32,
-    pad0: u32,
+    too_fast_speed: f32,
     pad1: u32,
 }
 

@@ -61,6 +61,8 @@ pub const NB_SLOTS: u32 = 32;
 pub const STATUS_OVERFLOW: u32 = 1;
 pub const STATUS_NONFINITE: u32 = 2;
 pub const STATUS_NB_OVERFLOW: u32 = 4;
+/// A particle moved more than `physics::MAX_STEP_RADII` of the smallest radius in a step.
+pub const STATUS_TOO_FAST: u32 = 8;
 
 /// Uniform parameters of the step. WGSL: `Params`.
 #[repr(C)]
@@ -86,8 +88,8 @@ pub struct Params {
     pub grid_origin: [i32; 4],
     /// Cells per axis, and their product in w.
     pub grid_dims: [u32; 4],
-    /// Cell edge (x), removal height (y; i32::MIN: none) and neighbour skin (z), all in
-    /// position units.
+    /// Cell edge (x), removal height (y; i32::MIN: none), neighbour skin (z) and the
+    /// farthest move allowed in one step (w), all in position units.
     pub cell_and_removal: [i32; 4],
 }
 
@@ -172,7 +174,9 @@ pub struct Scalars {
     pub status: u32,
     /// Most contacts any particle had.
     pub max_contacts: u32,
-    pub pad0: u32,
+    /// The largest speed of a particle that moved too far in one step (STATUS_TOO_FAST),
+    /// m/s; 0 when none did.
+    pub too_fast_speed: f32,
     pub pad1: u32,
 }
 

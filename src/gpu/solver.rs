@@ -150,6 +150,10 @@ impl GpuSolver {
             bail!("the GPU grid would need {ncell} cells; the domain is too large for the particle size");
         }
         let ncell = ncell as u32;
+        // At least one unit: a step below a unit is no move at all.
+        let max_step_units = (cpu.max_step_m() / unit_m)
+            .floor()
+            .clamp(1.0, i32::MAX as f64) as i32;
         let removal = params
             .removal_z_m
             .map(|z| to_units(DVec3::new(centre.x, centre.y, z))[2])
@@ -185,7 +189,7 @@ impl GpuSolver {
             ],
             grid_origin: to_units(lo),
             grid_dims: [dims[0], dims[1], dims[2], ncell],
-            cell_and_removal: [cell_units, removal, skin_units, 0],
+            cell_and_removal: [cell_units, removal, skin_units, max_step_units],
         };
         let pairs: Vec<PairGpu> = params
             .pairs
@@ -789,6 +793,19 @@ impl GpuSolver {
                 s.max_contacts,
                 self.time_s
             );
+        }
+        if s.status & STATUS_TOO_FAST != 0 {
+            let limit = self.gp.cell_and_removal[3] as f64 * self.unit_m;
+            let speed = s.too_fast_speed as f64;
+            return Err(StepError::too_fast(
+                &self.params,
+                self.time_s,
+                self.steps,
+                None,
+                speed,
+                limit,
+            )
+            .into());
         }
         let bad =
             s.status & STATUS_NONFINITE != 0 || !s.ke_trans.is_finite() || !s.ke_rot.is_finite();

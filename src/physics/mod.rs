@@ -102,7 +102,7 @@ pub enum StepError {
         hertz_s: f64,
     },
     #[error(
-        "particle {id} moved {moved_m:.3e} m in one step at t = {time_s:.6} s (step {step}), at \
+        "{who} moved {moved_m:.3e} m in one step at t = {time_s:.6} s (step {step}), at \
          {speed:.3e} m/s: more than {limit_m:.3e} m ({frac} of the smallest radius), so its \
          contacts cannot be resolved and it may pass through a wall. The time step dt = \
          {dt_s:.3e} s allows {max_speed:.3e} m/s; check the scene's velocities and what drives \
@@ -112,7 +112,10 @@ pub enum StepError {
     TooFast {
         time_s: f64,
         step: u64,
-        id: u32,
+        /// The particle's id (None: the GPU, which tells only that one did).
+        id: Option<u32>,
+        /// "particle <id>" or "a particle".
+        who: String,
         speed: f64,
         moved_m: f64,
         limit_m: f64,
@@ -131,12 +134,13 @@ pub enum StepError {
 pub const MAX_STEP_RADII: f64 = 0.1;
 
 impl StepError {
-    /// A particle (`id`, at `speed` m/s) moved more than `limit_m` in the step at `time_s`.
+    /// A particle (`id` where known, at `speed` m/s) moved more than `limit_m` in the step
+    /// at `time_s`.
     pub fn too_fast(
         params: &SimParams,
         time_s: f64,
         step: u64,
-        id: u32,
+        id: Option<u32>,
         speed: f64,
         limit_m: f64,
     ) -> Self {
@@ -144,6 +148,7 @@ impl StepError {
             time_s,
             step,
             id,
+            who: id.map_or("a particle".into(), |id| format!("particle {id}")),
             speed,
             moved_m: speed * params.dt_s,
             limit_m,

@@ -522,7 +522,7 @@ impl Solver {
             &self.params,
             self.time_s,
             self.steps,
-            id,
+            Some(id),
             speed,
             limit,
         ))

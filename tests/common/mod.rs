@@ -120,3 +120,33 @@ pub fn reference_impact(
         }
     }
 }
+
+const THROWN: &str = r#"
+name = "thrown"
+[simulation]
+dt_s = 1e-6
+[materials.particle]
+diameter_m = 0.004
+[materials.wall]
+[base]
+radius_m = 0.02
+[removal]
+below_base_m = 0.012
+[[particles]]
+position_m = [0.0, 0.0, HEIGHT]
+velocity_m_s = [0.0, 0.0, -SPEED]
+[[stages]]
+kind = "run"
+duration_s = 0.01
+"#;
+
+/// One 4 mm sphere thrown straight down at `speed` (m/s) from `height` (m) above a 40 mm
+/// base disk, with removal 12 mm below it.
+pub fn thrown(speed: f64, height: f64) -> scene::SimParams {
+    let text = THROWN
+        .replace("SPEED", &format!("{speed:?}"))
+        .replace("HEIGHT", &format!("{height:?}"));
+    scene::load_str(&text, "thrown.toml", &[])
+        .expect("scene loads")
+        .1
+}
