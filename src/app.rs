@@ -6,9 +6,10 @@ use anyhow::Context;
 
 use crate::cli::{
     BenchArgs, Cli, Command, MeasureArgs, MergeArgs, RenderArgs, RunArgs, SceneArgs, SweepArgs,
+    TradeoffArgs,
 };
 use crate::scene::ViewKind;
-use crate::{bench, measure, output, render, run, scene, sweep};
+use crate::{bench, measure, output, render, run, scene, sweep, tradeoff};
 
 pub fn main(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
@@ -28,6 +29,7 @@ pub fn main(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Bench(a)) => bench_cmd(a),
         Some(Command::Render(a)) => render_cmd(a),
         Some(Command::Sweep(a)) => sweep_cmd(a),
+        Some(Command::Tradeoff(a)) => tradeoff_cmd(a),
         Some(Command::Merge(a)) => merge_cmd(a),
         Some(Command::Report(a)) => {
             let index = crate::study::report::report(&a.inputs, &a.out)?;
@@ -89,6 +91,70 @@ fn render_cmd(a: RenderArgs) -> anyhow::Result<()> {
         cp.time_s,
         cp.particles.len()
     );
+    Ok(())
+}
+
+fn tradeoff_cmd(a: TradeoffArgs) -> anyhow::Result<()> {
+    let knobs = tradeoff::Knob::parse_list(&a.knobs)?;
+    let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = a.jobs.unwrap_or(cores);
+    anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
+    let plan = tradeoff::plan(&a.scene.scene, &a.scene.sets, a.seeds, &knobs)?;
+    let stem = a
+        .scene
+        .scene
+        .file_stem()
+        .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
+    let out = a
+        .out
+        .unwrap_or_else(|| PathBuf::from("renders").join(format!("tradeoff-{stem}")));
+    let runs: usize = plan.sweeps.iter().map(|(_, s)| s.expand().len()).sum();
+    eprintln!(
+        "repose tradeoff: {} ({} variant sets, {runs} runs{}) -> {}, {jobs} at once",
+        a.scene.scene.display(),
+        plan.sweeps.len(),
+        shard.map_or(String::new(), |(k, m)| format!(", shard {k}/{m}")),
+        out.display()
+    );
+    let sums = tradeoff::run(
+        &plan,
+        &tradeoff::Options {
+            out_dir: out.clone(),
+            backend: a.backend.into(),
+            jobs,
+            shard,
+            progress: !a.quiet,
+        },
+    )?;
+    for (name, s) in &sums {
+        println!(
+            "{name:<16} {} runs: {} done before, {} run now, {} failed",
+            s.runs_in_shard, s.already_done, s.ran, s.failed
+        );
+    }
+    let vars = tradeoff::analysis::analyse(&out)?;
+    let w = tradeoff::report::write(&out, &a.scene.scene.display().to_string(), a.seeds, &vars)?;
+    for v in &vars {
+        println!(
+            "{:<9} {:<12} {:>7.1} s  equal-area {:+6.2} +- {:4.2}  profile {:+6.2} +- {:4.2}  {:?}",
+            v.knob,
+            format!("{:.4}", v.value),
+            v.wall_s,
+            v.equal_area.error,
+            v.equal_area.standard_error,
+            v.profile.error,
+            v.profile.standard_error,
+            v.verdict
+        );
+    }
+    if let Some(c) = &w.cheapest {
+        println!(
+            "cheapest within the noise: {} = {:.4} ({:.1} s a run, {:.2}x the reference)",
+            c.knob, c.value, c.wall_s, c.speedup
+        );
+    }
+    println!("report           {}", out.join("index.md").display());
     Ok(())
 }
 

@@ -28,6 +28,9 @@ pub enum Command {
     Render(RenderArgs),
     /// Run (or resume) a parameter sweep: runs in parallel, results.csv and results.json.
     Sweep(SweepArgs),
+    /// Speed against accuracy: the scene over fill seeds against variants that change one
+    /// knob (time step, Young's modulus), with the table, the charts and verdicts.
+    Tradeoff(TradeoffArgs),
     /// Join the output folders of sweep shards into one.
     Merge(MergeArgs),
     /// The study reproduced: tables, charts and findings from sweep and run folders.
@@ -59,6 +62,34 @@ pub struct RenderArgs {
     /// The PNG to write.
     #[arg(long)]
     pub out: PathBuf,
+}
+
+#[derive(Args, Debug)]
+pub struct TradeoffArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Fill seeds of every variant (1..=N).
+    #[arg(long, default_value_t = 5)]
+    pub seeds: u64,
+    /// Knobs, each a variant set: dt (the time step, as a fraction of the Rayleigh time),
+    /// modulus (Young's modulus softened, the step at the same fraction of the Rayleigh time).
+    #[arg(long, default_value = "dt,modulus")]
+    pub knobs: String,
+    /// Output folder. Default: renders/tradeoff-<scene name>/
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Runs at once (one solver thread each). Default: the cores.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Run only shard K of N of every variant set (as `repose sweep --shard`); the report
+    /// is written from the runs finished so far.
+    #[arg(long)]
+    pub shard: Option<String>,
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    pub backend: Backend,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
 }
 
 #[derive(Args, Debug)]

@@ -18,3 +18,4 @@ pub mod scene;
 pub mod sim;
 pub mod study;
 pub mod sweep;
+pub mod tradeoff;

@@ -75,6 +75,8 @@ pub struct RunResult {
     /// pictures or the measurement), 1/s.
     pub particle_steps_per_s: f64,
     pub max_overlap_ratio: f64,
+    /// The largest overlap ratio of the run (`Dem::peak_overlap_ratio`).
+    pub peak_overlap_ratio: f64,
     pub kinetic_energy_j: f64,
     pub translational_kinetic_energy_j: f64,
     pub normal_force_clamped: bool,
@@ -426,6 +428,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             0.0
         },
         max_overlap_ratio: s.max_overlap_ratio(),
+        peak_overlap_ratio: s.peak_overlap_ratio(),
         kinetic_energy_j: s.kinetic_energy(),
         translational_kinetic_energy_j: s.translational_kinetic_energy(),
         normal_force_clamped: p.clamp_normal,

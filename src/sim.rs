@@ -23,6 +23,9 @@ pub trait Dem {
     fn kinetic_energy(&self) -> f64;
     fn translational_kinetic_energy(&self) -> f64;
     fn max_overlap_ratio(&self) -> f64;
+    /// The largest overlap ratio since the solver was made: every step's on the CPU, each
+    /// batch's last step on the GPU (which reads back only then).
+    fn peak_overlap_ratio(&self) -> f64;
     fn hertz_time_s(&self, v: f64) -> f64;
     fn release_cylinder(&mut self);
     /// Conduct heat, or stop, from now on (`physics.heat_stages`).
@@ -71,6 +74,9 @@ impl Dem for Solver {
     }
     fn max_overlap_ratio(&self) -> f64 {
         self.max_overlap_ratio
+    }
+    fn peak_overlap_ratio(&self) -> f64 {
+        self.peak_overlap_ratio
     }
     fn hertz_time_s(&self, v: f64) -> f64 {
         Solver::hertz_time_s(self, v)
@@ -129,6 +135,9 @@ impl Dem for GpuSolver {
     }
     fn max_overlap_ratio(&self) -> f64 {
         GpuSolver::max_overlap_ratio(self)
+    }
+    fn peak_overlap_ratio(&self) -> f64 {
+        self.peak_overlap_ratio
     }
     fn hertz_time_s(&self, v: f64) -> f64 {
         GpuSolver::hertz_time_s(self, v)

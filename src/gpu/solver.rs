@@ -89,6 +89,8 @@ pub struct GpuSolver {
     lift_start_s: Option<f64>,
     /// Reorders done (each drops the removed particles and sorts the rest by cell).
     pub reorders: u64,
+    /// The largest overlap ratio read back at a batch's end.
+    pub peak_overlap_ratio: f64,
 }
 
 impl GpuSolver {
@@ -569,6 +571,7 @@ impl GpuSolver {
             last_reorder_step: cpu.steps,
             lift_start_s: cpu.lift_start_s,
             reorders: 0,
+            peak_overlap_ratio: 0.0,
         };
         s.read_scalars()?;
         Ok(s)
@@ -655,6 +658,9 @@ impl GpuSolver {
             self.time_s += count as f64 * self.params.dt_s;
         }
         self.read_scalars()?;
+        self.peak_overlap_ratio = self
+            .peak_overlap_ratio
+            .max(self.last.max_overlap_ratio as f64);
         self.check()?;
         let n = self.gp.n as usize;
         let gone = n - self.active_count();

@@ -193,6 +193,8 @@ pub struct Solver {
     pub lift_start_s: Option<f64>,
     pub removed: usize,
     pub max_overlap_ratio: f64,
+    /// The largest `max_overlap_ratio` of any step since the solver was made.
+    pub peak_overlap_ratio: f64,
     /// Heat capacity per material, J/(kg K) (cached).
     cp: Vec<f64>,
     /// The removal's keep mask (kept: a removal allocates nothing).
@@ -279,6 +281,7 @@ impl Solver {
             lift_start_s: None,
             removed: 0,
             max_overlap_ratio: 0.0,
+            peak_overlap_ratio: 0.0,
             cp,
             keep: Vec::new(),
             min_radius: 0.0,

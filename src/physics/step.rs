@@ -354,6 +354,7 @@ impl Solver {
                 Then::Kick
             };
             moved = self.gather(then);
+            self.peak_overlap_ratio = larger(self.peak_overlap_ratio, self.max_overlap_ratio);
             self.time_s += dt;
             self.steps += 1;
             self.check()?;

@@ -1,0 +1,270 @@
+//! `repose tradeoff`: what a cheaper method costs in degrees. The scene as given (the
+//! reference method) runs over N fill seeds; each knob is a sweep that changes one thing
+//! from it, over the same seeds, on the sweep machinery (resume, shards, locks): the
+//! folders are `DIR/reference/` and `DIR/<knob>/`. [`analysis`] sets each variant's angles
+//! against the reference's with their standard errors and gives a verdict; [`report`]
+//! writes the table, the charts and `index.md`.
+
+pub mod analysis;
+pub mod report;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+use serde::{Deserialize, Serialize};
+
+use crate::output;
+use crate::run::Backend;
+use crate::scene;
+use crate::sweep::{self, Parameter, Sweep, SweepOptions, Tied};
+
+/// Time steps of the `dt` knob, as fractions of the Rayleigh time (the reference's own
+/// fraction runs as the reference; the validator allows dt < T_R).
+pub const DT_FRACTIONS: [f64; 7] = [0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9];
+
+/// Young's modulus factors of the `modulus` knob (every material softened alike, the time
+/// step kept at the reference's fraction of the Rayleigh time, which grows as E^-1/2).
+pub const MODULUS_FACTORS: [f64; 4] = [1.0 / 3.0, 0.1, 1.0 / 30.0, 0.01];
+
+/// Overrides every tradeoff run takes: no pictures (the checkpoints are kept).
+const NO_PICTURES: [&str; 2] = ["render.stills=[]", "render.video=[]"];
+
+/// One thing a variant changes from the reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Knob {
+    /// The time step, as a fraction of the Rayleigh time ([`DT_FRACTIONS`]).
+    Dt,
+    /// Young's modulus softened ([`MODULUS_FACTORS`]).
+    Modulus,
+}
+
+impl Knob {
+    pub const ALL: [Knob; 2] = [Knob::Dt, Knob::Modulus];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Knob::Dt => "dt",
+            Knob::Modulus => "modulus",
+        }
+    }
+
+    /// What the knob's values are, for tables and charts.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Knob::Dt => "dt / T_R",
+            Knob::Modulus => "E / E_reference",
+        }
+    }
+
+    /// `dt,modulus` as given to `--knobs`.
+    pub fn parse_list(s: &str) -> anyhow::Result<Vec<Knob>> {
+        s.split(',')
+            .map(str::trim)
+            .filter(|k| !k.is_empty())
+            .map(|k| {
+                Knob::ALL
+                    .into_iter()
+                    .find(|x| x.name() == k)
+                    .ok_or_else(|| {
+                        anyhow::anyhow!(
+                            "--knobs {k}: expected a list of {}",
+                            Knob::ALL.map(Knob::name).join(", ")
+                        )
+                    })
+            })
+            .collect()
+    }
+}
+
+/// The reference sweep's folder name.
+pub const REFERENCE: &str = "reference";
+
+/// What the variants are measured against, kept as `tradeoff.json` (a resumed tradeoff
+/// must be the same one).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Reference {
+    pub scene: PathBuf,
+    pub sets: Vec<String>,
+    pub seeds: u64,
+    pub knobs: Vec<String>,
+    /// The reference's time step (s) and its fraction of the Rayleigh time.
+    pub dt_s: f64,
+    pub dt_over_rayleigh: f64,
+    /// The first material's Young's modulus (Pa): the modulus knob's values over it.
+    pub youngs_modulus_pa: f64,
+}
+
+impl Reference {
+    /// A variant's value in its knob's unit ([`Knob::unit`]) from the swept value: the
+    /// reference by its dt / T_R.
+    pub fn value_of(&self, knob: &str, swept: f64) -> f64 {
+        match knob {
+            REFERENCE => self.dt_over_rayleigh,
+            "modulus" => swept / self.youngs_modulus_pa,
+            _ => swept,
+        }
+    }
+}
+
+/// A tradeoff as sweeps: the reference first, then one per knob.
+pub struct Plan {
+    pub reference: Reference,
+    pub sweeps: Vec<(String, Sweep)>,
+}
+
+/// The sweeps of a tradeoff of `scene` (with `sets`) over seeds 1..=`seeds`.
+pub fn plan(
+    scene_path: &Path,
+    sets: &[String],
+    seeds: u64,
+    knobs: &[Knob],
+) -> anyhow::Result<Plan> {
+    anyhow::ensure!(
+        seeds >= 2,
+        "--seeds {seeds}: at least 2 (a spread needs two)"
+    );
+    let (sc, p) = scene::load(scene_path, sets)?;
+    let mut base: Vec<String> = sets.to_vec();
+    base.extend(NO_PICTURES.map(String::from));
+    let sweep = |name: &str, parameter: Parameter| Sweep {
+        name: Some(name.to_string()),
+        scene: scene_path.to_path_buf(),
+        set: base.clone(),
+        seeds: (1..=seeds).collect(),
+        parameters: vec![parameter],
+        study: Default::default(),
+    };
+    let parameter = |path: &str, values: Vec<f64>, with: Vec<Tied>, label: &str| Parameter {
+        path: path.to_string(),
+        also: vec![],
+        values,
+        with,
+        label: Some(label.to_string()),
+        display_factor: 1.0,
+    };
+    let fraction = p.dt_s / p.rayleigh_time_s;
+    let reference = Reference {
+        scene: scene_path.to_path_buf(),
+        sets: sets.to_vec(),
+        seeds,
+        knobs: knobs.iter().map(|k| k.name().to_string()).collect(),
+        dt_s: p.dt_s,
+        dt_over_rayleigh: fraction,
+        youngs_modulus_pa: sc
+            .materials
+            .values()
+            .next()
+            .context("the scene has no materials")?
+            .youngs_modulus_pa,
+    };
+    // The reference: the scene's own time step, given exactly (the shortest decimal that
+    // reads back as the same f64), so its runs are the scene's to the bit.
+    let mut sweeps = vec![(
+        REFERENCE.to_string(),
+        sweep(
+            REFERENCE,
+            parameter("simulation.dt_s", vec![p.dt_s], vec![], "dt (s)"),
+        ),
+    )];
+    for &k in knobs {
+        let s = match k {
+            Knob::Dt => {
+                let values: Vec<f64> = DT_FRACTIONS
+                    .into_iter()
+                    .filter(|&f| f > fraction * 1.01)
+                    .collect();
+                anyhow::ensure!(
+                    !values.is_empty(),
+                    "the scene's dt is already {fraction:.3} T_R: the dt knob has no larger step to try"
+                );
+                sweep(
+                    k.name(),
+                    parameter("simulation.dt_rayleigh", values, vec![], k.unit()),
+                )
+            }
+            Knob::Modulus => {
+                // Every material's modulus times the factor, each from its own value; the
+                // time step at the reference's fraction of the (new) Rayleigh time.
+                let mut paths = sc.materials.iter().map(|(name, m)| {
+                    (
+                        format!("materials.{name}.youngs_modulus_pa"),
+                        m.youngs_modulus_pa,
+                    )
+                });
+                let (first, e0) = paths.next().context("the scene has no materials")?;
+                let mut with: Vec<Tied> = paths
+                    .map(|(path, e)| Tied {
+                        path,
+                        values: MODULUS_FACTORS.iter().map(|f| f * e).collect(),
+                    })
+                    .collect();
+                with.push(Tied {
+                    path: "simulation.dt_rayleigh".into(),
+                    values: vec![fraction; MODULUS_FACTORS.len()],
+                });
+                let values = MODULUS_FACTORS.iter().map(|f| f * e0).collect();
+                sweep(k.name(), parameter(&first, values, with, "E (Pa)"))
+            }
+        };
+        sweeps.push((k.name().to_string(), s));
+    }
+    for (name, s) in &sweeps {
+        s.check()
+            .map_err(|(f, m)| anyhow::anyhow!("tradeoff {name}: {f}: {m}"))?;
+    }
+    Ok(Plan { reference, sweeps })
+}
+
+/// The tradeoff's own file in its folder.
+const PLAN_FILE: &str = "tradeoff.json";
+
+/// The reference of the tradeoff in `dir`.
+pub fn read_reference(dir: &Path) -> anyhow::Result<Reference> {
+    let path = dir.join(PLAN_FILE);
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{}: not a tradeoff", path.display()))
+}
+
+/// How to run a tradeoff.
+pub struct Options {
+    pub out_dir: PathBuf,
+    pub backend: Backend,
+    pub jobs: usize,
+    pub shard: Option<(usize, usize)>,
+    pub progress: bool,
+}
+
+/// Run (or resume) every sweep of the plan; returns each one's summary.
+pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::SweepSummary)>> {
+    std::fs::create_dir_all(&o.out_dir)
+        .with_context(|| format!("cannot create {}", o.out_dir.display()))?;
+    let kept = o.out_dir.join(PLAN_FILE);
+    if kept.exists() {
+        let before = read_reference(&o.out_dir)?;
+        anyhow::ensure!(
+            before == plan.reference,
+            "{} holds another tradeoff ({}); use another --out",
+            o.out_dir.display(),
+            kept.display()
+        );
+    }
+    output::write_json(&kept, &plan.reference)?;
+    let mut out = Vec::new();
+    for (name, s) in &plan.sweeps {
+        let opts = SweepOptions {
+            out_dir: o.out_dir.join(name),
+            backend: o.backend,
+            jobs: o.jobs,
+            threads_per_job: 1,
+            shard: o.shard,
+            progress: o.progress,
+            retry_failed: false,
+        };
+        if o.progress {
+            eprintln!("tradeoff {name}: {} runs", s.expand().len());
+        }
+        out.push((name.clone(), sweep::run_sweep(s, &opts)?));
+    }
+    Ok(out)
+}
