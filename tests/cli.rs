@@ -557,7 +557,8 @@ fn bad_field_exits_1_with_file_and_field() {
 #[test]
 fn blow_up_names_the_rayleigh_time_and_keeps_a_checkpoint() {
     // Two spheres meeting head-on at 100 m/s with dt = 0.9 T_R (allowed: below T_R): one
-    // step moves each 1.6 mm and the overlap jumps past half a radius.
+    // step moves each 1.6 mm, 0.8 of a radius. The move check stops that before the
+    // overlap can jump past half a radius, naming the speed and the step that resolves it.
     let dir = temp_dir("blowup");
     let scene = write(
         &dir,
@@ -588,20 +589,54 @@ duration_s = 0.001
     let o = run_quiet(&scene, &out, &[]);
     assert_eq!(o.status.code(), Some(1), "{}", show(&o));
     let err = text(&o.stderr);
+    assert!(err.contains("Error:") && !err.contains("panicked"), "{err}");
+    assert!(
+        err.contains("particle") && err.contains("5.000e1 m/s"),
+        "{err}"
+    );
+    assert!(
+        err.contains("dt <= 4.000e-6 s"),
+        "the fix should be named: {err}"
+    );
+    let c = read_json(&out.join("checkpoint_failed.json"));
+    assert_eq!(c["stage"], "failed");
+    assert!(!out.join("result.json").exists());
+
+    // Placed overlapping by 55% of a radius, at rest, at 1e-6 s: nothing moves
+    // far in a step, the overlap is past half a radius: a blow-up, with the time step
+    // against the Rayleigh and Hertz times and the fix.
+    let out1 = dir.join("out-overlap");
+    let o = run_quiet(
+        &scene,
+        &out1,
+        &[
+            "--set",
+            "simulation.dt_s=1e-6",
+            "--set",
+            "particles.0.position_m=[-0.00145, 0.0, 0.0]",
+            "--set",
+            "particles.1.position_m=[0.00145, 0.0, 0.0]",
+            "--set",
+            "particles.0.velocity_m_s=[0.0, 0.0, 0.0]",
+            "--set",
+            "particles.1.velocity_m_s=[0.0, 0.0, 0.0]",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", show(&o));
+    let err = text(&o.stderr);
     assert!(err.contains("Error:"), "{err}");
     assert!(err.contains("blow-up"), "{err}");
     assert!(err.contains("Rayleigh time"), "{err}");
-    assert!(err.contains("dt"), "{err}");
     assert!(
         err.contains("dt_rayleigh"),
         "the fix should be named: {err}"
     );
     assert!(!err.contains("panicked"), "{err}");
-    let c = read_json(&out.join("checkpoint_failed.json"));
+    let c = read_json(&out1.join("checkpoint_failed.json"));
     assert_eq!(c["stage"], "failed");
     assert_eq!(c["particles"].as_array().unwrap().len(), 2);
-    assert!(!out.join("result.json").exists());
-    assert!(tmp_files(&out).is_empty(), "{:?}", tmp_files(&out));
+    assert!(!out1.join("result.json").exists());
+    assert!(tmp_files(&out1).is_empty(), "{:?}", tmp_files(&out1));
 
     // The same collision at dt = 0.1 T_R and a sane 1 m/s runs through.
     let out2 = dir.join("out-ok");
