@@ -143,7 +143,8 @@ pub fn write(dir: &Path, scene: &str, seeds: u64, vars: &[Variant]) -> anyhow::R
         )?;
         files.push(name.to_string());
     }
-    // Each knob's angles against its value.
+    // Each knob's angles against its value, the reference among them (at its own value of
+    // the knob), the failed variants as dots.
     let mut knobs: Vec<&str> = vars
         .iter()
         .map(|v| v.knob.as_str())
@@ -151,36 +152,58 @@ pub fn write(dir: &Path, scene: &str, seeds: u64, vars: &[Variant]) -> anyhow::R
         .collect();
     knobs.dedup();
     for k in knobs {
-        let of = |pick: fn(&Variant) -> Estimate| -> Vec<(f64, f64, f64)> {
+        let knob = super::Knob::ALL.into_iter().find(|x| x.name() == k);
+        // The reference's value of this knob: dt / T_R is its own value; E / E_ref is 1.
+        let at_reference = |v: &Variant| match knob {
+            Some(super::Knob::Modulus) => 1.0,
+            _ => v.value,
+        };
+        let of = |pick: fn(&Variant) -> Estimate, failed: bool| -> Vec<(f64, f64, f64)> {
             vars.iter()
-                .filter(|v| v.knob == k && v.verdict != Verdict::Failed)
-                .map(|v| (v.value, pick(v).mean, pick(v).sd))
+                .filter(|v| {
+                    (v.knob == k || v.knob == REFERENCE) && (v.verdict == Verdict::Failed) == failed
+                })
+                .map(|v| {
+                    let x = if v.knob == REFERENCE {
+                        at_reference(v)
+                    } else {
+                        v.value
+                    };
+                    (x, pick(v).mean, if failed { 0.0 } else { pick(v).sd })
+                })
                 .collect()
         };
         let series = [
             Series {
                 label: "equal-area (mean +- sd)".into(),
                 style: Style::ErrorBars,
-                points: of(|v| v.equal_area),
+                points: of(|v| v.equal_area, false),
             },
             Series {
                 label: "profile (mean +- sd)".into(),
                 style: Style::ErrorBars,
-                points: of(|v| v.profile),
+                points: of(|v| v.profile, false),
+            },
+            Series {
+                label: "failed (equal-area)".into(),
+                style: Style::Dots,
+                points: of(|v| v.equal_area, true),
+            },
+            Series {
+                label: "failed (profile)".into(),
+                style: Style::Dots,
+                points: of(|v| v.profile, true),
             },
         ];
         let name = format!("knob_{k}.png");
-        let unit = super::Knob::ALL
-            .into_iter()
-            .find(|x| x.name() == k)
-            .map_or(k.to_string(), |x| x.unit().to_string());
+        let unit = knob.map_or(k.to_string(), |x| x.unit().to_string());
         charts::xy_chart(
             &dir.join(&name),
             &format!("Angles against the {k} knob"),
             &unit,
             "angle (deg)",
             &series,
-            k == "modulus",
+            knob == Some(super::Knob::Modulus),
         )?;
         files.push(name);
     }
