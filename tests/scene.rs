@@ -834,3 +834,23 @@ fn time_step_override_by_either_field_replaces_the_other() {
     let e = scene::load_str(text, "both.toml", &[]).expect_err("both given");
     assert!(e.to_string().contains("not both"), "{e}");
 }
+
+/// scenes/paper-fast.toml is paper-default with the time step at 0.5 T_R (the cheapest
+/// method within the noise of docs/tradeoff/) and no pictures, nothing else changed.
+#[test]
+fn paper_fast_is_paper_default_at_half_the_rayleigh_time() {
+    let (fs, fast) = load(&scene::shipped("scenes/paper-fast.toml"), &[]).unwrap();
+    let (ds, default) = load(&scene::shipped("scenes/paper-default.toml"), &[]).unwrap();
+    assert!((fast.dt_s / fast.rayleigh_time_s - 0.5).abs() < 1e-12);
+    assert_eq!(fast.rayleigh_time_s, default.rayleigh_time_s);
+    assert!(fs.render.stills.is_empty() && fs.render.video.is_empty());
+    // The same heap: serialise both scenes with the differing fields set alike.
+    let same = |mut s: scene::Scene| {
+        s.name = None;
+        s.simulation.dt_s = None;
+        s.simulation.dt_rayleigh = None;
+        s.render = Default::default();
+        toml::to_string(&s).unwrap()
+    };
+    assert_eq!(same(fs), same(ds));
+}
