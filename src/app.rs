@@ -268,8 +268,11 @@ fn run_in_pool(a: RunArgs) -> anyhow::Result<()> {
         a.backend,
         rayon::current_num_threads(),
         params.dt_s,
-        params.dt_s / params.rayleigh_time_s
+        params.dt_over_rayleigh()
     );
+    if let Some(note) = params.dt_note() {
+        eprintln!("{note}");
+    }
     let r = run::run(
         &sc,
         params,
@@ -320,8 +323,11 @@ fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
         "dt = {:.3e} s, Rayleigh time = {:.3e} s (dt = {:.3} T_R)",
         p.dt_s,
         p.rayleigh_time_s,
-        p.dt_s / p.rayleigh_time_s
+        p.dt_over_rayleigh()
     );
+    if let Some(note) = p.dt_note() {
+        println!("{note}");
+    }
     let n = p.explicit.len() + p.fill.as_ref().map_or(0, |f| f.count);
     println!(
         "{} particles, {} walls, {} stages",

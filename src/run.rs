@@ -417,7 +417,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         steps: s.steps(),
         dt_s: p.dt_s,
         rayleigh_time_s: p.rayleigh_time_s,
-        dt_over_rayleigh: p.dt_s / p.rayleigh_time_s,
+        dt_over_rayleigh: p.dt_over_rayleigh(),
         hertz_time_1m_s_s: s.hertz_time_s(1.0),
         sim_time_s: s.time_s(),
         wall_s,

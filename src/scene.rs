@@ -1081,7 +1081,30 @@ pub enum FillRegion {
     Box { min: [f64; 3], max: [f64; 3] },
 }
 
+/// The largest time step, as a fraction of the Rayleigh time, at which the study's heap was
+/// measured within the seed noise of the study's own step (docs/tradeoff/, `repose
+/// tradeoff`: 0.7 T_R accurate, 0.9 T_R biased by -1.75 +- 0.60 deg). The validator allows up
+/// to T_R; beyond this a run says so.
+pub const DT_RAYLEIGH_CHARTED: f64 = 0.7;
+
 impl SimParams {
+    /// dt / T_R.
+    pub fn dt_over_rayleigh(&self) -> f64 {
+        self.dt_s / self.rayleigh_time_s
+    }
+
+    /// A note when the time step is past what the tradeoff chart supports.
+    pub fn dt_note(&self) -> Option<String> {
+        let f = self.dt_over_rayleigh();
+        (f > DT_RAYLEIGH_CHARTED).then(|| {
+            format!(
+                "note: dt = {f:.3} T_R is above {DT_RAYLEIGH_CHARTED} T_R, beyond which docs/tradeoff/ \
+                 found the study's heap biased (at 0.9 T_R, -1.75 +- 0.60 deg); check with \
+                 `repose tradeoff` or use --set simulation.dt_rayleigh={DT_RAYLEIGH_CHARTED}"
+            )
+        })
+    }
+
     pub fn pair(&self, a: usize, b: usize) -> &PairParams {
         &self.pairs[a * self.materials.len() + b]
     }

@@ -681,3 +681,23 @@ fn check_paper_default_prints_the_rayleigh_time() {
     assert!(v > 3.4e-5 && v < 3.8e-5, "{v}");
     assert!(s.contains("1500 particles"), "{s}");
 }
+
+/// Issue 11: a time step above the charted 0.7 T_R runs, with a note that names the bias
+/// the tradeoff found and the fix; at 0.7 T_R and below there is no note.
+#[test]
+fn check_notes_a_time_step_beyond_the_charted_one() {
+    let note = |f: &str| {
+        let o = repose(&[
+            "check",
+            "scenes/paper-default.toml",
+            "--set",
+            &format!("simulation.dt_rayleigh={f}"),
+        ]);
+        assert!(o.status.success(), "{}", show(&o));
+        text(&o.stdout)
+    };
+    let s = note("0.9");
+    assert!(s.contains("note: dt = 0.900 T_R is above 0.7 T_R"), "{s}");
+    assert!(s.contains("dt_rayleigh=0.7"), "{s}");
+    assert!(!note("0.7").contains("note:"));
+}

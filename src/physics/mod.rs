@@ -166,7 +166,7 @@ impl StepError {
             step,
             what,
             dt_s: params.dt_s,
-            ratio: params.dt_s / params.rayleigh_time_s,
+            ratio: params.dt_over_rayleigh(),
             rayleigh_s: params.rayleigh_time_s,
             ratio_c: params.dt_s / hertz_s,
             hertz_s,

@@ -142,7 +142,7 @@ pub fn plan(
         label: Some(label.to_string()),
         display_factor: 1.0,
     };
-    let fraction = p.dt_s / p.rayleigh_time_s;
+    let fraction = p.dt_over_rayleigh();
     let reference = Reference {
         scene: scene_path.to_path_buf(),
         sets: sets.to_vec(),
