@@ -29,7 +29,7 @@ pub enum Command {
     /// Run (or resume) a parameter sweep: runs in parallel, results.csv and results.json.
     Sweep(SweepArgs),
     /// Speed against accuracy: the scene over fill seeds against variants that change one
-    /// knob (time step, Young's modulus), with the table, the charts and verdicts.
+    /// knob (time step, Young's modulus, neighbour skin), with the table, the charts and verdicts.
     Tradeoff(TradeoffArgs),
     /// Join the output folders of sweep shards into one.
     Merge(MergeArgs),
@@ -72,8 +72,9 @@ pub struct TradeoffArgs {
     #[arg(long, default_value_t = 5)]
     pub seeds: u64,
     /// Knobs, each a variant set: dt (the time step, as a fraction of the Rayleigh time),
-    /// modulus (Young's modulus softened, the step at the same fraction of the Rayleigh time).
-    #[arg(long, default_value = "dt,modulus")]
+    /// modulus (Young's modulus softened, the step at the same fraction of the Rayleigh time),
+    /// skin (the neighbour skin: speed only). A folder's tradeoff may gain knobs later.
+    #[arg(long, default_value = "dt,modulus,skin")]
     pub knobs: String,
     /// Output folder. Default: renders/tradeoff-<scene name>/
     #[arg(long)]

@@ -65,7 +65,16 @@ pub struct Simulation {
     /// Seed of every random choice (the fill). Default 1.
     #[serde(default = "one_u64")]
     pub seed: u64,
+    /// Neighbour-list skin, m: pairs closer than this are listed, and the list is rebuilt
+    /// when a particle has moved half of it. Speed only: every result is the same to the
+    /// bit for any skin (tests/physics.rs). Default: [`DEFAULT_SKIN_DIAMETERS`] of the
+    /// largest diameter.
+    #[serde(default)]
+    pub neighbour_skin_m: Option<f64>,
 }
+
+/// The default neighbour skin, in largest particle diameters.
+pub const DEFAULT_SKIN_DIAMETERS: f64 = 0.1;
 
 impl Default for Simulation {
     fn default() -> Self {
@@ -74,6 +83,7 @@ impl Default for Simulation {
             dt_s: None,
             dt_rayleigh: None,
             seed: 1,
+            neighbour_skin_m: None,
         }
     }
 }
@@ -1037,6 +1047,8 @@ pub struct SimParams {
     pub dt_s: f64,
     pub rayleigh_time_s: f64,
     pub seed: u64,
+    /// `simulation.neighbour_skin_m` (None: the default, see [`SimParams::skin_m`]).
+    pub neighbour_skin_m: Option<f64>,
     pub rolling: bool,
     /// Heat conducted now (the scene's switch, turned off in stages outside `heat_stages`).
     pub heat: bool,
@@ -1088,6 +1100,12 @@ pub enum FillRegion {
 pub const DT_RAYLEIGH_CHARTED: f64 = 0.7;
 
 impl SimParams {
+    /// The neighbour skin for particles of largest diameter `max_d`, m.
+    pub fn skin_m(&self, max_d: f64) -> f64 {
+        self.neighbour_skin_m
+            .unwrap_or(DEFAULT_SKIN_DIAMETERS * max_d)
+    }
+
     /// dt / T_R.
     pub fn dt_over_rayleigh(&self) -> f64 {
         self.dt_s / self.rayleigh_time_s
@@ -1424,6 +1442,9 @@ impl SimParams {
         for (m, r) in &used {
             rayleigh = rayleigh.min(rayleigh_time(&materials[*m], *r));
         }
+        if let Some(skin) = s.simulation.neighbour_skin_m {
+            check_pos("simulation.neighbour_skin_m", skin)?;
+        }
         let dt_s = match (s.simulation.dt_s, s.simulation.dt_rayleigh) {
             (Some(_), Some(_)) => {
                 return bad(
@@ -1552,6 +1573,7 @@ impl SimParams {
             dt_s,
             rayleigh_time_s: rayleigh,
             seed: s.simulation.seed,
+            neighbour_skin_m: s.simulation.neighbour_skin_m,
             rolling: s.physics.rolling_resistance,
             heat: s.physics.heat,
             clamp_normal: s.physics.clamp_normal_force,

@@ -694,3 +694,44 @@ fn sphere_thrown_through_the_base_stops_with_its_speed() {
         s.particles[0].vel
     );
 }
+
+/// `simulation.neighbour_skin_m` is speed only: a pair touches only when it is listed
+/// whatever the skin, non-touching slots add +0.0, and histories move by id, so the same
+/// collapsing column gives the same bits with a skin of 0.02, 0.1 (the default) and 0.5
+/// diameters, while the rebuilds differ several-fold.
+#[test]
+fn neighbour_skin_changes_no_bit() {
+    let go = |skin: Option<f64>| {
+        let mut sets = vec![
+            "fill.count=400".to_string(),
+            "fill.packing=\"lattice\"".to_string(),
+            "simulation.dt_s=4e-6".to_string(),
+            "base.radius_m=0.012".to_string(),
+        ];
+        if let Some(m) = skin {
+            sets.push(format!("simulation.neighbour_skin_m={m:?}"));
+        }
+        let mut s = solver("scenes/paper-default.toml", &strs(&sets));
+        s.release_cylinder();
+        s.advance(8_000).unwrap();
+        let bits: Vec<u64> = s
+            .particles
+            .iter()
+            .flat_map(|p| [p.pos.x, p.pos.z, p.vel.y, p.omega.x].map(f64::to_bits))
+            .collect();
+        (bits, s.removed, s.nb.builds)
+    };
+    let default = go(None);
+    assert_eq!(default, go(Some(0.0004)), "0.1 diameters is the default");
+    let (thin, thick) = (go(Some(0.00008)), go(Some(0.002)));
+    assert_eq!(thin.0, default.0, "skin 0.02 d");
+    assert_eq!(thick.0, default.0, "skin 0.5 d");
+    assert_eq!((thin.1, thick.1), (default.1, default.1));
+    assert!(
+        thin.2 > 2 * default.2 && default.2 > 2 * thick.2,
+        "rebuilds {} / {} / {}",
+        thin.2,
+        default.2,
+        thick.2
+    );
+}

@@ -1,6 +1,6 @@
 //! `repose tradeoff`: the statistics and verdicts against hand-computed values, and the
 //! command end to end on the tiny heap (reference runs that are the scene's to the bit,
-//! every output written, resume, a changed tradeoff refused).
+//! every output written, resume, a changed tradeoff refused, a knob added later).
 
 mod common;
 use common::files::{repose, show, temp_dir, text};
@@ -120,4 +120,23 @@ fn tradeoff_runs_resumes_and_reports_on_the_tiny_heap() {
         "{}",
         show(&o3)
     );
+    // The same tradeoff may gain a knob: the skin, which moves no result.
+    let mut skin = args;
+    skin[5] = "skin";
+    let o4 = repose(&skin);
+    assert!(o4.status.success(), "{}", show(&o4));
+    let kept = json(&out.join("tradeoff.json"));
+    assert_eq!(kept["knobs"], serde_json::json!(["dt", "skin"]));
+    let rows = json(&out.join("results.json"));
+    let skins: Vec<&serde_json::Value> = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["knob"] == "skin")
+        .collect();
+    assert_eq!(skins.len(), 4);
+    for r in skins {
+        assert_eq!(r["equal_area"]["error"].as_f64(), Some(0.0), "{r}");
+        assert_eq!(r["profile"]["error"].as_f64(), Some(0.0), "{r}");
+    }
 }

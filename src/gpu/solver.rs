@@ -138,8 +138,8 @@ impl GpuSolver {
         let fixed = FixedPoint::new(centre, half);
         let unit_m = fixed.unit_m;
         let to_units = |x: DVec3| fixed.to_units(x);
-        // Neighbour skin: a tenth of the largest diameter (as the CPU's Verlet list).
-        let skin_units = (0.1 * d_max / unit_m).ceil().max(1.0) as i32;
+        // Neighbour skin: the scene's (as the CPU's Verlet list).
+        let skin_units = (params.skin_m(d_max) / unit_m).ceil().max(1.0) as i32;
         let cell_units = (d_max / unit_m).ceil().max(1.0) as i32 + skin_units;
         let ext = hi - lo;
         let dims = [

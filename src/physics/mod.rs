@@ -267,12 +267,13 @@ impl Solver {
             // keep their bits).
             .map(|m| m.heat_capacity_j_kg_k / params.heat_time_scale)
             .collect();
+        let skin = params.skin_m(max_d);
         let mut s = Solver {
             wall_active: vec![true; params.walls.len()],
             params,
             particles,
             loads: vec![Load::default(); n],
-            nb: neighbours::Neighbours::new(0.1 * max_d),
+            nb: neighbours::Neighbours::new(skin),
             wall_contacts: vec![Vec::new(); n],
             next_wall_contacts: vec![Vec::new(); n],
             cell: max_d,

@@ -26,6 +26,10 @@ pub const DT_FRACTIONS: [f64; 7] = [0.05, 0.1, 0.2, 0.3, 0.5, 0.7, 0.9];
 /// step kept at the reference's fraction of the Rayleigh time, which grows as E^-1/2).
 pub const MODULUS_FACTORS: [f64; 4] = [1.0 / 3.0, 0.1, 1.0 / 30.0, 0.01];
 
+/// Neighbour skins of the `skin` knob, in largest particle diameters (the default is
+/// `scene::DEFAULT_SKIN_DIAMETERS`): speed only, the results must not move.
+pub const SKIN_DIAMETERS: [f64; 4] = [0.02, 0.05, 0.2, 0.5];
+
 /// Overrides every tradeoff run takes: no pictures (the checkpoints are kept).
 const NO_PICTURES: [&str; 2] = ["render.stills=[]", "render.video=[]"];
 
@@ -36,15 +40,18 @@ pub enum Knob {
     Dt,
     /// Young's modulus softened ([`MODULUS_FACTORS`]).
     Modulus,
+    /// The neighbour skin ([`SKIN_DIAMETERS`]).
+    Skin,
 }
 
 impl Knob {
-    pub const ALL: [Knob; 2] = [Knob::Dt, Knob::Modulus];
+    pub const ALL: [Knob; 3] = [Knob::Dt, Knob::Modulus, Knob::Skin];
 
     pub fn name(self) -> &'static str {
         match self {
             Knob::Dt => "dt",
             Knob::Modulus => "modulus",
+            Knob::Skin => "skin",
         }
     }
 
@@ -53,6 +60,7 @@ impl Knob {
         match self {
             Knob::Dt => "dt / T_R",
             Knob::Modulus => "E / E_reference",
+            Knob::Skin => "skin / largest diameter",
         }
     }
 
@@ -92,6 +100,8 @@ pub struct Reference {
     pub dt_over_rayleigh: f64,
     /// The first material's Young's modulus (Pa): the modulus knob's values over it.
     pub youngs_modulus_pa: f64,
+    /// The largest particle diameter (m): the skin knob's values over it.
+    pub max_diameter_m: f64,
 }
 
 impl Reference {
@@ -101,6 +111,7 @@ impl Reference {
         match knob {
             REFERENCE => self.dt_over_rayleigh,
             "modulus" => swept / self.youngs_modulus_pa,
+            "skin" => swept / self.max_diameter_m,
             _ => swept,
         }
     }
@@ -156,6 +167,7 @@ pub fn plan(
             .next()
             .context("the scene has no materials")?
             .youngs_modulus_pa,
+        max_diameter_m: p.max_diameter(),
     };
     // The reference: the scene's own time step, given exactly (the shortest decimal that
     // reads back as the same f64), so its runs are the scene's to the bit.
@@ -205,6 +217,16 @@ pub fn plan(
                 let values = MODULUS_FACTORS.iter().map(|f| f * e0).collect();
                 sweep(k.name(), parameter(&first, values, with, "E (Pa)"))
             }
+            Knob::Skin => {
+                let values = SKIN_DIAMETERS
+                    .iter()
+                    .map(|f| f * p.max_diameter())
+                    .collect();
+                sweep(
+                    k.name(),
+                    parameter("simulation.neighbour_skin_m", values, vec![], "skin (m)"),
+                )
+            }
         };
         sweeps.push((k.name().to_string(), s));
     }
@@ -240,16 +262,28 @@ pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::Sweep
     std::fs::create_dir_all(&o.out_dir)
         .with_context(|| format!("cannot create {}", o.out_dir.display()))?;
     let kept = o.out_dir.join(PLAN_FILE);
+    let mut reference = plan.reference.clone();
     if kept.exists() {
+        // The same reference may gain knobs (their sweeps are new folders).
         let before = read_reference(&o.out_dir)?;
+        let same = Reference {
+            knobs: before.knobs.clone(),
+            ..plan.reference.clone()
+        };
         anyhow::ensure!(
-            before == plan.reference,
+            before == same,
             "{} holds another tradeoff ({}); use another --out",
             o.out_dir.display(),
             kept.display()
         );
+        reference.knobs = before.knobs;
+        for k in &plan.reference.knobs {
+            if !reference.knobs.contains(k) {
+                reference.knobs.push(k.clone());
+            }
+        }
     }
-    output::write_json(&kept, &plan.reference)?;
+    output::write_json(&kept, &reference)?;
     let mut out = Vec::new();
     for (name, s) in &plan.sweeps {
         let opts = SweepOptions {
