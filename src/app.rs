@@ -134,7 +134,7 @@ fn tradeoff_cmd(a: TradeoffArgs) -> anyhow::Result<()> {
         );
     }
     let vars = tradeoff::analysis::analyse(&out)?;
-    let w = tradeoff::report::write(&out, &a.scene.scene.display().to_string(), a.seeds, &vars)?;
+    let w = tradeoff::report::write(&out, &tradeoff::read_reference(&out)?, &vars)?;
     for v in &vars {
         println!(
             "{:<9} {:<12} {:>7.1} s  equal-area {:+6.2} +- {:4.2}  profile {:+6.2} +- {:4.2}  {:?}",

@@ -187,7 +187,7 @@ pub fn analyse(dir: &Path) -> anyhow::Result<Vec<Variant>> {
             let wall = mean_sd(&field(&g.rows, "wall_s")).0;
             out.push(Variant {
                 knob: knob.clone(),
-                value: r.value_of(&knob, g.value),
+                value: r.value_of(super::Knob::from_name(&knob), g.value),
                 swept: g.value,
                 runs_done: done,
                 runs_failed: failed.len(),

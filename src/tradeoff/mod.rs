@@ -65,20 +65,22 @@ impl Knob {
     }
 
     /// `dt,modulus` as given to `--knobs`.
+    /// The knob of this name (a sweep folder's, a variant's).
+    pub fn from_name(name: &str) -> Option<Knob> {
+        Knob::ALL.into_iter().find(|k| k.name() == name)
+    }
+
     pub fn parse_list(s: &str) -> anyhow::Result<Vec<Knob>> {
         s.split(',')
             .map(str::trim)
             .filter(|k| !k.is_empty())
             .map(|k| {
-                Knob::ALL
-                    .into_iter()
-                    .find(|x| x.name() == k)
-                    .ok_or_else(|| {
-                        anyhow::anyhow!(
-                            "--knobs {k}: expected a list of {}",
-                            Knob::ALL.map(Knob::name).join(", ")
-                        )
-                    })
+                Knob::from_name(k).ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "--knobs {k}: expected a list of {}",
+                        Knob::ALL.map(Knob::name).join(", ")
+                    )
+                })
             })
             .collect()
     }
@@ -102,17 +104,28 @@ pub struct Reference {
     pub youngs_modulus_pa: f64,
     /// The largest particle diameter (m): the skin knob's values over it.
     pub max_diameter_m: f64,
+    /// The reference's neighbour skin, m.
+    pub skin_m: f64,
 }
 
 impl Reference {
-    /// A variant's value in its knob's unit ([`Knob::unit`]) from the swept value: the
-    /// reference by its dt / T_R.
-    pub fn value_of(&self, knob: &str, swept: f64) -> f64 {
+    /// A variant's value in its knob's unit ([`Knob::unit`]) from the swept value; the
+    /// reference (no knob) by its dt / T_R.
+    pub fn value_of(&self, knob: Option<Knob>, swept: f64) -> f64 {
         match knob {
-            REFERENCE => self.dt_over_rayleigh,
-            "modulus" => swept / self.youngs_modulus_pa,
-            "skin" => swept / self.max_diameter_m,
-            _ => swept,
+            None => self.dt_over_rayleigh,
+            Some(Knob::Dt) => swept,
+            Some(Knob::Modulus) => swept / self.youngs_modulus_pa,
+            Some(Knob::Skin) => swept / self.max_diameter_m,
+        }
+    }
+
+    /// The reference's own place on a knob's axis, in the knob's unit.
+    pub fn on_axis(&self, knob: Knob) -> f64 {
+        match knob {
+            Knob::Dt => self.dt_over_rayleigh,
+            Knob::Modulus => 1.0,
+            Knob::Skin => self.skin_m / self.max_diameter_m,
         }
     }
 }
@@ -168,6 +181,7 @@ pub fn plan(
             .context("the scene has no materials")?
             .youngs_modulus_pa,
         max_diameter_m: p.max_diameter(),
+        skin_m: p.skin_m(p.max_diameter()),
     };
     // The reference: the scene's own time step, given exactly (the shortest decimal that
     // reads back as the same f64), so its runs are the scene's to the bit.

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::analysis::{Estimate, Variant, Verdict};
-use super::REFERENCE;
+use super::{Knob, Reference, REFERENCE};
 use crate::output;
 use crate::study::charts::{self, Series, Style};
 
@@ -25,8 +25,20 @@ fn estimate_cells(e: &Estimate) -> String {
     )
 }
 
-/// Write every output of the tradeoff analysed as `vars` into `dir`.
-pub fn write(dir: &Path, scene: &str, seeds: u64, vars: &[Variant]) -> anyhow::Result<Written> {
+/// The knobs of `vars` in their order, the reference first.
+fn knob_names(vars: &[Variant]) -> Vec<&str> {
+    let mut knobs: Vec<&str> = Vec::new();
+    for v in vars {
+        if !knobs.contains(&v.knob.as_str()) {
+            knobs.push(&v.knob);
+        }
+    }
+    knobs
+}
+
+/// Write every output of the tradeoff `r` analysed as `vars` into `dir`.
+pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Written> {
+    let (scene, seeds) = (r.scene.display().to_string(), r.seeds);
     let mut files = Vec::new();
     output::write_json(&dir.join("results.json"), &vars)?;
     files.push("results.json".to_string());
@@ -93,16 +105,10 @@ pub fn write(dir: &Path, scene: &str, seeds: u64, vars: &[Variant]) -> anyhow::R
         ),
     ] {
         let mut series = Vec::new();
-        let mut knobs: Vec<&str> = Vec::new();
-        for v in vars {
-            if !knobs.contains(&v.knob.as_str()) {
-                knobs.push(&v.knob);
-            }
-        }
-        for k in &knobs {
+        for k in knob_names(vars) {
             let points = vars
                 .iter()
-                .filter(|v| v.knob == *k && v.verdict != Verdict::Failed)
+                .filter(|v| v.knob == k && v.verdict != Verdict::Failed)
                 .map(|v| (v.wall_s, pick(v).error, pick(v).standard_error))
                 .collect();
             series.push(Series {
@@ -145,18 +151,9 @@ pub fn write(dir: &Path, scene: &str, seeds: u64, vars: &[Variant]) -> anyhow::R
     }
     // Each knob's angles against its value, the reference among them (at its own value of
     // the knob), the failed variants as dots.
-    let mut knobs: Vec<&str> = vars
-        .iter()
-        .map(|v| v.knob.as_str())
-        .filter(|&k| k != REFERENCE)
-        .collect();
-    knobs.dedup();
-    for k in knobs {
-        let knob = super::Knob::ALL.into_iter().find(|x| x.name() == k);
-        // The reference's value of this knob: dt / T_R is its own value; E / E_ref is 1.
-        let at_reference = |v: &Variant| match knob {
-            Some(super::Knob::Modulus) => 1.0,
-            _ => v.value,
+    for k in knob_names(vars) {
+        let Some(knob) = Knob::from_name(k) else {
+            continue;
         };
         let of = |pick: fn(&Variant) -> Estimate, failed: bool| -> Vec<(f64, f64, f64)> {
             vars.iter()
@@ -165,7 +162,7 @@ pub fn write(dir: &Path, scene: &str, seeds: u64, vars: &[Variant]) -> anyhow::R
                 })
                 .map(|v| {
                     let x = if v.knob == REFERENCE {
-                        at_reference(v)
+                        r.on_axis(knob)
                     } else {
                         v.value
                     };
@@ -196,14 +193,14 @@ pub fn write(dir: &Path, scene: &str, seeds: u64, vars: &[Variant]) -> anyhow::R
             },
         ];
         let name = format!("knob_{k}.png");
-        let unit = knob.map_or(k.to_string(), |x| x.unit().to_string());
+        let unit = knob.unit();
         charts::xy_chart(
             &dir.join(&name),
             &format!("Angles against the {k} knob"),
-            &unit,
+            unit,
             "angle (deg)",
             &series,
-            knob == Some(super::Knob::Modulus),
+            knob == Knob::Modulus,
         )?;
         files.push(name);
     }
