@@ -180,8 +180,14 @@ fn check(heat: bool, roll: bool, clamp: bool) -> Seen {
     let grouped = pairs_grouped(&g, &mut slots, &ks);
     // Where AVX exists (every x86_64 machine this project runs on) the groups take all but
     // the last three; elsewhere the lane law is not used at all.
-    if cfg!(target_arch = "x86_64") && std::arch::is_x86_feature_detected!("avx") {
-        assert_eq!(grouped, n - 3);
+    #[cfg(target_arch = "x86_64")]
+    let lanes = std::arch::is_x86_feature_detected!("avx");
+    #[cfg(not(target_arch = "x86_64"))]
+    let lanes = false;
+    // Without AVX nothing is grouped (and the comparison below is empty: say so, loudly).
+    assert_eq!(grouped, if lanes { n - 3 } else { 0 });
+    if !lanes {
+        eprintln!("no AVX here: the lane law is not used, nothing to compare");
     }
     let mut seen = Seen::default();
     for k in 0..grouped {

@@ -8,6 +8,7 @@
 //! count: the same scene gives the same bits with any number of threads.
 
 pub mod contact;
+pub mod error;
 pub mod fill;
 pub mod grid;
 pub mod heat;
@@ -24,6 +25,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::scene::{SimParams, WallKind};
 use contact::{Geometry, Side};
+pub use error::{StepError, MAX_STEP_RADII};
 
 /// One particle's state and constants.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
@@ -80,98 +82,6 @@ pub struct Contact {
     pub overlap_m: f64,
     pub normal_n: f64,
     pub tangential_n: f64,
-}
-
-/// A numerical blow-up or a capacity problem that stops the run.
-#[derive(Debug, thiserror::Error)]
-pub enum StepError {
-    #[error(
-        "numerical blow-up at t = {time_s:.6} s (step {step}): {what}. The time step dt = {dt_s:.3e} s \
-         is {ratio:.2} of the Rayleigh time T_R = {rayleigh_s:.3e} s and {ratio_c:.3} of the Hertz contact \
-         time t_c = {hertz_s:.3e} s at 1 m/s; use dt <= 0.2 T_R and dt <= t_c / 20 (e.g. --set simulation.dt_rayleigh=0.1), \
-         or a stiffer material"
-    )]
-    BlowUp {
-        time_s: f64,
-        step: u64,
-        what: String,
-        dt_s: f64,
-        ratio: f64,
-        rayleigh_s: f64,
-        ratio_c: f64,
-        hertz_s: f64,
-    },
-    #[error(
-        "{who} moved {moved_m:.3e} m in one step at t = {time_s:.6} s (step {step}), at \
-         {speed:.3e} m/s: more than {limit_m:.3e} m ({frac} of the smallest radius), so its \
-         contacts cannot be resolved and it may pass through a wall. The time step dt = \
-         {dt_s:.3e} s allows {max_speed:.3e} m/s; check the scene's velocities and what drives \
-         them, or use dt <= {dt_needed:.3e} s (--set simulation.dt_s=...)",
-        frac = MAX_STEP_RADII
-    )]
-    TooFast {
-        time_s: f64,
-        step: u64,
-        /// The particle's id (None: the GPU, which tells only that one did).
-        id: Option<u32>,
-        /// "particle <id>" or "a particle".
-        who: String,
-        speed: f64,
-        moved_m: f64,
-        limit_m: f64,
-        dt_s: f64,
-        max_speed: f64,
-        dt_needed: f64,
-    },
-}
-
-/// The farthest a particle may move in one step, as a fraction of the smallest radius.
-/// Beyond it a contact is met at an overlap that is already a large share of a radius, and
-/// a sphere can cross a thin wall (the base disk) between two steps: LIGGGHTS's
-/// `check/timestep/gran` warns at a whole radius; a tenth keeps some ten steps for the
-/// approach. A heap's fastest grains (about 1.5 m/s after a 0.1 m fall) move 0.007 of a
-/// 2 mm radius a step at dt = 1e-6 s, 0.03 at dt = 0.9 T_R.
-pub const MAX_STEP_RADII: f64 = 0.1;
-
-impl StepError {
-    /// A particle (`id` where known, at `speed` m/s) moved more than `limit_m` in the step
-    /// at `time_s`.
-    pub fn too_fast(
-        params: &SimParams,
-        time_s: f64,
-        step: u64,
-        id: Option<u32>,
-        speed: f64,
-        limit_m: f64,
-    ) -> Self {
-        StepError::TooFast {
-            time_s,
-            step,
-            id,
-            who: id.map_or("a particle".into(), |id| format!("particle {id}")),
-            speed,
-            moved_m: speed * params.dt_s,
-            limit_m,
-            dt_s: params.dt_s,
-            max_speed: limit_m / params.dt_s,
-            dt_needed: limit_m / speed,
-        }
-    }
-
-    /// A blow-up at `time_s`, with the time step set against the Rayleigh time and the
-    /// Hertz contact time `hertz_s` (at 1 m/s) of the scene.
-    pub fn blow_up(params: &SimParams, time_s: f64, step: u64, what: String, hertz_s: f64) -> Self {
-        StepError::BlowUp {
-            time_s,
-            step,
-            what,
-            dt_s: params.dt_s,
-            ratio: params.dt_over_rayleigh(),
-            rayleigh_s: params.rayleigh_time_s,
-            ratio_c: params.dt_s / hertz_s,
-            hertz_s,
-        }
-    }
 }
 
 /// The solver: state, contact history and the walls' stage (cylinder present or released).
