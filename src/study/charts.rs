@@ -30,13 +30,16 @@ pub const WIDTH: u32 = 800;
 pub const HEIGHT: u32 = 520;
 
 /// Series colours (8-bit sRGB), used in order and repeated: dark blue, orange, green, red,
-/// purple.
-pub const PALETTE: [[u8; 3]; 5] = [
+/// purple, teal, near-black, brown (a chart of up to five series uses the first five).
+pub const PALETTE: [[u8; 3]; 8] = [
     [31, 73, 160],
     [245, 130, 20],
     [40, 150, 60],
     [210, 35, 40],
     [140, 80, 180],
+    [20, 160, 170],
+    [40, 40, 40],
+    [150, 95, 45],
 ];
 
 /// How an x-y series is drawn.
@@ -225,7 +228,7 @@ fn half_error(e: f64) -> f64 {
 /// An x-y chart: mean +- sd with error bars, lines (e.g. the study's trend), dots (individual seeds). Axis ranges from the data with 5% margins (y from 0 when all y >= 0 and the min is below 40% of the max), legend top-left inside, title at the top. `log_x`: log10 x axis (all x > 0 required, else error).
 ///
 /// The ranges are those of [`xy_ranges`], the plot area is [`xy_plot_rect`]; series `i` is
-/// drawn in `PALETTE[i % 5]`, in order (later series on top). The legend lists the series with
+/// drawn in `PALETTE[i % PALETTE.len()]`, in order (later series on top). The legend lists the series with
 /// non-empty labels. Errors (naming `path`) when there is nothing finite to plot, on a log axis
 /// with an x <= 0, or when the PNG cannot be written.
 pub fn xy_chart(
@@ -721,7 +724,7 @@ fn draw_colour_bar(
 /// Grouped bars: one group per category, one bar per series in each (series values in category order; NaN = missing bar), error whiskers where the error > 0, legend, y from 0.
 ///
 /// Each series is `(label, values)` with one `(value, half-error)` per category, in category
-/// order; series `k` is drawn in `PALETTE[k % 5]`. Category `i` is centred on x = `i` (the
+/// order; series `k` is drawn in `PALETTE[k % PALETTE.len()]`. Category `i` is centred on x = `i` (the
 /// groups span x = -0.5..n - 0.5 over the plot area [`xy_plot_rect`]), its bars sharing 80% of
 /// the group's width; the names are written below the axis. The y axis runs from 0 (or below
 /// it, with a 5% margin, if a bar or whisker is negative) to the tallest whisker plus headroom
