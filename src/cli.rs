@@ -73,7 +73,9 @@ pub struct TradeoffArgs {
     pub seeds: u64,
     /// Knobs, each a variant set: dt (the time step, as a fraction of the Rayleigh time),
     /// modulus (Young's modulus softened, the step at the same fraction of the Rayleigh time),
-    /// skin (the neighbour skin: speed only). A folder's tradeoff may gain knobs later.
+    /// skin (the neighbour skin: speed only), pixel (the silhouette pixel, 0.025-1 mm) and
+    /// azimuths (1-16 views): these two measure the reference's final states again, no new
+    /// runs, once the reference is finished. A folder's tradeoff may gain knobs later.
     #[arg(long, default_value = "dt,modulus,skin")]
     pub knobs: String,
     /// Output folder. Default: renders/tradeoff-<scene name>/

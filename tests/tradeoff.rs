@@ -1,10 +1,13 @@
-//! `repose tradeoff`: the statistics and verdicts against hand-computed values, and the
-//! command end to end on the tiny heap (reference runs that are the scene's to the bit,
-//! every output written, resume, a changed tradeoff refused, a knob added later).
+//! `repose tradeoff`: the statistics, verdicts and Pareto front against hand-computed
+//! values, and the command end to end on the tiny heap (reference runs that are the scene's
+//! to the bit, every output written, resume, a changed tradeoff refused, a knob added
+//! later; the measurement knobs re-measuring the reference's final states to the bit).
 
 mod common;
 use common::files::{repose, show, temp_dir, text};
-use repose::tradeoff::analysis::{estimate, verdict, Verdict};
+use repose::tradeoff::analysis::{estimate, verdict, Health, Verdict};
+use repose::tradeoff::pareto;
+use repose::tradeoff::remeasure;
 
 /// Reference 40, 41, 42 (mean 41, sd 1): a variant shifted by 3 has error 3 with standard
 /// error sqrt(1/3 + 1/3) = 0.8165, beyond two of them: biased; shifted by 0.5, accurate.
@@ -19,11 +22,60 @@ fn errors_and_verdicts_from_the_seed_spread() {
     assert_eq!(far.seeds_for_half_degree, 32.0);
     let near = estimate(&[40.5, 41.5, 42.5], &r);
     let same = estimate(&r, &r);
-    assert_eq!(verdict(&far, &same, false, 0.01), Verdict::Biased);
-    assert_eq!(verdict(&near, &same, false, 0.01), Verdict::Accurate);
-    assert_eq!(verdict(&near, &far, false, 0.01), Verdict::Biased);
-    assert_eq!(verdict(&near, &same, true, 0.01), Verdict::Failed);
-    assert_eq!(verdict(&near, &same, false, 0.06), Verdict::Failed);
+    let fine = Health {
+        peak_overlap_ratio: 0.01,
+        ..Health::default()
+    };
+    let with = |f: fn(&mut Health)| {
+        let mut h = fine;
+        f(&mut h);
+        h
+    };
+    assert_eq!(verdict(&far, &same, &fine), Verdict::Biased);
+    assert_eq!(verdict(&near, &same, &fine), Verdict::Accurate);
+    assert_eq!(verdict(&near, &far, &fine), Verdict::Biased);
+    let stopped = with(|h| h.runs_failed = true);
+    assert_eq!(verdict(&near, &same, &stopped), Verdict::Failed);
+    let overlap = with(|h| h.peak_overlap_ratio = 0.06);
+    assert_eq!(verdict(&near, &same, &overlap), Verdict::Failed);
+    // Energy gained or a particle through a wall fails it, whatever the angles; not knowing
+    // (an older result.json) does not.
+    let gain = with(|h| h.energy_gain = Some(true));
+    assert_eq!(verdict(&near, &same, &gain), Verdict::Failed);
+    assert_eq!(gain.failure().as_deref(), Some("mechanical energy rose"));
+    let lost = with(|h| h.lost_through_walls = Some(2));
+    assert_eq!(verdict(&near, &same, &lost), Verdict::Failed);
+    assert_eq!(
+        lost.failure().as_deref(),
+        Some("2 particles lost through a wall")
+    );
+    let known_clean = with(|h| {
+        h.energy_gain = Some(false);
+        h.lost_through_walls = Some(0);
+    });
+    assert_eq!(verdict(&near, &same, &known_clean), Verdict::Accurate);
+    assert_eq!(fine.failure(), None);
+}
+
+/// Made-up (cost, error) points: the front keeps those nothing beats on both cost and
+/// |error| (a sign does not help), cheapest first, ties kept, non-finite points out.
+#[test]
+fn pareto_front_of_made_up_points() {
+    let points = [
+        (10.0, 0.0),     // 0: the most accurate: on it
+        (5.0, -0.5),     // 1: cheaper, |error| 0.5: on it
+        (5.0, 0.7),      // 2: as cheap as 1, further off: dominated
+        (2.0, 0.5),      // 3: cheaper than 1 at the same |error|: dominates 1
+        (1.0, 3.0),      // 4: the cheapest: on it
+        (20.0, 0.1),     // 5: dearer than 0 and further off: dominated
+        (1.0, 3.0),      // 6: equal to 4: both on it
+        (f64::NAN, 0.0), // 7: no cost: never on it
+        (0.5, f64::NAN), // 8: no error: never on it, dominates nothing
+        (3.0, -0.2),     // 9: between 3 and 0: on it
+    ];
+    assert_eq!(pareto::front(&points), vec![4, 6, 3, 9, 0]);
+    assert_eq!(pareto::front(&[]), Vec::<usize>::new());
+    assert_eq!(pareto::front(&[(1.0, -2.0)]), vec![0]);
 }
 
 fn json(path: &std::path::Path) -> serde_json::Value {
@@ -139,4 +191,227 @@ fn tradeoff_runs_resumes_and_reports_on_the_tiny_heap() {
         assert_eq!(r["equal_area"]["error"].as_f64(), Some(0.0), "{r}");
         assert_eq!(r["profile"]["error"].as_f64(), Some(0.0), "{r}");
     }
+}
+
+fn rewrite(
+    path: &std::path::Path,
+    f: impl FnOnce(&mut serde_json::Map<String, serde_json::Value>),
+) {
+    let mut v = json(path);
+    f(v.as_object_mut().unwrap());
+    std::fs::write(path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+}
+
+/// The measurement knobs on the tiny heap (pixel 0.2 mm, 4 views): the reference's final
+/// states measured again, no new runs. At the reference's own settings the re-measure gives
+/// its angles to the bit; at twice the pixel it gives the run's own pixel sensitivity; at 2
+/// views the mean of its views at 0 and 90 deg. The variants' wall times are the reference's
+/// less its measuring plus theirs; a second call measures nothing; the energy and wall
+/// columns come from the runs' result.json, "-" when absent, and fail a variant.
+#[test]
+fn measurement_knobs_remeasure_the_reference_states() {
+    let dir = temp_dir("tradeoff-remeasure");
+    let out = dir.join("t");
+    let args = [
+        "tradeoff",
+        "tests/data/tiny-heap.toml",
+        "--seeds",
+        "2",
+        "--knobs",
+        "pixel,azimuths",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    // Half the reference (a shard): the re-measures wait for the rest.
+    let mut half = args.to_vec();
+    half.extend(["--shard", "1/2"]);
+    // (The report then stops: one reference run is no spread.)
+    let o = repose(&half);
+    let stderr = text(&o.stderr);
+    assert!(
+        stderr.contains("tradeoff pixel: waits for the reference"),
+        "{stderr}"
+    );
+    assert!(!out.join("pixel/reference.json").exists());
+    let o = repose(&args);
+    assert!(o.status.success(), "{}", show(&o));
+    for f in [
+        "knob_pixel.png",
+        "knob_azimuths.png",
+        "tradeoff_profile.png",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing: {}", show(&o));
+    }
+    let rows = json(&out.join("results.json"));
+    let rows = rows.as_array().unwrap();
+    let of = |knob: &str| -> Vec<&serde_json::Value> {
+        rows.iter().filter(|r| r["knob"] == knob).collect()
+    };
+    let values = |knob: &str| -> Vec<f64> {
+        of(knob)
+            .iter()
+            .map(|r| r["value"].as_f64().unwrap())
+            .collect()
+    };
+    // The reference's own 0.2 mm and 4 views are left out.
+    assert_eq!(values("pixel"), vec![0.025, 0.05, 0.1, 0.5, 1.0]);
+    assert_eq!(values("azimuths"), vec![1.0, 2.0, 8.0, 16.0]);
+    for r in of("pixel").into_iter().chain(of("azimuths")) {
+        assert_eq!(r["runs_done"], 2, "{r}");
+        // The same simulations: the reference's cost.
+        assert_eq!(r["particle_steps"], rows[0]["particle_steps"], "{r}");
+    }
+
+    let runs = out.join("reference/runs");
+    let mut keys: Vec<String> = std::fs::read_dir(&runs)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    keys.sort();
+    assert_eq!(keys.len(), 2);
+    let own = json(&out.join("pixel/reference.json"));
+    let fine = json(&out.join("pixel/pixel=0.025.json"));
+    let two = json(&out.join("azimuths/azimuths=2.json"));
+    let mut walls = (0.0, 0.0);
+    for key in &keys {
+        let run = runs.join(key);
+        let result = json(&run.join("result.json"));
+        let angle = result["angle_deg"].as_f64().unwrap();
+        let profile = result["angle_profile_deg"].as_f64();
+        let same = remeasure::measure_run(&run, 0.2, 4).unwrap();
+        assert_eq!(same.angle_deg, Some(angle), "{key}");
+        assert_eq!(same.angle_profile_deg, profile, "{key}");
+        let coarse = remeasure::measure_run(&run, 0.4, 4).unwrap();
+        assert_eq!(
+            (angle - coarse.angle_deg.unwrap()).abs(),
+            result["angle_pixel_sensitivity_deg"].as_f64().unwrap(),
+            "{key}"
+        );
+        let views = result["azimuths"].as_array().unwrap();
+        let at = |deg: f64| {
+            views
+                .iter()
+                .find(|v| v["azimuth_deg"].as_f64() == Some(deg))
+                .unwrap()["angle_deg"]
+                .as_f64()
+                .unwrap()
+        };
+        let by_key = |f: &serde_json::Value| {
+            f["runs"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|m| m["run"] == key.as_str())
+                .unwrap()
+                .clone()
+        };
+        let m2 = by_key(&two);
+        let mean2 = m2["angle_deg"].as_f64().unwrap();
+        assert!(
+            (mean2 - 0.5 * (at(0.0) + at(90.0))).abs() < 1e-12,
+            "{key}: {m2}"
+        );
+        let o = by_key(&own);
+        assert_eq!(o["reproduces_result"], true, "{o}");
+        assert_eq!(o["angle_deg"].as_f64(), Some(angle));
+        let m = by_key(&fine);
+        let (ms, os) = (
+            m["measure_s"].as_f64().unwrap(),
+            o["measure_s"].as_f64().unwrap(),
+        );
+        assert!(ms > 0.0 && os > 0.0, "{m} {o}");
+        walls.0 += result["wall_s"].as_f64().unwrap() - os + ms;
+        walls.1 += ms;
+    }
+    let p025 = of("pixel")[0];
+    assert!(
+        (p025["wall_s"].as_f64().unwrap() - walls.0 / 2.0).abs() < 1e-9,
+        "{p025} against {}",
+        walls.0 / 2.0
+    );
+
+    // Again: the re-measures are reused (the files stay as they were).
+    let stamp = |p: &str| std::fs::metadata(out.join(p)).unwrap().modified().unwrap();
+    let before = stamp("pixel/pixel=0.025.json");
+    let o2 = repose(&args);
+    assert!(o2.status.success(), "{}", show(&o2));
+    let stdout = text(&o2.stdout);
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("pixel ") && l.contains("0 run now")),
+        "{stdout}"
+    );
+    assert!(
+        stdout
+            .lines()
+            .any(|l| l.starts_with("azimuths ") && l.contains("0 run now")),
+        "{stdout}"
+    );
+    assert_eq!(stamp("pixel/pixel=0.025.json"), before);
+
+    // The health columns, read from the runs' result.json tolerantly.
+    let report = |edit: &dyn Fn(usize, &mut serde_json::Map<String, serde_json::Value>)| {
+        for (i, key) in keys.iter().enumerate() {
+            rewrite(&runs.join(key).join("result.json"), |m| {
+                m.remove("energy_gain");
+                m.remove("lost_through_walls");
+                edit(i, m);
+            });
+        }
+        let o = repose(&args);
+        assert!(o.status.success(), "{}", show(&o));
+        (
+            json(&out.join("results.json")),
+            std::fs::read_to_string(out.join("index.md")).unwrap(),
+            std::fs::read_to_string(out.join("results.csv")).unwrap(),
+        )
+    };
+    let (rows, md, csv) = report(&|_, _| {});
+    let reference = &rows[0];
+    assert_eq!(reference["energy_gain"], serde_json::Value::Null);
+    assert_eq!(reference["lost_through_walls"], serde_json::Value::Null);
+    assert_eq!(reference["verdict"], "accurate");
+    let ref_line = md.lines().find(|l| l.starts_with("| reference ")).unwrap();
+    assert!(ref_line.contains("| - | - | Accurate"), "{ref_line}");
+    assert!(md.contains("The Pareto front"), "{md}");
+    let header = csv.lines().next().unwrap();
+    assert!(
+        header.contains("energy_gain,lost_through_walls"),
+        "{header}"
+    );
+
+    let (rows, md, _) = report(&|i, m| {
+        m.insert("energy_gain".into(), (i == 0).into());
+        m.insert("lost_through_walls".into(), 0.into());
+    });
+    for r in rows.as_array().unwrap() {
+        // Every variant re-measures the same runs: the gain fails them all.
+        assert_eq!(r["energy_gain"], true, "{r}");
+        assert_eq!(r["verdict"], "failed", "{r}");
+        assert_eq!(r["failure"], "mechanical energy rose", "{r}");
+    }
+    assert!(md.contains("| yes | 0 | Failed"), "{md}");
+
+    let (rows, md, _) = report(&|i, m| {
+        m.insert("energy_gain".into(), false.into());
+        m.insert("lost_through_walls".into(), (3 * i).into());
+    });
+    assert_eq!(rows[0]["energy_gain"], false);
+    assert_eq!(rows[0]["lost_through_walls"], 3);
+    assert_eq!(rows[0]["verdict"], "failed");
+    assert_eq!(rows[0]["failure"], "3 particles lost through a wall");
+    assert!(md.contains("| no | 3 | Failed"), "{md}");
+
+    // One run that does not say leaves a clean tally unknown, not clean.
+    let (rows, _, _) = report(&|i, m| {
+        if i == 0 {
+            m.insert("energy_gain".into(), false.into());
+            m.insert("lost_through_walls".into(), 0.into());
+        }
+    });
+    assert_eq!(rows[0]["energy_gain"], serde_json::Value::Null);
+    assert_eq!(rows[0]["lost_through_walls"], serde_json::Value::Null);
+    assert_eq!(rows[0]["verdict"], "accurate");
 }

@@ -1,14 +1,15 @@
 //! A tradeoff's variants set against its reference: per variant and angle estimate the
 //! mean and sample sd over the seeds, the error of the mean against the reference's with
 //! its standard error sqrt(sd_ref^2 / N_ref + sd^2 / N), the cost (wall time and
-//! particle-steps per run) and a verdict.
+//! particle-steps per run), what went wrong in its runs (a stop, the peak overlap, energy
+//! gained, particles lost through a wall), a verdict, and its place on the Pareto front.
 
 use std::path::Path;
 
 use serde::Serialize;
 use serde_json::Value;
 
-use super::REFERENCE;
+use super::{pareto, remeasure, Knob, REFERENCE};
 use crate::sweep;
 
 /// A variant is `Failed` when a run failed or its overlap passed this share of a radius.
@@ -25,8 +26,43 @@ pub enum Verdict {
     Accurate,
     /// An estimate further than that.
     Biased,
-    /// A run blew up or stopped, or an overlap passed [`FAILED_OVERLAP`].
+    /// A run blew up or stopped, an overlap passed [`FAILED_OVERLAP`], mechanical energy
+    /// rose, or a particle went through a wall.
     Failed,
+}
+
+/// What went wrong in a variant's runs, whatever their angles.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Health {
+    /// A run stopped (or none finished).
+    pub runs_failed: bool,
+    /// The largest overlap ratio of any run.
+    pub peak_overlap_ratio: f64,
+    /// Mechanical energy rose in a run (result.json `energy_gain`); None: a run does not say.
+    pub energy_gain: Option<bool>,
+    /// Particles lost through a wall, summed over the runs (`lost_through_walls`); None: a
+    /// run does not say.
+    pub lost_through_walls: Option<u64>,
+}
+
+impl Health {
+    /// Why the variant failed, if it did (a run's own stop is named by its error).
+    pub fn failure(&self) -> Option<String> {
+        if self.runs_failed {
+            Some("a run stopped".into())
+        } else if self.energy_gain == Some(true) {
+            Some("mechanical energy rose".into())
+        } else if let Some(n) = self.lost_through_walls.filter(|&n| n > 0) {
+            Some(format!("{n} particles lost through a wall"))
+        } else if self.peak_overlap_ratio > FAILED_OVERLAP {
+            Some(format!(
+                "peak overlap {:.3} of a radius, beyond {FAILED_OVERLAP}",
+                self.peak_overlap_ratio
+            ))
+        } else {
+            None
+        }
+    }
 }
 
 /// Mean and sample sd of one estimate over a variant's seeds, and its error against the
@@ -57,15 +93,27 @@ pub struct Variant {
     pub runs_failed: usize,
     /// Mean over the finished runs.
     pub wall_s: f64,
+    /// The pixel and azimuths knobs: the re-measure's measuring time and the reference's own,
+    /// mean s a run (the difference is all that moves `wall_s`); None for the others.
+    pub measure_s: Option<f64>,
+    pub reference_measure_s: Option<f64>,
     pub particle_steps: f64,
     pub speedup: f64,
     pub equal_area: Estimate,
     pub profile: Estimate,
     /// The largest overlap ratio of any run.
     pub peak_overlap_ratio: f64,
+    /// Mechanical energy rose in a run; None when a run does not record it.
+    pub energy_gain: Option<bool>,
+    /// Particles lost through a wall, summed over the runs; None when a run does not record it.
+    pub lost_through_walls: Option<u64>,
     pub verdict: Verdict,
-    /// Why a run failed (the first one).
+    /// Why it failed: the first failed run's error, else what else failed it.
     pub failure: Option<String>,
+    /// On the Pareto front of (wall time, |error|) of the variants that did not fail, for
+    /// each estimate.
+    pub pareto_equal_area: bool,
+    pub pareto_profile: bool,
 }
 
 fn mean_sd(v: &[f64]) -> (f64, f64) {
@@ -101,15 +149,10 @@ pub fn estimate(values: &[f64], reference: &[f64]) -> Estimate {
     }
 }
 
-/// The verdict from the estimates and the failures.
-pub fn verdict(
-    equal_area: &Estimate,
-    profile: &Estimate,
-    failed: bool,
-    peak_overlap: f64,
-) -> Verdict {
+/// The verdict from the estimates and what went wrong.
+pub fn verdict(equal_area: &Estimate, profile: &Estimate, health: &Health) -> Verdict {
     let within = |e: &Estimate| e.error.abs() <= ACCURATE_WITHIN_SE * e.standard_error;
-    if failed || peak_overlap > FAILED_OVERLAP {
+    if health.failure().is_some() {
         Verdict::Failed
     } else if within(equal_area) && within(profile) {
         Verdict::Accurate
@@ -124,14 +167,11 @@ struct Group {
     rows: Vec<Value>,
 }
 
-fn groups(dir: &Path) -> anyhow::Result<Vec<Group>> {
-    let rows = sweep::collect(dir)?;
-    let plan: sweep::Plan =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json"))?)?;
-    let path = &plan.sweep.parameters[0].path;
+/// Group rows by the value of the swept scene field `path`.
+fn group_by(rows: Vec<Value>, path: &str) -> Vec<Group> {
     let mut out: Vec<Group> = Vec::new();
     for r in rows {
-        let v = r[path.as_str()].as_f64().unwrap_or(f64::NAN);
+        let v = r[path].as_f64().unwrap_or(f64::NAN);
         match out.iter_mut().find(|g| g.value == v) {
             Some(g) => g.rows.push(r),
             None => out.push(Group {
@@ -140,7 +180,14 @@ fn groups(dir: &Path) -> anyhow::Result<Vec<Group>> {
             }),
         }
     }
-    Ok(out)
+    out
+}
+
+fn groups(dir: &Path) -> anyhow::Result<Vec<Group>> {
+    let rows = sweep::collect(dir)?;
+    let plan: sweep::Plan =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("sweep.json"))?)?;
+    Ok(group_by(rows, &plan.sweep.parameters[0].path))
 }
 
 fn field(rows: &[Value], name: &str) -> Vec<f64> {
@@ -148,6 +195,63 @@ fn field(rows: &[Value], name: &str) -> Vec<f64> {
         .filter(|r| r["status"] == "done")
         .filter_map(|r| r[name].as_f64())
         .collect()
+}
+
+/// A field the finished runs may not record (an older result.json), read tolerantly: each
+/// run's value or None, folded by `join`. A known bad value (`bad`) counts even when
+/// another run does not say; otherwise one run that does not say makes the whole unknown.
+fn tolerant<T: Copy>(
+    rows: &[Value],
+    read: impl Fn(&Value) -> Option<T>,
+    join: impl Fn(T, T) -> T,
+    bad: impl Fn(T) -> bool,
+) -> Option<T> {
+    let vals: Vec<Option<T>> = rows
+        .iter()
+        .filter(|r| r["status"] == "done")
+        .map(&read)
+        .collect();
+    let known = vals.iter().flatten().copied().reduce(join)?;
+    (bad(known) || vals.iter().all(Option::is_some)).then_some(known)
+}
+
+/// What went wrong in a group's runs.
+fn health(rows: &[Value], failed: usize, done: usize) -> Health {
+    Health {
+        runs_failed: failed > 0 || done == 0,
+        peak_overlap_ratio: field(rows, "peak_overlap_ratio")
+            .into_iter()
+            .fold(0.0, f64::max),
+        energy_gain: tolerant(rows, |r| r["energy_gain"].as_bool(), |a, b| a || b, |g| g),
+        lost_through_walls: tolerant(
+            rows,
+            |r| r["lost_through_walls"].as_u64(),
+            |a, b| a + b,
+            |n| n > 0,
+        ),
+    }
+}
+
+/// Mark the Pareto front of each estimate among the variants that did not fail.
+fn mark_fronts(vars: &mut [Variant]) {
+    let alive: Vec<usize> = (0..vars.len())
+        .filter(|&i| vars[i].verdict != Verdict::Failed)
+        .collect();
+    for (pick, mark) in [
+        (
+            (|v: &Variant| v.equal_area.error) as fn(&Variant) -> f64,
+            (|v: &mut Variant| v.pareto_equal_area = true) as fn(&mut Variant),
+        ),
+        (|v| v.profile.error, |v| v.pareto_profile = true),
+    ] {
+        let points: Vec<(f64, f64)> = alive
+            .iter()
+            .map(|&i| (vars[i].wall_s, pick(&vars[i])))
+            .collect();
+        for k in pareto::front(&points) {
+            mark(&mut vars[alive[k]]);
+        }
+    }
 }
 
 /// Every variant of the tradeoff in `dir` (the reference first), from the runs finished so
@@ -170,10 +274,15 @@ pub fn analyse(dir: &Path) -> anyhow::Result<Vec<Variant>> {
     let names = std::iter::once(REFERENCE.to_string()).chain(knobs.iter().cloned());
     for knob in names {
         let kdir = dir.join(&knob);
-        if !kdir.join("sweep.json").exists() {
-            continue;
-        }
-        for g in groups(&kdir)? {
+        let groups = match Knob::from_name(&knob) {
+            Some(k) if k.remeasures() => remeasure::variant_rows(dir, &r, k, &ref_rows)?
+                .into_iter()
+                .map(|(value, rows)| Group { value, rows })
+                .collect(),
+            _ if kdir.join("sweep.json").exists() => groups(&kdir)?,
+            _ => continue,
+        };
+        for g in groups {
             let failed: Vec<&Value> = g.rows.iter().filter(|r| r["status"] == "failed").collect();
             let done = g.rows.iter().filter(|r| r["status"] == "done").count();
             if done + failed.len() == 0 {
@@ -181,29 +290,39 @@ pub fn analyse(dir: &Path) -> anyhow::Result<Vec<Variant>> {
             }
             let eq = estimate(&field(&g.rows, "angle_deg"), &ref_eq);
             let pr = estimate(&field(&g.rows, "angle_profile_deg"), &ref_pr);
-            let peak = field(&g.rows, "peak_overlap_ratio")
-                .into_iter()
-                .fold(0.0, f64::max);
+            let h = health(&g.rows, failed.len(), done);
             let wall = mean_sd(&field(&g.rows, "wall_s")).0;
+            let mean_of = |name: &str| {
+                let v = field(&g.rows, name);
+                (!v.is_empty()).then(|| mean_sd(&v).0)
+            };
+            let run_error = failed
+                .first()
+                .and_then(|r| r["error"].as_str())
+                .map(|s| s.lines().next().unwrap_or("").to_string());
             out.push(Variant {
                 knob: knob.clone(),
-                value: r.value_of(super::Knob::from_name(&knob), g.value),
+                value: r.value_of(Knob::from_name(&knob), g.value),
                 swept: g.value,
                 runs_done: done,
                 runs_failed: failed.len(),
                 wall_s: wall,
+                measure_s: mean_of("measure_s"),
+                reference_measure_s: mean_of("reference_measure_s"),
                 particle_steps: mean_sd(&field(&g.rows, "particle_steps")).0,
                 speedup: ref_wall / wall,
                 equal_area: eq,
                 profile: pr,
-                peak_overlap_ratio: peak,
-                verdict: verdict(&eq, &pr, !failed.is_empty() || done == 0, peak),
-                failure: failed
-                    .first()
-                    .and_then(|r| r["error"].as_str())
-                    .map(|s| s.lines().next().unwrap_or("").to_string()),
+                peak_overlap_ratio: h.peak_overlap_ratio,
+                energy_gain: h.energy_gain,
+                lost_through_walls: h.lost_through_walls,
+                verdict: verdict(&eq, &pr, &h),
+                failure: run_error.or_else(|| h.failure()),
+                pareto_equal_area: false,
+                pareto_profile: false,
             });
         }
     }
+    mark_fronts(&mut out);
     Ok(out)
 }

@@ -1,11 +1,16 @@
 //! `repose tradeoff`: what a cheaper method costs in degrees. The scene as given (the
-//! reference method) runs over N fill seeds; each knob is a sweep that changes one thing
-//! from it, over the same seeds, on the sweep machinery (resume, shards, locks): the
-//! folders are `DIR/reference/` and `DIR/<knob>/`. [`analysis`] sets each variant's angles
-//! against the reference's with their standard errors and gives a verdict; [`report`]
-//! writes the table, the charts and `index.md`.
+//! reference method) runs over N fill seeds; each simulation knob is a sweep that changes
+//! one thing from it, over the same seeds, on the sweep machinery (resume, shards, locks):
+//! the folders are `DIR/reference/` and `DIR/<knob>/`. The measurement knobs ([`remeasure`])
+//! measure the reference's kept final states again, into `DIR/<knob>/` too. [`analysis`]
+//! sets each variant's angles against the reference's with their standard errors and gives
+//! a verdict, [`pareto`] finds the variants nothing beats on both cost and error; [`report`]
+//! writes the table and `index.md`, [`charts`] the charts.
 
 pub mod analysis;
+pub mod charts;
+pub mod pareto;
+pub mod remeasure;
 pub mod report;
 
 use std::path::{Path, PathBuf};
@@ -42,17 +47,34 @@ pub enum Knob {
     Modulus,
     /// The neighbour skin ([`SKIN_DIAMETERS`]).
     Skin,
+    /// The silhouette pixel ([`remeasure::PIXEL_MM`]): a re-measure, no new runs.
+    Pixel,
+    /// The number of view azimuths ([`remeasure::AZIMUTH_COUNTS`]): a re-measure.
+    Azimuths,
 }
 
 impl Knob {
-    pub const ALL: [Knob; 3] = [Knob::Dt, Knob::Modulus, Knob::Skin];
+    pub const ALL: [Knob; 5] = [
+        Knob::Dt,
+        Knob::Modulus,
+        Knob::Skin,
+        Knob::Pixel,
+        Knob::Azimuths,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             Knob::Dt => "dt",
             Knob::Modulus => "modulus",
             Knob::Skin => "skin",
+            Knob::Pixel => "pixel",
+            Knob::Azimuths => "azimuths",
         }
+    }
+
+    /// The knob measures the reference's final states again instead of running a sweep.
+    pub fn remeasures(self) -> bool {
+        matches!(self, Knob::Pixel | Knob::Azimuths)
     }
 
     /// What the knob's values are, for tables and charts.
@@ -61,15 +83,17 @@ impl Knob {
             Knob::Dt => "dt / T_R",
             Knob::Modulus => "E / E_reference",
             Knob::Skin => "skin / largest diameter",
+            Knob::Pixel => "pixel (mm)",
+            Knob::Azimuths => "view azimuths",
         }
     }
 
-    /// `dt,modulus` as given to `--knobs`.
     /// The knob of this name (a sweep folder's, a variant's).
     pub fn from_name(name: &str) -> Option<Knob> {
         Knob::ALL.into_iter().find(|k| k.name() == name)
     }
 
+    /// `dt,modulus` as given to `--knobs`.
     pub fn parse_list(s: &str) -> anyhow::Result<Vec<Knob>> {
         s.split(',')
             .map(str::trim)
@@ -106,6 +130,12 @@ pub struct Reference {
     pub max_diameter_m: f64,
     /// The reference's neighbour skin, m.
     pub skin_m: f64,
+    /// The reference's silhouette pixel (mm) and view azimuths (`[measure]`). Absent from a
+    /// tradeoff.json written before the measurement knobs; [`run`] fills them in.
+    #[serde(default)]
+    pub pixel_mm: Option<f64>,
+    #[serde(default)]
+    pub azimuths: Option<usize>,
 }
 
 impl Reference {
@@ -117,6 +147,7 @@ impl Reference {
             Some(Knob::Dt) => swept,
             Some(Knob::Modulus) => swept / self.youngs_modulus_pa,
             Some(Knob::Skin) => swept / self.max_diameter_m,
+            Some(Knob::Pixel | Knob::Azimuths) => swept,
         }
     }
 
@@ -126,14 +157,18 @@ impl Reference {
             Knob::Dt => self.dt_over_rayleigh,
             Knob::Modulus => 1.0,
             Knob::Skin => self.skin_m / self.max_diameter_m,
+            Knob::Pixel => self.pixel_mm.unwrap_or(f64::NAN),
+            Knob::Azimuths => self.azimuths.map_or(f64::NAN, |n| n as f64),
         }
     }
 }
 
-/// A tradeoff as sweeps: the reference first, then one per knob.
+/// A tradeoff as sweeps: the reference first, then one per simulation knob; the
+/// measurement knobs after them, on the reference's runs.
 pub struct Plan {
     pub reference: Reference,
     pub sweeps: Vec<(String, Sweep)>,
+    pub remeasures: Vec<Knob>,
 }
 
 /// The sweeps of a tradeoff of `scene` (with `sets`) over seeds 1..=`seeds`.
@@ -182,6 +217,8 @@ pub fn plan(
             .youngs_modulus_pa,
         max_diameter_m: p.max_diameter(),
         skin_m: p.skin_m(p.max_diameter()),
+        pixel_mm: Some(p.measure.pixel_mm),
+        azimuths: Some(p.measure.azimuths),
     };
     // The reference: the scene's own time step, given exactly (the shortest decimal that
     // reads back as the same f64), so its runs are the scene's to the bit.
@@ -192,7 +229,11 @@ pub fn plan(
             parameter("simulation.dt_s", vec![p.dt_s], vec![], "dt (s)"),
         ),
     )];
-    for &k in knobs {
+    let remeasures: Vec<Knob> = knobs.iter().copied().filter(|k| k.remeasures()).collect();
+    for k in &remeasures {
+        remeasure::check_scene(&p).map_err(|e| anyhow::anyhow!("--knobs {}: {e}", k.name()))?;
+    }
+    for &k in knobs.iter().filter(|k| !k.remeasures()) {
         let s = match k {
             Knob::Dt => {
                 let values: Vec<f64> = DT_FRACTIONS
@@ -241,6 +282,8 @@ pub fn plan(
                     parameter("simulation.neighbour_skin_m", values, vec![], "skin (m)"),
                 )
             }
+            // Filtered out above: a re-measure runs no sweep.
+            Knob::Pixel | Knob::Azimuths => continue,
         };
         sweeps.push((k.name().to_string(), s));
     }
@@ -248,7 +291,11 @@ pub fn plan(
         s.check()
             .map_err(|(f, m)| anyhow::anyhow!("tradeoff {name}: {f}: {m}"))?;
     }
-    Ok(Plan { reference, sweeps })
+    Ok(Plan {
+        reference,
+        sweeps,
+        remeasures,
+    })
 }
 
 /// The tradeoff's own file in its folder.
@@ -279,7 +326,10 @@ pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::Sweep
     let mut reference = plan.reference.clone();
     if kept.exists() {
         // The same reference may gain knobs (their sweeps are new folders).
-        let before = read_reference(&o.out_dir)?;
+        let mut before = read_reference(&o.out_dir)?;
+        // A tradeoff.json from before the measurement knobs does not name the measurement.
+        before.pixel_mm = before.pixel_mm.or(plan.reference.pixel_mm);
+        before.azimuths = before.azimuths.or(plan.reference.azimuths);
         let same = Reference {
             knobs: before.knobs.clone(),
             ..plan.reference.clone()
@@ -313,6 +363,13 @@ pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::Sweep
             eprintln!("tradeoff {name}: {} runs", s.expand().len());
         }
         out.push((name.clone(), sweep::run_sweep(s, &opts)?));
+    }
+    // The re-measures read the reference's finished runs: after its sweep.
+    for &k in &plan.remeasures {
+        out.push((
+            k.name().to_string(),
+            remeasure::run(&o.out_dir, &reference, k, o.progress)?,
+        ));
     }
     Ok(out)
 }

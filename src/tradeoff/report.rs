@@ -1,15 +1,13 @@
 //! A tradeoff's outputs: `results.json` and `results.csv` (a row per variant), the charts
-//! (wall time against each estimate's error, one series per knob, the reference's noise as
-//! a band; each knob's angles against its value) and `index.md`, which names the cheapest
-//! method within the noise. Every file is written whole or not at all.
+//! ([`super::charts`]) and `index.md`, which names the cheapest method within the noise and
+//! the Pareto front. Every file is written whole or not at all.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use super::analysis::{Estimate, Variant, Verdict};
-use super::{Knob, Reference, REFERENCE};
+use super::{charts, Reference, REFERENCE};
 use crate::output;
-use crate::study::charts::{self, Series, Style};
 
 /// What `write` produced, relative to the folder.
 pub struct Written {
@@ -25,15 +23,22 @@ fn estimate_cells(e: &Estimate) -> String {
     )
 }
 
-/// The knobs of `vars` in their order, the reference first.
-fn knob_names(vars: &[Variant]) -> Vec<&str> {
-    let mut knobs: Vec<&str> = Vec::new();
-    for v in vars {
-        if !knobs.contains(&v.knob.as_str()) {
-            knobs.push(&v.knob);
-        }
+/// `energy_gain` in the table: unknown (a result.json that does not record it) as "-".
+fn energy_cell(g: Option<bool>) -> &'static str {
+    match g {
+        Some(true) => "yes",
+        Some(false) => "no",
+        None => "-",
     }
-    knobs
+}
+
+fn lost_cell(n: Option<u64>) -> String {
+    n.map_or("-".into(), |n| n.to_string())
+}
+
+/// A variant by name and value, e.g. `dt = 0.5000`.
+fn named(v: &Variant) -> String {
+    format!("{} = {:.4}", v.knob, v.value)
 }
 
 /// Write every output of the tradeoff `r` analysed as `vars` into `dir`.
@@ -49,6 +54,8 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
         "runs_done",
         "runs_failed",
         "wall_s",
+        "measure_s",
+        "reference_measure_s",
         "particle_steps",
         "speedup",
         "angle_mean_deg",
@@ -60,8 +67,12 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
         "profile_error_deg",
         "profile_standard_error_deg",
         "peak_overlap_ratio",
+        "energy_gain",
+        "lost_through_walls",
         "verdict",
         "failure",
+        "pareto_equal_area",
+        "pareto_profile",
     ])?;
     for v in vars {
         let f = |x: f64| format!("{x}");
@@ -71,6 +82,8 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
             v.runs_done.to_string(),
             v.runs_failed.to_string(),
             f(v.wall_s),
+            v.measure_s.map_or(String::new(), f),
+            v.reference_measure_s.map_or(String::new(), f),
             f(v.particle_steps),
             f(v.speedup),
             f(v.equal_area.mean),
@@ -82,128 +95,23 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
             f(v.profile.error),
             f(v.profile.standard_error),
             f(v.peak_overlap_ratio),
+            // Unknown (not in the runs' result.json): an empty cell.
+            v.energy_gain.map_or(String::new(), |g| g.to_string()),
+            v.lost_through_walls
+                .map_or(String::new(), |n| n.to_string()),
             format!("{:?}", v.verdict).to_lowercase(),
             v.failure.clone().unwrap_or_default(),
+            v.pareto_equal_area.to_string(),
+            v.pareto_profile.to_string(),
         ])?;
     }
     let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
     output::write_atomic(&dir.join("results.csv"), &bytes)?;
     files.push("results.csv".to_string());
 
-    // Wall time against each estimate's error, a series per knob.
     let reference = vars.iter().find(|v| v.knob == REFERENCE);
-    for (name, title, pick) in [
-        (
-            "tradeoff_equal_area.png",
-            "Equal-area angle: error against cost",
-            (|v: &Variant| v.equal_area) as fn(&Variant) -> Estimate,
-        ),
-        (
-            "tradeoff_profile.png",
-            "Profile angle: error against cost",
-            |v: &Variant| v.profile,
-        ),
-    ] {
-        let mut series = Vec::new();
-        for k in knob_names(vars) {
-            let points = vars
-                .iter()
-                .filter(|v| v.knob == k && v.verdict != Verdict::Failed)
-                .map(|v| (v.wall_s, pick(v).error, pick(v).standard_error))
-                .collect();
-            series.push(Series {
-                label: k.to_string(),
-                style: Style::ErrorBars,
-                points,
-            });
-        }
-        if let Some(r) = reference {
-            // The reference's own noise: +- sd / sqrt(N) of its mean.
-            let noise = pick(r).sd / (r.runs_done as f64).sqrt();
-            let xs: Vec<f64> = vars
-                .iter()
-                .map(|v| v.wall_s)
-                .filter(|x| x.is_finite())
-                .collect();
-            let (lo, hi) = xs
-                .iter()
-                .fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
-            series.push(Series {
-                label: "reference noise, +- sd / sqrt N".into(),
-                style: Style::DashedLine,
-                points: vec![
-                    (lo, noise, 0.0),
-                    (hi, noise, 0.0),
-                    (hi, -noise, 0.0),
-                    (lo, -noise, 0.0),
-                ],
-            });
-        }
-        charts::xy_chart(
-            &dir.join(name),
-            title,
-            "wall time per run (s, one thread)",
-            "error of the seed mean against the reference (deg)",
-            &series,
-            true,
-        )?;
-        files.push(name.to_string());
-    }
-    // Each knob's angles against its value, the reference among them (at its own value of
-    // the knob), the failed variants as dots.
-    for k in knob_names(vars) {
-        let Some(knob) = Knob::from_name(k) else {
-            continue;
-        };
-        let of = |pick: fn(&Variant) -> Estimate, failed: bool| -> Vec<(f64, f64, f64)> {
-            vars.iter()
-                .filter(|v| {
-                    (v.knob == k || v.knob == REFERENCE) && (v.verdict == Verdict::Failed) == failed
-                })
-                .map(|v| {
-                    let x = if v.knob == REFERENCE {
-                        r.on_axis(knob)
-                    } else {
-                        v.value
-                    };
-                    (x, pick(v).mean, if failed { 0.0 } else { pick(v).sd })
-                })
-                .collect()
-        };
-        let series = [
-            Series {
-                label: "equal-area (mean +- sd)".into(),
-                style: Style::ErrorBars,
-                points: of(|v| v.equal_area, false),
-            },
-            Series {
-                label: "profile (mean +- sd)".into(),
-                style: Style::ErrorBars,
-                points: of(|v| v.profile, false),
-            },
-            Series {
-                label: "failed (equal-area)".into(),
-                style: Style::Dots,
-                points: of(|v| v.equal_area, true),
-            },
-            Series {
-                label: "failed (profile)".into(),
-                style: Style::Dots,
-                points: of(|v| v.profile, true),
-            },
-        ];
-        let name = format!("knob_{k}.png");
-        let unit = knob.unit();
-        charts::xy_chart(
-            &dir.join(&name),
-            &format!("Angles against the {k} knob"),
-            unit,
-            "angle (deg)",
-            &series,
-            knob == Knob::Modulus,
-        )?;
-        files.push(name);
-    }
+    files.extend(charts::error_charts(dir, vars)?);
+    files.extend(charts::knob_charts(dir, r, vars)?);
 
     let cheapest = vars
         .iter()
@@ -217,20 +125,23 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
         "`repose tradeoff` over {seeds} fill seeds a variant. Each variant changes one knob from the \
          reference (the scene as given); its error is its seed mean minus the reference's, with \
          the standard error sqrt(sd_ref^2/N_ref + sd^2/N). Verdicts: **accurate** within {} \
-         standard errors on both estimates, **biased** beyond, **failed** when a run stopped or \
-         an overlap passed {}% of a radius. Wall time per run on one thread.\n",
+         standard errors on both estimates, **biased** beyond, **failed** when a run stopped, \
+         an overlap passed {}% of a radius, mechanical energy rose or a particle went through a \
+         wall (\"-\": the runs do not record it). Wall time per run on one thread; the pixel and \
+         azimuths knobs measure the reference's final states again (its wall time less its own \
+         measuring plus the new measuring).\n",
         super::analysis::ACCURATE_WITHIN_SE,
         100.0 * super::analysis::FAILED_OVERLAP
     );
     let _ = writeln!(
         md,
-        "| knob | value | runs | wall s | speed-up | equal-area mean +- sd | error +- se | profile mean +- sd | error +- se | peak overlap | verdict |"
+        "| knob | value | runs | wall s | speed-up | equal-area mean +- sd | error +- se | profile mean +- sd | error +- se | peak overlap | energy gain | lost through a wall | verdict |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for v in vars {
         let _ = writeln!(
             md,
-            "| {} | {:.4} | {}{} | {:.1} | {:.2} | {} | {} | {:.4} | {:?}{} |",
+            "| {} | {:.4} | {}{} | {:.1} | {:.2} | {} | {} | {:.4} | {} | {} | {:?}{} |",
             v.knob,
             v.value,
             v.runs_done,
@@ -244,6 +155,8 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
             estimate_cells(&v.equal_area),
             estimate_cells(&v.profile),
             v.peak_overlap_ratio,
+            energy_cell(v.energy_gain),
+            lost_cell(v.lost_through_walls),
             v.verdict,
             v.failure
                 .as_ref()
@@ -262,12 +175,61 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
             r.profile.seeds_for_half_degree
         );
     }
+    let remeasured: Vec<String> = vars
+        .iter()
+        .filter_map(|v| {
+            let (m, o) = v.measure_s.zip(v.reference_measure_s)?;
+            Some(format!(
+                "{} {:.2} ms (the reference's {:.2})",
+                named(v),
+                1e3 * m,
+                1e3 * o
+            ))
+        })
+        .collect();
+    if !remeasured.is_empty() {
+        let _ = writeln!(
+            md,
+            "\nMeasuring a run (the best of three calls) in the re-measures, against the \
+             reference's own measuring of the same state: {}.",
+            remeasured.join("; ")
+        );
+    }
     if let Some(c) = &cheapest {
         let _ = writeln!(
             md,
             "\nThe cheapest method within the noise: **{} = {:.4}**, {:.1} s a run, {:.2} times the \
              reference's speed.",
             c.knob, c.value, c.wall_s, c.speedup
+        );
+    }
+    for (estimate, on, pick) in [
+        (
+            "equal-area",
+            (|v: &Variant| v.pareto_equal_area) as fn(&Variant) -> bool,
+            (|v: &Variant| v.equal_area) as fn(&Variant) -> Estimate,
+        ),
+        ("profile", |v| v.pareto_profile, |v| v.profile),
+    ] {
+        let mut front: Vec<&Variant> = vars.iter().filter(|v| on(v)).collect();
+        front.sort_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
+        let list: Vec<String> = front
+            .iter()
+            .map(|v| {
+                format!(
+                    "{} ({:.1} s, {:+.2} +- {:.2} deg)",
+                    named(v),
+                    v.wall_s,
+                    pick(v).error,
+                    pick(v).standard_error
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            md,
+            "\nThe Pareto front of wall time against |error|, {estimate} (the variants that did \
+             not fail and that no other is both as cheap and as close as, cheapest first): {}.",
+            list.join("; ")
         );
     }
     let _ = writeln!(
