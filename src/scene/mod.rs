@@ -75,6 +75,11 @@ pub struct Simulation {
     /// largest diameter.
     #[serde(default)]
     pub neighbour_skin_m: Option<f64>,
+    /// Let the time step reach or pass the Rayleigh time (and `dt_rayleigh` pass 1): for
+    /// stability-envelope runs that look for where the method fails. Default false: dt
+    /// must be below T_R.
+    #[serde(default)]
+    pub dt_past_rayleigh: bool,
 }
 
 /// The default neighbour skin, in largest particle diameters.
@@ -88,6 +93,7 @@ impl Default for Simulation {
             dt_rayleigh: None,
             seed: 1,
             neighbour_skin_m: None,
+            dt_past_rayleigh: false,
         }
     }
 }
@@ -1339,19 +1345,27 @@ impl SimParams {
                 dt
             }
             (None, Some(fr)) => {
-                if !(fr > 0.0 && fr < 1.0) {
-                    return bad("simulation.dt_rayleigh", format!("{fr} is outside (0, 1)"));
+                let past = s.simulation.dt_past_rayleigh;
+                if !(fr > 0.0 && (fr < 1.0 || past && fr.is_finite())) {
+                    return bad(
+                        "simulation.dt_rayleigh",
+                        format!(
+                            "{fr} is outside (0, 1) (beyond 1 only with \
+                             simulation.dt_past_rayleigh = true)"
+                        ),
+                    );
                 }
                 fr * rayleigh
             }
             (None, None) => 0.2 * rayleigh,
         };
-        if dt_s >= rayleigh {
+        if dt_s >= rayleigh && !s.simulation.dt_past_rayleigh {
             return bad(
                 "simulation.dt_s",
                 format!(
                     "{dt_s:.3e} s is at or above the Rayleigh time {rayleigh:.3e} s; \
-                     allowed: dt < T_R (0.1-0.3 T_R is usual: dt_rayleigh = 0.2)"
+                     allowed: dt < T_R (0.1-0.3 T_R is usual: dt_rayleigh = 0.2; \
+                     simulation.dt_past_rayleigh = true lifts the limit for envelope runs)"
                 ),
             );
         }
