@@ -318,7 +318,6 @@ fn run_in_pool(a: RunArgs) -> anyhow::Result<()> {
 
 fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
     let (_, p) = scene::load(&a.scene, &a.sets)?;
-    println!("{}: ok", a.scene.display());
     println!(
         "dt = {:.3e} s, Rayleigh time = {:.3e} s (dt = {:.3} T_R)",
         p.dt_s,
@@ -328,6 +327,15 @@ fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
     if let Some(note) = p.dt_note() {
         println!("{note}");
     }
+    if let Some(m) = crate::physics::limits::Margins::of(&p) {
+        println!("margins against the stability envelope (1 is the limit):");
+        for line in m.lines() {
+            println!("  {line}");
+        }
+        if let Some(why) = m.refusal() {
+            anyhow::bail!("{}: {why}", a.scene.display());
+        }
+    }
     let n = p.explicit.len() + p.fill.as_ref().map_or(0, |f| f.count);
     println!(
         "{} particles, {} walls, {} stages",
@@ -335,6 +343,7 @@ fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
         p.walls.len(),
         p.stages.len()
     );
+    println!("{}: ok", a.scene.display());
     Ok(())
 }
 

@@ -129,6 +129,9 @@ pub fn make_solver(params: SimParams, backend: Backend) -> anyhow::Result<Box<dy
 pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Result<RunResult> {
     std::fs::create_dir_all(&opts.out_dir)
         .with_context(|| format!("cannot create {}", opts.out_dir.display()))?;
+    if let Some(why) = crate::physics::limits::Margins::of(&params).and_then(|m| m.refusal()) {
+        anyhow::bail!("{}: {why}", params.name);
+    }
     let wall = Instant::now();
     let mut s = make_solver(params, opts.backend)?;
     let n0 = s.particle_count();

@@ -701,3 +701,52 @@ fn check_notes_a_time_step_beyond_the_charted_one() {
     assert!(s.contains("dt_rayleigh=0.7"), "{s}");
     assert!(!note("0.7").contains("note:"));
 }
+
+/// Issue 11: `repose check` prints the margins against every limit of the stability envelope
+/// (the study's step is 0.032 of the tangential Verlet limit at the fill's 1.62 m/s fall).
+#[test]
+fn check_prints_the_margins() {
+    let o = repose(&["check", "scenes/paper-heat.toml"]);
+    assert!(o.status.success(), "{}", show(&o));
+    let s = text(&o.stdout);
+    assert!(
+        s.contains("time step: 0.032 of the Verlet limit at 1.62 m/s"),
+        "{s}"
+    );
+    assert!(
+        s.contains("move per step: 0.008 of the allowed 0.1 radius"),
+        "{s}"
+    );
+    assert!(
+        s.contains("heat: the explicit update uses 9.397e-4 of its limit"),
+        "{s}"
+    );
+    assert!(s.contains("pixel: 0.025 of the smallest diameter"), "{s}");
+}
+
+/// Issue 11: a heat_time_scale past the explicit limit's bound is refused by `check` and
+/// `run` before a step, naming the largest stable scale: the study's heat heap with a heat
+/// capacity of 0.5 J/(kg K) (2,520 times less) at its scale 1e3 uses 2.37 of the bound, so
+/// 1e3 / 2.37 = 422 is the largest.
+#[test]
+fn heat_scale_past_the_explicit_limit_is_refused() {
+    for cmd in ["check", "run"] {
+        let dir = temp_dir(&format!("heat-refused-{cmd}"));
+        let out = dir.join("out");
+        let mut args = vec![
+            cmd,
+            "scenes/paper-heat.toml",
+            "--set",
+            "materials.particle.heat_capacity_j_kg_k=0.5",
+        ];
+        if cmd == "run" {
+            args.extend(["--out", out.to_str().unwrap(), "--quiet"]);
+        }
+        let o = repose(&args);
+        assert!(!o.status.success(), "{}", show(&o));
+        let e = text(&o.stderr);
+        assert!(e.contains("physics.heat_time_scale"), "{e}");
+        assert!(e.contains("allowed: heat_time_scale <= 4.223e2"), "{e}");
+        assert!(!out.join("result.json").exists());
+    }
+}

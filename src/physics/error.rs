@@ -1,6 +1,8 @@
-//! Why a step stops: a numerical blow-up, or a particle moving farther in one step than a
-//! contact can resolve, each with the numbers that say why and the fix.
+//! Why a step stops: a numerical blow-up, a particle moving farther in one step than a
+//! contact can resolve, or the explicit heat update past its limit, each with the numbers
+//! that say why and the fix.
 
+use super::limits::HEAT_EXPLICIT_LIMIT;
 use crate::scene::SimParams;
 
 /// A numerical blow-up or a capacity problem that stops the run.
@@ -43,6 +45,28 @@ pub enum StepError {
         /// The farthest a particle may move in one step, m.
         limit_m: f64,
         dt_s: f64,
+    },
+    #[error(
+        "the explicit heat update is past its stability limit at t = {time_s:.6} s (step {step}): \
+         particle {id} reached {temp_k:.3} K, outside the range {:.3}-{:.3} K its neighbours and \
+         walls hold. Its heat number dt x heat_time_scale x sum(h) / (m c_p) is {number:.3} \
+         (stable up to {HEAT_EXPLICIT_LIMIT}); use physics.heat_time_scale <= {:.3e} (now {scale:.3e}) \
+         or a smaller dt",
+        .range_k.0,
+        .range_k.1,
+        .scale * HEAT_EXPLICIT_LIMIT / .number.max(f64::MIN_POSITIVE)
+    )]
+    HeatUnstable {
+        time_s: f64,
+        step: u64,
+        id: u32,
+        temp_k: f64,
+        /// The range of the temperatures at the start, the walls' included, K.
+        range_k: (f64, f64),
+        /// The particle's heat number at the stop (`limits::heat_number`).
+        number: f64,
+        /// `physics.heat_time_scale`.
+        scale: f64,
     },
 }
 

@@ -14,6 +14,7 @@ pub mod grid;
 pub mod heat;
 #[cfg(target_arch = "x86_64")]
 pub mod lanes;
+pub mod limits;
 pub mod neighbours;
 pub mod pair4;
 pub mod rolling;
@@ -111,6 +112,11 @@ pub struct Solver {
     keep: Vec<bool>,
     /// The smallest radius at creation or restore, m.
     min_radius: f64,
+    /// The range of the temperatures when `advance` began, the walls' included, K: a stable
+    /// explicit heat update keeps every temperature inside it (`limits::HEAT_EXPLICIT_LIMIT`).
+    temp_range: (f64, f64),
+    /// The first particle (by index) whose temperature left `temp_range` in the last step.
+    heat_escape: Option<usize>,
 }
 
 impl Solver {
@@ -196,6 +202,8 @@ impl Solver {
             cp,
             keep: Vec::new(),
             min_radius: 0.0,
+            temp_range: (0.0, 0.0),
+            heat_escape: None,
         };
         s.min_radius = s.smallest_radius();
         // Loads at t = 0 for the first half kick; the springs are not advanced.
@@ -286,6 +294,49 @@ impl Solver {
             .iter()
             .map(|p| p.radius)
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The lowest and highest temperature of the particles and the walls that hold one, K.
+    pub(super) fn temperature_range(&self) -> (f64, f64) {
+        let walls = self.params.walls.iter().filter_map(|w| w.temperature_k);
+        self.particles
+            .iter()
+            .map(|p| p.temp)
+            .chain(walls)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
+                (lo.min(t), hi.max(t))
+            })
+    }
+
+    /// Particle `i`'s conductances summed over its contacts now (particles and walls),
+    /// W/K: what its explicit heat number (`limits::heat_number`) is made of.
+    pub fn conductance_sum(&self, i: usize) -> f64 {
+        let p = &self.particles[i];
+        let area = self.params.heat_area;
+        let mut sum = 0.0;
+        for (j, q) in self.particles.iter().enumerate() {
+            let d = (p.pos - q.pos).length();
+            let delta = p.radius + q.radius - d;
+            if j == i || delta <= 0.0 {
+                continue;
+            }
+            let pp = self.params.pair(p.material as usize, q.material as usize);
+            let r_star = p.radius * q.radius / (p.radius + q.radius);
+            let lens = heat::lens_radius2(p.radius, q.radius, d);
+            sum += heat::conductance(pp, area, r_star, delta, lens);
+        }
+        let lift = self.lift_start_s.map(|t0| self.time_s - t0);
+        for (w, wall) in self.params.walls.iter().enumerate() {
+            if !self.wall_active[w] || wall.temperature_k.is_none() {
+                continue;
+            }
+            if let Some(hit) = walls::wall_contact(&wall.kind, p.pos, p.radius, lift) {
+                let pp = self.params.pair(p.material as usize, wall.material);
+                let lens = 2.0 * p.radius * hit.delta - hit.delta * hit.delta;
+                sum += heat::conductance(pp, area, p.radius, hit.delta, lens);
+            }
+        }
+        sum
     }
 
     /// The farthest a particle may move in one step, m ([`MAX_STEP_RADII`] of the smallest

@@ -112,7 +112,8 @@ fn kick_drift_one(
 }
 
 /// Pass 5's kick for one particle, given its half kick `(dv, dw)`: explicit Euler for
-/// temperature (heat on only), then the second half kick.
+/// temperature (heat on only), then the second half kick. Returns false when the new
+/// temperature left `range` (the explicit update past its limit).
 #[inline]
 fn kick_heat_one(
     p: &mut Particle,
@@ -121,14 +122,20 @@ fn kick_heat_one(
     dt: f64,
     heat: bool,
     cp: &[f64],
-) {
+    range: (f64, f64),
+) -> bool {
+    let mut inside = true;
     if heat {
         p.temp += dt * l.heat_w / (cp[p.material as usize] * p.mass);
+        // A weighted mean of temperatures in the range rounds at most an ulp or so out.
+        let slack = 1e-9 * range.1.abs().max(1.0);
+        inside = p.temp >= range.0 - slack && p.temp <= range.1 + slack;
     }
     if !p.fixed {
         p.vel += dv;
         p.omega += dw;
     }
+    inside
 }
 
 /// What pass 5 reads, shared by every chunk.
@@ -141,24 +148,47 @@ struct GatherIn<'a> {
     gravity: DVec3,
     dt: f64,
     cp: &'a [f64],
+    temp_range: (f64, f64),
     zmin: f64,
     then: Then,
 }
 
+/// What pass 5 found: the largest overlap ratio (infinite for a non-finite state), what the
+/// drift found, and the first particle whose temperature left the range.
+#[derive(Clone, Copy, Debug, Default)]
+struct Gathered {
+    ratio: f64,
+    moved: Moved,
+    heat_escape: Option<usize>,
+}
+
+impl Gathered {
+    fn merge(self, o: Gathered) -> Gathered {
+        Gathered {
+            ratio: larger(self.ratio, o.ratio),
+            moved: self.moved.merge(o.moved),
+            heat_escape: match (self.heat_escape, o.heat_escape) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            },
+        }
+    }
+}
+
 /// Pass 5 over the particles `base..base + parts.len()`: loads, wall histories, then (as
-/// `then` says) the kicks and the next drift. Returns the largest overlap ratio (infinite
-/// for a non-finite state) and what the drift found.
+/// `then` says) the kicks and the next drift.
 fn gather_chunk(
     g: &GatherIn,
     base: usize,
     parts: &mut [Particle],
     loads: &mut [Load],
     next_w: &mut [Vec<Contact>],
-) -> (f64, Moved) {
+) -> Gathered {
     let nb = g.nb;
     let params = g.params;
     let mut max_ratio: f64 = 0.0;
     let mut moved = Moved::default();
+    let mut heat_escape = None;
     for (k, ((p, load), next_w)) in parts.iter_mut().zip(loads).zip(next_w).enumerate() {
         let i = base + k;
         let mut acc = Load {
@@ -191,13 +221,20 @@ fn gather_chunk(
         *load = acc;
         if g.then != Then::Nothing {
             let kick = half_kick(p, load, g.dt);
-            kick_heat_one(p, load, kick, g.dt, params.heat, g.cp);
+            let inside = kick_heat_one(p, load, kick, g.dt, params.heat, g.cp, g.temp_range);
+            if !inside && heat_escape.is_none() {
+                heat_escape = Some(i);
+            }
             if g.then == Then::KickDrift {
                 moved = moved.merge(kick_drift_one(p, kick, g.dt, nb.reference(i), g.zmin));
             }
         }
     }
-    (max_ratio, moved)
+    Gathered {
+        ratio: max_ratio,
+        moved,
+        heat_escape,
+    }
 }
 
 /// Pass 4 over the slots `base..base + hist.len()`: each listed pair once, its history
@@ -311,6 +348,9 @@ impl Solver {
     pub fn advance(&mut self, steps: u64) -> Result<(), StepError> {
         if steps == 0 {
             return Ok(());
+        }
+        if self.params.heat {
+            self.temp_range = self.temperature_range();
         }
         let t = threads();
         let n = self.particles.len();
@@ -461,12 +501,13 @@ impl Solver {
             gravity: DVec3::from(self.params.gravity),
             dt,
             cp: &self.cp,
+            temp_range: self.temp_range,
             zmin: self.removal_floor(),
             then,
         };
         let n = self.particles.len();
         let c = chunk_len(n, threads(), MIN_CHUNK_PARTICLES);
-        let (ratio, moved) = if c >= n {
+        let found = if c >= n {
             gather_chunk(
                 &g,
                 0,
@@ -481,16 +522,14 @@ impl Solver {
                 .zip(self.next_wall_contacts.par_chunks_mut(c))
                 .enumerate()
                 .map(|(k, ((p, l), w))| gather_chunk(&g, k * c, p, l, w))
-                .reduce(
-                    || (0.0, Moved::default()),
-                    |a, b| (larger(a.0, b.0), a.1.merge(b.1)),
-                )
+                .reduce(Gathered::default, Gathered::merge)
         };
-        self.max_overlap_ratio = ratio;
+        self.max_overlap_ratio = found.ratio;
+        self.heat_escape = found.heat_escape;
         if then != Then::Nothing {
             std::mem::swap(&mut self.wall_contacts, &mut self.next_wall_contacts);
         }
-        moved
+        found.moved
     }
 
     /// Passes 4 and 5 at t = 0 (or after a restore without loads): the loads for the first
@@ -504,6 +543,28 @@ impl Solver {
         self.pairs(self.params.dt_s);
         self.gather(Then::Nothing);
         (self.nb.hist, self.nb.touching, self.nb.out) = saved;
+    }
+
+    /// The stop of an explicit heat update past its limit, seen at particle `i`.
+    fn heat_unstable(&self, i: usize) -> StepError {
+        let p = &self.particles[i];
+        let m = &self.params.materials[p.material as usize];
+        let number = super::limits::heat_number(
+            self.params.dt_s,
+            self.params.heat_time_scale,
+            self.conductance_sum(i),
+            p.mass,
+            m.heat_capacity_j_kg_k,
+        );
+        StepError::HeatUnstable {
+            time_s: self.time_s,
+            step: self.steps,
+            id: p.id,
+            temp_k: p.temp,
+            range_k: self.temp_range,
+            number,
+            scale: self.params.heat_time_scale,
+        }
     }
 
     /// Stop when the last drift moved a particle farther than its contacts can resolve
@@ -530,6 +591,9 @@ impl Solver {
     }
 
     fn check(&self) -> Result<(), StepError> {
+        if let Some(i) = self.heat_escape {
+            return Err(self.heat_unstable(i));
+        }
         if self.max_overlap_ratio <= 0.5 {
             return Ok(());
         }

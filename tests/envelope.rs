@@ -1,0 +1,318 @@
+//! The stability envelope (issue 11 section 2): each method's limit as `physics::limits`
+//! predicts it, measured where the method fails on a small scene. docs/envelope.md has the
+//! figures these print (`cargo test --release --test envelope -- --nocapture`).
+
+mod common;
+
+use common::*;
+use repose::physics::limits::{self, ContactLimits};
+use repose::physics::{Solver, StepError};
+
+/// Two Table 1 spheres meeting head-on at `v` m/s with restitution `e` at time step `dt`:
+/// the achieved restitution, or the error that stopped the run.
+fn impact(e: f64, v: f64, dt: f64) -> Result<f64, String> {
+    let mut sets = pair_impact_sets(e, v, false);
+    sets.push(format!("simulation.dt_s={dt:?}"));
+    sets.push("simulation.dt_past_rayleigh=true".into());
+    let mut s = cpu("scenes/verify/hertz-impact.toml", &strs(&sets));
+    let mut touched = false;
+    for _ in 0..1_000_000 {
+        s.step().map_err(|e| e.to_string())?;
+        let c = s.pair_contact_count() > 0;
+        touched |= c;
+        if touched && !c {
+            break;
+        }
+    }
+    Ok((s.particles[1].vel.x - s.particles[0].vel.x) / v)
+}
+
+/// The Rayleigh time of a Table 1 sphere, s.
+fn rayleigh() -> f64 {
+    params("scenes/verify/hertz-impact.toml", &[]).rayleigh_time_s
+}
+
+/// Least-squares slope of log(y) against log(x).
+fn log_slope(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let (lx, ly): (Vec<f64>, Vec<f64>) = points.iter().map(|(x, y)| (x.ln(), y.ln())).unzip();
+    let (mx, my) = (lx.iter().sum::<f64>() / n, ly.iter().sum::<f64>() / n);
+    let sxy: f64 = lx.iter().zip(&ly).map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = lx.iter().map(|x| (x - mx).powi(2)).sum();
+    sxy / sxx
+}
+
+/// The impact's restitution error against dt: first order with damping (the damping force
+/// reads the velocity of the half kick, half a step old), second order without (velocity
+/// Verlet on a conservative force). A wrong order of the passes (a force from a stale
+/// position, damping from the last step's velocity) moves these slopes.
+#[test]
+fn restitution_error_order_in_dt() {
+    let t_r = rayleigh();
+    let fractions = [0.01, 0.02, 0.05, 0.1, 0.2];
+    let damped: Vec<(f64, f64)> = fractions
+        .iter()
+        .map(|&f| (f, (impact(0.3, 1.0, f * t_r).unwrap() / 0.3 - 1.0).abs()))
+        .collect();
+    let elastic_fr = [0.2, 0.3, 0.5, 0.7];
+    let elastic: Vec<(f64, f64)> = elastic_fr
+        .iter()
+        .map(|&f| (f, (impact(1.0, 1.0, f * t_r).unwrap() - 1.0).abs()))
+        .collect();
+    let (p_d, p_e) = (log_slope(&damped), log_slope(&elastic));
+    eprintln!("e = 0.3 relative error vs dt/T_R {damped:?}: order {p_d:.2}");
+    eprintln!("e = 1 error vs dt/T_R {elastic:?}: order {p_e:.2}");
+    assert!((0.7..1.5).contains(&p_d), "damped order {p_d}");
+    assert!((1.5..3.2).contains(&p_e), "elastic order {p_e}");
+    // At the study's step the error is small, at 0.2 T_R a few percent (SPEC's e = 0.3).
+    assert!(damped[0].1 < 0.005 && damped[4].1 < 0.1, "{damped:?}");
+}
+
+/// The impact fails (achieved restitution off by half or more) at a step near the normal
+/// mode's Verlet limit at the peak overlap; damping brings it in somewhat.
+#[test]
+fn impact_fails_near_the_verlet_limit_of_its_peak_overlap() {
+    let t_r = rayleigh();
+    let m_star = 0.5 * mass();
+    let pp = params("scenes/verify/hertz-impact.toml", &[]).pairs[0];
+    let predicted = ContactLimits::of_impact(&pp, 0.5 * R, m_star, 1.0).normal_s;
+    for e in [1.0, 0.3] {
+        let fails = (1..60)
+            .map(|k| 0.1 * k as f64 * t_r)
+            .find(|&dt| impact(e, 1.0, dt).map_or(true, |got| (got / e - 1.0).abs() > 0.5))
+            .expect("fails somewhere below 6 T_R");
+        let ratio = fails / predicted;
+        eprintln!(
+            "e = {e}: the impact fails at dt = {:.2} T_R; predicted (undamped, peak overlap) {:.2} T_R: {ratio:.2}",
+            fails / t_r,
+            predicted / t_r
+        );
+        assert!((0.6..1.25).contains(&ratio), "e = {e}: {ratio}");
+    }
+}
+
+/// One sphere resting on the plane of scenes/verify/wall-impact.toml under gravity (e = 1,
+/// so no damping hides a growing mode), at its static Hertz overlap, nudged by `nudge` m/s
+/// (normal: along z; tangential: along x) and run 4,000 steps of `dt`: the largest
+/// displacement from rest, normal or tangential, over the first nudge's own scale.
+fn nudged(dt: f64, tangential: bool) -> f64 {
+    let p0 = params("scenes/verify/wall-impact.toml", &[]);
+    let pp = p0.pair(0, 0);
+    let delta = limits::static_overlap_m(pp, R, mass() * 9.81);
+    let nudge = 1e-6;
+    let v = if tangential {
+        [nudge, 0.0, 0.0]
+    } else {
+        [0.0, 0.0, nudge]
+    };
+    let sets = [
+        "materials.particle.restitution=1.0".to_string(),
+        "materials.particle.sliding_friction=0.5".to_string(),
+        "simulation.gravity_m_s2=[0.0,0.0,-9.81]".to_string(),
+        format!("particles.0.position_m=[0.0,0.0,{:?}]", R - delta),
+        format!(
+            "particles.0.velocity_m_s=[{:?},{:?},{:?}]",
+            v[0], v[1], v[2]
+        ),
+        format!("simulation.dt_s={dt:?}"),
+        "simulation.dt_past_rayleigh=true".to_string(),
+    ];
+    let mut s = cpu("scenes/verify/wall-impact.toml", &strs(&sets));
+    let start = s.particles[0].pos;
+    let mut largest: f64 = 0.0;
+    for _ in 0..4000 {
+        if s.step().is_err() {
+            return f64::INFINITY;
+        }
+        let d = s.particles[0].pos - start;
+        largest = largest.max(if tangential { d.x.abs() } else { d.z.abs() });
+    }
+    // The nudge alone moves the sphere about nudge / omega; dt * nudge is of that order.
+    largest / (nudge * dt)
+}
+
+/// The smallest step (as a factor of `limit`) on a 1% grid at which the nudged resting
+/// sphere's motion grows fivefold over its stable size (a tangential mode that grows soon
+/// slides, and the Coulomb limit caps it near sevenfold).
+fn measured_limit(limit: f64, tangential: bool) -> f64 {
+    let stable = nudged(0.5 * limit, tangential);
+    (80..130)
+        .map(|k| k as f64 * 0.01)
+        .find(|&f| nudged(f * limit, tangential) > 5.0 * stable.max(1.0))
+        .unwrap_or(f64::INFINITY)
+}
+
+/// A resting contact is the linear spring of Verlet's limit: its normal and its sticking
+/// tangential mode grow from a nudge exactly past omega dt = 2, omega from the static Hertz
+/// stiffness (and, tangentially, the spin's share of the mobility, 3.5 / m).
+#[test]
+fn resting_contact_goes_unstable_at_the_verlet_limit() {
+    let p0 = params("scenes/verify/wall-impact.toml", &[]);
+    let pp = p0.pair(0, 0);
+    let delta = limits::static_overlap_m(pp, R, mass() * 9.81);
+    let lim = ContactLimits::at(pp, R, mass(), delta);
+    let t_r = p0.rayleigh_time_s;
+    for (name, limit, tangential) in [
+        ("normal", lim.normal_s, false),
+        ("tangential", lim.tangential_s, true),
+    ] {
+        let f = measured_limit(limit, tangential);
+        eprintln!(
+            "{name}: predicted {limit:.3e} s ({:.2} T_R) at the static overlap {delta:.3e} m; \
+             grows from {f:.2} of it",
+            limit / t_r
+        );
+        assert!(
+            (0.97..1.06).contains(&f),
+            "{name}: grows from {f} of the prediction"
+        );
+    }
+}
+
+/// Two fixed spheres of scenes/verify/heat-pair.toml at 400 and 300 K: the explicit heat
+/// update keeps them inside 300-400 K up to the heat number dt s h / (m c_p) = 1, and past it
+/// the run stops naming the largest stable scale (the prediction from the contact's h).
+#[test]
+fn heat_update_stops_past_its_explicit_limit() {
+    let p0 = params("scenes/verify/heat-pair.toml", &[]);
+    let s0 = Solver::new(p0.clone()).unwrap();
+    let h = s0.conductance_sum(0);
+    let cp = p0.materials[0].heat_capacity_j_kg_k;
+    let predicted = mass() * cp / (p0.dt_s * h) * limits::HEAT_EXPLICIT_LIMIT;
+    let run = |scale: f64| -> Result<(), StepError> {
+        let sets = [format!("physics.heat_time_scale={scale:?}")];
+        let mut s = cpu("scenes/verify/heat-pair.toml", &strs(&sets));
+        s.advance(2000)?;
+        let t = [s.particles[0].temp, s.particles[1].temp];
+        assert!(t.iter().all(|t| (300.0..=400.0).contains(t)), "{t:?}");
+        Ok(())
+    };
+    // The first scale (on a 0.5% grid) at which the run stops.
+    let fails = (190..210)
+        .map(|k| k as f64 * 0.005)
+        .find(|&f| run(f * predicted).is_err())
+        .expect("stops below 1.05 of the prediction");
+    eprintln!("heat: predicted largest scale {predicted:.4e}; stops from {fails:.3} of it");
+    assert!((0.995..1.011).contains(&fails), "{fails}");
+    let err = run(1.2 * predicted).unwrap_err().to_string();
+    assert!(err.contains("heat_time_scale <="), "{err}");
+    let named: f64 = err
+        .split("heat_time_scale <= ")
+        .nth(1)
+        .and_then(|t| t.split_whitespace().next())
+        .and_then(|t| t.parse().ok())
+        .expect("a scale in the message");
+    assert!(rel_err(named, predicted) < 0.01, "{named} vs {predicted}");
+}
+
+/// Plain f32 positions lose a step shorter than half an ulp of the position
+/// (`limits::f32_half_ulp_m`): a sphere creeping 1e-9 m a step (scenes/verify/creep.toml's)
+/// keeps its travel within 10% while half an ulp is below a twentieth of the step, and loses
+/// all of it once half an ulp passes the step (from 0.03 m out). The GPU's fixed-point
+/// positions hold it (tests/gpu.rs, gpu_fixed_point_keeps_a_creep_that_f32_loses).
+#[test]
+fn plain_f32_positions_lose_a_creep_where_half_an_ulp_passes_it() {
+    let step = 1e-9;
+    let travel = |x0: f64| {
+        let mut x = x0 as f32;
+        for _ in 0..1000 {
+            x += step as f32;
+        }
+        ((x as f64 - (x0 as f32) as f64) - 1000.0 * step).abs() / (1000.0 * step)
+    };
+    let mut lost_from = f64::INFINITY;
+    for k in -14..0 {
+        let x0 = 1.3 * 2f64.powi(k);
+        let half_ulp = limits::f32_half_ulp_m(x0);
+        let err = travel(x0);
+        eprintln!("x {x0:.3e} m: half ulp {half_ulp:.2e} m, travel error {err:.3}");
+        if half_ulp > step {
+            assert!(err > 0.99, "x {x0}: {err}");
+            lost_from = lost_from.min(x0);
+        } else if half_ulp < 0.05 * step {
+            assert!(err < 0.1, "x {x0}: {err}");
+        }
+    }
+    // 1e-9 m is lost from x = 2^-5 m = 0.031 m (half ulp 1.9e-9 m) out.
+    assert!((0.03..0.05).contains(&lost_from), "{lost_from}");
+}
+
+/// Softening E: an impact's peak overlap grows as E^(-2/5) (Hertz), so the modulus at which
+/// an impact at `v` reaches the overlap limit (5% of the radius) is predicted; the pair
+/// impact passes the limit within 3% of that modulus (on a grid of 2%).
+#[test]
+fn softened_modulus_passes_the_overlap_limit_where_hertz_says() {
+    let v = 1.0;
+    let e0 = 1e8;
+    let peak = |e_pa: f64| {
+        let mut sets = pair_impact_sets(1.0, v, false);
+        sets.push(format!("materials.particle.youngs_modulus_pa={e_pa:?}"));
+        sets.push("simulation.dt_rayleigh=0.02".into());
+        let mut s = cpu("scenes/verify/hertz-impact.toml", &strs(&sets));
+        let mut touched = false;
+        for _ in 0..1_000_000 {
+            s.step().unwrap();
+            let c = s.pair_contact_count() > 0;
+            touched |= c;
+            if touched && !c {
+                break;
+            }
+        }
+        s.peak_overlap_ratio
+    };
+    let pp = params("scenes/verify/hertz-impact.toml", &[]).pairs[0];
+    let at_e0 = ContactLimits::of_impact(&pp, 0.5 * R, 0.5 * mass(), v).overlap_m / R;
+    // delta ~ E*^(-2/5): the limit's modulus.
+    let predicted = e0 * (at_e0 / limits::OVERLAP_LIMIT).powf(2.5);
+    let measured = (0..100)
+        .map(|k| 0.2 * e0 * 0.98f64.powi(k))
+        .find(|&e| peak(e) > limits::OVERLAP_LIMIT)
+        .expect("passes the limit above E / 40");
+    let got = peak(e0);
+    eprintln!(
+        "overlap at E: {got:.4} of R (Hertz {at_e0:.4}); passes {} at E = {measured:.3e} Pa, predicted {predicted:.3e} Pa",
+        limits::OVERLAP_LIMIT
+    );
+    assert!(rel_err(got, at_e0) < 0.01, "{got} vs {at_e0}");
+    assert!(
+        rel_err(measured, predicted) < 0.03,
+        "{measured} vs {predicted}"
+    );
+}
+
+/// The pixel size: the test heap (tests/data/heap, 131 spheres of 4 mm after run-off) measured
+/// at 0.05-2 mm against 0.025 mm moves its equal-area angle by less than
+/// `limits::pixel_angle_bound_deg`, which grows linearly in the pixel.
+#[test]
+fn pixel_size_moves_the_angle_within_its_bound() {
+    let root = repose::scene::shipped("");
+    let (_, p) = repose::scene::load(&root.join("tests/data/heap/scene.toml"), &[]).unwrap();
+    let cp =
+        repose::output::Checkpoint::load(&root.join("tests/data/heap/checkpoint.json")).unwrap();
+    let spheres: Vec<[f64; 4]> = cp
+        .particles
+        .iter()
+        .map(|q| [q.pos.x, q.pos.y, q.pos.z, q.radius])
+        .collect();
+    let (centre, radius) = repose::run::base_disk(&p).unwrap();
+    let angle = |px_mm: f64| {
+        repose::measure::measure_heap(&spheres, centre, 2.0 * radius, 4, px_mm * 1e-3)
+            .unwrap()
+            .0
+            .angle_deg
+    };
+    let fine = angle(0.025);
+    let mut worst_share: f64 = 0.0;
+    for px in [0.05, 0.1, 0.2, 0.5, 1.0, 2.0] {
+        let a = angle(px);
+        let moved = (a - fine).abs();
+        let bound = limits::pixel_angle_bound_deg(px * 1e-3, 2.0 * radius, fine);
+        eprintln!("pixel {px} mm: angle {a:.3} deg, moved {moved:.3} of the bound {bound:.3}");
+        assert!(
+            moved <= bound,
+            "pixel {px} mm: moved {moved} > bound {bound}"
+        );
+        worst_share = worst_share.max(moved / bound);
+    }
+    eprintln!("largest share of the bound: {worst_share:.2}");
+}
