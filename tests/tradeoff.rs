@@ -1,84 +1,16 @@
-//! `repose tradeoff`: the statistics, verdicts and Pareto front against hand-computed
-//! values, and the command end to end on the tiny heap (reference runs that are the scene's
-//! to the bit, every output written, resume, a changed tradeoff refused, a knob added
-//! later; the measurement knobs re-measuring the reference's final states to the bit).
+//! `repose tradeoff` end to end on the tiny heap (reference runs that are the scene's to the
+//! bit, every output written, resume, a changed tradeoff refused, a knob added later; the
+//! measurement knobs re-measuring the reference's final states to the bit, their errors
+//! paired); the statistics in `tradeoff/stats.rs`.
 
 mod common;
+#[path = "tradeoff/stats.rs"]
+mod stats;
+
 use common::files::{repose, show, temp_dir, text};
-use repose::tradeoff::analysis::{estimate, verdict, Health, Verdict};
-use repose::tradeoff::pareto;
 use repose::tradeoff::remeasure;
 
-/// Reference 40, 41, 42 (mean 41, sd 1): a variant shifted by 3 has error 3 with standard
-/// error sqrt(1/3 + 1/3) = 0.8165, beyond two of them: biased; shifted by 0.5, accurate.
-#[test]
-fn errors_and_verdicts_from_the_seed_spread() {
-    let r = [40.0, 41.0, 42.0];
-    let far = estimate(&[43.0, 44.0, 45.0], &r);
-    assert!((far.error - 3.0).abs() < 1e-12);
-    assert!((far.standard_error - (2.0f64 / 3.0).sqrt()).abs() < 1e-12);
-    assert!((far.detectable - 2.0 * (2.0f64 / 3.0).sqrt()).abs() < 1e-12);
-    // 0.5 deg at two standard errors: N = (2 sqrt(1 + 1) / 0.5)^2 = 32.
-    assert_eq!(far.seeds_for_half_degree, 32.0);
-    let near = estimate(&[40.5, 41.5, 42.5], &r);
-    let same = estimate(&r, &r);
-    let fine = Health {
-        peak_overlap_ratio: 0.01,
-        ..Health::default()
-    };
-    let with = |f: fn(&mut Health)| {
-        let mut h = fine;
-        f(&mut h);
-        h
-    };
-    assert_eq!(verdict(&far, &same, &fine), Verdict::Biased);
-    assert_eq!(verdict(&near, &same, &fine), Verdict::Accurate);
-    assert_eq!(verdict(&near, &far, &fine), Verdict::Biased);
-    let stopped = with(|h| h.runs_failed = true);
-    assert_eq!(verdict(&near, &same, &stopped), Verdict::Failed);
-    let overlap = with(|h| h.peak_overlap_ratio = 0.06);
-    assert_eq!(verdict(&near, &same, &overlap), Verdict::Failed);
-    // Energy gained or a particle through a wall fails it, whatever the angles; not knowing
-    // (an older result.json) does not.
-    let gain = with(|h| h.energy_gain = Some(true));
-    assert_eq!(verdict(&near, &same, &gain), Verdict::Failed);
-    assert_eq!(gain.failure().as_deref(), Some("mechanical energy rose"));
-    let lost = with(|h| h.lost_through_walls = Some(2));
-    assert_eq!(verdict(&near, &same, &lost), Verdict::Failed);
-    assert_eq!(
-        lost.failure().as_deref(),
-        Some("2 particles lost through a wall")
-    );
-    let known_clean = with(|h| {
-        h.energy_gain = Some(false);
-        h.lost_through_walls = Some(0);
-    });
-    assert_eq!(verdict(&near, &same, &known_clean), Verdict::Accurate);
-    assert_eq!(fine.failure(), None);
-}
-
-/// Made-up (cost, error) points: the front keeps those nothing beats on both cost and
-/// |error| (a sign does not help), cheapest first, ties kept, non-finite points out.
-#[test]
-fn pareto_front_of_made_up_points() {
-    let points = [
-        (10.0, 0.0),     // 0: the most accurate: on it
-        (5.0, -0.5),     // 1: cheaper, |error| 0.5: on it
-        (5.0, 0.7),      // 2: as cheap as 1, further off: dominated
-        (2.0, 0.5),      // 3: cheaper than 1 at the same |error|: dominates 1
-        (1.0, 3.0),      // 4: the cheapest: on it
-        (20.0, 0.1),     // 5: dearer than 0 and further off: dominated
-        (1.0, 3.0),      // 6: equal to 4: both on it
-        (f64::NAN, 0.0), // 7: no cost: never on it
-        (0.5, f64::NAN), // 8: no error: never on it, dominates nothing
-        (3.0, -0.2),     // 9: between 3 and 0: on it
-    ];
-    assert_eq!(pareto::front(&points), vec![4, 6, 3, 9, 0]);
-    assert_eq!(pareto::front(&[]), Vec::<usize>::new());
-    assert_eq!(pareto::front(&[(1.0, -2.0)]), vec![0]);
-}
-
-fn json(path: &std::path::Path) -> serde_json::Value {
+pub fn json(path: &std::path::Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
@@ -188,9 +120,19 @@ fn tradeoff_runs_resumes_and_reports_on_the_tiny_heap() {
         .collect();
     assert_eq!(skins.len(), 4);
     for r in skins {
-        assert_eq!(r["equal_area"]["error"].as_f64(), Some(0.0), "{r}");
-        assert_eq!(r["profile"]["error"].as_f64(), Some(0.0), "{r}");
+        // The same bits, paired seed by seed: error 0 with a standard error of 0, accurate.
+        assert_eq!(r["standard_error_kind"], "paired", "{r}");
+        for e in ["equal_area", "profile"] {
+            assert_eq!(r[e]["error"].as_f64(), Some(0.0), "{r}");
+            assert_eq!(r[e]["standard_error"].as_f64(), Some(0.0), "{r}");
+        }
+        assert_eq!(r["verdict"], "accurate", "{r}");
     }
+    // The dt variants simulate anew: independent.
+    assert_eq!(
+        rows.as_array().unwrap()[1]["standard_error_kind"],
+        "independent"
+    );
 }
 
 fn rewrite(
@@ -274,6 +216,8 @@ fn measurement_knobs_remeasure_the_reference_states() {
     let fine = json(&out.join("pixel/pixel=0.025.json"));
     let two = json(&out.join("azimuths/azimuths=2.json"));
     let mut walls = (0.0, 0.0);
+    // Per seed, the 0.025 mm re-measure's equal-area angle minus the run's own.
+    let mut diffs = Vec::new();
     for key in &keys {
         let run = runs.join(key);
         let result = json(&run.join("result.json"));
@@ -321,10 +265,25 @@ fn measurement_knobs_remeasure_the_reference_states() {
             o["measure_s"].as_f64().unwrap(),
         );
         assert!(ms > 0.0 && os > 0.0, "{m} {o}");
+        diffs.push(m["angle_deg"].as_f64().unwrap() - angle);
         walls.0 += result["wall_s"].as_f64().unwrap() - os + ms;
         walls.1 += ms;
     }
     let p025 = of("pixel")[0];
+    // Paired: the same states, so the se is the sd of the two differences over sqrt 2,
+    // i.e. |d1 - d2| / 2, not the seed spread of the heaps.
+    assert_eq!(p025["standard_error_kind"], "paired", "{p025}");
+    let se = p025["equal_area"]["standard_error"].as_f64().unwrap();
+    assert!(
+        (se - 0.5 * (diffs[0] - diffs[1]).abs()).abs() < 1e-9,
+        "{se} from {diffs:?}"
+    );
+    let error = p025["equal_area"]["error"].as_f64().unwrap();
+    assert!(
+        (error - 0.5 * (diffs[0] + diffs[1])).abs() < 1e-9,
+        "{error} from {diffs:?}"
+    );
+    assert_eq!(rows[0]["standard_error_kind"], "independent");
     assert!(
         (p025["wall_s"].as_f64().unwrap() - walls.0 / 2.0).abs() < 1e-9,
         "{p025} against {}",
@@ -381,6 +340,16 @@ fn measurement_knobs_remeasure_the_reference_states() {
         header.contains("energy_gain,lost_through_walls"),
         "{header}"
     );
+    assert!(
+        header.contains("profile_standard_error_deg,standard_error_kind,"),
+        "{header}"
+    );
+    assert!(
+        csv.lines().nth(1).unwrap().contains(",independent,"),
+        "{csv}"
+    );
+    assert!(csv.lines().nth(2).unwrap().contains(",paired,"), "{csv}");
+    assert!(md.contains("Paired standard errors"), "{md}");
 
     let (rows, md, _) = report(&|i, m| {
         m.insert("energy_gain".into(), (i == 0).into());

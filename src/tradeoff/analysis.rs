@@ -1,6 +1,7 @@
 //! A tradeoff's variants set against its reference: per variant and angle estimate the
 //! mean and sample sd over the seeds, the error of the mean against the reference's with
-//! its standard error sqrt(sd_ref^2 / N_ref + sd^2 / N), the cost (wall time and
+//! its standard error ([`super::stats`]: independent, or paired by seed for the knobs whose
+//! heaps are the reference's, [`Knob::se_kind`]), the cost (wall time and
 //! particle-steps per run), what went wrong in its runs (a stop, the peak overlap, energy
 //! gained, particles lost through a wall), a verdict, and its place on the Pareto front.
 
@@ -9,8 +10,11 @@ use std::path::Path;
 use serde::Serialize;
 use serde_json::Value;
 
-use super::{pareto, remeasure, Knob, REFERENCE};
+use super::stats::{estimate_of, mean_sd};
+use super::{pareto, remeasure, Knob, SeKind, REFERENCE};
 use crate::sweep;
+
+pub use super::stats::{estimate, paired_estimate, Estimate};
 
 /// A variant is `Failed` when a run failed or its overlap passed this share of a radius.
 pub const FAILED_OVERLAP: f64 = 0.05;
@@ -65,22 +69,6 @@ impl Health {
     }
 }
 
-/// Mean and sample sd of one estimate over a variant's seeds, and its error against the
-/// reference (deg).
-#[derive(Clone, Copy, Debug, Default, Serialize)]
-pub struct Estimate {
-    pub mean: f64,
-    pub sd: f64,
-    /// mean - the reference's mean.
-    pub error: f64,
-    /// sqrt(sd_ref^2 / N_ref + sd^2 / N).
-    pub standard_error: f64,
-    /// The smallest bias these seed counts detect (two standard errors).
-    pub detectable: f64,
-    /// Seeds per variant (with as many for the reference) that would detect 0.5 deg.
-    pub seeds_for_half_degree: f64,
-}
-
 /// One variant: a knob at one value.
 #[derive(Clone, Debug, Serialize)]
 pub struct Variant {
@@ -101,6 +89,9 @@ pub struct Variant {
     pub speedup: f64,
     pub equal_area: Estimate,
     pub profile: Estimate,
+    /// How both estimates' standard errors were formed ([`Knob::se_kind`]; the reference
+    /// row: independent, two sets of its own seeds).
+    pub standard_error_kind: SeKind,
     /// The largest overlap ratio of any run.
     pub peak_overlap_ratio: f64,
     /// Mechanical energy rose in a run; None when a run does not record it.
@@ -114,39 +105,6 @@ pub struct Variant {
     /// each estimate.
     pub pareto_equal_area: bool,
     pub pareto_profile: bool,
-}
-
-fn mean_sd(v: &[f64]) -> (f64, f64) {
-    let n = v.len() as f64;
-    if v.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let m = v.iter().sum::<f64>() / n;
-    let sd = if v.len() > 1 {
-        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-    } else {
-        f64::NAN
-    };
-    (m, sd)
-}
-
-/// One estimate of a variant against the reference's values.
-pub fn estimate(values: &[f64], reference: &[f64]) -> Estimate {
-    let (m, sd) = mean_sd(values);
-    let (mr, sdr) = mean_sd(reference);
-    let (n, nr) = (values.len() as f64, reference.len() as f64);
-    let se = (sdr * sdr / nr + sd * sd / n).sqrt();
-    // Equal seed counts N on both sides: 2 sqrt(sd_ref^2 + sd^2) / sqrt(N) = 0.5 deg.
-    let seeds = (ACCURATE_WITHIN_SE * (sdr * sdr + sd * sd).sqrt() / 0.5).powi(2);
-    Estimate {
-        mean: m,
-        sd,
-        error: m - mr,
-        standard_error: se,
-        detectable: ACCURATE_WITHIN_SE * se,
-        // (Rounding up, but not past a whole number that rounding error only grazed.)
-        seeds_for_half_degree: (seeds - 1e-9).ceil().max(2.0),
-    }
 }
 
 /// The verdict from the estimates and what went wrong.
@@ -194,6 +152,14 @@ fn field(rows: &[Value], name: &str) -> Vec<f64> {
     rows.iter()
         .filter(|r| r["status"] == "done")
         .filter_map(|r| r[name].as_f64())
+        .collect()
+}
+
+/// A field of the finished runs with each run's fill seed.
+fn seeded(rows: &[Value], name: &str) -> Vec<(u64, f64)> {
+    rows.iter()
+        .filter(|r| r["status"] == "done")
+        .filter_map(|r| Some((r["seed"].as_u64()?, r[name].as_f64()?)))
         .collect()
 }
 
@@ -261,8 +227,8 @@ pub fn analyse(dir: &Path) -> anyhow::Result<Vec<Variant>> {
     let knobs = &r.knobs;
     let reference = groups(&dir.join(REFERENCE))?;
     let ref_rows: Vec<Value> = reference.into_iter().flat_map(|g| g.rows).collect();
-    let ref_eq = field(&ref_rows, "angle_deg");
-    let ref_pr = field(&ref_rows, "angle_profile_deg");
+    let ref_eq = seeded(&ref_rows, "angle_deg");
+    let ref_pr = seeded(&ref_rows, "angle_profile_deg");
     anyhow::ensure!(
         ref_eq.len() >= 2,
         "{}: the reference has {} finished runs; a spread needs two",
@@ -288,8 +254,9 @@ pub fn analyse(dir: &Path) -> anyhow::Result<Vec<Variant>> {
             if done + failed.len() == 0 {
                 continue;
             }
-            let eq = estimate(&field(&g.rows, "angle_deg"), &ref_eq);
-            let pr = estimate(&field(&g.rows, "angle_profile_deg"), &ref_pr);
+            let kind = Knob::from_name(&knob).map_or(SeKind::Independent, Knob::se_kind);
+            let eq = estimate_of(kind, &seeded(&g.rows, "angle_deg"), &ref_eq);
+            let pr = estimate_of(kind, &seeded(&g.rows, "angle_profile_deg"), &ref_pr);
             let h = health(&g.rows, failed.len(), done);
             let wall = mean_sd(&field(&g.rows, "wall_s")).0;
             let mean_of = |name: &str| {
@@ -313,6 +280,7 @@ pub fn analyse(dir: &Path) -> anyhow::Result<Vec<Variant>> {
                 speedup: ref_wall / wall,
                 equal_area: eq,
                 profile: pr,
+                standard_error_kind: kind,
                 peak_overlap_ratio: h.peak_overlap_ratio,
                 energy_gain: h.energy_gain,
                 lost_through_walls: h.lost_through_walls,

@@ -146,7 +146,7 @@ pub fn knob_charts(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Resul
         ];
         let name = format!("knob_{k}.png");
         // Factors and counts spread over decades: a log axis.
-        let log_x = matches!(knob, Knob::Modulus | Knob::Pixel | Knob::Azimuths);
+        let log_x = knob.log_axis();
         charts::xy_chart(
             &dir.join(&name),
             &format!("Angles against the {k} knob"),

@@ -2,16 +2,21 @@
 //! reference method) runs over N fill seeds; each simulation knob is a sweep that changes
 //! one thing from it, over the same seeds, on the sweep machinery (resume, shards, locks):
 //! the folders are `DIR/reference/` and `DIR/<knob>/`. The measurement knobs ([`remeasure`])
-//! measure the reference's kept final states again, into `DIR/<knob>/` too. [`analysis`]
-//! sets each variant's angles against the reference's with their standard errors and gives
-//! a verdict, [`pareto`] finds the variants nothing beats on both cost and error; [`report`]
-//! writes the table and `index.md`, [`charts`] the charts.
+//! measure the reference's kept final states again, into `DIR/<knob>/` too. The knobs are
+//! in [`Knob`]. [`analysis`] sets each variant's angles against the reference's with their
+//! standard errors ([`stats`]: paired for the knobs that keep the reference's heaps) and
+//! gives a verdict, [`pareto`] finds the variants nothing beats on both cost and error;
+//! [`report`] writes the table and `index.md`, [`charts`] the charts.
 
 pub mod analysis;
 pub mod charts;
+mod knob;
 pub mod pareto;
 pub mod remeasure;
 pub mod report;
+pub mod stats;
+
+pub use knob::{Knob, SeKind};
 
 use std::path::{Path, PathBuf};
 
@@ -37,78 +42,6 @@ pub const SKIN_DIAMETERS: [f64; 4] = [0.02, 0.05, 0.2, 0.5];
 
 /// Overrides every tradeoff run takes: no pictures (the checkpoints are kept).
 const NO_PICTURES: [&str; 2] = ["render.stills=[]", "render.video=[]"];
-
-/// One thing a variant changes from the reference.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Knob {
-    /// The time step, as a fraction of the Rayleigh time ([`DT_FRACTIONS`]).
-    Dt,
-    /// Young's modulus softened ([`MODULUS_FACTORS`]).
-    Modulus,
-    /// The neighbour skin ([`SKIN_DIAMETERS`]).
-    Skin,
-    /// The silhouette pixel ([`remeasure::PIXEL_MM`]): a re-measure, no new runs.
-    Pixel,
-    /// The number of view azimuths ([`remeasure::AZIMUTH_COUNTS`]): a re-measure.
-    Azimuths,
-}
-
-impl Knob {
-    pub const ALL: [Knob; 5] = [
-        Knob::Dt,
-        Knob::Modulus,
-        Knob::Skin,
-        Knob::Pixel,
-        Knob::Azimuths,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Knob::Dt => "dt",
-            Knob::Modulus => "modulus",
-            Knob::Skin => "skin",
-            Knob::Pixel => "pixel",
-            Knob::Azimuths => "azimuths",
-        }
-    }
-
-    /// The knob measures the reference's final states again instead of running a sweep.
-    pub fn remeasures(self) -> bool {
-        matches!(self, Knob::Pixel | Knob::Azimuths)
-    }
-
-    /// What the knob's values are, for tables and charts.
-    pub fn unit(self) -> &'static str {
-        match self {
-            Knob::Dt => "dt / T_R",
-            Knob::Modulus => "E / E_reference",
-            Knob::Skin => "skin / largest diameter",
-            Knob::Pixel => "pixel (mm)",
-            Knob::Azimuths => "view azimuths",
-        }
-    }
-
-    /// The knob of this name (a sweep folder's, a variant's).
-    pub fn from_name(name: &str) -> Option<Knob> {
-        Knob::ALL.into_iter().find(|k| k.name() == name)
-    }
-
-    /// `dt,modulus` as given to `--knobs`.
-    pub fn parse_list(s: &str) -> anyhow::Result<Vec<Knob>> {
-        s.split(',')
-            .map(str::trim)
-            .filter(|k| !k.is_empty())
-            .map(|k| {
-                Knob::from_name(k).ok_or_else(|| {
-                    anyhow::anyhow!(
-                        "--knobs {k}: expected a list of {}",
-                        Knob::ALL.map(Knob::name).join(", ")
-                    )
-                })
-            })
-            .collect()
-    }
-}
 
 /// The reference sweep's folder name.
 pub const REFERENCE: &str = "reference";

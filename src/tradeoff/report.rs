@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::analysis::{Estimate, Variant, Verdict};
-use super::{charts, Reference, REFERENCE};
+use super::{charts, Knob, Reference, SeKind, REFERENCE};
 use crate::output;
 
 /// What `write` produced, relative to the folder.
@@ -34,6 +34,29 @@ fn energy_cell(g: Option<bool>) -> &'static str {
 
 fn lost_cell(n: Option<u64>) -> String {
     n.map_or("-".into(), |n| n.to_string())
+}
+
+/// Which knobs' standard errors are paired and why, and the formula of the others.
+fn se_note(vars: &[Variant]) -> String {
+    let paired: Vec<&str> = charts::knob_names(vars)
+        .into_iter()
+        .filter(|k| Knob::from_name(k).is_some_and(|k| k.se_kind() == SeKind::Paired))
+        .collect();
+    let independent = "the standard error sqrt(sd_ref^2/N_ref + sd^2/N), the two sets of heaps \
+                       independent";
+    if paired.is_empty() {
+        return format!("It has {independent}.");
+    }
+    format!(
+        "Paired standard errors (se column `paired`) for {}: these variants' seed-s heap is the \
+         reference's seed-s heap (the pixel and azimuths knobs measure the very same final states \
+         again; the skin's runs are the reference's to the bit), so the heap-to-heap spread is \
+         common to both and cancels: the error is the mean of the per-seed differences (variant \
+         minus reference, same seed) and its standard error their sample sd over sqrt N (0 when \
+         every difference is 0). The knobs that simulate anew end, from the same fill, in \
+         another heap (a heap is chaotic) and have {independent}.",
+        paired.join(", ")
+    )
 }
 
 /// A variant by name and value, e.g. `dt = 0.5000`.
@@ -66,6 +89,7 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
         "profile_sd_deg",
         "profile_error_deg",
         "profile_standard_error_deg",
+        "standard_error_kind",
         "peak_overlap_ratio",
         "energy_gain",
         "lost_through_walls",
@@ -94,6 +118,7 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
             f(v.profile.sd),
             f(v.profile.error),
             f(v.profile.standard_error),
+            v.standard_error_kind.name().to_string(),
             f(v.peak_overlap_ratio),
             // Unknown (not in the runs' result.json): an empty cell.
             v.energy_gain.map_or(String::new(), |g| g.to_string()),
@@ -123,25 +148,29 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
     let _ = writeln!(
         md,
         "`repose tradeoff` over {seeds} fill seeds a variant. Each variant changes one knob from the \
-         reference (the scene as given); its error is its seed mean minus the reference's, with \
-         the standard error sqrt(sd_ref^2/N_ref + sd^2/N). Verdicts: **accurate** within {} \
+         reference (the scene as given); its error is its seed mean minus the reference's. {} \
+         Verdicts: **accurate** within {} \
          standard errors on both estimates, **biased** beyond, **failed** when a run stopped, \
          an overlap passed {}% of a radius, mechanical energy rose or a particle went through a \
          wall (\"-\": the runs do not record it). Wall time per run on one thread; the pixel and \
          azimuths knobs measure the reference's final states again (its wall time less its own \
          measuring plus the new measuring).\n",
+        se_note(vars),
         super::analysis::ACCURATE_WITHIN_SE,
         100.0 * super::analysis::FAILED_OVERLAP
     );
     let _ = writeln!(
         md,
-        "| knob | value | runs | wall s | speed-up | equal-area mean +- sd | error +- se | profile mean +- sd | error +- se | peak overlap | energy gain | lost through a wall | verdict |"
+        "| knob | value | runs | wall s | speed-up | equal-area mean +- sd | error +- se | profile mean +- sd | error +- se | se | peak overlap | energy gain | lost through a wall | verdict |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
     for v in vars {
         let _ = writeln!(
             md,
-            "| {} | {:.4} | {}{} | {:.1} | {:.2} | {} | {} | {:.4} | {} | {} | {:?}{} |",
+            "| {} | {:.4} | {}{} | {:.1} | {:.2} | {} | {} | {} | {:.4} | {} | {} | {:?}{} |",
             v.knob,
             v.value,
             v.runs_done,
@@ -154,6 +183,7 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
             v.speedup,
             estimate_cells(&v.equal_area),
             estimate_cells(&v.profile),
+            v.standard_error_kind.name(),
             v.peak_overlap_ratio,
             energy_cell(v.energy_gain),
             lost_cell(v.lost_through_walls),

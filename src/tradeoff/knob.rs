@@ -1,0 +1,115 @@
+//! The knobs of a tradeoff: what each variant set changes from the reference, its name on
+//! the command line and in the folders, the unit of its values, and how its error is set
+//! against the reference's (paired or independent).
+
+/// One thing a variant changes from the reference.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Knob {
+    /// The time step, as a fraction of the Rayleigh time (`super::DT_FRACTIONS`).
+    Dt,
+    /// Young's modulus softened (`super::MODULUS_FACTORS`).
+    Modulus,
+    /// The neighbour skin (`super::SKIN_DIAMETERS`).
+    Skin,
+    /// The silhouette pixel (`super::remeasure::PIXEL_MM`): a re-measure, no new runs.
+    Pixel,
+    /// The number of view azimuths (`super::remeasure::AZIMUTH_COUNTS`): a re-measure.
+    Azimuths,
+}
+
+/// How a variant's error gets its standard error.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SeKind {
+    /// Two independent sets of seeds: sqrt(sd_ref^2 / N_ref + sd^2 / N).
+    #[default]
+    Independent,
+    /// The same states seed by seed: the sample sd of the per-seed differences over sqrt N.
+    Paired,
+}
+
+impl SeKind {
+    pub fn name(self) -> &'static str {
+        match self {
+            SeKind::Independent => "independent",
+            SeKind::Paired => "paired",
+        }
+    }
+}
+
+impl Knob {
+    pub const ALL: [Knob; 5] = [
+        Knob::Dt,
+        Knob::Modulus,
+        Knob::Skin,
+        Knob::Pixel,
+        Knob::Azimuths,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Knob::Dt => "dt",
+            Knob::Modulus => "modulus",
+            Knob::Skin => "skin",
+            Knob::Pixel => "pixel",
+            Knob::Azimuths => "azimuths",
+        }
+    }
+
+    /// The knob measures the reference's final states again instead of running a sweep.
+    pub fn remeasures(self) -> bool {
+        matches!(self, Knob::Pixel | Knob::Azimuths)
+    }
+
+    /// Whether the variant's seed-`s` heap is the reference's seed-`s` heap, so that the
+    /// error is paired seed by seed. The re-measures measure the very reference states; the
+    /// skin's runs are the reference's to the bit (the skin changes only which pairs are
+    /// listed, not the forces), so pairing shows that their differences are exactly 0.
+    /// Every other knob simulates anew, and a heap is chaotic: from the same fill a changed
+    /// step or material ends in another heap, no closer
+    /// to the reference's seed-`s` heap than to any other, so those take the independent
+    /// formula.
+    pub fn se_kind(self) -> SeKind {
+        match self {
+            Knob::Pixel | Knob::Azimuths | Knob::Skin => SeKind::Paired,
+            Knob::Dt | Knob::Modulus => SeKind::Independent,
+        }
+    }
+
+    /// What the knob's values are, for tables and charts.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Knob::Dt => "dt / T_R",
+            Knob::Modulus => "E / E_reference",
+            Knob::Skin => "skin / largest diameter",
+            Knob::Pixel => "pixel (mm)",
+            Knob::Azimuths => "view azimuths",
+        }
+    }
+
+    /// The knob's values spread over decades: its chart takes a log x axis.
+    pub fn log_axis(self) -> bool {
+        matches!(self, Knob::Modulus | Knob::Pixel | Knob::Azimuths)
+    }
+
+    /// The knob of this name (a sweep folder's, a variant's).
+    pub fn from_name(name: &str) -> Option<Knob> {
+        Knob::ALL.into_iter().find(|k| k.name() == name)
+    }
+
+    /// `dt,modulus` as given to `--knobs`.
+    pub fn parse_list(s: &str) -> anyhow::Result<Vec<Knob>> {
+        s.split(',')
+            .map(str::trim)
+            .filter(|k| !k.is_empty())
+            .map(|k| {
+                Knob::from_name(k).ok_or_else(|| {
+                    anyhow::anyhow!(
+                        "--knobs {k}: expected a list of {}",
+                        Knob::ALL.map(Knob::name).join(", ")
+                    )
+                })
+            })
+            .collect()
+    }
+}
