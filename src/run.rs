@@ -11,6 +11,7 @@ use serde::Serialize;
 use crate::gpu::{GpuContext, GpuSolver};
 use crate::measure::{self, HeapMeasurement};
 use crate::output::{self, trace::Trace};
+use crate::physics::energy::EnergyWatch;
 use crate::physics::Solver;
 use crate::render::{State, Studio};
 use crate::scene::{Scene, SimParams, Stage, WallKind};
@@ -62,6 +63,9 @@ pub struct RunResult {
     pub particles_initial: usize,
     pub particles_final: usize,
     pub particles_removed: usize,
+    /// Of those, the ones that left with their centre over the base: through it (the
+    /// move-per-step check should keep this 0). None: the backend does not tell (GPU).
+    pub lost_through_walls: Option<usize>,
     pub steps: u64,
     pub dt_s: f64,
     pub rayleigh_time_s: f64,
@@ -79,6 +83,13 @@ pub struct RunResult {
     pub peak_overlap_ratio: f64,
     pub kinetic_energy_j: f64,
     pub translational_kinetic_energy_j: f64,
+    /// The largest rise of the mechanical energy above its running minimum, sampled every
+    /// 0.1 ms of simulated time, over the energy at the start (`physics::energy`). None: not
+    /// known throughout (the GPU, a lifting cylinder).
+    pub energy_rise_ratio: Option<f64>,
+    /// `energy_rise_ratio` beyond `physics::energy::ENERGY_GAIN_TOLERANCE`: the integrator
+    /// made energy.
+    pub energy_gain: Option<bool>,
     pub normal_force_clamped: bool,
     pub rolling_resistance: bool,
     pub heat: bool,
@@ -199,7 +210,9 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         frame_every,
         out: out.clone(),
         frames: 0,
+        energy: EnergyWatch::default(),
     };
+    log.energy.sample(s.mechanical_energy());
     log.video_frame(s.as_ref())?;
     let mut stepping_s = 0.0;
     let mut stages = Vec::new();
@@ -417,6 +430,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         particles_initial: n0,
         particles_final: s.particle_count(),
         particles_removed: s.removed(),
+        lost_through_walls: s.lost_through_walls(),
         steps: s.steps(),
         dt_s: p.dt_s,
         rayleigh_time_s: p.rayleigh_time_s,
@@ -434,6 +448,8 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         peak_overlap_ratio: s.peak_overlap_ratio(),
         kinetic_energy_j: s.kinetic_energy(),
         translational_kinetic_energy_j: s.translational_kinetic_energy(),
+        energy_rise_ratio: log.energy.rise_ratio(),
+        energy_gain: log.energy.gained(),
         normal_force_clamped: p.clamp_normal,
         rolling_resistance: p.rolling,
         heat: heat_scene,
@@ -491,6 +507,8 @@ struct Log {
     frame_every: u64,
     out: PathBuf,
     frames: usize,
+    /// The mechanical energy, sampled after every chunk.
+    energy: EnergyWatch,
 }
 
 impl Log {
@@ -522,6 +540,7 @@ fn advance_chunk(
     if let Err(e) = s.advance(chunk) {
         return Ok(Err(e));
     }
+    log.energy.sample(s.mechanical_energy());
     let every = s.params().output.trace_every_steps;
     if let Some(t) = log.trace.as_mut().filter(|_| log.trace_on) {
         if every > 0 && s.steps().is_multiple_of(every) {

@@ -38,6 +38,16 @@ pub trait Dem {
     fn mean_temperature_k(&self) -> anyhow::Result<f64>;
     /// Mean mass of the particles, kg (no state copy).
     fn mean_particle_mass(&self) -> f64;
+    /// The mechanical energy, J (`physics::energy`); None where the backend does not tell
+    /// without a copy of the state (the GPU) or a wall moves.
+    fn mechanical_energy(&self) -> Option<f64> {
+        None
+    }
+    /// Particles removed with their centre over the base (through it); None where the
+    /// backend does not tell (the GPU).
+    fn lost_through_walls(&self) -> Option<usize> {
+        None
+    }
     /// The device and the state's own buffers, for the renderer (GPU solvers only).
     fn render_state(&self) -> Option<(&GpuContext, Source<'_>)> {
         None
@@ -65,6 +75,12 @@ impl Dem for Solver {
     }
     fn removed(&self) -> usize {
         self.removed
+    }
+    fn mechanical_energy(&self) -> Option<f64> {
+        Solver::mechanical_energy(self)
+    }
+    fn lost_through_walls(&self) -> Option<usize> {
+        Some(self.lost_through_walls)
     }
     fn kinetic_energy(&self) -> f64 {
         Solver::kinetic_energy(self)

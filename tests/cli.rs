@@ -165,6 +165,12 @@ fn run_tiny_heap_writes_a_complete_result() {
     assert_eq!(n0, 60);
     assert_eq!(n1 + nr, n0, "final {n1} + removed {nr} != initial {n0}");
     assert!(n1 > 0);
+    // Issue 11: none came through the base, and the energy never rose (a stable run's rise
+    // is Verlet's fluctuation, orders below the 1e-3 that counts as a gain).
+    assert_eq!(int(&r, "lost_through_walls"), 0);
+    assert_eq!(r["energy_gain"], Value::Bool(false));
+    let rise = num(&r, "energy_rise_ratio");
+    assert!((0.0..1e-5).contains(&rise), "{rise}");
 
     let steps = int(&r, "steps");
     assert!(steps > 0);

@@ -316,3 +316,58 @@ fn pixel_size_moves_the_angle_within_its_bound() {
     }
     eprintln!("largest share of the bound: {worst_share:.2}");
 }
+
+/// The mechanical energy (`physics::energy`) of an elastic pair impact stays put through the
+/// contact to Verlet's fluctuation (the Hertz spring's (8/15) E* sqrt(R*) delta^(5/2) takes
+/// what the kinetic energy gives up: without it the sum would drop to 0 at the peak and
+/// "rise" by all of it after); a resting sphere nudged past the normal Verlet limit gains
+/// energy beyond the tolerance, below it does not.
+#[test]
+fn mechanical_energy_rises_only_past_the_verlet_limit() {
+    use repose::physics::energy::{EnergyWatch, ENERGY_GAIN_TOLERANCE};
+    let t_r = rayleigh();
+    let mut sets = pair_impact_sets(1.0, 1.0, false);
+    sets.push(format!("simulation.dt_s={:?}", 0.02 * t_r));
+    let mut s = cpu("scenes/verify/hertz-impact.toml", &strs(&sets));
+    let mut watch = EnergyWatch::default();
+    watch.sample(s.mechanical_energy());
+    let mut in_contact = 0;
+    for _ in 0..3000 {
+        s.step().unwrap();
+        in_contact += (s.pair_contact_count() > 0) as usize;
+        watch.sample(s.mechanical_energy());
+    }
+    let elastic = watch.rise_ratio().unwrap();
+    eprintln!("elastic impact ({in_contact} steps in contact): rise {elastic:.2e}");
+    assert!(in_contact > 100, "{in_contact}");
+    assert!(elastic < 0.2 * ENERGY_GAIN_TOLERANCE, "{elastic}");
+
+    let p0 = params("scenes/verify/wall-impact.toml", &[]);
+    let pp = p0.pair(0, 0);
+    let delta = limits::static_overlap_m(pp, R, mass() * 9.81);
+    let limit = ContactLimits::at(pp, R, mass(), delta).normal_s;
+    let rise = |f: f64| {
+        let sets = [
+            "materials.particle.restitution=1.0".to_string(),
+            "simulation.gravity_m_s2=[0.0,0.0,-9.81]".to_string(),
+            format!("particles.0.position_m=[0.0,0.0,{:?}]", R - delta),
+            "particles.0.velocity_m_s=[0.0,0.0,1e-6]".to_string(),
+            format!("simulation.dt_s={:?}", f * limit),
+            "simulation.dt_past_rayleigh=true".to_string(),
+        ];
+        let mut s = cpu("scenes/verify/wall-impact.toml", &strs(&sets));
+        let mut watch = EnergyWatch::default();
+        watch.sample(s.mechanical_energy());
+        for _ in 0..4000 {
+            if s.step().is_err() {
+                break;
+            }
+            watch.sample(s.mechanical_energy());
+        }
+        watch.rise_ratio().unwrap()
+    };
+    let (below, above) = (rise(0.97), rise(1.05));
+    eprintln!("resting sphere: energy rise {below:.2e} at 0.97 of the limit, {above:.2e} at 1.05");
+    assert!(below < 0.1 * ENERGY_GAIN_TOLERANCE, "{below}");
+    assert!(above > ENERGY_GAIN_TOLERANCE, "{above}");
+}

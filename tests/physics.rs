@@ -695,6 +695,21 @@ fn sphere_thrown_through_the_base_stops_with_its_speed() {
     );
 }
 
+/// A sphere removed with its centre over the base disk can only have come through it: it
+/// counts in `lost_through_walls` (the tradeoff fails such a run); one that fell past the
+/// edge counts only as removed. (Started under the base, as no resolved step gets there.)
+#[test]
+fn removed_under_the_base_counts_as_lost_through_it() {
+    for (x, lost) in [(0.0, 1), (0.015, 1), (0.03, 0)] {
+        let mut p = thrown(1.0, -0.008);
+        p.explicit[0].position[0] = x;
+        let mut s = Solver::new(p).expect("solver");
+        s.advance(20_000).expect("resolved");
+        assert_eq!(s.removed, 1, "x = {x}");
+        assert_eq!(s.lost_through_walls, lost, "x = {x}");
+    }
+}
+
 /// `simulation.neighbour_skin_m` is speed only: a pair touches only when it is listed
 /// whatever the skin, non-touching slots add +0.0, and histories move by id, so the same
 /// collapsing column gives the same bits with a skin of 0.02, 0.1 (the default) and 0.5

@@ -28,8 +28,9 @@ pub enum StepError {
         "{} moved {:.3e} m in one step at t = {time_s:.6} s (step {step}), at {speed:.3e} m/s: \
          more than {limit_m:.3e} m ({MAX_STEP_RADII} of the smallest radius), so its contacts \
          cannot be resolved and it may pass through a wall. The time step dt = {dt_s:.3e} s \
-         allows {:.3e} m/s; check the scene's velocities and what drives them, or use \
-         dt <= {:.3e} s (--set simulation.dt_s=...)",
+         allows {:.3e} m/s; check the scene's velocities and what drives them (where nothing \
+         in the scene drives a particle that fast, the step made the energy: it is past a Verlet \
+         limit, see `repose check`), or use dt <= {:.3e} s (--set simulation.dt_s=...)",
         .id.map_or("a particle".to_string(), |id| format!("particle {id}")),
         .speed * .dt_s,
         .limit_m / .dt_s,

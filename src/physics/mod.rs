@@ -8,6 +8,7 @@
 //! count: the same scene gives the same bits with any number of threads.
 
 pub mod contact;
+pub mod energy;
 pub mod error;
 pub mod fill;
 pub mod grid;
@@ -103,6 +104,9 @@ pub struct Solver {
     /// Time the cylinder started lifting.
     pub lift_start_s: Option<f64>,
     pub removed: usize,
+    /// Of `removed`, those that left with their centre over the base disk: through it (the
+    /// move-per-step check should make this 0), since the solver was made.
+    pub lost_through_walls: usize,
     pub max_overlap_ratio: f64,
     /// The largest `max_overlap_ratio` of any step since the solver was made.
     pub peak_overlap_ratio: f64,
@@ -197,6 +201,7 @@ impl Solver {
             steps: 0,
             lift_start_s: None,
             removed: 0,
+            lost_through_walls: 0,
             max_overlap_ratio: 0.0,
             peak_overlap_ratio: 0.0,
             cp,

@@ -439,11 +439,26 @@ impl Solver {
         }
     }
 
-    /// Pass 2: particles below the removal height leave (order kept, counted).
+    /// Pass 2: particles below the removal height leave (order kept, counted; those whose
+    /// centre is over the base disk can only have come through it, and are counted apart).
     fn remove_fallen(&mut self) {
         let Some(zmin) = self.params.removal_z_m else {
             return;
         };
+        let base = self
+            .params
+            .base_wall
+            .and_then(|w| match self.params.walls[w].kind {
+                super::WallKind::Disk { centre, radius } => Some((centre, radius)),
+                _ => None,
+            });
+        if let Some((c, r)) = base {
+            self.lost_through_walls += self
+                .particles
+                .iter()
+                .filter(|p| p.pos.z < zmin && (p.pos.x - c[0]).hypot(p.pos.y - c[1]) < r)
+                .count();
+        }
         let keep = &mut self.keep;
         keep.clear();
         keep.extend(self.particles.iter().map(|p| p.pos.z >= zmin));
