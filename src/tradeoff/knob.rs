@@ -9,6 +9,10 @@ pub enum Knob {
     Dt,
     /// Young's modulus softened (`super::MODULUS_FACTORS`).
     Modulus,
+    /// Every settle stage's still speed loosened (`super::settle::STILL_SPEED_FACTORS`).
+    Settle,
+    /// Every settle stage's hold time shortened (`super::settle::HOLD_FACTORS`).
+    Hold,
     /// The neighbour skin (`super::SKIN_DIAMETERS`).
     Skin,
     /// The silhouette pixel (`super::remeasure::PIXEL_MM`): a re-measure, no new runs.
@@ -38,9 +42,11 @@ impl SeKind {
 }
 
 impl Knob {
-    pub const ALL: [Knob; 5] = [
+    pub const ALL: [Knob; 7] = [
         Knob::Dt,
         Knob::Modulus,
+        Knob::Settle,
+        Knob::Hold,
         Knob::Skin,
         Knob::Pixel,
         Knob::Azimuths,
@@ -50,6 +56,8 @@ impl Knob {
         match self {
             Knob::Dt => "dt",
             Knob::Modulus => "modulus",
+            Knob::Settle => "settle",
+            Knob::Hold => "hold",
             Knob::Skin => "skin",
             Knob::Pixel => "pixel",
             Knob::Azimuths => "azimuths",
@@ -66,13 +74,13 @@ impl Knob {
     /// skin's runs are the reference's to the bit (the skin changes only which pairs are
     /// listed, not the forces), so pairing shows that their differences are exactly 0.
     /// Every other knob simulates anew, and a heap is chaotic: from the same fill a changed
-    /// step or material ends in another heap, no closer
+    /// step, material or settle criterion ends in another heap, no closer
     /// to the reference's seed-`s` heap than to any other, so those take the independent
     /// formula.
     pub fn se_kind(self) -> SeKind {
         match self {
             Knob::Pixel | Knob::Azimuths | Knob::Skin => SeKind::Paired,
-            Knob::Dt | Knob::Modulus => SeKind::Independent,
+            Knob::Dt | Knob::Modulus | Knob::Settle | Knob::Hold => SeKind::Independent,
         }
     }
 
@@ -81,6 +89,11 @@ impl Knob {
         match self {
             Knob::Dt => "dt / T_R",
             Knob::Modulus => "E / E_reference",
+            // Factors on the reference's own values: the stages have different ones (the
+            // study's heap stills its fill at 5 mm/s and its run-off at 2 mm/s), and each is
+            // scaled from its own, so one m/s or s value would name only one stage.
+            Knob::Settle => "still speed / the reference's (every settle stage)",
+            Knob::Hold => "hold time / the reference's (every settle stage)",
             Knob::Skin => "skin / largest diameter",
             Knob::Pixel => "pixel (mm)",
             Knob::Azimuths => "view azimuths",
@@ -89,7 +102,10 @@ impl Knob {
 
     /// The knob's values spread over decades: its chart takes a log x axis.
     pub fn log_axis(self) -> bool {
-        matches!(self, Knob::Modulus | Knob::Pixel | Knob::Azimuths)
+        matches!(
+            self,
+            Knob::Modulus | Knob::Settle | Knob::Hold | Knob::Pixel | Knob::Azimuths
+        )
     }
 
     /// The knob of this name (a sweep folder's, a variant's).

@@ -3,9 +3,9 @@
 //! one thing from it, over the same seeds, on the sweep machinery (resume, shards, locks):
 //! the folders are `DIR/reference/` and `DIR/<knob>/`. The measurement knobs ([`remeasure`])
 //! measure the reference's kept final states again, into `DIR/<knob>/` too. The knobs are
-//! in [`Knob`]. [`analysis`] sets each variant's angles against the reference's with their
-//! standard errors ([`stats`]: paired for the knobs that keep the reference's heaps) and
-//! gives a verdict, [`pareto`] finds the variants nothing beats on both cost and error;
+//! in [`Knob`]; [`settle`] builds the settle criteria's sweeps. [`analysis`] sets each variant's angles against the reference's with
+//! their standard errors ([`stats`]: paired for the knobs that keep the reference's heaps)
+//! and gives a verdict, [`pareto`] finds the variants nothing beats on both cost and error;
 //! [`report`] writes the table and `index.md`, [`charts`] the charts.
 
 pub mod analysis;
@@ -14,6 +14,7 @@ mod knob;
 pub mod pareto;
 pub mod remeasure;
 pub mod report;
+pub mod settle;
 pub mod stats;
 
 pub use knob::{Knob, SeKind};
@@ -69,6 +70,13 @@ pub struct Reference {
     pub pixel_mm: Option<f64>,
     #[serde(default)]
     pub azimuths: Option<usize>,
+    /// The first settle stage's still speed (m/s) and the first non-zero hold time (s):
+    /// the settle and hold knobs' values are over them. None: the scene has no such stage
+    /// (or a tradeoff.json from before those knobs; [`run`] fills them in).
+    #[serde(default)]
+    pub still_speed_m_s: Option<f64>,
+    #[serde(default)]
+    pub hold_s: Option<f64>,
 }
 
 impl Reference {
@@ -80,6 +88,8 @@ impl Reference {
             Some(Knob::Dt) => swept,
             Some(Knob::Modulus) => swept / self.youngs_modulus_pa,
             Some(Knob::Skin) => swept / self.max_diameter_m,
+            Some(Knob::Settle) => swept / self.still_speed_m_s.unwrap_or(f64::NAN),
+            Some(Knob::Hold) => swept / self.hold_s.unwrap_or(f64::NAN),
             Some(Knob::Pixel | Knob::Azimuths) => swept,
         }
     }
@@ -88,7 +98,7 @@ impl Reference {
     pub fn on_axis(&self, knob: Knob) -> f64 {
         match knob {
             Knob::Dt => self.dt_over_rayleigh,
-            Knob::Modulus => 1.0,
+            Knob::Modulus | Knob::Settle | Knob::Hold => 1.0,
             Knob::Skin => self.skin_m / self.max_diameter_m,
             Knob::Pixel => self.pixel_mm.unwrap_or(f64::NAN),
             Knob::Azimuths => self.azimuths.map_or(f64::NAN, |n| n as f64),
@@ -152,16 +162,13 @@ pub fn plan(
         skin_m: p.skin_m(p.max_diameter()),
         pixel_mm: Some(p.measure.pixel_mm),
         azimuths: Some(p.measure.azimuths),
+        still_speed_m_s: settle::reference_still_speed(&p),
+        hold_s: settle::reference_hold(&p),
     };
     // The reference: the scene's own time step, given exactly (the shortest decimal that
     // reads back as the same f64), so its runs are the scene's to the bit.
-    let mut sweeps = vec![(
-        REFERENCE.to_string(),
-        sweep(
-            REFERENCE,
-            parameter("simulation.dt_s", vec![p.dt_s], vec![], "dt (s)"),
-        ),
-    )];
+    let own_dt = || parameter("simulation.dt_s", vec![p.dt_s], vec![], "dt (s)");
+    let mut sweeps = vec![(REFERENCE.to_string(), sweep(REFERENCE, own_dt()))];
     let remeasures: Vec<Knob> = knobs.iter().copied().filter(|k| k.remeasures()).collect();
     for k in &remeasures {
         remeasure::check_scene(&p).map_err(|e| anyhow::anyhow!("--knobs {}: {e}", k.name()))?;
@@ -205,6 +212,8 @@ pub fn plan(
                 let values = MODULUS_FACTORS.iter().map(|f| f * e0).collect();
                 sweep(k.name(), parameter(&first, values, with, "E (Pa)"))
             }
+            Knob::Settle => sweep(k.name(), settle::still_speed_parameter(&p)?),
+            Knob::Hold => sweep(k.name(), settle::hold_parameter(&p)?),
             Knob::Skin => {
                 let values = SKIN_DIAMETERS
                     .iter()
@@ -263,6 +272,9 @@ pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::Sweep
         // A tradeoff.json from before the measurement knobs does not name the measurement.
         before.pixel_mm = before.pixel_mm.or(plan.reference.pixel_mm);
         before.azimuths = before.azimuths.or(plan.reference.azimuths);
+        // Nor one from before the settle knobs the settle criteria.
+        before.still_speed_m_s = before.still_speed_m_s.or(plan.reference.still_speed_m_s);
+        before.hold_s = before.hold_s.or(plan.reference.hold_s);
         let same = Reference {
             knobs: before.knobs.clone(),
             ..plan.reference.clone()

@@ -154,7 +154,8 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
          an overlap passed {}% of a radius, mechanical energy rose or a particle went through a \
          wall (\"-\": the runs do not record it). Wall time per run on one thread; the pixel and \
          azimuths knobs measure the reference's final states again (its wall time less its own \
-         measuring plus the new measuring).\n",
+         measuring plus the new measuring). The settle and hold knobs' values are factors on \
+         every settle stage's own still speed and hold time.\n",
         se_note(vars),
         super::analysis::ACCURATE_WITHIN_SE,
         100.0 * super::analysis::FAILED_OVERLAP
