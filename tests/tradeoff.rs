@@ -1,7 +1,7 @@
 //! `repose tradeoff` end to end on the tiny heap (reference runs that are the scene's to the
 //! bit, every output written, resume, a changed tradeoff refused, a knob added later; the
 //! measurement knobs re-measuring the reference's final states to the bit, their errors
-//! paired); the statistics in `tradeoff/stats.rs`, the settle and hold knobs in
+//! paired); the statistics in `tradeoff/stats.rs`, the settle, hold and backend knobs in
 //! `tradeoff/knobs.rs`.
 
 mod common;

@@ -13,6 +13,8 @@ pub enum Knob {
     Settle,
     /// Every settle stage's hold time shortened (`super::settle::HOLD_FACTORS`).
     Hold,
+    /// The reference's scene on the GPU backend (`super::backend`).
+    Backend,
     /// The neighbour skin (`super::SKIN_DIAMETERS`).
     Skin,
     /// The silhouette pixel (`super::remeasure::PIXEL_MM`): a re-measure, no new runs.
@@ -42,11 +44,12 @@ impl SeKind {
 }
 
 impl Knob {
-    pub const ALL: [Knob; 7] = [
+    pub const ALL: [Knob; 8] = [
         Knob::Dt,
         Knob::Modulus,
         Knob::Settle,
         Knob::Hold,
+        Knob::Backend,
         Knob::Skin,
         Knob::Pixel,
         Knob::Azimuths,
@@ -58,6 +61,7 @@ impl Knob {
             Knob::Modulus => "modulus",
             Knob::Settle => "settle",
             Knob::Hold => "hold",
+            Knob::Backend => "backend",
             Knob::Skin => "skin",
             Knob::Pixel => "pixel",
             Knob::Azimuths => "azimuths",
@@ -74,13 +78,15 @@ impl Knob {
     /// skin's runs are the reference's to the bit (the skin changes only which pairs are
     /// listed, not the forces), so pairing shows that their differences are exactly 0.
     /// Every other knob simulates anew, and a heap is chaotic: from the same fill a changed
-    /// step, material or settle criterion ends in another heap, no closer
-    /// to the reference's seed-`s` heap than to any other, so those take the independent
-    /// formula.
+    /// step, material, settle criterion or summation order (the GPU) ends in another heap,
+    /// no closer to the reference's seed-`s` heap than to any other, so those take the
+    /// independent formula.
     pub fn se_kind(self) -> SeKind {
         match self {
             Knob::Pixel | Knob::Azimuths | Knob::Skin => SeKind::Paired,
-            Knob::Dt | Knob::Modulus | Knob::Settle | Knob::Hold => SeKind::Independent,
+            Knob::Dt | Knob::Modulus | Knob::Settle | Knob::Hold | Knob::Backend => {
+                SeKind::Independent
+            }
         }
     }
 
@@ -94,6 +100,7 @@ impl Knob {
             // scaled from its own, so one m/s or s value would name only one stage.
             Knob::Settle => "still speed / the reference's (every settle stage)",
             Knob::Hold => "hold time / the reference's (every settle stage)",
+            Knob::Backend => "backend (0 = CPU, 1 = GPU)",
             Knob::Skin => "skin / largest diameter",
             Knob::Pixel => "pixel (mm)",
             Knob::Azimuths => "view azimuths",

@@ -3,12 +3,14 @@
 //! one thing from it, over the same seeds, on the sweep machinery (resume, shards, locks):
 //! the folders are `DIR/reference/` and `DIR/<knob>/`. The measurement knobs ([`remeasure`])
 //! measure the reference's kept final states again, into `DIR/<knob>/` too. The knobs are
-//! in [`Knob`]; [`settle`] builds the settle criteria's sweeps. [`analysis`] sets each variant's angles against the reference's with
+//! in [`Knob`]; [`settle`] builds the settle criteria's sweeps, [`backend`] puts the backend
+//! knob's on the GPU. [`analysis`] sets each variant's angles against the reference's with
 //! their standard errors ([`stats`]: paired for the knobs that keep the reference's heaps)
 //! and gives a verdict, [`pareto`] finds the variants nothing beats on both cost and error;
 //! [`report`] writes the table and `index.md`, [`charts`] the charts.
 
 pub mod analysis;
+pub mod backend;
 pub mod charts;
 mod knob;
 pub mod pareto;
@@ -90,6 +92,8 @@ impl Reference {
             Some(Knob::Skin) => swept / self.max_diameter_m,
             Some(Knob::Settle) => swept / self.still_speed_m_s.unwrap_or(f64::NAN),
             Some(Knob::Hold) => swept / self.hold_s.unwrap_or(f64::NAN),
+            // The one variant: the GPU.
+            Some(Knob::Backend) => 1.0,
             Some(Knob::Pixel | Knob::Azimuths) => swept,
         }
     }
@@ -99,6 +103,8 @@ impl Reference {
         match knob {
             Knob::Dt => self.dt_over_rayleigh,
             Knob::Modulus | Knob::Settle | Knob::Hold => 1.0,
+            // The reference runs on the CPU (`backend::check`).
+            Knob::Backend => 0.0,
             Knob::Skin => self.skin_m / self.max_diameter_m,
             Knob::Pixel => self.pixel_mm.unwrap_or(f64::NAN),
             Knob::Azimuths => self.azimuths.map_or(f64::NAN, |n| n as f64),
@@ -214,6 +220,8 @@ pub fn plan(
             }
             Knob::Settle => sweep(k.name(), settle::still_speed_parameter(&p)?),
             Knob::Hold => sweep(k.name(), settle::hold_parameter(&p)?),
+            // The reference's runs to the override; `backend::of` puts them on the GPU.
+            Knob::Backend => sweep(k.name(), own_dt()),
             Knob::Skin => {
                 let values = SKIN_DIAMETERS
                     .iter()
@@ -262,6 +270,8 @@ pub struct Options {
 
 /// Run (or resume) every sweep of the plan; returns each one's summary.
 pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::SweepSummary)>> {
+    // Before anything runs: the backend knob needs a CPU reference and a GPU adapter.
+    backend::check(plan, o.backend)?;
     std::fs::create_dir_all(&o.out_dir)
         .with_context(|| format!("cannot create {}", o.out_dir.display()))?;
     let kept = o.out_dir.join(PLAN_FILE);
@@ -297,7 +307,7 @@ pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::Sweep
     for (name, s) in &plan.sweeps {
         let opts = SweepOptions {
             out_dir: o.out_dir.join(name),
-            backend: o.backend,
+            backend: backend::of(name, o.backend),
             jobs: o.jobs,
             threads_per_job: 1,
             shard: o.shard,

@@ -155,7 +155,8 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
          wall (\"-\": the runs do not record it). Wall time per run on one thread; the pixel and \
          azimuths knobs measure the reference's final states again (its wall time less its own \
          measuring plus the new measuring). The settle and hold knobs' values are factors on \
-         every settle stage's own still speed and hold time.\n",
+         every settle stage's own still speed and hold time; the backend knob's 1 is the GPU \
+         (the reference, 0, runs on the CPU).\n",
         se_note(vars),
         super::analysis::ACCURATE_WITHIN_SE,
         100.0 * super::analysis::FAILED_OVERLAP

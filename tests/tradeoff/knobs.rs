@@ -1,12 +1,16 @@
-//! The settle and hold knobs of `repose tradeoff`: the sweeps they plan (every settle stage
-//! scaled from its own value), and end to end on the tiny heap (earlier stops).
+//! The settle, hold and backend knobs of `repose tradeoff`: the sweeps they plan (every
+//! settle stage scaled from its own value, the backend's runs the reference's), and end to
+//! end on the tiny heap (earlier stops; the GPU's runs, or a stop with the adapter's message
+//! before anything runs).
 
 use std::path::Path;
+use std::process::Command;
 
+use repose::run::Backend;
 use repose::scene::{self, Stage};
-use repose::tradeoff::{self, Knob};
+use repose::tradeoff::{self, backend, Knob};
 
-use super::common::files::{repose, show, temp_dir};
+use super::common::files::{repose, show, temp_dir, text};
 use super::json;
 
 const TINY: &str = "tests/data/tiny-heap.toml";
@@ -39,19 +43,23 @@ fn criteria(sets: &[String]) -> Vec<(usize, f64, f64, Option<f64>)> {
 /// The tiny heap's settle stages 0 and 2 take the defaults (0.005 m/s, 0.02 s): `settle`
 /// multiplies both still speeds by 2, 5, 10 and leaves the holds, `hold` both holds by 0.5,
 /// 0.25 and leaves the speeds; a stage with an energy threshold has it scaled by the
-/// factor squared.
+/// factor squared; the backend's runs are the reference's, on the GPU.
 #[test]
-fn settle_and_hold_knobs_plan_their_sweeps() {
-    let knobs = [Knob::Settle, Knob::Hold];
+fn settle_hold_and_backend_knobs_plan_their_sweeps() {
+    let knobs = [Knob::Settle, Knob::Hold, Knob::Backend];
     let plan = tradeoff::plan(Path::new(TINY), &[], 2, &knobs).unwrap();
     let names: Vec<&str> = plan.sweeps.iter().map(|(n, _)| n.as_str()).collect();
-    assert_eq!(names, ["reference", "settle", "hold"]);
+    assert_eq!(names, ["reference", "settle", "hold", "backend"]);
     assert_eq!(plan.reference.still_speed_m_s, Some(0.005));
     assert_eq!(plan.reference.hold_s, Some(0.02));
     let r = &plan.reference;
     assert!((r.value_of(Some(Knob::Settle), 0.025) - 5.0).abs() < 1e-12);
     assert!((r.value_of(Some(Knob::Hold), 0.005) - 0.25).abs() < 1e-12);
-    assert_eq!(r.on_axis(Knob::Settle), 1.0);
+    assert_eq!(r.value_of(Some(Knob::Backend), 1e-6), 1.0);
+    assert_eq!(
+        (r.on_axis(Knob::Settle), r.on_axis(Knob::Backend)),
+        (1.0, 0.0)
+    );
 
     let settle = &plan.sweeps[1].1.parameters[0];
     assert_eq!(settle.path, "stages.0.still_speed_m_s");
@@ -80,6 +88,21 @@ fn settle_and_hold_knobs_plan_their_sweeps() {
             assert!(close(&[h], &[0.02 * f]), "stage {i} of {}: {h}", run.key);
             assert_eq!(v, 0.005, "stage {i} of {}", run.key);
         }
+    }
+
+    // The backend: the reference's runs, override for override; only the backend differs.
+    let runs = |i: usize| -> Vec<Vec<String>> {
+        plan.sweeps[i]
+            .1
+            .expand()
+            .into_iter()
+            .map(|r| r.sets)
+            .collect()
+    };
+    assert_eq!(runs(3), runs(0));
+    assert_eq!(backend::of("backend", Backend::Cpu), Backend::Gpu);
+    for other in ["reference", "settle", "hold", "dt"] {
+        assert_eq!(backend::of(other, Backend::Cpu), Backend::Cpu);
     }
 
     // An energy threshold goes as the speed squared.
@@ -167,5 +190,82 @@ fn settle_and_hold_variants_stop_no_later_on_the_tiny_heap() {
             earlier >= 1,
             "{knob}: the loosest variant never stopped earlier"
         );
+    }
+}
+
+fn tradeoff_cmd(out: &Path, extra: &[&str], env: &[(&str, &str)]) -> std::process::Output {
+    // Short stages: a lavapipe GPU step costs ~1 ms, and the test wants a few seconds a run.
+    let mut args = vec![
+        "tradeoff",
+        TINY,
+        "--seeds",
+        "2",
+        "--knobs",
+        "backend",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    for s in [
+        "stages.0.min_time_s=0.01",
+        "stages.0.max_time_s=0.02",
+        "stages.2.min_time_s=0.01",
+        "stages.2.max_time_s=0.03",
+    ] {
+        args.extend(["--set", s]);
+    }
+    args.extend(extra);
+    let mut c = Command::new(env!("CARGO_BIN_EXE_repose"));
+    c.args(&args).current_dir(env!("CARGO_MANIFEST_DIR"));
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("cannot start the repose binary")
+}
+
+/// The backend knob: without an adapter (the Vulkan loader pointed at no driver) the
+/// tradeoff stops with the adapter's message before any run; with a GPU reference it is
+/// refused; with the adapter here (lavapipe) its two runs go to the GPU, the reference's
+/// to the CPU, and the variant sits at 1 on its axis.
+#[test]
+fn backend_knob_runs_on_the_gpu_or_stops_with_the_adapter_message() {
+    let dir = temp_dir("tradeoff-backend");
+    let out = dir.join("t");
+    let nothing = "/nonexistent/no-driver.json";
+    let o = tradeoff_cmd(
+        &out,
+        &[],
+        &[("VK_ICD_FILENAMES", nothing), ("VK_DRIVER_FILES", nothing)],
+    );
+    assert!(!o.status.success(), "{}", show(&o));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("--knobs backend: no GPU adapter found"),
+        "{err}"
+    );
+    assert!(!out.join("reference").exists(), "a run started: {err}");
+
+    let o = tradeoff_cmd(&out, &["--backend", "gpu"], &[]);
+    assert!(!o.status.success(), "{}", show(&o));
+    assert!(text(&o.stderr).contains("--backend cpu"), "{}", show(&o));
+
+    let o = tradeoff_cmd(&out, &[], &[]);
+    assert!(o.status.success(), "{}", show(&o));
+    assert!(out.join("knob_backend.png").exists(), "{}", show(&o));
+    let rows = json(&out.join("results.json"));
+    let gpu = rows
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["knob"] == "backend")
+        .unwrap_or_else(|| panic!("{rows}"));
+    assert_eq!(gpu["value"].as_f64(), Some(1.0), "{gpu}");
+    assert_eq!(gpu["runs_done"], 2, "{gpu}");
+    for (folder, want) in [("reference", "cpu"), ("backend", "gpu")] {
+        let runs = json(&out.join(folder).join("results.json"));
+        for r in runs.as_array().unwrap() {
+            let b = r["backend"].as_str().unwrap_or_default();
+            assert!(b.starts_with(want), "{folder}: {} ran on {b}", r["run"]);
+        }
     }
 }
