@@ -6,7 +6,7 @@ use anyhow::Context;
 
 use crate::cli::{
     BenchArgs, Cli, Command, MeasureArgs, MergeArgs, RenderArgs, RunArgs, SceneArgs, SweepArgs,
-    TradeoffArgs,
+    EnvelopeArgs, TradeoffArgs,
 };
 use crate::scene::ViewKind;
 use crate::{bench, measure, output, render, run, scene, sweep, tradeoff};
@@ -30,6 +30,7 @@ pub fn main(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Render(a)) => render_cmd(a),
         Some(Command::Sweep(a)) => sweep_cmd(a),
         Some(Command::Tradeoff(a)) => tradeoff_cmd(a),
+        Some(Command::Envelope(a)) => envelope_cmd(a),
         Some(Command::Merge(a)) => merge_cmd(a),
         Some(Command::Report(a)) => {
             let index = crate::study::report::report(&a.inputs, &a.out)?;
@@ -91,6 +92,15 @@ fn render_cmd(a: RenderArgs) -> anyhow::Result<()> {
         cp.time_s,
         cp.particles.len()
     );
+    Ok(())
+}
+
+fn envelope_cmd(a: EnvelopeArgs) -> anyhow::Result<()> {
+    let (cells, predicted) = tradeoff::envelope::cells(&a.sweep_dir, &a.reference)?;
+    let out = a.out.unwrap_or_else(|| a.sweep_dir.clone());
+    for f in tradeoff::envelope::write(&out, &cells, &predicted, &a.sweep_dir, &a.reference)? {
+        println!("{}", f.display());
+    }
     Ok(())
 }
 

@@ -32,6 +32,10 @@ pub enum Command {
     /// knob (time step, Young's modulus, settle criteria, backend, neighbour skin, pixel,
     /// azimuths), with the table, the charts and verdicts.
     Tradeoff(TradeoffArgs),
+    /// The stability envelope: a sweep of the time step (as a fraction of the Rayleigh time)
+    /// by Young's modulus (scenes/sweeps/envelope.toml) as regions against a tradeoff's
+    /// reference runs, with the predicted limit.
+    Envelope(EnvelopeArgs),
     /// Join the output folders of sweep shards into one.
     Merge(MergeArgs),
     /// The study reproduced: tables, charts and findings from sweep and run folders.
@@ -97,6 +101,18 @@ pub struct TradeoffArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct EnvelopeArgs {
+    /// The sweep's output folder (`repose sweep scenes/sweeps/envelope.toml`).
+    pub sweep_dir: PathBuf,
+    /// The reference runs: a tradeoff's `reference/` folder of the same scene.
+    #[arg(long)]
+    pub reference: PathBuf,
+    /// Where to write index.md, envelope.{json,csv,png}. Default: the sweep folder.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

@@ -371,3 +371,93 @@ fn mechanical_energy_rises_only_past_the_verlet_limit() {
     assert!(below < 0.1 * ENERGY_GAIN_TOLERANCE, "{below}");
     assert!(above > ENERGY_GAIN_TOLERANCE, "{above}");
 }
+
+/// `repose envelope` end to end on the tiny heap: a 2 x 2 sweep of dt / T_R by E against a
+/// reference of the scene's own step. The cell at the reference's own settings is the same
+/// runs (error 0, accurate); 3 T_R is unstable (the runs stop); E / 100 at 0.2 T_R finishes
+/// with overlaps past 5% (stable, failed); the predicted limit falls with E.
+#[test]
+fn envelope_report_on_the_tiny_heap() {
+    use repose::tradeoff::analysis::Verdict;
+    let dir = common::files::temp_dir("envelope-report");
+    let scene = repose::scene::shipped("tests/data/tiny-heap.toml");
+    let sweep = |name: &str, body: &str| {
+        let p = dir.join(format!("{name}.toml"));
+        std::fs::write(
+            &p,
+            format!(
+                "name = \"{name}\"\nscene = {scene:?}\nset = [\"simulation.dt_past_rayleigh=true\"]\n\
+                 seeds = [1, 2]\n{body}"
+            ),
+        )
+        .unwrap();
+        let out = dir.join(name);
+        let o = common::files::repose(&[
+            "sweep",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        (out, o)
+    };
+    let (reference, o) = sweep(
+        "reference",
+        "[[parameters]]\npath = \"simulation.dt_rayleigh\"\nvalues = [0.2]\n",
+    );
+    assert!(o.status.success(), "{}", common::files::show(&o));
+    let (grid, _) = sweep(
+        "grid",
+        "[[parameters]]\npath = \"simulation.dt_rayleigh\"\nvalues = [0.2, 3.0]\n\
+         [[parameters]]\npath = \"materials.particle.youngs_modulus_pa\"\n\
+         also = [\"materials.wall.youngs_modulus_pa\"]\nvalues = [1e8, 1e6]\n",
+    );
+    let o = common::files::repose(&[
+        "envelope",
+        grid.to_str().unwrap(),
+        "--reference",
+        reference.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", common::files::show(&o));
+    let cells: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(grid.join("envelope.json")).unwrap())
+            .unwrap();
+    let cell = |dt: f64, e: f64| {
+        cells
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["dt_over_rayleigh"] == dt && c["modulus_factor"] == e)
+            .unwrap_or_else(|| panic!("no cell {dt}, {e}: {cells}"))
+            .clone()
+    };
+    let own = cell(0.2, 1.0);
+    assert_eq!(own["equal_area"]["error"], 0.0, "{own}");
+    assert_eq!(
+        own["verdict"],
+        serde_json::json!(Verdict::Accurate),
+        "{own}"
+    );
+    let fast = cell(3.0, 1.0);
+    assert_eq!(fast["runs_done"], 0, "{fast}");
+    assert_eq!(fast["unstable"], true, "{fast}");
+    let soft = cell(0.2, 0.01);
+    assert_eq!(soft["runs_failed"], 0, "{soft}");
+    assert_eq!(soft["unstable"], false, "{soft}");
+    assert_eq!(
+        soft["verdict"],
+        serde_json::json!(Verdict::Failed),
+        "{soft}"
+    );
+    let (stiff, softer) = (
+        own["predicted_limit"].as_f64().unwrap(),
+        soft["predicted_limit"].as_f64().unwrap(),
+    );
+    assert!(
+        softer < stiff && stiff > 0.3 && stiff < 2.0,
+        "{stiff} {softer}"
+    );
+    for f in ["index.md", "envelope.csv", "envelope.png"] {
+        assert!(grid.join(f).exists(), "{f}");
+    }
+}

@@ -112,6 +112,9 @@ pub struct Margins {
     pub verlet: f64,
     /// The smallest radius, m.
     pub min_radius_m: f64,
+    /// The step at which the impact speed moves the allowed [`MAX_STEP_RADII`] of the
+    /// smallest radius, s.
+    pub move_limit_s: f64,
     /// The impact speed's move in one step over the allowed move ([`MAX_STEP_RADII`]).
     pub move_per_step: f64,
     /// The impact's peak overlap over the overlap limit ([`OVERLAP_LIMIT`] of the radius).
@@ -169,11 +172,18 @@ impl Margins {
             contact,
             verlet: p.dt_s / contact.step_s(),
             min_radius_m: radius,
+            move_limit_s: MAX_STEP_RADII * radius / v,
             move_per_step: v * p.dt_s / (MAX_STEP_RADII * radius),
             overlap: contact.overlap_m / (OVERLAP_LIMIT * radius),
             heat,
             pixel_over_diameter: p.measure.pixel_mm * 1e-3 / (2.0 * radius),
         })
+    }
+
+    /// The largest step the scene's fastest impact allows: the smaller of its Verlet limit
+    /// ([`ContactLimits::step_s`]) and the move limit, s.
+    pub fn step_limit_s(&self) -> f64 {
+        self.contact.step_s().min(self.move_limit_s)
     }
 
     /// Why the scene must not run: its heat bound past the explicit limit, with the largest

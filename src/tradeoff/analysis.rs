@@ -17,7 +17,7 @@ use crate::sweep;
 pub use super::stats::{estimate, paired_estimate, Estimate};
 
 /// A variant is `Failed` when a run failed or its overlap passed this share of a radius.
-pub const FAILED_OVERLAP: f64 = 0.05;
+pub const FAILED_OVERLAP: f64 = crate::physics::limits::OVERLAP_LIMIT;
 
 /// Standard errors within which a variant counts as accurate.
 pub const ACCURATE_WITHIN_SE: f64 = 2.0;
@@ -148,7 +148,7 @@ fn groups(dir: &Path) -> anyhow::Result<Vec<Group>> {
     Ok(group_by(rows, &plan.sweep.parameters[0].path))
 }
 
-fn field(rows: &[Value], name: &str) -> Vec<f64> {
+pub(super) fn field(rows: &[Value], name: &str) -> Vec<f64> {
     rows.iter()
         .filter(|r| r["status"] == "done")
         .filter_map(|r| r[name].as_f64())
@@ -156,7 +156,7 @@ fn field(rows: &[Value], name: &str) -> Vec<f64> {
 }
 
 /// A field of the finished runs with each run's fill seed.
-fn seeded(rows: &[Value], name: &str) -> Vec<(u64, f64)> {
+pub(super) fn seeded(rows: &[Value], name: &str) -> Vec<(u64, f64)> {
     rows.iter()
         .filter(|r| r["status"] == "done")
         .filter_map(|r| Some((r["seed"].as_u64()?, r[name].as_f64()?)))
@@ -182,7 +182,7 @@ fn tolerant<T: Copy>(
 }
 
 /// What went wrong in a group's runs.
-fn health(rows: &[Value], failed: usize, done: usize) -> Health {
+pub(super) fn health(rows: &[Value], failed: usize, done: usize) -> Health {
     Health {
         runs_failed: failed > 0 || done == 0,
         peak_overlap_ratio: field(rows, "peak_overlap_ratio")

@@ -10,6 +10,7 @@
 //! [`report`] writes the table and `index.md`, [`charts`] the charts.
 
 pub mod analysis;
+pub mod envelope;
 pub mod backend;
 pub mod charts;
 mod knob;
