@@ -66,6 +66,17 @@ fn restitution_error_order_in_dt() {
     assert!((1.5..3.2).contains(&p_e), "elastic order {p_e}");
     // At the study's step the error is small, at 0.2 T_R a few percent (SPEC's e = 0.3).
     assert!(damped[0].1 < 0.005 && damped[4].1 < 0.1, "{damped:?}");
+    // The schema's default step, 0.2 T_R, reads a low restitution lower still (the README's
+    // figure): e = 0.1 comes out some 17% low at 1 m/s, at 0.05 T_R within 5%.
+    let low = |f: f64| impact(0.1, 1.0, f * t_r).unwrap() / 0.1 - 1.0;
+    let (at_default, at_005) = (low(0.2), low(0.05));
+    eprintln!(
+        "e = 0.1: {:+.1}% at 0.2 T_R, {:+.1}% at 0.05 T_R",
+        100.0 * at_default,
+        100.0 * at_005
+    );
+    assert!((-0.22..-0.12).contains(&at_default), "{at_default}");
+    assert!(at_005.abs() < 0.05, "{at_005}");
 }
 
 /// The impact fails (achieved restitution off by half or more) at a step near the normal
