@@ -96,9 +96,9 @@ fn render_cmd(a: RenderArgs) -> anyhow::Result<()> {
 }
 
 fn envelope_cmd(a: EnvelopeArgs) -> anyhow::Result<()> {
-    let (cells, predicted) = tradeoff::envelope::cells(&a.sweep_dir, &a.reference)?;
+    let e = tradeoff::envelope::cells(&a.sweep_dir, &a.reference)?;
     let out = a.out.unwrap_or_else(|| a.sweep_dir.clone());
-    for f in tradeoff::envelope::write(&out, &cells, &predicted, &a.sweep_dir, &a.reference)? {
+    for f in tradeoff::envelope::write(&out, &e.cells, &e.predicted, &a.sweep_dir, &a.reference)? {
         println!("{}", f.display());
     }
     Ok(())

@@ -60,7 +60,7 @@ pub struct Simulation {
     /// Gravity, m/s^2. Default [0, 0, -9.81].
     #[serde(default = "default_gravity")]
     pub gravity_m_s2: [f64; 3],
-    /// Time step, s. Give this or `dt_rayleigh`; default: dt_rayleigh = 0.2.
+    /// Time step, s. Give this or `dt_rayleigh`; default: [`DEFAULT_DT_RAYLEIGH`].
     #[serde(default)]
     pub dt_s: Option<f64>,
     /// Time step as a fraction of the Rayleigh time, in (0, 1).
@@ -81,6 +81,13 @@ pub struct Simulation {
     #[serde(default)]
     pub dt_past_rayleigh: bool,
 }
+
+/// The default time step, as a fraction of the Rayleigh time. The tradeoff and the envelope
+/// (docs/tradeoff/, docs/envelope/) find the study's heap's angle within the seed noise at it
+/// (-0.29 +- 0.57 deg) with a 4x margin to the heap's failure at 1.0 T_R; a pair impact's
+/// restitution reads 3% low at e = 0.3 and 17% low at e = 0.1 (tests/envelope.rs), so a scene
+/// where the rebound itself matters wants 0.05.
+pub const DEFAULT_DT_RAYLEIGH: f64 = 0.2;
 
 /// The default neighbour skin, in largest particle diameters.
 pub const DEFAULT_SKIN_DIAMETERS: f64 = 0.1;
@@ -1357,7 +1364,7 @@ impl SimParams {
                 }
                 fr * rayleigh
             }
-            (None, None) => 0.2 * rayleigh,
+            (None, None) => DEFAULT_DT_RAYLEIGH * rayleigh,
         };
         if dt_s >= rayleigh && !s.simulation.dt_past_rayleigh {
             return bad(

@@ -42,16 +42,19 @@ pub struct Cell {
     pub predicted_limit: f64,
 }
 
+/// The cells and the predicted limit as (E factor, dt / T_R).
+pub struct Envelope {
+    pub cells: Vec<Cell>,
+    pub predicted: Vec<(f64, f64)>,
+}
+
 /// Stiffer moduli (over the scene's) at which the predicted limit is drawn beyond the swept
 /// ones: where the method's limit goes, and room above the cells for the legend.
 pub const STIFFER: [f64; 2] = [3.1623, 10.0];
 
 /// The cells of the sweep in `sweep_dir` against the reference runs in `reference_dir`,
 /// and the predicted limit as (E factor, dt / T_R) at the swept moduli and [`STIFFER`].
-pub fn cells(
-    sweep_dir: &Path,
-    reference_dir: &Path,
-) -> anyhow::Result<(Vec<Cell>, Vec<(f64, f64)>)> {
+pub fn cells(sweep_dir: &Path, reference_dir: &Path) -> anyhow::Result<Envelope> {
     let plan: sweep::Plan = serde_json::from_str(
         &std::fs::read_to_string(sweep_dir.join("sweep.json"))
             .with_context(|| format!("{}: not a sweep folder", sweep_dir.display()))?,
@@ -139,7 +142,10 @@ pub fn cells(
         predicted.push((f, limit));
     }
     predicted.sort_by(|a, b| a.0.total_cmp(&b.0));
-    Ok((out, predicted))
+    Ok(Envelope {
+        cells: out,
+        predicted,
+    })
 }
 
 /// The scene's step limit (`Margins::step_limit_s`) over its Rayleigh time, with the
