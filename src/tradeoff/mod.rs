@@ -10,9 +10,9 @@
 //! [`report`] writes the table and `index.md`, [`charts`] the charts.
 
 pub mod analysis;
-pub mod envelope;
 pub mod backend;
 pub mod charts;
+pub mod envelope;
 mod knob;
 pub mod pareto;
 pub mod remeasure;

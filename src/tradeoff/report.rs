@@ -17,8 +17,15 @@ pub struct Written {
 }
 
 fn estimate_cells(e: &Estimate) -> String {
+    // A paired standard error can be a few thousandths of a degree: a third decimal then,
+    // so that it does not read as 0.
+    let d = if e.standard_error > 0.0 && e.standard_error < 0.05 {
+        3
+    } else {
+        2
+    };
     format!(
-        "{:.2} +- {:.2} | {:+.2} +- {:.2}",
+        "{:.2} +- {:.2} | {:+.d$} +- {:.d$}",
         e.mean, e.sd, e.error, e.standard_error
     )
 }
@@ -57,6 +64,24 @@ fn se_note(vars: &[Variant]) -> String {
          another heap (a heap is chaotic) and have {independent}.",
         paired.join(", ")
     )
+}
+
+/// What the values of the knobs in `vars` mean where the unit alone does not say it.
+fn values_note(vars: &[Variant]) -> String {
+    let has = |k: Knob| vars.iter().any(|v| v.knob == k.name());
+    let mut out = String::new();
+    if has(Knob::Pixel) || has(Knob::Azimuths) {
+        out += " The pixel and azimuths knobs measure the reference's final states again (its \
+                wall time less its own measuring plus the new measuring).";
+    }
+    if has(Knob::Settle) || has(Knob::Hold) {
+        out += " The settle and hold knobs' values are factors on every settle stage's own \
+                still speed and hold time (the reference at 1).";
+    }
+    if has(Knob::Backend) {
+        out += " The backend knob's 1 is the GPU (the reference, 0, runs on the CPU).";
+    }
+    out
 }
 
 /// A variant by name and value, e.g. `dt = 0.5000`.
@@ -152,14 +177,11 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
          Verdicts: **accurate** within {} \
          standard errors on both estimates, **biased** beyond, **failed** when a run stopped, \
          an overlap passed {}% of a radius, mechanical energy rose or a particle went through a \
-         wall (\"-\": the runs do not record it). Wall time per run on one thread; the pixel and \
-         azimuths knobs measure the reference's final states again (its wall time less its own \
-         measuring plus the new measuring). The settle and hold knobs' values are factors on \
-         every settle stage's own still speed and hold time; the backend knob's 1 is the GPU \
-         (the reference, 0, runs on the CPU).\n",
+         wall (\"-\": the runs do not record it). Wall time per run on one thread.{}\n",
         se_note(vars),
         super::analysis::ACCURATE_WITHIN_SE,
-        100.0 * super::analysis::FAILED_OVERLAP
+        100.0 * super::analysis::FAILED_OVERLAP,
+        values_note(vars)
     );
     let _ = writeln!(
         md,
