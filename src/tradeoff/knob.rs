@@ -107,11 +107,12 @@ impl Knob {
         }
     }
 
-    /// The knob's values spread over decades: its chart takes a log x axis.
+    /// The knob's values spread over decades: its chart takes a log x axis (the hold's
+    /// 0.25-1 is less than one, and a log axis would label none of its values).
     pub fn log_axis(self) -> bool {
         matches!(
             self,
-            Knob::Modulus | Knob::Settle | Knob::Hold | Knob::Pixel | Knob::Azimuths
+            Knob::Modulus | Knob::Settle | Knob::Pixel | Knob::Azimuths
         )
     }
 
