@@ -30,8 +30,9 @@ pub const WIDTH: u32 = 800;
 pub const HEIGHT: u32 = 520;
 
 /// Series colours (8-bit sRGB), used in order and repeated: dark blue, orange, green, red,
-/// purple, teal, near-black, brown (a chart of up to five series uses the first five).
-pub const PALETTE: [[u8; 3]; 8] = [
+/// purple, teal, near-black, brown, pink, olive (a chart of up to five series uses the first
+/// five; the tradeoff's error chart has ten).
+pub const PALETTE: [[u8; 3]; 10] = [
     [31, 73, 160],
     [245, 130, 20],
     [40, 150, 60],
@@ -40,6 +41,8 @@ pub const PALETTE: [[u8; 3]; 8] = [
     [20, 160, 170],
     [40, 40, 40],
     [150, 95, 45],
+    [225, 110, 190],
+    [170, 170, 30],
 ];
 
 /// How an x-y series is drawn.
