@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 
 use crate::cli::{
-    BenchArgs, Cli, Command, MeasureArgs, MergeArgs, RenderArgs, RunArgs, SceneArgs, SweepArgs,
-    EnvelopeArgs, TradeoffArgs,
+    BenchArgs, Cli, Command, EnvelopeArgs, MeasureArgs, MergeArgs, RenderArgs, RunArgs, SceneArgs,
+    SweepArgs, TradeoffArgs,
 };
 use crate::scene::ViewKind;
 use crate::{bench, measure, output, render, run, scene, sweep, tradeoff};
