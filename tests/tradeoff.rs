@@ -207,6 +207,22 @@ fn measurement_knobs_remeasure_the_reference_states() {
         // The same simulations: the reference's cost.
         assert_eq!(r["particle_steps"], rows[0]["particle_steps"], "{r}");
     }
+    // Views against seeds: the 16-view heaps' seed sd gives the seeds that 0.5 deg takes,
+    // (2 sqrt(2 sd^2) / 0.5)^2 = 32 sd^2.
+    let sixteen = of("azimuths")[3];
+    let md = std::fs::read_to_string(out.join("index.md")).unwrap();
+    let sd = sixteen["equal_area"]["sd"].as_f64().unwrap();
+    let line = md
+        .lines()
+        .find(|l| l.starts_with("More views do not replace seeds: at 16 views"))
+        .unwrap_or_else(|| panic!("{md}"));
+    assert!(
+        line.contains(&format!(
+            "still takes about {} and",
+            (32.0 * sd * sd).ceil()
+        )),
+        "{line} (sd {sd})"
+    );
 
     let runs = out.join("reference/runs");
     let mut keys: Vec<String> = std::fs::read_dir(&runs)

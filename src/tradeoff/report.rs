@@ -217,6 +217,7 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
                 .map_or(String::new(), |f| format!(": {}", f.replace('|', "/")))
         );
     }
+    let ref_views = r.azimuths.unwrap_or(0) as f64;
     if let Some(r) = reference {
         let _ = writeln!(
             md,
@@ -228,6 +229,31 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
             r.equal_area.seeds_for_half_degree,
             r.profile.seeds_for_half_degree
         );
+        // Views against seeds: the most views the azimuths knob measured, and what their
+        // seed spread leaves of the seeds 0.5 deg takes (two independent sets, as above:
+        // N = (2 sqrt(2 sd^2) / 0.5)^2).
+        let most = vars
+            .iter()
+            .filter(|v| v.knob == "azimuths" && v.runs_done >= 2)
+            .max_by(|a, b| a.value.total_cmp(&b.value));
+        if let Some(v) = most.filter(|v| v.value > ref_views) {
+            let seeds = |sd: f64| (32.0 * sd * sd).ceil();
+            let _ = writeln!(
+                md,
+                "More views do not replace seeds: at {:.0} views a heap's seed-to-seed sd is \
+                 {:.2} deg (equal-area) and {:.2} deg (profile), against {:.2} and {:.2} at the \
+                 reference's {:.0}, so 0.5 deg still takes about {} and {} seeds a variant: the spread \
+                 is the heaps', not the views'.",
+                v.value,
+                v.equal_area.sd,
+                v.profile.sd,
+                r.equal_area.sd,
+                r.profile.sd,
+                ref_views,
+                seeds(v.equal_area.sd),
+                seeds(v.profile.sd)
+            );
+        }
     }
     let remeasured: Vec<String> = vars
         .iter()
