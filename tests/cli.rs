@@ -716,7 +716,7 @@ fn check_prints_the_margins() {
     assert!(o.status.success(), "{}", show(&o));
     let s = text(&o.stdout);
     assert!(
-        s.contains("time step: 0.032 of the Verlet limit at 1.62 m/s"),
+        s.contains("time step: 0.032 of the Verlet limit at 1.617 m/s"),
         "{s}"
     );
     assert!(
@@ -728,6 +728,10 @@ fn check_prints_the_margins() {
         "{s}"
     );
     assert!(s.contains("pixel: 0.025 of the smallest diameter"), "{s}");
+    // Two given spheres at 0.5 m/s each close head-on at 1 m/s.
+    let o = repose(&["check", "scenes/verify/hertz-impact.toml"]);
+    let s = text(&o.stdout);
+    assert!(s.contains("Verlet limit at 1.000 m/s"), "{s}");
 }
 
 /// Issue 11: a heat_time_scale past the explicit limit's bound is refused by `check` and

@@ -102,9 +102,10 @@ pub fn pixel_angle_bound_deg(pixel_m: f64, base_diameter_m: f64, angle_deg: f64)
 /// A scene's margins against every limit of the envelope, before it runs.
 #[derive(Clone, Debug)]
 pub struct Margins {
-    /// The fastest impact expected, m/s: the largest of the given particle speeds and a
-    /// free fall from the highest start to the lowest wall (the fill region's top for a
-    /// fill).
+    /// The fastest impact expected, m/s: twice the largest given particle speed (two may
+    /// meet head-on; once where only one is given) or a free fall from the highest start to
+    /// the lowest wall (the fill region's top for a fill), whichever is larger; 1 mm/s at
+    /// the least.
     pub impact_speed_m_s: f64,
     /// Of the smallest sphere meeting its own kind at that speed.
     pub contact: ContactLimits,
@@ -141,7 +142,13 @@ impl Margins {
         } else {
             0.0
         };
-        let v = given.max(falling).max(1e-3);
+        // Two given particles may close head-on at the sum of their speeds.
+        let closing = if p.explicit.len() >= 2 {
+            2.0 * given
+        } else {
+            given
+        };
+        let v = closing.max(falling).max(1e-3);
         let m = &p.materials[material];
         let mass = m.density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
         let pp = p.pair(material, material);
@@ -205,7 +212,7 @@ impl Margins {
         let c = &self.contact;
         let mut out = vec![
             format!(
-                "time step: {:.3} of the Verlet limit at {:.2} m/s ({:.3e} s: normal {:.3e} s, \
+                "time step: {:.3} of the Verlet limit at {:.3} m/s ({:.3e} s: normal {:.3e} s, \
                  tangential {:.3e} s at the impact's peak overlap {:.3e} m)",
                 self.verlet,
                 self.impact_speed_m_s,
@@ -215,7 +222,7 @@ impl Margins {
                 c.overlap_m
             ),
             format!(
-                "move per step: {:.3} of the allowed {MAX_STEP_RADII} radius at {:.2} m/s",
+                "move per step: {:.3} of the allowed {MAX_STEP_RADII} radius at {:.3} m/s",
                 self.move_per_step, self.impact_speed_m_s
             ),
             format!(
