@@ -84,7 +84,7 @@ pub struct RunResult {
     pub kinetic_energy_j: f64,
     pub translational_kinetic_energy_j: f64,
     /// The largest rise of the mechanical energy above its running minimum, sampled every
-    /// 0.1 ms of simulated time, over the energy at the start (`physics::energy`). None: not
+    /// 100 steps or 0.1 ms of simulated time, whichever is longer, over the energy at the start (`physics::energy`). None: not
     /// known throughout (the GPU, a lifting cylinder).
     pub energy_rise_ratio: Option<f64>,
     /// `energy_rise_ratio` beyond `physics::energy::ENERGY_GAIN_TOLERANCE`: the integrator
@@ -211,8 +211,13 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         out: out.clone(),
         frames: 0,
         energy: EnergyWatch::default(),
+        energy_at: 0,
     };
-    log.energy.sample(s.mechanical_energy());
+    if s.steps() - log.energy_at >= ENERGY_EVERY_STEPS {
+        log.energy.sample(s.mechanical_energy());
+        log.energy_at = s.steps();
+    }
+    log.energy_at = s.steps();
     log.video_frame(s.as_ref())?;
     let mut stepping_s = 0.0;
     let mut stages = Vec::new();
@@ -472,6 +477,12 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     Ok(res)
 }
 
+/// Steps between samples of the mechanical energy (at least; after the chunk that reaches
+/// them): a sample walks every particle and contact, some 1-2 steps' work, so a step of
+/// 0.5 T_R (chunks of 5 steps) would pay 6% for one a chunk and pays 0.3% for one in 100; an
+/// energy that the step makes grows over far more steps than that.
+const ENERGY_EVERY_STEPS: u64 = 100;
+
 /// Steps to the next stop: at most `limit`, and not past the next record of any of the
 /// cadences `every` (trace, video frames; 0: none).
 fn next_chunk(steps: u64, limit: u64, every: &[u64]) -> u64 {
@@ -507,8 +518,10 @@ struct Log {
     frame_every: u64,
     out: PathBuf,
     frames: usize,
-    /// The mechanical energy, sampled after every chunk.
+    /// The mechanical energy, sampled after a chunk once [`ENERGY_EVERY_STEPS`] have passed.
     energy: EnergyWatch,
+    /// The step of the last energy sample.
+    energy_at: u64,
 }
 
 impl Log {

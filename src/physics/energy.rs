@@ -12,7 +12,7 @@ use crate::scene::{PairParams, WallKind};
 /// the start, that counts as a gain: Verlet's energy error oscillates with the contacts'
 /// O((omega dt)^2) share of their elastic energy: through an undamped pair impact at
 /// dt = 0.02 T_R (omega dt near 0.02) it sways by 1e-4 of all the energy (tests/envelope.rs).
-/// In a heap little of the energy sits in the contacts at any time: the study's heap (sampled every 0.1 ms) rose by 1.6e-14 at dt = 0.027 T_R, 7.9e-11 at 0.2,
+/// In a heap little of the energy sits in the contacts at any time: the study's heap (sampled every 100 steps or 0.1 ms) rose by 1.6e-14 at dt = 0.027 T_R, 7.9e-11 at 0.2,
 /// 2.0e-9 at 0.7 and 9.1e-7 at 0.9 T_R; at 1.0 T_R its grains gain speed until the
 /// move-per-step check stops it.
 pub const ENERGY_GAIN_TOLERANCE: f64 = 1e-3;
