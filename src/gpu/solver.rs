@@ -815,7 +815,7 @@ impl GpuSolver {
         }
         let bad =
             s.status & STATUS_NONFINITE != 0 || !s.ke_trans.is_finite() || !s.ke_rot.is_finite();
-        if bad || s.max_overlap_ratio > 0.5 {
+        if bad || f64::from(s.max_overlap_ratio) > crate::physics::BLOW_UP_OVERLAP {
             let what = if bad {
                 "a force or velocity is not finite".to_string()
             } else {

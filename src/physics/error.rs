@@ -71,6 +71,11 @@ pub enum StepError {
     },
 }
 
+/// An overlap beyond this share of the smaller radius is a numerical blow-up: Hertz's law
+/// means nothing there, and a stable step never gets near it (the study's heap peaks at
+/// 0.018, the tradeoff fails a variant at `limits::OVERLAP_LIMIT` = 0.05).
+pub const BLOW_UP_OVERLAP: f64 = 0.5;
+
 /// The farthest a particle may move in one step, as a fraction of the smallest radius.
 /// Beyond it a contact is met at an overlap that is already a large share of a radius, and
 /// a sphere can cross a thin wall (the base disk) between two steps: LIGGGHTS's

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::scene::{SimParams, WallKind};
 use contact::{Geometry, Side};
-pub use error::{StepError, MAX_STEP_RADII};
+pub use error::{StepError, BLOW_UP_OVERLAP, MAX_STEP_RADII};
 
 /// One particle's state and constants.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]

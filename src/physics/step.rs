@@ -609,7 +609,7 @@ impl Solver {
         if let Some(i) = self.heat_escape {
             return Err(self.heat_unstable(i));
         }
-        if self.max_overlap_ratio <= 0.5 {
+        if self.max_overlap_ratio <= super::BLOW_UP_OVERLAP {
             return Ok(());
         }
         let bad_state = self
