@@ -1,0 +1,227 @@
+//! The `[render]` table of a scene: which pictures, when, and how (SPEC: nothing renders
+//! that the scene did not ask for), with each default beside its field.
+
+use super::*;
+
+/// A picture the renderer makes (scene `render.stills`, `render.video`, `repose render --view`).
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[serde(rename_all = "snake_case")]
+pub enum ViewKind {
+    /// Lit sphere impostors, coloured by `render.colour_by`.
+    Shaded,
+    /// Particle-particle contacts as segments over the faded spheres.
+    ForceChains,
+    /// Spheres coloured by temperature (with `render.section_cut`, the front half removed).
+    Temperature,
+    /// Top view of the base contacts coloured by normal stress.
+    BaseStress,
+    /// The binary orthographic silhouette the angle is measured on.
+    Silhouette,
+}
+
+impl ViewKind {
+    pub const ALL: [ViewKind; 5] = [
+        ViewKind::Shaded,
+        ViewKind::ForceChains,
+        ViewKind::Temperature,
+        ViewKind::BaseStress,
+        ViewKind::Silhouette,
+    ];
+    /// The name used in scenes, file names and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            ViewKind::Shaded => "shaded",
+            ViewKind::ForceChains => "force_chains",
+            ViewKind::Temperature => "temperature",
+            ViewKind::BaseStress => "base_stress",
+            ViewKind::Silhouette => "silhouette",
+        }
+    }
+    pub fn parse(s: &str) -> Option<ViewKind> {
+        ViewKind::ALL.into_iter().find(|v| v.name() == s)
+    }
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum CameraKind {
+    Perspective,
+    Orthographic,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ColourBy {
+    Material,
+    Speed,
+    Height,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ForceScale {
+    Linear,
+    Log,
+}
+
+/// What the renderer draws, when, and how (SPEC: nothing renders that the scene did not ask
+/// for). Stills are written at the end of the run, video frames every `frame_every_steps`.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Render {
+    /// Views written as stills at the end (`<out>/<view>.png`). Default: none.
+    #[serde(default)]
+    pub stills: Vec<ViewKind>,
+    /// Views rendered as video frames (`<out>/<view>/frame_NNNNN.png`) and joined into
+    /// `<out>/<view>_animation.png` (APNG). Default: none.
+    #[serde(default)]
+    pub video: Vec<ViewKind>,
+    /// Steps between video frames, >= 1. Default 10,000 (10 ms at the study's step).
+    #[serde(default = "d_frame_every")]
+    pub frame_every_steps: u64,
+    /// Playback rate of the animated PNG, frames per second, in (0, 100]. Default 20.
+    #[serde(default = "d_fps")]
+    pub fps: f64,
+    /// Still size, pixels, in [16, 8192]. Default 960 x 720.
+    #[serde(default = "d_width")]
+    pub width: u32,
+    #[serde(default = "d_height")]
+    pub height: u32,
+    /// Video frame size, pixels, in [16, 8192]. Default 480 x 360.
+    #[serde(default = "d_video_width")]
+    pub video_width: u32,
+    #[serde(default = "d_video_height")]
+    pub video_height: u32,
+    /// Camera projection. Default perspective.
+    #[serde(default = "d_camera")]
+    pub camera: CameraKind,
+    /// Camera azimuth (degrees; 0 looks along +y, as the silhouette at azimuth 0) and
+    /// elevation above the horizontal in [-89, 89] degrees. Default 30 and 20.
+    #[serde(default = "d_cam_az")]
+    pub azimuth_deg: f64,
+    #[serde(default = "d_cam_el")]
+    pub elevation_deg: f64,
+    /// Vertical field of view of the perspective camera, degrees in [1, 120]. Default 30.
+    #[serde(default = "d_fov")]
+    pub fov_deg: f64,
+    /// Colour of the shaded view: material, speed or height. Default material.
+    #[serde(default = "d_colour_by")]
+    pub colour_by: ColourBy,
+    /// Force-chain colour and width scale. Default linear.
+    #[serde(default = "d_force_scale")]
+    pub force_scale: ForceScale,
+    /// Temperature view: leave out the half of the heap in front of the vertical plane
+    /// through the base centre, to show the inside. Default false.
+    #[serde(default)]
+    pub section_cut: bool,
+    /// Azimuth of the silhouette still, degrees. Default 0.
+    #[serde(default)]
+    pub silhouette_azimuth_deg: f64,
+    /// Draw the caption, scale bar and colour bar. Default true.
+    #[serde(default = "yes")]
+    pub labels: bool,
+}
+
+impl Default for Render {
+    fn default() -> Self {
+        Render {
+            stills: Vec::new(),
+            video: Vec::new(),
+            frame_every_steps: d_frame_every(),
+            fps: d_fps(),
+            width: d_width(),
+            height: d_height(),
+            video_width: d_video_width(),
+            video_height: d_video_height(),
+            camera: d_camera(),
+            azimuth_deg: d_cam_az(),
+            elevation_deg: d_cam_el(),
+            fov_deg: d_fov(),
+            colour_by: d_colour_by(),
+            force_scale: d_force_scale(),
+            section_cut: false,
+            silhouette_azimuth_deg: 0.0,
+            labels: true,
+        }
+    }
+}
+
+impl Render {
+    /// Check every field against its range: `Err((dotted field, message))`.
+    pub fn validate(&self) -> Result<(), (String, String)> {
+        for (f, v) in [
+            ("render.width", self.width),
+            ("render.height", self.height),
+            ("render.video_width", self.video_width),
+            ("render.video_height", self.video_height),
+        ] {
+            if !(16..=8192).contains(&v) {
+                return Err((f.into(), format!("{v} is outside [16, 8192]")));
+            }
+        }
+        if self.frame_every_steps == 0 {
+            return Err((
+                "render.frame_every_steps".into(),
+                "0 is outside [1, inf)".into(),
+            ));
+        }
+        let in_range = |f: &str, v: f64, lo: f64, hi: f64, lo_open: bool| {
+            let ok = v.is_finite() && v <= hi && if lo_open { v > lo } else { v >= lo };
+            if ok {
+                Ok(())
+            } else {
+                let open = if lo_open { "(" } else { "[" };
+                Err((f.to_string(), format!("{v} is outside {open}{lo}, {hi}]")))
+            }
+        };
+        in_range("render.fps", self.fps, 0.0, 100.0, true)?;
+        in_range(
+            "render.elevation_deg",
+            self.elevation_deg,
+            -89.0,
+            89.0,
+            false,
+        )?;
+        in_range("render.fov_deg", self.fov_deg, 1.0, 120.0, false)?;
+        check_finite("render.azimuth_deg", self.azimuth_deg)?;
+        check_finite("render.silhouette_azimuth_deg", self.silhouette_azimuth_deg)?;
+        Ok(())
+    }
+}
+
+pub(super) fn d_frame_every() -> u64 {
+    10_000
+}
+pub(super) fn d_fps() -> f64 {
+    20.0
+}
+pub(super) fn d_width() -> u32 {
+    960
+}
+pub(super) fn d_height() -> u32 {
+    720
+}
+pub(super) fn d_video_width() -> u32 {
+    480
+}
+pub(super) fn d_video_height() -> u32 {
+    360
+}
+pub(super) fn d_camera() -> CameraKind {
+    CameraKind::Perspective
+}
+pub(super) fn d_cam_az() -> f64 {
+    30.0
+}
+pub(super) fn d_cam_el() -> f64 {
+    20.0
+}
+pub(super) fn d_fov() -> f64 {
+    30.0
+}
+pub(super) fn d_colour_by() -> ColourBy {
+    ColourBy::Material
+}
+pub(super) fn d_force_scale() -> ForceScale {
+    ForceScale::Linear
+}
