@@ -302,7 +302,7 @@ pub fn render_cases(
         .iter()
         .map(|p| [p.pos.x, p.pos.y, p.pos.z, p.radius])
         .collect();
-    let (centre, radius) = crate::run::base_disk(&params).unwrap_or(([0.0; 3], 0.02));
+    let (centre, radius) = params.base_disk().unwrap_or(([0.0; 3], 0.02));
     push(
         &format!(
             "silhouette {} mm, exact CPU raster",

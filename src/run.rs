@@ -14,7 +14,7 @@ use crate::output::{self, trace::Trace};
 use crate::physics::energy::EnergyWatch;
 use crate::physics::Solver;
 use crate::render::{State, Studio};
-use crate::scene::{Scene, SimParams, Stage, WallKind};
+use crate::scene::{Scene, SimParams, Stage};
 use crate::sim::Dem;
 
 /// How to run.
@@ -153,8 +153,9 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     // The renderer, when anything is to be rendered or measured on the GPU: on the GPU
     // solver's device, or on one of its own for the CPU backend.
     let rc = &s.params().render;
-    let gpu_measure =
-        s.render_state().is_some() && base_disk(s.params()).is_some() && s.params().measure.enabled;
+    let gpu_measure = s.render_state().is_some()
+        && s.params().base_disk().is_some()
+        && s.params().measure.enabled;
     let studio = if !rc.stills.is_empty() || !rc.video.is_empty() || gpu_measure {
         Some(Studio::new(s.render_state().map(|(c, _)| c), s.params())?)
     } else {
@@ -431,7 +432,7 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             .map(|h| h.azimuths.clone())
             .unwrap_or_default(),
         pixel_mm: p.measure.pixel_mm,
-        base_diameter_mm: base_disk(p).map(|(_, r)| 2e3 * r),
+        base_diameter_mm: p.base_disk().map(|(_, r)| 2e3 * r),
         particles_initial: n0,
         particles_final: s.particle_count(),
         particles_removed: s.removed(),
@@ -578,15 +579,6 @@ fn advance_chunk(
     Ok(Ok(()))
 }
 
-/// The base disk's top centre and radius.
-pub fn base_disk(p: &SimParams) -> Option<([f64; 3], f64)> {
-    let w = p.base_wall?;
-    match p.walls[w].kind {
-        WallKind::Disk { centre, radius } => Some((centre, radius)),
-        _ => None,
-    }
-}
-
 /// Measure the heap on the base at the scene's azimuths and pixel size, and at twice the
 /// pixel size (to report how far the pixel size still moves the angle).
 #[allow(clippy::type_complexity)]
@@ -594,7 +586,7 @@ pub fn measure_spheres(
     p: &SimParams,
     spheres: &[[f64; 4]],
 ) -> anyhow::Result<Option<(HeapMeasurement, Vec<measure::Silhouette>, HeapMeasurement)>> {
-    let Some((centre, radius)) = base_disk(p) else {
+    let Some((centre, radius)) = p.base_disk() else {
         return Ok(None);
     };
     if !p.measure.enabled {

@@ -305,7 +305,7 @@ fn pixel_size_moves_the_angle_within_its_bound() {
         .iter()
         .map(|q| [q.pos.x, q.pos.y, q.pos.z, q.radius])
         .collect();
-    let (centre, radius) = repose::run::base_disk(&p).unwrap();
+    let (centre, radius) = p.base_disk().unwrap();
     let angle = |px_mm: f64| {
         repose::measure::measure_heap(&spheres, centre, 2.0 * radius, 4, px_mm * 1e-3)
             .unwrap()

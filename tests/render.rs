@@ -148,7 +148,7 @@ fn golden_silhouettes_at_two_azimuths() {
 /// where the f32 disc test and the f64 one part).
 fn gpu_vs_cpu(c: &Checkpoint, p: &SimParams, azimuths: &[f64]) -> f64 {
     let s = studio(p);
-    let (centre, radius) = repose::run::base_disk(p).unwrap();
+    let (centre, radius) = p.base_disk().unwrap();
     let spheres: Vec<[f64; 4]> = c
         .particles
         .iter()
@@ -224,7 +224,7 @@ fn gpu_silhouette_matches_the_cpu_raster_on_shipped_heaps() {
 #[test]
 fn gpu_silhouette_of_a_known_packing_has_the_discs_area() {
     let (_, p) = case("heap", &["measure.pixel_mm=0.05"]);
-    let (centre, _) = repose::run::base_disk(&p).unwrap();
+    let (centre, _) = p.base_disk().unwrap();
     let xs = [-14.0, -8.0, 0.0, 8.0, 14.0];
     let rs = [1.0, 1.5, 2.0, 1.5, 1.0];
     let parts: Vec<Particle> = xs
@@ -305,7 +305,7 @@ fn checkpoint_of(parts: Vec<Particle>, p: &SimParams) -> Checkpoint {
 #[test]
 fn gpu_silhouettes_of_cones_recover_their_angle() {
     let (_, p) = case("heap", &[]);
-    let (centre, radius) = repose::run::base_disk(&p).unwrap();
+    let (centre, radius) = p.base_disk().unwrap();
     let px = 0.1 * MM;
     let s = studio(&p);
     for theta in [10.0f64, 20.0, 30.0, 45.0] {

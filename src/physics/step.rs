@@ -445,14 +445,7 @@ impl Solver {
         let Some(zmin) = self.params.removal_z_m else {
             return;
         };
-        let base = self
-            .params
-            .base_wall
-            .and_then(|w| match self.params.walls[w].kind {
-                super::WallKind::Disk { centre, radius } => Some((centre, radius)),
-                _ => None,
-            });
-        if let Some((c, r)) = base {
+        if let Some((c, r)) = self.params.base_disk() {
             self.lost_through_walls += self
                 .particles
                 .iter()

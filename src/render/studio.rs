@@ -229,7 +229,7 @@ impl Studio {
         state: State<'_>,
         params: &SimParams,
     ) -> anyhow::Result<Option<(HeapMeasurement, Vec<Silhouette>, HeapMeasurement)>> {
-        let Some((_, radius)) = crate::run::base_disk(params) else {
+        let Some((_, radius)) = params.base_disk() else {
             return Ok(None);
         };
         if !params.measure.enabled {

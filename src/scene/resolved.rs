@@ -106,6 +106,14 @@ pub enum FillRegion {
 pub const DT_RAYLEIGH_CHARTED: f64 = 0.7;
 
 impl SimParams {
+    /// The base disk's top centre and radius, m (None without a base).
+    pub fn base_disk(&self) -> Option<([f64; 3], f64)> {
+        match self.walls.get(self.base_wall?)?.kind {
+            WallKind::Disk { centre, radius } => Some((centre, radius)),
+            _ => None,
+        }
+    }
+
     /// The neighbour skin for particles of largest diameter `max_d`, m.
     pub fn skin_m(&self, max_d: f64) -> f64 {
         self.neighbour_skin_m

@@ -44,7 +44,7 @@ pub fn check_scene(p: &SimParams) -> Result<(), String> {
     if !p.measure.enabled {
         return Err("the scene does not measure (measure.enabled = false)".into());
     }
-    if run::base_disk(p).is_none() {
+    if p.base_disk().is_none() {
         return Err("the scene has no base to measure the heap on".into());
     }
     if !p.output.checkpoints {
