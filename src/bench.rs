@@ -265,7 +265,7 @@ pub fn render_cases(
     let device = g.ctx.info.name.clone();
     let r = Renderer::new(ctx)?;
     let n = cp.particles.len();
-    let px = params.measure.pixel_mm * 1e-3;
+    let px = params.measure.pixel_m();
     let mut out = Vec::new();
     let mut push = |step: &str, v: Vec<f64>| {
         out.push(RenderCase {

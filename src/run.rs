@@ -594,7 +594,7 @@ pub fn measure_spheres(
     }
     // No particle left (all ran off a frictionless base): an empty silhouette, angle 0,
     // which is what the heap is; a run that keeps nothing is a result, not a failure.
-    let px = p.measure.pixel_mm * 1e-3;
+    let px = p.measure.pixel_m();
     let (m, sils) = measure::measure_heap(spheres, centre, 2.0 * radius, p.measure.azimuths, px)?;
     let (coarse, _) =
         measure::measure_heap(spheres, centre, 2.0 * radius, p.measure.azimuths, 2.0 * px)?;

@@ -183,7 +183,7 @@ impl Margins {
             move_per_step: v * p.dt_s / (MAX_STEP_RADII * radius),
             overlap: contact.overlap_m / (OVERLAP_LIMIT * radius),
             heat,
-            pixel_over_diameter: p.measure.pixel_mm * 1e-3 / (2.0 * radius),
+            pixel_over_diameter: p.measure.pixel_m() / (2.0 * radius),
         })
     }
 

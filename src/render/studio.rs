@@ -102,7 +102,7 @@ impl Studio {
             height: size.1,
             camera: None,
             azimuth_deg,
-            pixel_m: params.measure.pixel_mm * 1e-3,
+            pixel_m: params.measure.pixel_m(),
             title: self.title.clone(),
         }
     }
@@ -153,7 +153,7 @@ impl Studio {
                     height: size.1,
                     camera: Some(cam),
                     azimuth_deg: cfg.silhouette_azimuth_deg,
-                    pixel_m: params.measure.pixel_mm * 1e-3,
+                    pixel_m: params.measure.pixel_m(),
                     title: title.clone(),
                 };
                 let img = r.picture(ctx, p, &pic, cfg)?;
@@ -236,7 +236,7 @@ impl Studio {
             return Ok(None);
         }
         let d = 2.0 * radius;
-        let px = params.measure.pixel_mm * 1e-3;
+        let px = params.measure.pixel_m();
         let n = params.measure.azimuths;
         self.with_state(state, params, |ctx, r, p| {
             // No particle left: empty silhouettes, angle 0 (as the CPU raster).

@@ -385,6 +385,13 @@ pub struct Measure {
     pub pixel_mm: f64,
 }
 
+impl Measure {
+    /// The silhouette pixel edge in metres (the one conversion of `pixel_mm`).
+    pub fn pixel_m(&self) -> f64 {
+        self.pixel_mm * 1e-3
+    }
+}
+
 impl Default for Measure {
     fn default() -> Self {
         Measure {
