@@ -1,0 +1,113 @@
+//! ARCHITECTURE.md's rule "arrows point down": no room of src/ imports a room above it in the
+//! order of ARCHITECTURE.md's table, except the departures that page names.
+
+use std::path::Path;
+
+/// The rooms bottom to top (ARCHITECTURE.md, "The rooms"); rooms of equal rank may not
+/// import each other either unless listed in `DEPARTURES`.
+const ROOMS: [(&str, u32); 14] = [
+    ("scene", 0),
+    ("measure", 0),
+    ("physics", 1),
+    ("output", 2),
+    ("gpu", 3),
+    ("render", 4),
+    ("sim", 5),
+    ("run", 6),
+    ("sweep", 7),
+    ("study", 8),
+    ("tradeoff", 9),
+    ("bench", 10),
+    ("cli", 11),
+    ("app", 12),
+];
+
+/// Upward imports ARCHITECTURE.md names under "Known departures": (from, to).
+const DEPARTURES: [(&str, &str); 1] = [("gpu", "render")];
+
+fn rank(room: &str) -> Option<u32> {
+    ROOMS.iter().find(|r| r.0 == room).map(|r| r.1)
+}
+
+fn files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The rooms a path after `crate::` names: one (`run::x`) or a braced list
+/// (`{run, scene::X, gpu::{a, b}}`), each item's first segment.
+fn top_names(part: &str) -> Vec<String> {
+    let ident = |s: &str| -> String {
+        s.trim_start()
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let Some(inner) = part.strip_prefix('{') else {
+        return vec![ident(part)];
+    };
+    let (mut depth, mut items, mut start) = (0usize, Vec::new(), 0usize);
+    for (k, c) in inner.char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' if depth == 0 => {
+                items.push(ident(&inner[start..k]));
+                break;
+            }
+            '}' => depth -= 1,
+            ',' if depth == 0 => {
+                items.push(ident(&inner[start..k]));
+                start = k + 1;
+            }
+            _ => {}
+        }
+    }
+    items
+}
+
+#[test]
+fn no_room_imports_a_room_above_it() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut all = Vec::new();
+    files(&src, &mut all);
+    let mut up = Vec::new();
+    let mut seen = 0;
+    for f in &all {
+        let rel = f.strip_prefix(&src).unwrap();
+        let first = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_string_lossy();
+        let room = first.trim_end_matches(".rs").to_string();
+        let Some(own) = rank(&room) else { continue };
+        let text = std::fs::read_to_string(f).unwrap();
+        // The code without its comment lines, joined (a `use` may span lines).
+        let code: String = text
+            .lines()
+            .filter(|l| !l.trim_start().starts_with("//"))
+            .collect::<Vec<_>>()
+            .join("\n");
+        for part in code.split("crate::").skip(1) {
+            for to in top_names(part) {
+                let Some(theirs) = rank(&to) else { continue };
+                seen += 1;
+                if to != room
+                    && theirs >= own
+                    && !DEPARTURES.contains(&(room.as_str(), to.as_str()))
+                {
+                    up.push(format!("{}: {room} imports {to}", rel.display()));
+                }
+            }
+        }
+    }
+    assert!(seen > 100, "only {seen} imports found: is the scan right?");
+    assert!(up.is_empty(), "imports that point up:\n{}", up.join("\n"));
+}
