@@ -1,6 +1,7 @@
 //! Helpers and independent references shared by the physics tests of both backends.
 #![allow(dead_code)]
 
+pub mod draw;
 pub mod files;
 
 use repose::physics::Solver;
