@@ -1,6 +1,6 @@
 //! Why a step stops: a numerical blow-up, a particle moving farther in one step than a
 //! contact can resolve, or the explicit heat update past its limit, each with the numbers
-//! that say why and the fix.
+//! that say why and the fix, and the checks after each step that find them.
 
 use super::limits::HEAT_EXPLICIT_LIMIT;
 use crate::scene::SimParams;
@@ -118,5 +118,90 @@ impl StepError {
             ratio_c: params.dt_s / hertz_s,
             hertz_s,
         }
+    }
+}
+
+/// The checks after each step that raise these errors.
+impl super::Solver {
+    /// The stop of an explicit heat update past its limit, seen at particle `i`.
+    fn heat_unstable(&self, i: usize) -> StepError {
+        let p = &self.particles[i];
+        let m = &self.params.materials[p.material as usize];
+        let number = super::limits::heat_number(
+            self.params.dt_s,
+            self.params.heat_time_scale,
+            self.conductance_sum(i),
+            p.mass,
+            m.heat_capacity_j_kg_k,
+        );
+        StepError::HeatUnstable {
+            time_s: self.time_s,
+            step: self.steps,
+            id: p.id,
+            temp_k: p.temp,
+            range_k: self.temp_range,
+            number,
+            scale: self.params.heat_time_scale,
+        }
+    }
+
+    /// Stop when the last drift's largest squared move `max_step2` (m^2) is farther than
+    /// contacts can resolve (`max_step_m`), naming the fastest particle.
+    pub(super) fn check_moves(&self, max_step2: f64) -> Result<(), StepError> {
+        let limit = self.max_step_m();
+        if max_step2 <= limit * limit {
+            return Ok(());
+        }
+        let fastest = self
+            .particles
+            .iter()
+            .filter(|p| !p.fixed)
+            .max_by(|a, b| a.vel.length_squared().total_cmp(&b.vel.length_squared()));
+        let (id, speed) = fastest.map_or((0, f64::NAN), |p| (p.id, p.vel.length()));
+        Err(StepError::too_fast(
+            &self.params,
+            self.time_s,
+            self.steps,
+            Some(id),
+            speed,
+            limit,
+        ))
+    }
+
+    pub(super) fn check(&self) -> Result<(), StepError> {
+        if let Some(i) = self.heat_escape {
+            return Err(self.heat_unstable(i));
+        }
+        if self.max_overlap_ratio <= super::BLOW_UP_OVERLAP {
+            return Ok(());
+        }
+        let bad_state = self
+            .particles
+            .iter()
+            .zip(&self.loads)
+            .find(|(p, l)| {
+                !(p.pos.is_finite()
+                    && p.vel.is_finite()
+                    && l.force.is_finite()
+                    && l.torque.is_finite())
+            })
+            .map(|(p, _)| p);
+        let what = match bad_state {
+            Some(p) => format!(
+                "particle {} has a non-finite position, velocity or force",
+                p.id
+            ),
+            None => format!(
+                "an overlap reached {:.0}% of a radius",
+                100.0 * self.max_overlap_ratio
+            ),
+        };
+        Err(StepError::blow_up(
+            &self.params,
+            self.time_s,
+            self.steps,
+            what,
+            self.hertz_time_s(1.0),
+        ))
     }
 }

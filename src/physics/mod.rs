@@ -301,49 +301,6 @@ impl Solver {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// The lowest and highest temperature of the particles and the walls that hold one, K.
-    pub(super) fn temperature_range(&self) -> (f64, f64) {
-        let walls = self.params.walls.iter().filter_map(|w| w.temperature_k);
-        self.particles
-            .iter()
-            .map(|p| p.temp)
-            .chain(walls)
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), t| {
-                (lo.min(t), hi.max(t))
-            })
-    }
-
-    /// Particle `i`'s conductances summed over its contacts now (particles and walls),
-    /// W/K: what its explicit heat number (`limits::heat_number`) is made of.
-    pub fn conductance_sum(&self, i: usize) -> f64 {
-        let p = &self.particles[i];
-        let area = self.params.heat_area;
-        let mut sum = 0.0;
-        for (j, q) in self.particles.iter().enumerate() {
-            let d = (p.pos - q.pos).length();
-            let delta = p.radius + q.radius - d;
-            if j == i || delta <= 0.0 {
-                continue;
-            }
-            let pp = self.params.pair(p.material as usize, q.material as usize);
-            let r_star = p.radius * q.radius / (p.radius + q.radius);
-            let lens = heat::lens_radius2(p.radius, q.radius, d);
-            sum += heat::conductance(pp, area, r_star, delta, lens);
-        }
-        let lift = self.lift_start_s.map(|t0| self.time_s - t0);
-        for (w, wall) in self.params.walls.iter().enumerate() {
-            if !self.wall_active[w] || wall.temperature_k.is_none() {
-                continue;
-            }
-            if let Some(hit) = walls::wall_contact(&wall.kind, p.pos, p.radius, lift) {
-                let pp = self.params.pair(p.material as usize, wall.material);
-                let lens = 2.0 * p.radius * hit.delta - hit.delta * hit.delta;
-                sum += heat::conductance(pp, area, p.radius, hit.delta, lens);
-            }
-        }
-        sum
-    }
-
     /// The farthest a particle may move in one step, m ([`MAX_STEP_RADII`] of the smallest
     /// radius).
     pub fn max_step_m(&self) -> f64 {

@@ -127,9 +127,7 @@ fn kick_heat_one(
     let mut inside = true;
     if heat {
         p.temp += dt * l.heat_w / (cp[p.material as usize] * p.mass);
-        // A weighted mean of temperatures in the range rounds at most an ulp or so out.
-        let slack = 1e-9 * range.1.abs().max(1.0);
-        inside = p.temp >= range.0 - slack && p.temp <= range.1 + slack;
+        inside = p.temp >= range.0 && p.temp <= range.1;
     }
     if !p.fixed {
         p.vel += dv;
@@ -385,7 +383,7 @@ impl Solver {
         let mut moved = self.kick_drift(dt);
         for k in 0..steps {
             // Before a removal could count a sphere that flew through a wall.
-            self.check_moves(&moved)?;
+            self.check_moves(moved.max_step2)?;
             self.remove_and_rebuild(moved);
             self.pairs(dt);
             let then = if k + 1 < steps {
@@ -551,87 +549,5 @@ impl Solver {
         self.pairs(self.params.dt_s);
         self.gather(Then::Nothing);
         (self.nb.hist, self.nb.touching, self.nb.out) = saved;
-    }
-
-    /// The stop of an explicit heat update past its limit, seen at particle `i`.
-    fn heat_unstable(&self, i: usize) -> StepError {
-        let p = &self.particles[i];
-        let m = &self.params.materials[p.material as usize];
-        let number = super::limits::heat_number(
-            self.params.dt_s,
-            self.params.heat_time_scale,
-            self.conductance_sum(i),
-            p.mass,
-            m.heat_capacity_j_kg_k,
-        );
-        StepError::HeatUnstable {
-            time_s: self.time_s,
-            step: self.steps,
-            id: p.id,
-            temp_k: p.temp,
-            range_k: self.temp_range,
-            number,
-            scale: self.params.heat_time_scale,
-        }
-    }
-
-    /// Stop when the last drift moved a particle farther than its contacts can resolve
-    /// (`max_step_m`), naming the fastest one.
-    fn check_moves(&self, moved: &Moved) -> Result<(), StepError> {
-        let limit = self.max_step_m();
-        if moved.max_step2 <= limit * limit {
-            return Ok(());
-        }
-        let fastest = self
-            .particles
-            .iter()
-            .filter(|p| !p.fixed)
-            .max_by(|a, b| a.vel.length_squared().total_cmp(&b.vel.length_squared()));
-        let (id, speed) = fastest.map_or((0, f64::NAN), |p| (p.id, p.vel.length()));
-        Err(StepError::too_fast(
-            &self.params,
-            self.time_s,
-            self.steps,
-            Some(id),
-            speed,
-            limit,
-        ))
-    }
-
-    fn check(&self) -> Result<(), StepError> {
-        if let Some(i) = self.heat_escape {
-            return Err(self.heat_unstable(i));
-        }
-        if self.max_overlap_ratio <= super::BLOW_UP_OVERLAP {
-            return Ok(());
-        }
-        let bad_state = self
-            .particles
-            .iter()
-            .zip(&self.loads)
-            .find(|(p, l)| {
-                !(p.pos.is_finite()
-                    && p.vel.is_finite()
-                    && l.force.is_finite()
-                    && l.torque.is_finite())
-            })
-            .map(|(p, _)| p);
-        let what = match bad_state {
-            Some(p) => format!(
-                "particle {} has a non-finite position, velocity or force",
-                p.id
-            ),
-            None => format!(
-                "an overlap reached {:.0}% of a radius",
-                100.0 * self.max_overlap_ratio
-            ),
-        };
-        Err(StepError::blow_up(
-            &self.params,
-            self.time_s,
-            self.steps,
-            what,
-            self.hertz_time_s(1.0),
-        ))
     }
 }
