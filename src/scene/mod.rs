@@ -6,6 +6,7 @@
 
 mod material;
 mod overrides;
+mod resolve;
 mod resolved;
 mod schema;
 mod view;

@@ -1,6 +1,7 @@
 //! The `[render]` table of a scene: which pictures, when, and how (SPEC: nothing renders
 //! that the scene did not ask for), with each default beside its field.
 
+use super::resolve::check_finite;
 use super::*;
 
 /// A picture the renderer makes (scene `render.stills`, `render.video`, `repose render --view`).
