@@ -176,31 +176,46 @@ pub fn write(
 ) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     output::write_json(&out.join("envelope.json"), &cells)?;
-    let mut csv = String::from(
-        "dt_over_rayleigh,modulus_factor,runs_done,runs_failed,equal_area_mean,equal_area_error,\
-         equal_area_se,profile_mean,profile_error,profile_se,peak_overlap_ratio,verdict,\
-         predicted_limit,failure\n",
-    );
+    // The csv crate quotes what needs it (the failure's message has commas).
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record([
+        "dt_over_rayleigh",
+        "modulus_factor",
+        "runs_done",
+        "runs_failed",
+        "equal_area_mean",
+        "equal_area_error",
+        "equal_area_se",
+        "profile_mean",
+        "profile_error",
+        "profile_se",
+        "peak_overlap_ratio",
+        "verdict",
+        "unstable",
+        "predicted_limit",
+        "failure",
+    ])?;
     for c in cells {
-        csv += &format!(
-            "{},{},{},{},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.5},{:?},{:.4},\"{}\"\n",
-            c.dt_over_rayleigh,
-            c.modulus_factor,
-            c.runs_done,
-            c.runs_failed,
-            c.equal_area.mean,
-            c.equal_area.error,
-            c.equal_area.standard_error,
-            c.profile.mean,
-            c.profile.error,
-            c.profile.standard_error,
-            c.peak_overlap_ratio,
-            c.verdict,
-            c.predicted_limit,
-            c.failure.clone().unwrap_or_default().replace('"', "'")
-        );
+        w.write_record([
+            c.dt_over_rayleigh.to_string(),
+            c.modulus_factor.to_string(),
+            c.runs_done.to_string(),
+            c.runs_failed.to_string(),
+            format!("{:.4}", c.equal_area.mean),
+            format!("{:.4}", c.equal_area.error),
+            format!("{:.4}", c.equal_area.standard_error),
+            format!("{:.4}", c.profile.mean),
+            format!("{:.4}", c.profile.error),
+            format!("{:.4}", c.profile.standard_error),
+            format!("{:.5}", c.peak_overlap_ratio),
+            format!("{:?}", c.verdict).to_lowercase(),
+            c.unstable.to_string(),
+            format!("{:.4}", c.predicted_limit),
+            c.failure.clone().unwrap_or_default(),
+        ])?;
     }
-    output::write_atomic(&out.join("envelope.csv"), csv.as_bytes())?;
+    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
+    output::write_atomic(&out.join("envelope.csv"), &bytes)?;
     let png = out.join("envelope.png");
     chart(&png, cells, predicted)?;
     output::write_atomic(
