@@ -8,14 +8,13 @@ use anyhow::Context;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
-use crate::gpu::{GpuContext, GpuSolver};
 use crate::measure::{self, HeapMeasurement};
 use crate::output::{self, trace::Trace};
 use crate::physics::energy::EnergyWatch;
-use crate::physics::Solver;
 use crate::render::{State, Studio};
 use crate::scene::{Scene, SimParams, Stage};
 use crate::sim::Dem;
+pub use crate::sim::{make_solver, Backend};
 
 /// How to run.
 pub struct RunOptions {
@@ -105,35 +104,6 @@ pub struct RunResult {
     /// Video frames written per view.
     pub video_frames: usize,
     pub scene: Scene,
-}
-
-/// Which solver runs the scene.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Backend {
-    Cpu,
-    Gpu,
-    /// The GPU when an adapter exists, else the CPU (with a note on stderr).
-    Auto,
-}
-
-/// Make the solver for a backend.
-pub fn make_solver(params: SimParams, backend: Backend) -> anyhow::Result<Box<dyn Dem>> {
-    let cpu = |p| -> anyhow::Result<Box<dyn Dem>> {
-        Ok(Box::new(
-            Solver::new(p).map_err(|e| anyhow::anyhow!("fill: {e}"))?,
-        ))
-    };
-    match backend {
-        Backend::Cpu => cpu(params),
-        Backend::Gpu => Ok(Box::new(GpuSolver::new(GpuContext::new()?, params)?)),
-        Backend::Auto => match GpuContext::new() {
-            Ok(ctx) => Ok(Box::new(GpuSolver::new(ctx, params)?)),
-            Err(e) => {
-                eprintln!("note: {e:#}; running on the CPU");
-                cpu(params)
-            }
-        },
-    }
 }
 
 /// Run every stage, measure, write the outputs into `opts.out_dir`.

@@ -1,6 +1,7 @@
 //! What the stage machine needs of a solver, so that `run` drives the CPU reference and the
 //! GPU solver alike. The CPU solver steps one at a time; the GPU solver encodes a whole chunk
-//! of steps per call and reads back only its scalars.
+//! of steps per call and reads back only its scalars. [`make_solver`] makes either for a
+//! [`Backend`].
 
 use crate::gpu::{GpuContext, GpuSolver};
 use crate::output::Checkpoint;
@@ -179,5 +180,34 @@ impl Dem for GpuSolver {
     }
     fn render_state(&self) -> Option<(&GpuContext, Source<'_>)> {
         Some((&self.ctx, self.render_source()))
+    }
+}
+
+/// Which solver runs the scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    Cpu,
+    Gpu,
+    /// The GPU when an adapter exists, else the CPU (with a note on stderr).
+    Auto,
+}
+
+/// Make the solver for a backend.
+pub fn make_solver(params: SimParams, backend: Backend) -> anyhow::Result<Box<dyn Dem>> {
+    let cpu = |p| -> anyhow::Result<Box<dyn Dem>> {
+        Ok(Box::new(
+            Solver::new(p).map_err(|e| anyhow::anyhow!("fill: {e}"))?,
+        ))
+    };
+    match backend {
+        Backend::Cpu => cpu(params),
+        Backend::Gpu => Ok(Box::new(GpuSolver::new(GpuContext::new()?, params)?)),
+        Backend::Auto => match GpuContext::new() {
+            Ok(ctx) => Ok(Box::new(GpuSolver::new(ctx, params)?)),
+            Err(e) => {
+                eprintln!("note: {e:#}; running on the CPU");
+                cpu(params)
+            }
+        },
     }
 }
