@@ -5,8 +5,6 @@
 //! -> `measure` (silhouette -> area -> angle) -> `output` (result.json, trace.csv); `render`
 //! draws figures, video frames and the GPU silhouettes from the solver's buffers.
 
-pub mod app;
-pub mod bench;
 pub mod cli;
 pub mod gpu;
 pub mod measure;
@@ -15,7 +13,6 @@ pub mod physics;
 pub mod render;
 pub mod run;
 pub mod scene;
-pub mod sim;
 pub mod study;
 pub mod sweep;
 pub mod tradeoff;

@@ -4,7 +4,7 @@ use clap::Parser;
 
 fn main() {
     let cli = repose::cli::Cli::parse();
-    if let Err(e) = repose::app::main(cli) {
+    if let Err(e) = repose::cli::app::main(cli) {
         eprintln!("Error: {e:#}");
         std::process::exit(1);
     }

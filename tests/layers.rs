@@ -5,21 +5,18 @@ use std::path::Path;
 
 /// The rooms bottom to top (ARCHITECTURE.md, "The rooms"); rooms of equal rank may not
 /// import each other either unless listed in `DEPARTURES`.
-const ROOMS: [(&str, u32); 14] = [
+const ROOMS: [(&str, u32); 11] = [
     ("scene", 0),
     ("measure", 0),
     ("physics", 1),
     ("output", 2),
     ("gpu", 3),
     ("render", 4),
-    ("sim", 5),
-    ("run", 6),
-    ("sweep", 7),
-    ("study", 8),
-    ("tradeoff", 9),
-    ("bench", 10),
-    ("cli", 11),
-    ("app", 12),
+    ("run", 5),
+    ("sweep", 6),
+    ("study", 7),
+    ("tradeoff", 8),
+    ("cli", 9),
 ];
 
 /// Upward imports ARCHITECTURE.md names under "Known departures": (from, to).

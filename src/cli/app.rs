@@ -4,12 +4,13 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context;
 
+use super::bench;
 use crate::cli::{
     BenchArgs, Cli, Command, EnvelopeArgs, MeasureArgs, MergeArgs, RenderArgs, RunArgs, SceneArgs,
     SweepArgs, TradeoffArgs,
 };
 use crate::scene::ViewKind;
-use crate::{bench, measure, output, render, run, scene, sweep, tradeoff};
+use crate::{measure, output, render, run, scene, sweep, tradeoff};
 
 pub fn main(cli: Cli) -> anyhow::Result<()> {
     match cli.command {

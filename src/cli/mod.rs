@@ -1,5 +1,8 @@
 //! Command-line definitions (clap) only.
 
+pub mod app;
+pub mod bench;
+
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};

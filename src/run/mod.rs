@@ -13,8 +13,9 @@ use crate::output::{self, trace::Trace};
 use crate::physics::energy::EnergyWatch;
 use crate::render::{State, Studio};
 use crate::scene::{Scene, SimParams, Stage};
-use crate::sim::Dem;
-pub use crate::sim::{make_solver, Backend};
+mod dem;
+pub use dem::Dem;
+pub use dem::{make_solver, Backend};
 
 /// How to run.
 pub struct RunOptions {

@@ -17,8 +17,8 @@ use serde::Serialize;
 
 use crate::gpu::{GpuContext, GpuSolver};
 use crate::physics::Solver;
+use crate::run::Dem;
 use crate::scene;
-use crate::sim::Dem;
 
 #[derive(Clone, Debug, Serialize)]
 pub struct BenchCase {
