@@ -4,12 +4,16 @@
 //! Material defaults are the study's Table 1 (SPEC section 4), so a scene states only what differs.
 //! Errors name the file, the line (when it can be found), the field and the allowed range.
 
+mod bodies;
 mod material;
 mod overrides;
 mod resolve;
 mod resolved;
 mod schema;
 mod view;
+pub use bodies::{
+    COLUMN_PACKING_FRACTION, DEFAULT_DIAMETER_M, MAX_FILL_COUNT, MAX_LOOSE_PACKING_FRACTION,
+};
 pub use material::{beta_of, rayleigh_time, MaterialParams, PairParams};
 pub use overrides::apply_set;
 use overrides::{locate_path, table_above};

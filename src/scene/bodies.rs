@@ -1,0 +1,343 @@
+//! The bodies of a scene resolved: materials (in SI units, with their pair constants), the
+//! walls (base, cylinder, planes), the explicit particles and the generated fill. Part of
+//! [`SimParams::resolve`]; errors are (field path, message).
+
+use super::resolve::{bad, check_finite, check_nonneg, check_pos, Res};
+use super::*;
+
+/// A material's diameter when it gives neither `diameter_m` nor `diameter_range_m`, m.
+pub const DEFAULT_DIAMETER_M: f64 = 0.004;
+/// A loose fill's packing fraction may not pass this (it is placed by rejection).
+pub const MAX_LOOSE_PACKING_FRACTION: f64 = 0.35;
+/// The packing fraction that turns `fill.column_height_m` into a particle count.
+pub const COLUMN_PACKING_FRACTION: f64 = 0.6;
+/// The most particles a fill may make.
+pub const MAX_FILL_COUNT: usize = 5_000_000;
+
+/// Every material, checked, in the scene's (alphabetical) order.
+pub(super) fn materials(s: &Scene) -> Res<Vec<MaterialParams>> {
+    if s.materials.is_empty() {
+        return bad("materials", "at least one material is needed".into());
+    }
+    s.materials
+        .iter()
+        .map(|(name, m)| material(name, m))
+        .collect()
+}
+
+fn material(name: &str, m: &Material) -> Res<MaterialParams> {
+    let f = |x: &str| format!("materials.{name}.{x}");
+    check_pos(&f("youngs_modulus_pa"), m.youngs_modulus_pa)?;
+    let e_real = m.youngs_modulus_real_pa.unwrap_or(m.youngs_modulus_pa);
+    check_pos(&f("youngs_modulus_real_pa"), e_real)?;
+    if !(0.0..0.5).contains(&m.poisson_ratio) {
+        return bad(
+            &f("poisson_ratio"),
+            format!("{} is outside [0, 0.5)", m.poisson_ratio),
+        );
+    }
+    if !(0.0..=1.0).contains(&m.restitution) {
+        return bad(
+            &f("restitution"),
+            format!("{} is outside [0, 1]", m.restitution),
+        );
+    }
+    check_pos(&f("density_kg_m3"), m.density_kg_m3)?;
+    check_nonneg(&f("sliding_friction"), m.sliding_friction)?;
+    check_nonneg(&f("rolling_friction"), m.rolling_friction)?;
+    if !(0.0..=1.0).contains(&m.rolling_damping) {
+        return bad(
+            &f("rolling_damping"),
+            format!("{} is outside [0, 1]", m.rolling_damping),
+        );
+    }
+    check_pos(&f("heat_capacity_j_kg_k"), m.heat_capacity_j_kg_k)?;
+    check_nonneg(&f("conductivity_w_m_k"), m.conductivity_w_m_k)?;
+    let diameter_m = match (m.diameter_m, m.diameter_range_m) {
+        (Some(_), Some(_)) => {
+            return bad(
+                &f("diameter_range_m"),
+                "give diameter_m or diameter_range_m, not both".into(),
+            )
+        }
+        (Some(d), None) => {
+            check_pos(&f("diameter_m"), d)?;
+            [d, d]
+        }
+        (None, Some([lo, hi])) => {
+            check_pos(&f("diameter_range_m"), lo)?;
+            if hi < lo || !hi.is_finite() {
+                return bad(
+                    &f("diameter_range_m"),
+                    format!("[{lo}, {hi}]: max must be finite and >= min > 0"),
+                );
+            }
+            [lo, hi]
+        }
+        (None, None) => [DEFAULT_DIAMETER_M; 2],
+    };
+    Ok(MaterialParams {
+        name: name.to_string(),
+        youngs_modulus_pa: m.youngs_modulus_pa,
+        youngs_modulus_real_pa: e_real,
+        poisson_ratio: m.poisson_ratio,
+        shear_modulus_pa: m.youngs_modulus_pa / (2.0 * (1.0 + m.poisson_ratio)),
+        restitution: m.restitution,
+        density_kg_m3: m.density_kg_m3,
+        sliding_friction: m.sliding_friction,
+        rolling_friction: m.rolling_friction,
+        rolling_damping: m.rolling_damping,
+        heat_capacity_j_kg_k: m.heat_capacity_j_kg_k,
+        conductivity_w_m_k: m.conductivity_w_m_k,
+        diameter_m,
+    })
+}
+
+/// Every ordered pair's contact constants, row-major by material index.
+pub(super) fn pairs(materials: &[MaterialParams]) -> Vec<PairParams> {
+    let mut pairs = Vec::with_capacity(materials.len() * materials.len());
+    for a in materials {
+        for b in materials {
+            pairs.push(PairParams::new(a, b));
+        }
+    }
+    pairs
+}
+
+/// A material's index by name; `field` names the field in the error.
+pub(super) fn find(materials: &[MaterialParams], field: &str, name: &str) -> Res<usize> {
+    materials
+        .iter()
+        .position(|m| m.name == name)
+        .ok_or_else(|| {
+            (
+                field.to_string(),
+                format!(
+                    "no material named `{name}` (have: {})",
+                    materials
+                        .iter()
+                        .map(|m| m.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            )
+        })
+}
+
+/// A wall's material: the one named, else `wall`, else `particle`, else the first.
+fn wall_material(materials: &[MaterialParams], field: &str, m: &Option<String>) -> Res<usize> {
+    match m {
+        Some(n) => find(materials, field, n),
+        None => find(materials, field, "wall")
+            .or_else(|_| find(materials, field, "particle"))
+            .or(Ok(0)),
+    }
+}
+
+/// The walls and which of them are the base and the cylinder.
+pub(super) struct Walls {
+    pub list: Vec<WallParams>,
+    pub base: Option<usize>,
+    pub cylinder: Option<usize>,
+    /// The cylinder's (base centre, radius, height), the fill's default region.
+    pub cylinder_region: Option<([f64; 3], f64, f64)>,
+}
+
+/// The base disk, the cylinder (its radius defaults to the base's), then the planes.
+pub(super) fn walls(s: &Scene, materials: &[MaterialParams]) -> Res<Walls> {
+    let mut w = Walls {
+        list: Vec::new(),
+        base: None,
+        cylinder: None,
+        cylinder_region: None,
+    };
+    let mut base_centre = [0.0; 3];
+    let mut base_radius = None;
+    if let Some(b) = &s.base {
+        check_pos("base.radius_m", b.radius_m)?;
+        check_finite("base.z_m", b.z_m)?;
+        if let Some(t) = b.temperature_k {
+            check_pos("base.temperature_k", t)?;
+        }
+        base_centre = [0.0, 0.0, b.z_m];
+        base_radius = Some(b.radius_m);
+        w.base = Some(w.list.len());
+        w.list.push(WallParams {
+            kind: WallKind::Disk {
+                centre: base_centre,
+                radius: b.radius_m,
+            },
+            material: wall_material(materials, "base.material", &b.material)?,
+            temperature_k: b.temperature_k,
+        });
+    }
+    if let Some(c) = &s.cylinder {
+        let r = match (c.radius_m, base_radius) {
+            (Some(r), _) => r,
+            (None, Some(r)) => r,
+            (None, None) => {
+                return bad(
+                    "cylinder.radius_m",
+                    "needed when there is no base to take it from".into(),
+                )
+            }
+        };
+        check_pos("cylinder.radius_m", r)?;
+        check_pos("cylinder.height_m", c.height_m)?;
+        check_nonneg("cylinder.lift_speed_m_s", c.lift_speed_m_s)?;
+        w.cylinder = Some(w.list.len());
+        w.cylinder_region = Some((base_centre, r, c.height_m));
+        w.list.push(WallParams {
+            kind: WallKind::Cylinder {
+                centre: base_centre,
+                radius: r,
+                z_top: base_centre[2] + c.height_m,
+                lift_speed: c.lift_speed_m_s,
+            },
+            material: wall_material(materials, "cylinder.material", &c.material)?,
+            temperature_k: None,
+        });
+    }
+    for (i, p) in s.planes.iter().enumerate() {
+        let n = glam::DVec3::from(p.normal);
+        if !n.is_finite() || n.length() <= 1e-12 {
+            return bad(
+                &format!("planes.{i}.normal"),
+                "must be a non-zero vector".into(),
+            );
+        }
+        let n = n.normalize();
+        if let Some(t) = p.temperature_k {
+            check_pos(&format!("planes.{i}.temperature_k"), t)?;
+        }
+        w.list.push(WallParams {
+            kind: WallKind::Plane {
+                point: p.point_m,
+                normal: n.into(),
+            },
+            material: wall_material(materials, &format!("planes.{i}.material"), &p.material)?,
+            temperature_k: p.temperature_k,
+        });
+    }
+    Ok(w)
+}
+
+/// The `[[particles]]`, each checked.
+pub(super) fn particles(s: &Scene, materials: &[MaterialParams]) -> Res<Vec<ParticleInit>> {
+    let mut explicit = Vec::new();
+    for (i, p) in s.particles.iter().enumerate() {
+        let f = |x: &str| format!("particles.{i}.{x}");
+        let material = find(materials, &f("material"), &p.material)?;
+        let d = p.diameter_m.unwrap_or(materials[material].diameter_m[0]);
+        check_pos(&f("diameter_m"), d)?;
+        check_pos(&f("temperature_k"), p.temperature_k)?;
+        for (k, v) in [
+            ("position_m", p.position_m),
+            ("velocity_m_s", p.velocity_m_s),
+            ("angular_velocity_rad_s", p.angular_velocity_rad_s),
+        ] {
+            if v.iter().any(|x| !x.is_finite()) {
+                return bad(&f(k), "must be finite".into());
+            }
+        }
+        explicit.push(ParticleInit {
+            position: p.position_m,
+            velocity: p.velocity_m_s,
+            omega: p.angular_velocity_rad_s,
+            radius: 0.5 * d,
+            material,
+            temperature_k: p.temperature_k,
+            fixed: p.fixed,
+        });
+    }
+    Ok(explicit)
+}
+
+/// The `[fill]`: its material, region (a box, or the cylinder) and count (given, or from a
+/// column height at [`COLUMN_PACKING_FRACTION`]).
+pub(super) fn fill(
+    f: &Fill,
+    seed: u64,
+    materials: &[MaterialParams],
+    cylinder_region: Option<([f64; 3], f64, f64)>,
+) -> Res<FillParams> {
+    let material = find(materials, "fill.material", &f.material)?;
+    check_pos("fill.temperature_k", f.temperature_k)?;
+    if !(f.loose_packing_fraction > 0.0 && f.loose_packing_fraction <= MAX_LOOSE_PACKING_FRACTION) {
+        return bad(
+            "fill.loose_packing_fraction",
+            format!(
+                "{} is outside (0, {MAX_LOOSE_PACKING_FRACTION}]",
+                f.loose_packing_fraction
+            ),
+        );
+    }
+    let region = match (&f.box_m, cylinder_region) {
+        (Some([lo, hi]), _) => {
+            if (0..3).any(|k| hi[k] <= lo[k] || !(hi[k] - lo[k]).is_finite()) {
+                return bad("fill.box_m", "need max > min on every axis".into());
+            }
+            FillRegion::Box { min: *lo, max: *hi }
+        }
+        (None, Some((c, r, _))) => FillRegion::Cylinder {
+            centre: c,
+            radius: r,
+        },
+        (None, None) => {
+            return bad(
+                "fill",
+                "a fill needs a [cylinder] to fill or a fill.box_m".into(),
+            )
+        }
+    };
+    let dm = materials[material].diameter_m;
+    let count = fill_count(f, &region, dm)?;
+    if let FillRegion::Cylinder { radius, .. } = region {
+        if radius <= dm[1] {
+            return bad(
+                "fill",
+                format!(
+                    "the cylinder radius {radius} m is not larger than the particle diameter {} m",
+                    dm[1]
+                ),
+            );
+        }
+    }
+    Ok(FillParams {
+        count,
+        material,
+        seed: f.seed.unwrap_or(seed),
+        temperature_k: f.temperature_k,
+        packing: f.packing,
+        loose_packing_fraction: f.loose_packing_fraction,
+        region,
+    })
+}
+
+/// `fill.count`, or the count of a column `fill.column_height_m` high over the region.
+fn fill_count(f: &Fill, region: &FillRegion, dm: [f64; 2]) -> Res<usize> {
+    let d_mean = 0.5 * (dm[0] + dm[1]);
+    let vp = std::f64::consts::PI / 6.0 * d_mean.powi(3);
+    let count = match (f.count, f.column_height_m) {
+        (Some(_), Some(_)) => {
+            return bad(
+                "fill.count",
+                "give count or column_height_m, not both".into(),
+            )
+        }
+        (Some(n), None) => n,
+        (None, Some(h)) => {
+            check_pos("fill.column_height_m", h)?;
+            let area = match region {
+                FillRegion::Cylinder { radius, .. } => std::f64::consts::PI * radius * radius,
+                FillRegion::Box { min, max } => (max[0] - min[0]) * (max[1] - min[1]),
+            };
+            (COLUMN_PACKING_FRACTION * area * h / vp).round() as usize
+        }
+        (None, None) => return bad("fill.count", "give count or column_height_m".into()),
+    };
+    if count == 0 || count > MAX_FILL_COUNT {
+        return bad("fill.count", format!("{count} is outside [1, 5e6]"));
+    }
+    Ok(count)
+}
