@@ -385,15 +385,71 @@ pub fn measure_heap(
     if azimuths == 0 {
         return Err(MeasureError::NoAzimuths);
     }
-    let results: Vec<(AzimuthMeasurement, Silhouette)> = (0..azimuths)
-        .into_par_iter()
-        .map(|k| {
-            let az = k as f64 * 180.0 / azimuths as f64;
-            let sil = try_rasterise(spheres, base_centre, base_diameter_m, az, pixel_m)?;
-            let m = measure_silhouette(&sil, base_diameter_m, az)?;
-            Ok((m, sil))
-        })
-        .collect::<Result<_, MeasureError>>()?;
-    let (per, sils): (Vec<_>, Vec<_>) = results.into_iter().unzip();
+    let az = azimuths_deg(azimuths);
+    let sils = rasterise_views(spheres, base_centre, base_diameter_m, &az, pixel_m)?;
+    measure_views(&az, sils, pixel_m, base_diameter_m)
+}
+
+/// The exact silhouette at each of `azimuths_deg`, in parallel (rayon).
+pub fn rasterise_views(
+    spheres: &[[f64; 4]],
+    base_centre: [f64; 3],
+    base_diameter_m: f64,
+    azimuths_deg: &[f64],
+    pixel_m: f64,
+) -> Result<Vec<Silhouette>, MeasureError> {
+    azimuths_deg
+        .par_iter()
+        .map(|&a| try_rasterise(spheres, base_centre, base_diameter_m, a, pixel_m))
+        .collect()
+}
+
+/// The azimuths of `n` views, evenly spaced in [0, 180) degrees: `k * 180 / n`.
+pub fn azimuths_deg(n: usize) -> Vec<f64> {
+    (0..n).map(|k| k as f64 * 180.0 / n as f64).collect()
+}
+
+/// Each view's silhouette measured (in parallel) and the views aggregated.
+fn measure_views(
+    azimuths_deg: &[f64],
+    sils: Vec<Silhouette>,
+    pixel_m: f64,
+    base_diameter_m: f64,
+) -> Result<(HeapMeasurement, Vec<Silhouette>), MeasureError> {
+    let per = sils
+        .par_iter()
+        .zip(azimuths_deg.par_iter())
+        .map(|(sil, &az)| measure_silhouette(sil, base_diameter_m, az))
+        .collect::<Result<Vec<_>, MeasureError>>()?;
     Ok((aggregate(per, pixel_m, base_diameter_m), sils))
+}
+
+/// A heap measured at the scene's pixel (the measurement and its silhouettes) and at twice
+/// the pixel (how far the pixel size still moves the angle).
+pub type MeasuredTwice = (HeapMeasurement, Vec<Silhouette>, HeapMeasurement);
+
+/// The one measurement driver (SPEC section 3), whatever makes the silhouettes (the CPU
+/// raster or the GPU's render pass): `silhouettes(azimuths_deg, pixel_m)` gives one per
+/// azimuth, each is measured and the views aggregated, at `pixel_m` and at twice it.
+pub fn measure_twice<E: From<MeasureError>>(
+    base_diameter_m: f64,
+    azimuths: usize,
+    pixel_m: f64,
+    mut silhouettes: impl FnMut(&[f64], f64) -> Result<Vec<Silhouette>, E>,
+) -> Result<MeasuredTwice, E> {
+    check_pixel(pixel_m)?;
+    check_diameter(base_diameter_m)?;
+    if azimuths == 0 {
+        return Err(MeasureError::NoAzimuths.into());
+    }
+    let az = azimuths_deg(azimuths);
+    let (m, sils) = measure_views(&az, silhouettes(&az, pixel_m)?, pixel_m, base_diameter_m)?;
+    let coarse_px = 2.0 * pixel_m;
+    let (coarse, _) = measure_views(
+        &az,
+        silhouettes(&az, coarse_px)?,
+        coarse_px,
+        base_diameter_m,
+    )?;
+    Ok((m, sils, coarse))
 }

@@ -10,7 +10,7 @@ use super::renderer::{self, Picture, Prepared, Renderer};
 use super::source::{Source, Uploaded};
 use super::Camera;
 use crate::gpu::context::GpuContext;
-use crate::measure::{self, HeapMeasurement, Silhouette};
+use crate::measure::{self, MeasuredTwice};
 use crate::output::Checkpoint;
 use crate::scene::{SimParams, ViewKind};
 
@@ -221,39 +221,25 @@ impl Studio {
         })
     }
 
-    /// The measurement on GPU silhouettes (SPEC section 3): the scene's azimuths and pixel,
-    /// and twice the pixel (the sensitivity). `None` without a base or with measuring off.
-    #[allow(clippy::type_complexity)]
+    /// The measurement on GPU silhouettes (SPEC section 3, `measure::measure_twice`): the
+    /// scene's azimuths and pixel, and twice the pixel (the sensitivity). `None` without a
+    /// base or with measuring off. No particle left: empty silhouettes, angle 0 (as the CPU
+    /// raster).
     pub fn measure(
         &self,
         state: State<'_>,
         params: &SimParams,
-    ) -> anyhow::Result<Option<(HeapMeasurement, Vec<Silhouette>, HeapMeasurement)>> {
-        let Some((_, radius)) = params.base_disk() else {
+    ) -> anyhow::Result<Option<MeasuredTwice>> {
+        let Some(m) = params.heap_setup() else {
             return Ok(None);
         };
-        if !params.measure.enabled {
-            return Ok(None);
-        }
-        let d = 2.0 * radius;
-        let px = params.measure.pixel_m();
-        let n = params.measure.azimuths;
         self.with_state(state, params, |ctx, r, p| {
-            // No particle left: empty silhouettes, angle 0 (as the CPU raster).
-            let at = |pixel: f64| -> anyhow::Result<(HeapMeasurement, Vec<Silhouette>)> {
-                let mut per = Vec::new();
-                let mut sils = Vec::new();
-                for k in 0..n {
-                    let az = k as f64 * 180.0 / n as f64;
-                    let sil = r.silhouette(ctx, p, az, pixel)?;
-                    per.push(measure::measure_silhouette(&sil, d, az)?);
-                    sils.push(sil);
-                }
-                Ok((measure::aggregate(per, pixel, d), sils))
-            };
-            let (m, sils) = at(px)?;
-            let (coarse, _) = at(2.0 * px)?;
-            Ok(Some((m, sils, coarse)))
+            measure::measure_twice(m.base_diameter_m, m.azimuths, m.pixel_m, |az, pixel| {
+                az.iter()
+                    .map(|&a| r.silhouette(ctx, p, a, pixel))
+                    .collect::<anyhow::Result<Vec<_>>>()
+            })
+            .map(Some)
         })
     }
 }

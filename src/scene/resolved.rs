@@ -104,6 +104,19 @@ pub enum FillRegion {
 /// up to T_R; beyond this a run says so.
 pub const DT_RAYLEIGH_CHARTED: f64 = 0.7;
 
+/// The heap measurement's setting (SPEC section 3), resolved once for both measurement paths.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeapSetup {
+    /// The base disk's top centre, m.
+    pub base_centre: [f64; 3],
+    /// The base diameter D, m.
+    pub base_diameter_m: f64,
+    /// Views, evenly spaced in [0, 180) degrees.
+    pub azimuths: usize,
+    /// The silhouette pixel edge, m.
+    pub pixel_m: f64,
+}
+
 impl SimParams {
     /// The base disk's top centre and radius, m (None without a base).
     pub fn base_disk(&self) -> Option<([f64; 3], f64)> {
@@ -111,6 +124,18 @@ impl SimParams {
             WallKind::Disk { centre, radius } => Some((centre, radius)),
             _ => None,
         }
+    }
+
+    /// What the heap's measurement is taken on, in SI units; None without a base or with
+    /// measuring off (`[measure] enabled = false`).
+    pub fn heap_setup(&self) -> Option<HeapSetup> {
+        let (centre, radius) = self.base_disk()?;
+        self.measure.enabled.then(|| HeapSetup {
+            base_centre: centre,
+            base_diameter_m: 2.0 * radius,
+            azimuths: self.measure.azimuths,
+            pixel_m: self.measure.pixel_m(),
+        })
     }
 
     /// The neighbour skin for particles of largest diameter `max_d`, m.
