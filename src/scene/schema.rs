@@ -2,16 +2,19 @@
 //! unit in its name and its default; `[render]` is in `view.rs`.
 
 use super::*;
+use schemars::JsonSchema;
 
 /// Everything a run needs, as written in the scene file (after `--set` overrides).
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scene {
-    /// Free text shown in the summary. Default: the file stem.
+    /// Free text shown in the summary and in `result.json`. Default `scene`.
     #[serde(default)]
     pub name: Option<String>,
+    /// Gravity, the time step, the seed, the neighbour skin.
     #[serde(default)]
     pub simulation: Simulation,
+    /// Which physics runs: rolling resistance, heat, the normal-force clamp.
     #[serde(default)]
     pub physics: Physics,
     /// Materials by name. The shipped heaps use `particle` and `wall`.
@@ -34,26 +37,35 @@ pub struct Scene {
     /// What happens, in order. Default: one `run` stage of 0.1 s.
     #[serde(default)]
     pub stages: Vec<Stage>,
+    /// Where particles leave the simulation (and are counted as removed).
     #[serde(default)]
     pub removal: Removal,
+    /// The angle-of-repose measurement at the end of the run.
     #[serde(default)]
     pub measure: Measure,
+    /// What the run writes besides `result.json`: trace, checkpoints, silhouettes.
     #[serde(default)]
     pub output: Output,
+    /// The pictures. Without stills or video (and on the CPU backend) no GPU device is even
+    /// opened.
     #[serde(default)]
     pub render: Render,
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Simulation {
-    /// Gravity, m/s^2. Default [0, 0, -9.81].
+    /// Gravity, m/s^2, finite. Default [0, 0, -9.81].
     #[serde(default = "default_gravity")]
     pub gravity_m_s2: [f64; 3],
-    /// Time step, s. Give this or `dt_rayleigh`; default: [`DEFAULT_DT_RAYLEIGH`].
+    /// Time step, s, > 0 and below the Rayleigh time T_R (unless `dt_past_rayleigh`). Give
+    /// this or `dt_rayleigh`, not both; a `--set` of either replaces the other. Default:
+    /// `dt_rayleigh` = [`DEFAULT_DT_RAYLEIGH`].
     #[serde(default)]
     pub dt_s: Option<f64>,
-    /// Time step as a fraction of the Rayleigh time, in (0, 1).
+    /// Time step as a fraction of the Rayleigh time T_R (SPEC 1.5, over the particle
+    /// materials in use at their smallest radius), in (0, 1); past 1 only with
+    /// `dt_past_rayleigh`. Default [`DEFAULT_DT_RAYLEIGH`] when `dt_s` is not given.
     #[serde(default)]
     pub dt_rayleigh: Option<f64>,
     /// Seed of every random choice (the fill). Default 1.
@@ -61,7 +73,7 @@ pub struct Simulation {
     pub seed: u64,
     /// Neighbour-list skin, m: pairs closer than this are listed, and the list is rebuilt
     /// when a particle has moved half of it. Speed only: every result is the same to the
-    /// bit for any skin (tests/physics.rs). Default: [`DEFAULT_SKIN_DIAMETERS`] of the
+    /// bit for any skin (tests/physics.rs). > 0. Default: [`DEFAULT_SKIN_DIAMETERS`] of the
     /// largest diameter.
     #[serde(default)]
     pub neighbour_skin_m: Option<f64>,
@@ -96,7 +108,7 @@ impl Default for Simulation {
 }
 
 /// Physics switches. A switch that is off costs nothing.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Physics {
     /// EPSD rolling resistance (SPEC 1.2). Default true.
@@ -105,7 +117,8 @@ pub struct Physics {
     /// Contact heat conduction (SPEC 1.4). Default false.
     #[serde(default)]
     pub heat: bool,
-    /// Clamp the normal force at zero (raises the achieved restitution). Default false.
+    /// Clamp the normal force at zero: no tensile normal force (raises the achieved
+    /// restitution: 0.3 gives 0.397). Default false.
     #[serde(default)]
     pub clamp_normal_force: bool,
     /// Contact area for conduction: `hertz` (A = pi R* delta, default), `geometric`
@@ -119,7 +132,8 @@ pub struct Physics {
     #[serde(default = "one_f64")]
     pub heat_time_scale: f64,
     /// The stages (by name) during which heat is conducted; the temperatures stay as they are
-    /// in the others, and their heat pass is not run. Default: every stage.
+    /// in the others, and their heat pass is not run. Each must name a stage of the scene.
+    /// Default: every stage.
     #[serde(default)]
     pub heat_stages: Option<Vec<String>>,
 }
@@ -141,7 +155,7 @@ impl Default for Physics {
     }
 }
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum HeatArea {
     #[default]
@@ -151,20 +165,22 @@ pub enum HeatArea {
 }
 
 /// A material. Defaults: the study's Table 1.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
-    /// Particle diameter, m. Default 0.004. Ignored for walls.
+    /// Particle diameter, m, > 0. Default 0.004. Ignored for walls.
     #[serde(default)]
     pub diameter_m: Option<f64>,
-    /// Size distribution: diameters uniform in [min, max], m. Replaces `diameter_m`.
+    /// Size distribution: diameters uniform in [min, max], m, max >= min > 0. Give this or
+    /// `diameter_m`, not both.
     #[serde(default)]
     pub diameter_range_m: Option<[f64; 2]>,
     /// Young's modulus, Pa, > 0. Default 1e8.
     #[serde(default = "d_e")]
     pub youngs_modulus_pa: f64,
     /// The real material's Young's modulus when `youngs_modulus_pa` was reduced for speed:
-    /// corrects the conduction contact radius (SPEC 1.4). Default: none (no correction).
+    /// corrects the conduction contact radius by (E*_sim / E*_real)^(1/3) (SPEC 1.4). Pa,
+    /// > 0. Default: none (no correction).
     #[serde(default)]
     pub youngs_modulus_real_pa: Option<f64>,
     /// Poisson ratio, in [0, 0.5). Default 0.25.
@@ -193,23 +209,23 @@ pub struct Material {
     pub conductivity_w_m_k: f64,
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Base {
     /// Radius of the base disk, m, > 0.
     pub radius_m: f64,
-    /// Height of its top surface, m. Default 0.
+    /// Height of its top surface, m, finite. Default 0.
     #[serde(default)]
     pub z_m: f64,
-    /// Material name. Default `wall`, else `particle`.
+    /// Material name. Default `wall`, else `particle`, else the first by name.
     #[serde(default)]
     pub material: Option<String>,
-    /// Fixed temperature, K (heat on). Default: none (adiabatic).
+    /// Fixed temperature, K, > 0: holds the base at it (heat on). Default: none (adiabatic).
     #[serde(default)]
     pub temperature_k: Option<f64>,
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Cylinder {
     /// Inner radius, m, > 0. Default: the base radius.
@@ -217,31 +233,31 @@ pub struct Cylinder {
     pub radius_m: Option<f64>,
     /// Height above the base, m, > 0.
     pub height_m: f64,
-    /// Material name. Default `wall`, else `particle`.
+    /// Material name. Default `wall`, else `particle`, else the first by name.
     #[serde(default)]
     pub material: Option<String>,
     /// At the `release` stage: 0 removes the cylinder at once (the study), a positive speed
-    /// lifts it, m/s. Default 0.
+    /// lifts it, m/s, >= 0. Default 0.
     #[serde(default)]
     pub lift_speed_m_s: f64,
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Plane {
     /// A point on the plane, m.
     pub point_m: [f64; 3],
-    /// Normal pointing to the side where particles are (normalised on load).
+    /// Normal pointing to the side where particles are, non-zero (normalised on load).
     pub normal: [f64; 3],
-    /// Material name. Default `wall`, else `particle`.
+    /// Material name. Default `wall`, else `particle`, else the first by name.
     #[serde(default)]
     pub material: Option<String>,
-    /// Fixed temperature, K. Default: none (adiabatic).
+    /// Fixed temperature, K, > 0. Default: none (adiabatic).
     #[serde(default)]
     pub temperature_k: Option<f64>,
 }
 
-#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum Packing {
     /// Random sequential addition without overlap (the study's "random loose packing").
@@ -252,14 +268,14 @@ pub enum Packing {
     Lattice,
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Fill {
-    /// Number of particles. Give this or `column_height_m`.
+    /// Number of particles, in [1, 5e6]. Give this or `column_height_m`, not both.
     #[serde(default)]
     pub count: Option<usize>,
-    /// Settled column height, m: the count is the one that fills the cylinder to this height
-    /// at a packing fraction of 0.6.
+    /// Settled column height, m, > 0: the count is the one that fills the cylinder (or the
+    /// box's floor) to this height at a packing fraction of 0.6.
     #[serde(default)]
     pub column_height_m: Option<f64>,
     /// Material name. Default `particle`.
@@ -277,29 +293,30 @@ pub struct Fill {
     /// Packing fraction of the loose fill, in (0, 0.35]. Default 0.3.
     #[serde(default = "d_phi")]
     pub loose_packing_fraction: f64,
-    /// Fill a box [min, max] (m) instead of the cylinder.
+    /// Fill a box [min, max] (m; max > min on every axis) instead of the cylinder. Default:
+    /// none (the cylinder, whose radius must exceed the largest diameter).
     #[serde(default)]
     pub box_m: Option<[[f64; 3]; 2]>,
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ParticleSpec {
-    /// Centre, m.
+    /// Centre, m, finite.
     pub position_m: [f64; 3],
-    /// Velocity, m/s. Default 0.
+    /// Velocity, m/s, finite. Default 0.
     #[serde(default)]
     pub velocity_m_s: [f64; 3],
-    /// Angular velocity, rad/s. Default 0.
+    /// Angular velocity, rad/s, finite. Default 0.
     #[serde(default)]
     pub angular_velocity_rad_s: [f64; 3],
-    /// Temperature, K. Default 300.
+    /// Temperature, K, > 0. Default 300.
     #[serde(default = "d_t0")]
     pub temperature_k: f64,
     /// Material name. Default `particle`.
     #[serde(default = "d_particle")]
     pub material: String,
-    /// Diameter, m. Default: the material's.
+    /// Diameter, m, > 0. Default: the material's (the smaller end of a range).
     #[serde(default)]
     pub diameter_m: Option<f64>,
     /// Held in place (verification scenes): it never moves but exerts contact forces.
@@ -308,39 +325,43 @@ pub struct ParticleSpec {
 }
 
 /// One stage of the procedure (SPEC section 2).
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Stage {
     /// Run until still: kinetic energy per particle below a threshold for `hold_s`, after
     /// at least `min_time_s`, at most `max_time_s`.
     Settle {
+        /// The stage's name (for `physics.heat_stages`, `output.trace_stages` and
+        /// `checkpoint_<name>.json`). Default `settle`.
         #[serde(default = "d_settle")]
         name: String,
-        /// Time cap, s. Default 2.
+        /// Time cap, s, > 0. Default 2.
         #[serde(default = "d_max_t")]
         max_time_s: f64,
-        /// Earliest stop, s. Default 0.05.
+        /// Earliest stop, s, >= 0. Default 0.05.
         #[serde(default = "d_min_t")]
         min_time_s: f64,
-        /// How long the heap must stay still, s. Default 0.02.
+        /// How long the heap must stay still, s, >= 0. Default 0.02.
         #[serde(default = "d_hold")]
         hold_s: f64,
         /// Threshold of mean translational kinetic energy per particle, J (spin about a
-        /// contact normal is not resisted by the model and does not move the heap).
-        /// Default: that of the mean particle moving at `still_speed_m_s`.
+        /// contact normal is not resisted by the model and does not move the heap), > 0.
+        /// Default: that of the mean particle moving at `still_speed_m_s` (0.5 m v^2).
         #[serde(default)]
         ke_per_particle_j: Option<f64>,
-        /// Speed defining the default threshold, m/s. Default 0.005.
+        /// Speed defining the default threshold, m/s, > 0. Default 0.005.
         #[serde(default = "d_still_v")]
         still_speed_m_s: f64,
     },
-    /// Remove (or start lifting) the cylinder. Takes no time.
+    /// Remove (or start lifting) the cylinder. Takes no time; needs a `[cylinder]`.
     Release,
     /// Run for a fixed time.
     Run {
+        /// The stage's name (for `physics.heat_stages`, `output.trace_stages` and
+        /// `checkpoint_<name>.json`). Default `run`.
         #[serde(default = "d_run")]
         name: String,
-        /// Duration, s.
+        /// Duration, s, > 0.
         duration_s: f64,
     },
 }
@@ -355,10 +376,10 @@ impl Stage {
     }
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Removal {
-    /// Remove particles that fall this far below the base surface, m.
+    /// Remove particles that fall this far below the base surface, m, > 0 (with a base).
     /// Default: 3 of the largest diameters.
     #[serde(default)]
     pub below_base_m: Option<f64>,
@@ -371,13 +392,13 @@ impl Default for Removal {
     }
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Measure {
     /// Measure the angle of repose at the end (needs a base). Default true.
     #[serde(default = "yes")]
     pub enabled: bool,
-    /// Number of view azimuths in [0, 180) degrees, >= 1. Default 4.
+    /// Number of view azimuths, spread over [0, 180) degrees, in [1, 360]. Default 4.
     #[serde(default = "d_az")]
     pub azimuths: usize,
     /// Silhouette pixel edge, mm, > 0. Default 0.1.
@@ -402,26 +423,27 @@ impl Default for Measure {
     }
 }
 
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Output {
     /// Write trace.csv every N steps (0: no trace). Default 0.
     #[serde(default)]
     pub trace_every_steps: u64,
-    /// Particle ids to trace (ids are creation order, from 0). Default: all when tracing.
+    /// Particle ids to trace (ids are creation order, from 0: explicit particles first, then
+    /// the fill), each below the particle count. Default: all when tracing.
     #[serde(default)]
     pub trace_particles: Option<Vec<u32>>,
     /// Also trace the contacts of the traced particles. Default true.
     #[serde(default = "yes")]
     pub trace_contacts: bool,
-    /// The stages (by name) the trace records in, each from its first step. Default: every
-    /// stage, from t = 0.
+    /// The stages (by name, each a stage of the scene) the trace records in, each from its
+    /// first step. Default: every stage, from t = 0.
     #[serde(default)]
     pub trace_stages: Option<Vec<String>>,
-    /// Write checkpoint_<stage>.json at the end of every stage. Default true.
+    /// Write `checkpoint_<stage>.json` at the end of every stage. Default true.
     #[serde(default = "yes")]
     pub checkpoints: bool,
-    /// Write the measured silhouettes as PNG. Default true.
+    /// Write the measured silhouettes as PNG (`silhouette_azNNN.png`). Default true.
     #[serde(default = "yes")]
     pub silhouettes: bool,
 }

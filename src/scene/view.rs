@@ -3,9 +3,12 @@
 
 use super::resolve::check_finite;
 use super::*;
+use schemars::JsonSchema;
 
 /// A picture the renderer makes (scene `render.stills`, `render.video`, `repose render --view`).
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(
+    Clone, Copy, Debug, Deserialize, Serialize, JsonSchema, PartialEq, Eq, Hash, PartialOrd, Ord,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ViewKind {
     /// Lit sphere impostors, coloured by `render.colour_by`.
@@ -43,14 +46,14 @@ impl ViewKind {
     }
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum CameraKind {
     Perspective,
     Orthographic,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ColourBy {
     Material,
@@ -58,7 +61,7 @@ pub enum ColourBy {
     Height,
 }
 
-#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, JsonSchema, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum ForceScale {
     Linear,
@@ -67,14 +70,16 @@ pub enum ForceScale {
 
 /// What the renderer draws, when, and how (SPEC: nothing renders that the scene did not ask
 /// for). Stills are written at the end of the run, video frames every `frame_every_steps`.
-#[derive(Clone, Debug, Deserialize, Serialize)]
+#[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Render {
-    /// Views written as stills at the end (`<out>/<view>.png`). Default: none.
+    /// Views written as stills at the end (`<out>/<view>.png`); `base_stress` and
+    /// `silhouette` need a base. Default: none.
     #[serde(default)]
     pub stills: Vec<ViewKind>,
-    /// Views rendered as video frames (`<out>/<view>/frame_NNNNN.png`) and joined into
-    /// `<out>/<view>_animation.png` (APNG). Default: none.
+    /// Views rendered as video frames every `frame_every_steps` steps and at the end
+    /// (`<out>/<view>/frame_NNNNN.png`), joined into `<out>/<view>_animation.png` (APNG).
+    /// Default: none.
     #[serde(default)]
     pub video: Vec<ViewKind>,
     /// Steps between video frames, >= 1. Default 10,000 (10 ms at the study's step).
@@ -83,39 +88,44 @@ pub struct Render {
     /// Playback rate of the animated PNG, frames per second, in (0, 100]. Default 20.
     #[serde(default = "d_fps")]
     pub fps: f64,
-    /// Still size, pixels, in [16, 8192]. Default 960 x 720.
+    /// Still width, pixels, in [16, 8192]. Default 960.
     #[serde(default = "d_width")]
     pub width: u32,
+    /// Still height, pixels, in [16, 8192]. Default 720.
     #[serde(default = "d_height")]
     pub height: u32,
-    /// Video frame size, pixels, in [16, 8192]. Default 480 x 360.
+    /// Video frame width, pixels, in [16, 8192]. Default 480.
     #[serde(default = "d_video_width")]
     pub video_width: u32,
+    /// Video frame height, pixels, in [16, 8192]. Default 360.
     #[serde(default = "d_video_height")]
     pub video_height: u32,
-    /// Camera projection. Default perspective.
+    /// Camera projection: `perspective` or `orthographic`, framed on the heap (video: once
+    /// per stage). Default perspective.
     #[serde(default = "d_camera")]
     pub camera: CameraKind,
-    /// Camera azimuth (degrees; 0 looks along +y, as the silhouette at azimuth 0) and
-    /// elevation above the horizontal in [-89, 89] degrees. Default 30 and 20.
+    /// Camera azimuth, degrees, finite: 0 looks along +y, as the silhouette at azimuth 0
+    /// does. Default 30.
     #[serde(default = "d_cam_az")]
     pub azimuth_deg: f64,
+    /// Camera elevation above the horizontal, degrees, in [-89, 89]. Default 20.
     #[serde(default = "d_cam_el")]
     pub elevation_deg: f64,
     /// Vertical field of view of the perspective camera, degrees in [1, 120]. Default 30.
     #[serde(default = "d_fov")]
     pub fov_deg: f64,
-    /// Colour of the shaded view: material, speed or height. Default material.
+    /// Colour of the shaded view: material, speed or height (the last two with a colour
+    /// bar). Default material.
     #[serde(default = "d_colour_by")]
     pub colour_by: ColourBy,
-    /// Force-chain colour and width scale. Default linear.
+    /// Force-chain colour and width scale: linear or log in the normal force. Default linear.
     #[serde(default = "d_force_scale")]
     pub force_scale: ForceScale,
     /// Temperature view: leave out the half of the heap in front of the vertical plane
     /// through the base centre, to show the inside. Default false.
     #[serde(default)]
     pub section_cut: bool,
-    /// Azimuth of the silhouette still, degrees. Default 0.
+    /// Azimuth of the silhouette still, degrees, finite. Default 0.
     #[serde(default)]
     pub silhouette_azimuth_deg: f64,
     /// Draw the caption, scale bar and colour bar. Default true.
