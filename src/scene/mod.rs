@@ -6,6 +6,7 @@
 
 mod material;
 mod overrides;
+pub mod reference;
 mod resolve;
 mod resolved;
 mod schema;
