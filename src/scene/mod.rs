@@ -7,6 +7,7 @@
 mod bodies;
 mod material;
 mod overrides;
+pub mod reference;
 mod resolve;
 mod resolved;
 mod schema;
