@@ -24,7 +24,6 @@ const KNOWN: &[&str] = &[
     "src/study/report.rs::report",
     "src/study/charts.rs",
     "tests/figure.rs",
-    "tests/scene.rs",
 ];
 
 fn files(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
