@@ -362,8 +362,8 @@ fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
     let m = measure::measure_png(
         &a.image,
         &measure::PngOptions {
-            pixel_m: a.pixel_mm * 1e-3,
-            base_diameter_m: a.base_mm * 1e-3,
+            pixel_m: scene::mm_to_m(a.pixel_mm),
+            base_diameter_m: scene::mm_to_m(a.base_mm),
             invert: a.invert,
             threshold: a.threshold,
             base_row: a.base_row,

@@ -406,10 +406,16 @@ pub struct Measure {
     pub pixel_mm: f64,
 }
 
+/// Millimetres to metres: the one conversion of a `_mm` value (the scene's pixel, the
+/// command line's).
+pub fn mm_to_m(mm: f64) -> f64 {
+    mm * 1e-3
+}
+
 impl Measure {
     /// The silhouette pixel edge in metres (the one conversion of `pixel_mm`).
     pub fn pixel_m(&self) -> f64 {
-        self.pixel_mm * 1e-3
+        mm_to_m(self.pixel_mm)
     }
 }
 
