@@ -7,6 +7,7 @@
 
 pub mod cli;
 pub mod gpu;
+pub mod image;
 pub mod measure;
 pub mod output;
 pub mod physics;

@@ -5,9 +5,10 @@ use std::path::Path;
 
 /// The rooms bottom to top (ARCHITECTURE.md, "The rooms"); rooms of equal rank may not
 /// import each other either unless listed in `DEPARTURES`.
-const ROOMS: [(&str, u32); 11] = [
+const ROOMS: [(&str, u32); 12] = [
+    ("image", 0),
     ("scene", 0),
-    ("measure", 0),
+    ("measure", 1),
     ("physics", 1),
     ("output", 2),
     ("gpu", 3),

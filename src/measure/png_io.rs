@@ -1,14 +1,14 @@
-//! PNG output of silhouettes and measurement of binarised PNG pictures.
+//! PNG output of silhouettes and measurement of binarised PNG pictures (the files through
+//! `image/`, the binarising and the base and centre detection here).
 
-use std::fs::File;
-use std::io::{BufReader, BufWriter, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::Path;
 
 use super::{
     aggregate, check_diameter, check_pixel, measure_silhouette, BinaryImage, HeapMeasurement,
     MeasureError, Silhouette,
 };
+use crate::image::atomic::write_atomic;
+use crate::image::png_io::{self, ReadError};
 
 /// Memory the PNG decoder may allocate, bytes (1 GiB; the png crate's default is 64 MiB,
 /// too little for a 16-bit RGBA photograph).
@@ -18,18 +18,9 @@ const DECODE_LIMIT_BYTES: usize = 1 << 30;
 /// auto-detected base centre.
 const CENTRE_ROWS_FRACTION: f64 = 0.05;
 
-fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> MeasureError + '_ {
-    move |source| MeasureError::Io {
-        path: path.to_path_buf(),
-        cause: source,
-    }
-}
-
-/// Write a silhouette as an 8-bit grayscale PNG (covered = 255 white, empty = 0 black).
-///
-/// The data go to a temporary file in the same folder (`.<name>.<pid>.<n>.tmp`), which is
-/// flushed, synced and then renamed onto `path`, so the file at `path` is written whole or not
-/// at all (the temporary file is removed on failure). The folder must exist.
+/// Write a silhouette as an 8-bit grayscale PNG (covered = 255 white, empty = 0 black),
+/// atomically (`image::atomic`: a temporary file in the same folder, `.<name>.<pid>.<n>.tmp`,
+/// flushed, synced and renamed onto `path`, removed on failure). The folder must exist.
 ///
 /// Errors: an empty or malformed image, an image over `u32::MAX` pixels on a side, a path
 /// without a file name, and I/O or encoding errors, each naming the path.
@@ -44,53 +35,19 @@ pub fn write_png(sil: &BinaryImage, path: &Path) -> Result<(), MeasureError> {
             })
         }
     };
-    let name = path.file_name().ok_or_else(|| MeasureError::Io {
-        path: path.to_path_buf(),
-        cause: std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name"),
-    })?;
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".{}.{}.tmp", std::process::id(), n));
-    let tmp: PathBuf = match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir.join(&tmp_name),
-        _ => PathBuf::from(&tmp_name),
-    };
     let data: Vec<u8> = sil
         .pixels
         .iter()
         .map(|&v| if v { 255 } else { 0 })
         .collect();
-
-    let result = (|| -> Result<(), MeasureError> {
-        let file = File::create(&tmp).map_err(io_err(&tmp))?;
-        let mut bw = BufWriter::new(file);
-        {
-            let mut enc = png::Encoder::new(&mut bw, w, h);
-            enc.set_color(png::ColorType::Grayscale);
-            enc.set_depth(png::BitDepth::Eight);
-            let enc_err = |source| MeasureError::PngEncode {
-                path: path.to_path_buf(),
-                cause: source,
-            };
-            let mut writer = enc.write_header().map_err(enc_err)?;
-            writer.write_image_data(&data).map_err(enc_err)?;
-            writer.finish().map_err(enc_err)?;
-        }
-        bw.flush().map_err(io_err(&tmp))?;
-        let file = bw.into_inner().map_err(|e| MeasureError::Io {
-            path: tmp.clone(),
-            cause: e.into_error(),
-        })?;
-        file.sync_all().map_err(io_err(&tmp))?;
-        drop(file);
-        std::fs::rename(&tmp, path).map_err(io_err(path))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    let bytes = png_io::encode_grey(w, h, &data).map_err(|cause| MeasureError::PngEncode {
+        path: path.to_path_buf(),
+        cause,
+    })?;
+    write_atomic(path, &bytes).map_err(|e| MeasureError::Io {
+        path: e.path,
+        cause: e.cause,
+    })
 }
 
 /// Options for measuring any binarised image (a photograph of a real heap included).
@@ -120,22 +77,17 @@ pub struct PngOptions {
 /// luma `(299 R + 587 G + 114 B) / 1000` of the stored (gamma-encoded) values, or the grey
 /// value itself; alpha is ignored. Only the first frame of an animated PNG is read.
 fn read_binary_png(path: &Path, threshold: u8, invert: bool) -> Result<BinaryImage, MeasureError> {
-    let dec_err = |source| MeasureError::PngDecode {
-        path: path.to_path_buf(),
-        cause: source,
-    };
-    let file = File::open(path).map_err(io_err(path))?;
-    let mut dec = png::Decoder::new_with_limits(
-        BufReader::new(file),
-        png::Limits {
-            bytes: DECODE_LIMIT_BYTES,
+    let info = png_io::read_samples(path, DECODE_LIMIT_BYTES).map_err(|e| match e {
+        ReadError::Io(cause) => MeasureError::Io {
+            path: path.to_path_buf(),
+            cause,
         },
-    );
-    dec.set_transformations(png::Transformations::EXPAND);
-    let mut reader = dec.read_info().map_err(dec_err)?;
-    let mut buf = vec![0u8; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut buf).map_err(dec_err)?;
-    let (width, height) = (info.width as usize, info.height as usize);
+        ReadError::Decode(cause) => MeasureError::PngDecode {
+            path: path.to_path_buf(),
+            cause,
+        },
+    })?;
+    let (width, height) = (info.width, info.height);
     let samples = info.color_type.samples();
     let bytes_per_sample = match info.bit_depth {
         png::BitDepth::Eight => 1,
@@ -171,7 +123,7 @@ fn read_binary_png(path: &Path, threshold: u8, invert: bool) -> Result<BinaryIma
     let t = threshold as f64;
     let mut img = BinaryImage::new(width, height);
     for row in 0..height {
-        let line = &buf[row * info.line_size..row * info.line_size + width * px_bytes];
+        let line = &info.data[row * info.line_size..row * info.line_size + width * px_bytes];
         for col in 0..width {
             let px = &line[col * px_bytes..(col + 1) * px_bytes];
             let lum = if is_rgb {

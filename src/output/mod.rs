@@ -1,43 +1,21 @@
-//! Output files: written whole or not at all (a temporary file in the same folder, then a
-//! rename), JSON for results and checkpoints, CSV for traces.
+//! Output files: written whole or not at all (through `image::atomic`, a temporary file in
+//! the same folder, then a rename), JSON for results and checkpoints, CSV for traces.
 
 pub mod trace;
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
+pub use crate::image::atomic::{tmp_path, write_atomic};
 use crate::physics::{Contact, Load, Particle, Solver};
-
-/// Write `bytes` to `path` atomically.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let tmp = tmp_path(path);
-    {
-        let mut f = std::fs::File::create(&tmp)
-            .with_context(|| format!("cannot create {}", tmp.display()))?;
-        f.write_all(bytes)
-            .with_context(|| format!("cannot write {}", tmp.display()))?;
-        f.sync_all().ok();
-    }
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot rename to {}", path.display()))
-}
 
 /// Serialize as pretty JSON and write atomically.
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
     let mut s = serde_json::to_string_pretty(value)?;
     s.push('\n');
-    write_atomic(path, s.as_bytes())
-}
-
-/// `DIR/.name.tmp` beside `DIR/name`.
-pub fn tmp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp"))
+    Ok(write_atomic(path, s.as_bytes())?)
 }
 
 /// Everything needed to look at (and later restart or render) a state.

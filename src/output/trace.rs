@@ -5,38 +5,28 @@
 //! (`kind = contact`, `partner` = the other particle's id, or `wall<N>`) with overlap,
 //! normal and tangential force. Columns that do not apply are empty.
 
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
-
-use anyhow::Context;
+use std::io::Write;
+use std::path::Path;
 
 use super::Checkpoint;
+use crate::image::AtomicFile;
 
 pub const HEADER: &str = "t_s,kind,id,partner,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,wz_rad_s,\
 fx_n,fy_n,fz_n,tx_n_m,ty_n_m,tz_n_m,temperature_k,heat_w,heat_density_w_m3,overlap_m,normal_force_n,tangential_force_n";
 
+/// A trace being written: into a temporary file, moved into place by [`Trace::finish`] (a
+/// run that fails before then leaves no trace.csv).
 pub struct Trace {
-    w: BufWriter<std::fs::File>,
-    tmp: PathBuf,
-    path: PathBuf,
+    w: AtomicFile,
     ids: Option<Vec<u32>>,
     contacts: bool,
 }
 
 impl Trace {
     pub fn create(path: &Path, ids: Option<Vec<u32>>, contacts: bool) -> anyhow::Result<Self> {
-        let tmp = super::tmp_path(path);
-        let f = std::fs::File::create(&tmp)
-            .with_context(|| format!("cannot create {}", tmp.display()))?;
-        let mut w = BufWriter::new(f);
+        let mut w = AtomicFile::create(path)?;
         writeln!(w, "{HEADER}")?;
-        Ok(Trace {
-            w,
-            tmp,
-            path: path.to_path_buf(),
-            ids,
-            contacts,
-        })
+        Ok(Trace { w, ids, contacts })
     }
 
     /// One record of the state `c` (a checkpoint: a copy of the solver's state).
@@ -84,10 +74,7 @@ impl Trace {
     }
 
     /// Flush and move into place.
-    pub fn finish(mut self) -> anyhow::Result<()> {
-        self.w.flush()?;
-        drop(self.w);
-        std::fs::rename(&self.tmp, &self.path)
-            .with_context(|| format!("cannot rename to {}", self.path.display()))
+    pub fn finish(self) -> anyhow::Result<()> {
+        Ok(self.w.commit()?)
     }
 }

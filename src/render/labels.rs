@@ -14,8 +14,8 @@ use std::sync::OnceLock;
 
 use ab_glyph::{point, Font, FontRef, GlyphId, OutlinedGlyph, PxScale, ScaleFont};
 
-use super::canvas::Rgba;
-use super::colormap::{to_u8, ColourMap};
+use crate::image::colormap::{to_u8, ColourMap};
+use crate::image::Rgba;
 
 /// Colour of labels, ticks and the scale bar: near-black, opaque.
 pub const INK: [u8; 4] = [20, 20, 20, 255];

@@ -1,0 +1,148 @@
+//! PNG stills in and out: 8-bit RGBA with an sRGB chunk (figures, charts, golden images),
+//! 8-bit grey (silhouettes), and the samples of any PNG as stored (the measurement of a
+//! photograph binarises them itself).
+
+use std::fs::File;
+use std::io::BufReader;
+use std::path::Path;
+
+use anyhow::{bail, ensure, Context};
+
+use super::atomic::write_atomic;
+use super::rgba::Rgba;
+
+/// A PNG encoder for `width` x `height` 8-bit RGBA marked as sRGB (perceptual intent).
+pub(super) fn rgba_encoder<W: std::io::Write>(
+    w: W,
+    width: u32,
+    height: u32,
+) -> png::Encoder<'static, W> {
+    let mut enc = png::Encoder::new(w, width, height);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    enc.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    enc
+}
+
+/// Encode `img` as an 8-bit RGBA PNG with an sRGB chunk.
+pub fn encode_png(img: &Rgba) -> anyhow::Result<Vec<u8>> {
+    ensure!(
+        img.data.len() == img.pixels() * 4,
+        "RGBA buffer for {}x{} has {} bytes",
+        img.width,
+        img.height,
+        img.data.len()
+    );
+    let mut out = Vec::new();
+    {
+        let enc = rgba_encoder(&mut out, img.width, img.height);
+        let mut writer = enc.write_header().context("cannot write PNG header")?;
+        writer
+            .write_image_data(&img.data)
+            .context("cannot encode PNG image data")?;
+        writer.finish().context("cannot finish PNG")?;
+    }
+    Ok(out)
+}
+
+/// Write `img` to `path` as an 8-bit RGBA sRGB PNG, atomically (temporary file, then rename).
+pub fn write_png(path: &Path, img: &Rgba) -> anyhow::Result<()> {
+    let bytes = encode_png(img).with_context(|| format!("cannot encode {}", path.display()))?;
+    Ok(write_atomic(path, &bytes)?)
+}
+
+/// Read a PNG into RGBA. Grey, grey + alpha, RGB and RGBA are accepted (palette images and
+/// 16-bit or sub-byte depths too: they are expanded and reduced to 8 bits); missing alpha
+/// becomes 255. Of an animated PNG only the default image is read. Errors name the path.
+pub fn read_png(path: &Path) -> anyhow::Result<Rgba> {
+    let file = File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    decode_png(BufReader::new(file)).with_context(|| format!("cannot read PNG {}", path.display()))
+}
+
+fn decode_png<R: std::io::Read>(r: R) -> anyhow::Result<Rgba> {
+    let mut dec = png::Decoder::new(r);
+    dec.set_transformations(png::Transformations::normalize_to_color8());
+    let mut reader = dec.read_info()?;
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let frame = reader.next_frame(&mut buf)?;
+    ensure!(
+        frame.bit_depth == png::BitDepth::Eight,
+        "unsupported bit depth {:?}",
+        frame.bit_depth
+    );
+    let (w, h) = (frame.width, frame.height);
+    let channels = match frame.color_type {
+        png::ColorType::Grayscale => 1,
+        png::ColorType::GrayscaleAlpha => 2,
+        png::ColorType::Rgb => 3,
+        png::ColorType::Rgba => 4,
+        other => bail!("unsupported colour type {other:?}"),
+    };
+    let mut data = Vec::with_capacity(w as usize * h as usize * 4);
+    for row in buf.chunks(frame.line_size).take(h as usize) {
+        for px in row[..w as usize * channels].chunks_exact(channels) {
+            let rgba = match channels {
+                1 => [px[0], px[0], px[0], 255],
+                2 => [px[0], px[0], px[0], px[1]],
+                3 => [px[0], px[1], px[2], 255],
+                _ => [px[0], px[1], px[2], px[3]],
+            };
+            data.extend_from_slice(&rgba);
+        }
+    }
+    Rgba::from_raw(w, h, data)
+}
+
+/// Encode `width` x `height` 8-bit grey samples (row-major, top row first, no padding) as a
+/// greyscale PNG without colour chunks.
+pub fn encode_grey(width: u32, height: u32, data: &[u8]) -> Result<Vec<u8>, png::EncodingError> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, width, height);
+        enc.set_color(png::ColorType::Grayscale);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header()?;
+        writer.write_image_data(data)?;
+        writer.finish()?;
+    }
+    Ok(out)
+}
+
+/// The samples of a PNG's first frame as stored, after expansion: palette images become RGB
+/// (or RGBA with a tRNS chunk), sub-byte grey becomes 8-bit; 8 and 16-bit samples are kept
+/// (16-bit ones big-endian). Rows are `line_size` bytes apart.
+pub struct Samples {
+    pub width: usize,
+    pub height: usize,
+    pub color_type: png::ColorType,
+    pub bit_depth: png::BitDepth,
+    pub line_size: usize,
+    pub data: Vec<u8>,
+}
+
+/// Why [`read_samples`] failed.
+#[derive(Debug)]
+pub enum ReadError {
+    Io(std::io::Error),
+    Decode(png::DecodingError),
+}
+
+/// Read the first frame of the PNG at `path` as [`Samples`], letting the decoder allocate up
+/// to `limit_bytes`.
+pub fn read_samples(path: &Path, limit_bytes: usize) -> Result<Samples, ReadError> {
+    let file = File::open(path).map_err(ReadError::Io)?;
+    let mut dec =
+        png::Decoder::new_with_limits(BufReader::new(file), png::Limits { bytes: limit_bytes });
+    dec.set_transformations(png::Transformations::EXPAND);
+    let mut reader = dec.read_info().map_err(ReadError::Decode)?;
+    let mut data = vec![0u8; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut data).map_err(ReadError::Decode)?;
+    Ok(Samples {
+        width: info.width as usize,
+        height: info.height as usize,
+        color_type: info.color_type,
+        bit_depth: info.bit_depth,
+        line_size: info.line_size,
+        data,
+    })
+}
