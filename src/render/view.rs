@@ -1,33 +1,207 @@
-//! The view uniform and the stats of a render (mirrors of shaders/render/view.wgsl and
-//! shaders/render/prepare.wgsl; tests/layout.rs checks the layout with naga).
+//! The data the render shaders share with the host: the view uniform, typed field by field
+//! (mirror of shaders/render/view.wgsl), the bind slots, and the stats of the prepare pass
+//! (mirror of shaders/render/prepare.wgsl). tests/layout.rs checks the layout with naga.
 
 use bytemuck::{Pod, Zeroable};
 
-/// Mirror of `View` in shaders/render/view.wgsl (field order and meaning as there).
+/// Mirror of `View` in shaders/render/view.wgsl (field order and meaning as there). Every
+/// `vec4` of the WGSL struct is a named 16-byte part here, so the code sets a field by its
+/// name (`v.style.fade = 0.8`), never by an index into the vector; the bytes are the same.
 #[repr(C)]
-#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct View {
     pub view_proj: [[f32; 4]; 4],
-    pub eye: [f32; 4],
-    pub forward: [f32; 4],
-    pub right: [f32; 4],
-    pub up: [f32; 4],
-    pub light: [f32; 4],
-    pub anchor: [i32; 4],
-    pub anchor_frac: [f32; 4],
-    pub base: [f32; 4],
-    pub range: [f32; 4],
-    pub style: [f32; 4],
-    pub cut: [f32; 4],
-    pub cut_point: [f32; 4],
-    pub viewport: [f32; 4],
-    pub counts: [u32; 4],
-    pub sil: [f32; 4],
-    pub cylinder: [f32; 4],
-    pub content: [f32; 4],
+    pub eye: Eye,
+    /// Unit view direction, camera right and up (world).
+    pub forward: Direction,
+    pub right: Direction,
+    pub up: Direction,
+    pub light: Light,
+    pub anchor: Anchor,
+    pub anchor_frac: AnchorFrac,
+    pub base: BaseDisk,
+    pub range: ColourRange,
+    pub style: Style,
+    pub cut: Cut,
+    pub cut_point: CutPoint,
+    pub viewport: Viewport,
+    pub counts: Counts,
+    pub sil: SilhouetteAxis,
+    pub cylinder: Cylinder,
+    pub content: Content,
 }
 
-/// Colour modes (`View.counts[1]`).
+/// `View.eye`: the camera position and its projection.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Eye {
+    /// Camera position (m, from the anchor).
+    pub pos_m: [f32; 3],
+    /// 1 perspective, 0 orthographic.
+    pub perspective: f32,
+}
+
+/// `View.forward`, `right`, `up`: a unit vector (world); `w` unused (0).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Direction {
+    pub dir: [f32; 3],
+    pub unused: f32,
+}
+
+impl Direction {
+    pub fn new(v: glam::Vec3) -> Direction {
+        Direction {
+            dir: v.to_array(),
+            unused: 0.0,
+        }
+    }
+}
+
+/// `View.light`: where the light comes from and how much is ambient.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Light {
+    /// Unit direction towards the light.
+    pub dir: [f32; 3],
+    /// Ambient share (0..1).
+    pub ambient: f32,
+}
+
+/// `View.anchor`: the anchor in position units (the solver's fixed-point positions).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Anchor {
+    pub units: [i32; 3],
+    pub unused: i32,
+}
+
+/// `View.anchor_frac`: the anchor's remainder below one position unit and the unit.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct AnchorFrac {
+    /// Remainder (m).
+    pub rem_m: [f32; 3],
+    /// One position unit (m).
+    pub unit_m: f32,
+}
+
+/// `View.base`: the base disk.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct BaseDisk {
+    /// Centre of its top (m, from the anchor).
+    pub centre_m: [f32; 3],
+    /// Radius (m); 0 without a base.
+    pub radius_m: f32,
+}
+
+/// `View.range`: the colour scale of the view.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct ColourRange {
+    /// The values at the two ends of the map (SI units).
+    pub lo: f32,
+    pub hi: f32,
+    /// 1: log10 scale, 0: linear.
+    pub log: f32,
+    /// The colour map (`ColourMap::shader_index`: 0 viridis, 1 inferno).
+    pub map: f32,
+}
+
+/// `View.style`: how the spheres and the force chains are drawn.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Style {
+    /// Fade of the spheres towards white (0..1).
+    pub fade: f32,
+    /// Force-chain width at the low and the high end of the range (px).
+    pub chain_lo_px: f32,
+    pub chain_hi_px: f32,
+    pub unused: f32,
+}
+
+/// `View.cut`: the half-section cut.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Cut {
+    /// Unit normal of the removed half-space.
+    pub normal: [f32; 3],
+    /// 1 when on.
+    pub on: f32,
+}
+
+/// `View.cut_point`: a point on the cut plane.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct CutPoint {
+    /// The point (m, from the anchor).
+    pub point_m: [f32; 3],
+    pub unused: f32,
+}
+
+/// `View.viewport`: the target and the picture's scale.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Viewport {
+    /// Target size (px).
+    pub width_px: f32,
+    pub height_px: f32,
+    /// Columns left of the base centre (the silhouette).
+    pub centre_col: f32,
+    /// Metres per pixel (the top view of the base).
+    pub m_per_px: f32,
+}
+
+/// `View.counts`: the state's sizes and the colour mode.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Counts {
+    /// Length of the particle buffers.
+    pub n: u32,
+    /// Colour mode (`MODE_*`).
+    pub mode: u32,
+    /// Wall slots per particle.
+    pub walls: u32,
+    /// Index of the base wall (`u32::MAX`: none).
+    pub base_wall: u32,
+}
+
+/// `View.sil`: the silhouette's azimuth and pixel.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SilhouetteAxis {
+    /// cos and sin of the azimuth.
+    pub cos_az: f32,
+    pub sin_az: f32,
+    /// One over the pixel (1/m).
+    pub per_pixel_m: f32,
+    pub unused: f32,
+}
+
+/// `View.cylinder`: the cylinder while it holds the fill.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Cylinder {
+    pub radius_m: f32,
+    /// Bottom and top z (m, from the anchor).
+    pub bottom_m: f32,
+    pub top_m: f32,
+    /// 1 when drawn.
+    pub drawn: f32,
+}
+
+/// `View.content`: the picture's area clear of the labels.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Content {
+    /// Centre x, y (px).
+    pub centre_px: [f32; 2],
+    /// Width, height (px).
+    pub size_px: [f32; 2],
+}
+
+/// Colour modes (`View.counts.mode`).
 pub const MODE_MATERIAL: u32 = 0;
 pub const MODE_SPEED: u32 = 1;
 pub const MODE_HEIGHT: u32 = 2;
