@@ -8,7 +8,8 @@ use glam::{DVec3, Vec3};
 use super::renderer::{Renderer, READ_SLOTS};
 use super::source::Source;
 use super::view::{
-    slot, Anchor, AnchorFrac, BaseDisk, Counts, Cylinder, Light, Stats, View, Viewport, STAT_COUNT,
+    self, slot, Anchor, AnchorFrac, BaseDisk, Counts, Cylinder, Light, Stats, View, Viewport,
+    STAT_COUNT,
 };
 use crate::gpu::context::GpuContext;
 use crate::scene::{SimParams, WallKind};
@@ -59,6 +60,17 @@ fn active_cylinder(params: &SimParams, src: &Source, anchor: DVec3) -> Option<Cy
         })
 }
 
+/// The counts of `n` particles with `walls` wall slots each, the base wall (`u32::MAX`:
+/// none) and the material colour mode.
+fn counts(n: u32, walls: u32, base_wall: Option<usize>) -> Counts {
+    Counts {
+        n,
+        mode: view::MODE_MATERIAL,
+        walls,
+        base_wall: base_wall.map_or(u32::MAX, |w| w as u32),
+    }
+}
+
 /// A zeroed uniform with the anchor in the source's units.
 fn anchor_view(src: &Source, anchor: DVec3) -> View {
     let q = ((anchor - src.origin) / src.unit_m).round();
@@ -94,12 +106,7 @@ impl Renderer {
         let n_walls = src.wall_slots_per_particle;
         let cylinder = active_cylinder(params, &src, anchor);
         let mut v = anchor_view(&src, anchor);
-        v.counts = Counts {
-            n: src.n,
-            mode: 0,
-            walls: n_walls,
-            base_wall: base.map_or(u32::MAX, |(w, _, _)| w as u32),
-        };
+        v.counts = counts(src.n, n_walls, base.map(|(w, _, _)| w));
         if let Some((_, _, r)) = base {
             v.base.radius_m = r as f32;
         }
@@ -199,12 +206,7 @@ impl Prepared<'_> {
     /// base, viewport and light set, the rest zero.
     pub(super) fn view(&self, width: u32, height: u32) -> View {
         let mut v = anchor_view(&self.src, self.anchor);
-        v.counts = Counts {
-            n: self.src.n,
-            mode: 0,
-            walls: self.n_walls,
-            base_wall: self.base.map_or(u32::MAX, |(w, _)| w as u32),
-        };
+        v.counts = counts(self.src.n, self.n_walls, self.base.map(|(w, _)| w));
         v.base = BaseDisk {
             centre_m: [0.0; 3],
             radius_m: self.base.map_or(0.0, |(_, r)| r as f32),
