@@ -11,10 +11,6 @@ const TEST_FILE_LINES: usize = 800;
 
 /// Over the limits today, to be split (issue 12): a path, or `path::function`.
 const KNOWN: &[&str] = &[
-    "src/render/renderer.rs",
-    "src/render/renderer.rs::prepare",
-    "src/render/renderer.rs::draw_passes",
-    "src/render/renderer.rs::picture",
     "src/tradeoff/mod.rs::plan",
     "src/tradeoff/report.rs::write",
     "src/gpu/solver.rs",
