@@ -14,8 +14,8 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::{bail, Context as _};
-use serde_json::Value;
 
+use super::results::RunRecord;
 use crate::scene::{self, WallKind};
 
 /// One traced particle in one record.
@@ -97,30 +97,16 @@ impl HeatAnalysis {
 /// Analyse the last heat-conducting stage of the run in `dir` (result.json, scene.toml,
 /// trace.csv with particle rows in that stage).
 pub fn analyse(dir: &Path) -> anyhow::Result<HeatAnalysis> {
-    let r: Value = serde_json::from_str(
-        &std::fs::read_to_string(dir.join("result.json"))
-            .with_context(|| format!("{}: no result.json", dir.display()))?,
-    )?;
-    if r["heat"] != Value::Bool(true) {
+    let r = RunRecord::read(dir)?;
+    if !r.heat_on() {
         bail!(
             "{}: not a heat run (result.json: heat false)",
             dir.display()
         );
     }
-    let stages = r["stages"].as_array().cloned().unwrap_or_default();
-    // The last stage that conducted heat (a result.json without per-stage `heat`: the last
-    // stage that takes time).
-    let stage = stages
-        .iter()
-        .rev()
-        .find(|s| s["heat"].as_bool().unwrap_or(true) && s["kind"] != "release")
+    let (name, t0, t1) = heat_stage(&r)
         .with_context(|| format!("{}: no heat stage in result.json", dir.display()))?;
-    let name = stage["name"].as_str().unwrap_or("").to_string();
-    let (t0, t1) = (
-        stage["start_s"].as_f64().unwrap_or(0.0),
-        stage["end_s"].as_f64().unwrap_or(0.0),
-    );
-    let scale = r["heat_time_scale"].as_f64().unwrap_or(1.0);
+    let scale = r.heat_time_scale.unwrap_or(1.0);
     let (_, params) = scene::load(&dir.join("scene.toml"), &[])?;
     let w = params
         .base_wall
@@ -138,36 +124,8 @@ pub fn analyse(dir: &Path) -> anyhow::Result<HeatAnalysis> {
         );
     }
     // Layers and edge/centre parts from the stage's first record (the heap stands still).
-    let first = &records.values().next().unwrap();
-    let radial = |p: &Row| ((p.pos[0] - centre[0]).powi(2) + (p.pos[1] - centre[1]).powi(2)).sqrt();
-    let layer_of = |p: &Row| ((p.pos[2] - centre[2]) / layer).floor().max(0.0) as usize;
-    let layers = first.iter().map(|p| layer_of(p) + 1).max().unwrap_or(0);
-    let mut layer_r = vec![0.0f64; layers];
-    for p in first.iter() {
-        let l = layer_of(p);
-        layer_r[l] = layer_r[l].max(radial(p));
-    }
-    // Part: (layer, edge?) by id. Edge: outside r_layer / sqrt 2 (equal areas).
-    let part: BTreeMap<u32, (usize, bool)> = first
-        .iter()
-        .map(|p| {
-            let l = layer_of(p);
-            (
-                p.id,
-                (l, radial(p) >= layer_r[l] / std::f64::consts::SQRT_2),
-            )
-        })
-        .collect();
-    let mut layer_counts = vec![0; layers];
-    let mut edge_counts = vec![(0, 0); layers];
-    for &(l, e) in part.values() {
-        layer_counts[l] += 1;
-        if e {
-            edge_counts[l].0 += 1;
-        } else {
-            edge_counts[l].1 += 1;
-        }
-    }
+    let parts = Parts::of(records.values().next().unwrap(), centre, layer);
+    let layers = parts.layer_counts.len();
     let mut a = HeatAnalysis {
         stage: name,
         start_s: t0,
@@ -176,13 +134,85 @@ pub fn analyse(dir: &Path) -> anyhow::Result<HeatAnalysis> {
         times_s: Vec::new(),
         net_w: Vec::new(),
         layer_w: Vec::new(),
-        layer_counts,
+        layer_counts: parts.layer_counts,
         edge_k: vec![Vec::new(); layers],
         centre_k: vec![Vec::new(); layers],
-        edge_counts,
+        edge_counts: parts.edge_counts,
     };
     for (t, rows) in &records {
-        let t = f64::from_bits(*t);
+        a.record((f64::from_bits(*t) - t0) * scale, rows, &parts.part);
+    }
+    Ok(a)
+}
+
+/// The last stage that conducted heat (in a result.json without per-stage `heat`: the last
+/// stage that takes time): its name, start and end, s.
+fn heat_stage(r: &RunRecord) -> Option<(String, f64, f64)> {
+    let stage = r
+        .stages
+        .iter()
+        .rev()
+        .find(|s| s.heat.unwrap_or(true) && s.kind.as_deref() != Some("release"))?;
+    Some((
+        stage.name.clone().unwrap_or_default(),
+        stage.start_s.unwrap_or(0.0),
+        stage.end_s.unwrap_or(0.0),
+    ))
+}
+
+/// The heap's layers and parts, from one record.
+struct Parts {
+    /// (layer, edge?) by particle id. Edge: outside r_layer / sqrt 2 (equal areas).
+    part: BTreeMap<u32, (usize, bool)>,
+    layer_counts: Vec<usize>,
+    edge_counts: Vec<(usize, usize)>,
+}
+
+impl Parts {
+    /// The parts of the particles in `first`, in layers `layer` m high above the base's
+    /// `centre`.
+    fn of(first: &[Row], centre: [f64; 3], layer: f64) -> Parts {
+        let radial =
+            |p: &Row| ((p.pos[0] - centre[0]).powi(2) + (p.pos[1] - centre[1]).powi(2)).sqrt();
+        let layer_of = |p: &Row| ((p.pos[2] - centre[2]) / layer).floor().max(0.0) as usize;
+        let layers = first.iter().map(|p| layer_of(p) + 1).max().unwrap_or(0);
+        let mut layer_r = vec![0.0f64; layers];
+        for p in first.iter() {
+            let l = layer_of(p);
+            layer_r[l] = layer_r[l].max(radial(p));
+        }
+        let part: BTreeMap<u32, (usize, bool)> = first
+            .iter()
+            .map(|p| {
+                let l = layer_of(p);
+                (
+                    p.id,
+                    (l, radial(p) >= layer_r[l] / std::f64::consts::SQRT_2),
+                )
+            })
+            .collect();
+        let mut layer_counts = vec![0; layers];
+        let mut edge_counts = vec![(0, 0); layers];
+        for &(l, e) in part.values() {
+            layer_counts[l] += 1;
+            if e {
+                edge_counts[l].0 += 1;
+            } else {
+                edge_counts[l].1 += 1;
+            }
+        }
+        Parts {
+            part,
+            layer_counts,
+            edge_counts,
+        }
+    }
+}
+
+impl HeatAnalysis {
+    /// Add the record of `rows` at heating time `time_s`, the particles in their `part`s.
+    fn record(&mut self, time_s: f64, rows: &[Row], part: &BTreeMap<u32, (usize, bool)>) {
+        let layers = self.layer_counts.len();
         let mut lw = vec![0.0; layers];
         let mut ln = vec![0usize; layers];
         let mut tk = vec![[0.0; 2]; layers];
@@ -202,9 +232,9 @@ pub fn analyse(dir: &Path) -> anyhow::Result<HeatAnalysis> {
         // A record at the stage's first step holds the previous stage's loads: no heat rates
         // (its temperatures are the start's).
         let rates = rows.iter().any(|p| p.heat_w != 0.0);
-        a.times_s.push((t - t0) * scale);
-        a.net_w.push(if rates { net } else { f64::NAN });
-        a.layer_w.push(
+        self.times_s.push(time_s);
+        self.net_w.push(if rates { net } else { f64::NAN });
+        self.layer_w.push(
             lw.iter()
                 .zip(&ln)
                 .map(|(w, &n)| {
@@ -224,11 +254,10 @@ pub fn analyse(dir: &Path) -> anyhow::Result<HeatAnalysis> {
                     f64::NAN
                 }
             };
-            a.edge_k[l].push(m(0));
-            a.centre_k[l].push(m(1));
+            self.edge_k[l].push(m(0));
+            self.centre_k[l].push(m(1));
         }
     }
-    Ok(a)
 }
 
 /// The particle rows of trace.csv with t in [t0, t1] (1 ns slack), by record time (its bits:

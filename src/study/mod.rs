@@ -4,3 +4,4 @@ pub mod charts;
 pub mod fit;
 pub mod heat;
 pub mod report;
+pub mod results;
