@@ -1,7 +1,12 @@
-//! The study: sweeps' results, fits, charts and the report.
+//! The study: sweeps' results read typed ([`results`]), what the study says each swept field
+//! does and the verdict on ours ([`trend`]), its tables ([`tables`]) and fitted surface
+//! ([`fit`]), the heat analysis ([`heat`]), the charts ([`charts`]) and the report
+//! (`repose report`, [`report`]).
 
 pub mod charts;
 pub mod fit;
 pub mod heat;
 pub mod report;
 pub mod results;
+pub mod tables;
+pub mod trend;

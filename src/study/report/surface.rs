@@ -1,0 +1,159 @@
+//! The report's section on a two-parameter sweep: the table of mean angles over the grid
+//! and, for sliding by rolling friction, eq. 13 fitted to our runs beside the study's
+//! surface (coefficients, the chart of both, the finding).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use super::super::charts;
+use super::super::fit::{self, Eq13, STUDY};
+use super::super::results::SweepResults;
+use super::super::tables::table1_frictions;
+use super::super::trend::{mean, Field};
+use super::Report;
+use crate::sweep::{self, Parameter};
+
+/// The section of the two-parameter sweep `s`, its chart into `out`.
+pub(super) fn section(s: &SweepResults, out: &Path, rep: &mut Report) -> anyhow::Result<()> {
+    let plan = &s.plan;
+    let ps = &plan.sweep.parameters;
+    let name = plan.sweep.name().to_string();
+    let done = s.done().count();
+    rep.runs_used.push(format!(
+        "{name}: {} of {} runs ({} x {} values x {} seeds planned)",
+        done,
+        s.runs.len(),
+        ps[0].values.len(),
+        ps[1].values.len(),
+        plan.sweep.seeds.len()
+    ));
+    writeln!(
+        rep.body,
+        "## Sliding by rolling friction: `{}`\n",
+        s.dir.display()
+    )?;
+    let is_frictions = Field::of(&ps[0].path) == Field::SlidingFriction
+        && Field::of(&ps[1].path) == Field::RollingFriction;
+    // (first value, second value, angle) of every finished run.
+    let pts: Vec<(f64, f64, f64)> = s
+        .done()
+        .filter_map(|(v, r)| Some((v[0]?, v[1]?, r.angle_deg?)))
+        .collect();
+    grid_table(&mut rep.body, ps, &pts)?;
+    if !is_frictions {
+        return Ok(());
+    }
+    match fit::fit(&pts) {
+        Ok(ft) => {
+            writeln!(rep.body, "Least-squares fit of eq. 13's form to our {} runs (RMS residual {:.2} deg, R^2 {:.3}):\n", ft.points, ft.rms_deg, ft.r2)?;
+            writeln!(
+                rep.body,
+                "| term | ours | study (constant corrected) |\n|---|---|---|"
+            )?;
+            for (i, t) in fit::TERMS.iter().enumerate() {
+                writeln!(
+                    rep.body,
+                    "| {t} | {:.4} | {} |",
+                    ft.coefficients.0[i], STUDY.0[i]
+                )?;
+            }
+            let png = format!("{name}.png");
+            chart(&out.join(&png), ps, ft.coefficients, &pts)?;
+            writeln!(rep.body, "\n![fitted surfaces]({png})\n")?;
+            let (text, ok) = finding(ps, ft.coefficients, ft.rms_deg, &pts);
+            writeln!(rep.body, "Ours: {text}.\n")?;
+            rep.finding("The fitted surface (eq. 13).", ok, text);
+        }
+        Err(e) => writeln!(rep.body, "No fit yet: {e:#}.\n")?,
+    }
+    Ok(())
+}
+
+/// The mean angle at each combination: a row per value of the first parameter.
+fn grid_table(body: &mut String, ps: &[Parameter], pts: &[(f64, f64, f64)]) -> anyhow::Result<()> {
+    writeln!(
+        body,
+        "| mu_s \\ mu_r | {} |",
+        ps[1]
+            .values
+            .iter()
+            .map(|v| sweep::toml_number(*v))
+            .collect::<Vec<_>>()
+            .join(" | ")
+    )?;
+    writeln!(body, "|---|{}", "---|".repeat(ps[1].values.len()))?;
+    for a in &ps[0].values {
+        let cells: Vec<String> = ps[1]
+            .values
+            .iter()
+            .map(|b| {
+                let v: Vec<f64> = pts
+                    .iter()
+                    .filter(|p| p.0 == *a && p.1 == *b)
+                    .map(|p| p.2)
+                    .collect();
+                if v.is_empty() {
+                    "-".into()
+                } else {
+                    format!("{:.1}", mean(&v))
+                }
+            })
+            .collect();
+        writeln!(
+            body,
+            "| {} | {} |",
+            sweep::toml_number(*a),
+            cells.join(" | ")
+        )?;
+    }
+    writeln!(body)?;
+    Ok(())
+}
+
+/// Our fitted surface beside the study's, with the runs marked.
+fn chart(path: &Path, ps: &[Parameter], ours: Eq13, pts: &[(f64, f64, f64)]) -> anyhow::Result<()> {
+    let our_f = move |x: f64, y: f64| ours.eval(x, y);
+    let study_f = |x: f64, y: f64| STUDY.eval(x, y);
+    let (s0, s1) = (ps[0].values[0], *ps[0].values.last().unwrap());
+    let (r0, r1) = (ps[1].values[0], *ps[1].values.last().unwrap());
+    let levels: Vec<f64> = (0..=16).map(|k| 5.0 * k as f64).collect();
+    charts::contour_pair(
+        path,
+        [
+            "repose: eq. 13 fitted to our runs",
+            "study: eq. 13 (constant +23)",
+        ],
+        [&our_f, &study_f],
+        (s0, s1),
+        (r0, r1),
+        "sliding friction mu_s",
+        "rolling friction mu_r",
+        "angle (deg)",
+        &levels,
+        &pts.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>(),
+    )
+}
+
+/// The finding on the fitted surface: (text, reproduced?) from its values at Table 1 and
+/// at mu_s = 1 against the study's, and its worst residual.
+fn finding(ps: &[Parameter], ours: Eq13, rms_deg: f64, pts: &[(f64, f64, f64)]) -> (String, bool) {
+    let (mu_s, mu_r) = table1_frictions();
+    let at = |s: f64, r: f64| (ours.eval(s, r), STUDY.eval(s, r));
+    let (o1, s1v) = at(mu_s, mu_r);
+    let (o2, s2v) = at(1.0, mu_r);
+    let worst = pts
+        .iter()
+        .map(|p| (p, p.2 - ours.eval(p.0, p.1)))
+        .max_by(|a, b| a.1.abs().partial_cmp(&b.1.abs()).unwrap())
+        .unwrap();
+    let text = format!(
+        "our fitted surface gives {o1:.1} deg at Table 1 (study {s1v:.1}) and {o2:.1} deg at mu_s = 1 (study {s2v:.1}); RMS residual {:.1} deg, the largest {:+.1} deg at mu_s = {}, mu_r = {} (a cubic without cross terms cannot follow our jump from no rolling resistance to mu_r = {}: a finer mu_r grid below it is the next sweep)",
+        rms_deg,
+        worst.1,
+        sweep::toml_number(worst.0 .0),
+        sweep::toml_number(worst.0 .1),
+        sweep::toml_number(ps[1].values.get(1).copied().unwrap_or(0.0)),
+    );
+    let ok = (o1 - s1v).abs() < 5.0 && (o2 - s2v).abs() < 5.0;
+    (text, ok)
+}
