@@ -91,10 +91,45 @@ fn named(v: &Variant) -> String {
 
 /// Write every output of the tradeoff `r` analysed as `vars` into `dir`.
 pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Written> {
-    let (scene, seeds) = (r.scene.display().to_string(), r.seeds);
     let mut files = Vec::new();
     output::write_json(&dir.join("results.json"), &vars)?;
     files.push("results.json".to_string());
+    write_csv(&dir.join("results.csv"), vars)?;
+    files.push("results.csv".to_string());
+    files.extend(charts::error_charts(dir, vars)?);
+    files.extend(charts::knob_charts(dir, r, vars)?);
+    let cheapest = vars
+        .iter()
+        .filter(|v| v.verdict == Verdict::Accurate || v.knob == REFERENCE)
+        .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
+        .cloned();
+    let mut md = String::new();
+    intro(&mut md, r, vars);
+    table(&mut md, vars);
+    if let Some(reference) = vars.iter().find(|v| v.knob == REFERENCE) {
+        seeds_note(&mut md, r.azimuths.unwrap_or(0) as f64, reference, vars);
+    }
+    measuring_note(&mut md, vars);
+    if let Some(c) = &cheapest {
+        let _ = writeln!(
+            md,
+            "\nThe cheapest method within the noise: **{} = {:.4}**, {:.1} s a run, {:.2} times the \
+             reference's speed.",
+            c.knob, c.value, c.wall_s, c.speedup
+        );
+    }
+    fronts(&mut md, vars);
+    let _ = writeln!(
+        md,
+        "\n![equal-area](tradeoff_equal_area.png)\n![profile](tradeoff_profile.png)"
+    );
+    output::write_atomic(&dir.join("index.md"), md.as_bytes())?;
+    files.push("index.md".to_string());
+    Ok(Written { files, cheapest })
+}
+
+/// `results.csv`: a row per variant, every field.
+fn write_csv(path: &Path, vars: &[Variant]) -> anyhow::Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record([
         "knob",
@@ -156,19 +191,12 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
         ])?;
     }
     let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
-    output::write_atomic(&dir.join("results.csv"), &bytes)?;
-    files.push("results.csv".to_string());
+    output::write_atomic(path, &bytes)
+}
 
-    let reference = vars.iter().find(|v| v.knob == REFERENCE);
-    files.extend(charts::error_charts(dir, vars)?);
-    files.extend(charts::knob_charts(dir, r, vars)?);
-
-    let cheapest = vars
-        .iter()
-        .filter(|v| v.verdict == Verdict::Accurate || v.knob == REFERENCE)
-        .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
-        .cloned();
-    let mut md = String::new();
+/// The title and what the table holds: the estimates, their standard errors, the verdicts.
+fn intro(md: &mut String, r: &Reference, vars: &[Variant]) {
+    let (scene, seeds) = (r.scene.display().to_string(), r.seeds);
     let _ = writeln!(md, "# Speed against accuracy: {scene}\n");
     let _ = writeln!(
         md,
@@ -183,6 +211,10 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
         100.0 * super::analysis::FAILED_OVERLAP,
         values_note(vars)
     );
+}
+
+/// The table: a row per variant.
+fn table(md: &mut String, vars: &[Variant]) {
     let _ = writeln!(
         md,
         "| knob | value | runs | wall s | speed-up | equal-area mean +- sd | error +- se | profile mean +- sd | error +- se | se | peak overlap | energy gain | lost through a wall | verdict |"
@@ -217,28 +249,32 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
                 .map_or(String::new(), |f| format!(": {}", f.replace('|', "/")))
         );
     }
-    let ref_views = r.azimuths.unwrap_or(0) as f64;
-    if let Some(r) = reference {
-        let _ = writeln!(
-            md,
-            "\nWith {} reference seeds the smallest bias this detects is {:.2} deg (equal-area) \
+}
+
+/// What the reference's seeds detect, and what more views leave of the seeds a variant
+/// takes.
+/// `r` is the reference's variant, `ref_views` its number of views.
+fn seeds_note(md: &mut String, ref_views: f64, r: &Variant, vars: &[Variant]) {
+    let _ = writeln!(
+        md,
+        "\nWith {} reference seeds the smallest bias this detects is {:.2} deg (equal-area) \
              and {:.2} deg (profile); detecting 0.5 deg takes about {} and {} seeds a variant.",
-            r.runs_done,
-            r.equal_area.detectable,
-            r.profile.detectable,
-            r.equal_area.seeds_for_half_degree,
-            r.profile.seeds_for_half_degree
-        );
-        // Views against seeds: the most views the azimuths knob measured, and what their
-        // seed spread leaves of the seeds 0.5 deg takes (two independent sets, as above:
-        // N = (2 sqrt(2 sd^2) / 0.5)^2).
-        let most = vars
-            .iter()
-            .filter(|v| v.knob == "azimuths" && v.runs_done >= 2)
-            .max_by(|a, b| a.value.total_cmp(&b.value));
-        if let Some(v) = most.filter(|v| v.value > ref_views) {
-            let seeds = |sd: f64| (32.0 * sd * sd).ceil();
-            let _ = writeln!(
+        r.runs_done,
+        r.equal_area.detectable,
+        r.profile.detectable,
+        r.equal_area.seeds_for_half_degree,
+        r.profile.seeds_for_half_degree
+    );
+    // Views against seeds: the most views the azimuths knob measured, and what their
+    // seed spread leaves of the seeds 0.5 deg takes (two independent sets, as above:
+    // N = (2 sqrt(2 sd^2) / 0.5)^2).
+    let most = vars
+        .iter()
+        .filter(|v| v.knob == "azimuths" && v.runs_done >= 2)
+        .max_by(|a, b| a.value.total_cmp(&b.value));
+    if let Some(v) = most.filter(|v| v.value > ref_views) {
+        let seeds = |sd: f64| (32.0 * sd * sd).ceil();
+        let _ = writeln!(
                 md,
                 "More views do not replace seeds: at {:.0} views a heap's seed-to-seed sd is \
                  {:.2} deg (equal-area) and {:.2} deg (profile), against {:.2} and {:.2} at the \
@@ -253,8 +289,11 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
                 seeds(v.equal_area.sd),
                 seeds(v.profile.sd)
             );
-        }
     }
+}
+
+/// The measuring times of the re-measures against the reference's own.
+fn measuring_note(md: &mut String, vars: &[Variant]) {
     let remeasured: Vec<String> = vars
         .iter()
         .filter_map(|v| {
@@ -275,14 +314,10 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
             remeasured.join("; ")
         );
     }
-    if let Some(c) = &cheapest {
-        let _ = writeln!(
-            md,
-            "\nThe cheapest method within the noise: **{} = {:.4}**, {:.1} s a run, {:.2} times the \
-             reference's speed.",
-            c.knob, c.value, c.wall_s, c.speedup
-        );
-    }
+}
+
+/// The Pareto fronts, one per estimate, cheapest first.
+fn fronts(md: &mut String, vars: &[Variant]) {
     for (estimate, on, pick) in [
         (
             "equal-area",
@@ -312,11 +347,4 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
             list.join("; ")
         );
     }
-    let _ = writeln!(
-        md,
-        "\n![equal-area](tradeoff_equal_area.png)\n![profile](tradeoff_profile.png)"
-    );
-    output::write_atomic(&dir.join("index.md"), md.as_bytes())?;
-    files.push("index.md".to_string());
-    Ok(Written { files, cheapest })
 }
