@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::output;
 use crate::run::Backend;
-use crate::scene;
+use crate::scene::{self, Scene, SimParams};
 use crate::sweep::{self, Parameter, Sweep, SweepOptions, Tied};
 
 /// Time steps of the `dt` knob, as fractions of the Rayleigh time (the reference's own
@@ -143,22 +143,13 @@ pub fn plan(
         parameters: vec![parameter],
         study: Default::default(),
     };
-    let parameter = |path: &str, values: Vec<f64>, with: Vec<Tied>, label: &str| Parameter {
-        path: path.to_string(),
-        also: vec![],
-        values,
-        with,
-        label: Some(label.to_string()),
-        display_factor: 1.0,
-    };
-    let fraction = p.dt_over_rayleigh();
     let reference = Reference {
         scene: scene_path.to_path_buf(),
         sets: sets.to_vec(),
         seeds,
         knobs: knobs.iter().map(|k| k.name().to_string()).collect(),
         dt_s: p.dt_s,
-        dt_over_rayleigh: fraction,
+        dt_over_rayleigh: p.dt_over_rayleigh(),
         youngs_modulus_pa: sc
             .materials
             .values()
@@ -172,71 +163,15 @@ pub fn plan(
         still_speed_m_s: settle::reference_still_speed(&p),
         hold_s: settle::reference_hold(&p),
     };
-    // The reference: the scene's own time step, given exactly (the shortest decimal that
-    // reads back as the same f64), so its runs are the scene's to the bit.
-    let own_dt = || parameter("simulation.dt_s", vec![p.dt_s], vec![], "dt (s)");
-    let mut sweeps = vec![(REFERENCE.to_string(), sweep(REFERENCE, own_dt()))];
+    let mut sweeps = vec![(REFERENCE.to_string(), sweep(REFERENCE, own_dt(&p)))];
     let remeasures: Vec<Knob> = knobs.iter().copied().filter(|k| k.remeasures()).collect();
     for k in &remeasures {
         remeasure::check_scene(&p).map_err(|e| anyhow::anyhow!("--knobs {}: {e}", k.name()))?;
     }
     for &k in knobs.iter().filter(|k| !k.remeasures()) {
-        let s = match k {
-            Knob::Dt => {
-                let values: Vec<f64> = DT_FRACTIONS
-                    .into_iter()
-                    .filter(|&f| f > fraction * 1.01)
-                    .collect();
-                anyhow::ensure!(
-                    !values.is_empty(),
-                    "the scene's dt is already {fraction:.3} T_R: the dt knob has no larger step to try"
-                );
-                sweep(
-                    k.name(),
-                    parameter("simulation.dt_rayleigh", values, vec![], k.unit()),
-                )
-            }
-            Knob::Modulus => {
-                // Every material's modulus times the factor, each from its own value; the
-                // time step at the reference's fraction of the (new) Rayleigh time.
-                let mut paths = sc.materials.iter().map(|(name, m)| {
-                    (
-                        format!("materials.{name}.youngs_modulus_pa"),
-                        m.youngs_modulus_pa,
-                    )
-                });
-                let (first, e0) = paths.next().context("the scene has no materials")?;
-                let mut with: Vec<Tied> = paths
-                    .map(|(path, e)| Tied {
-                        path,
-                        values: MODULUS_FACTORS.iter().map(|f| f * e).collect(),
-                    })
-                    .collect();
-                with.push(Tied {
-                    path: "simulation.dt_rayleigh".into(),
-                    values: vec![fraction; MODULUS_FACTORS.len()],
-                });
-                let values = MODULUS_FACTORS.iter().map(|f| f * e0).collect();
-                sweep(k.name(), parameter(&first, values, with, "E (Pa)"))
-            }
-            Knob::Settle => sweep(k.name(), settle::still_speed_parameter(&p)?),
-            Knob::Hold => sweep(k.name(), settle::hold_parameter(&p)?),
-            // The reference's runs to the override; `backend::of` puts them on the GPU.
-            Knob::Backend => sweep(k.name(), own_dt()),
-            Knob::Skin => {
-                let values = SKIN_DIAMETERS
-                    .iter()
-                    .map(|f| f * p.max_diameter())
-                    .collect();
-                sweep(
-                    k.name(),
-                    parameter("simulation.neighbour_skin_m", values, vec![], "skin (m)"),
-                )
-            }
-            // Filtered out above: a re-measure runs no sweep.
-            Knob::Pixel | Knob::Azimuths => continue,
-        };
-        sweeps.push((k.name().to_string(), s));
+        if let Some(parameter) = knob_parameter(k, &sc, &p)? {
+            sweeps.push((k.name().to_string(), sweep(k.name(), parameter)));
+        }
     }
     for (name, s) in &sweeps {
         s.check()
@@ -247,6 +182,80 @@ pub fn plan(
         sweeps,
         remeasures,
     })
+}
+
+/// A swept field of a tradeoff sweep, labelled, in its own unit.
+fn parameter(path: &str, values: Vec<f64>, with: Vec<Tied>, label: &str) -> Parameter {
+    Parameter {
+        path: path.to_string(),
+        also: vec![],
+        values,
+        with,
+        label: Some(label.to_string()),
+        display_factor: 1.0,
+    }
+}
+
+/// The reference: the scene's own time step, given exactly (the shortest decimal that reads
+/// back as the same f64), so its runs are the scene's to the bit.
+fn own_dt(p: &SimParams) -> Parameter {
+    parameter("simulation.dt_s", vec![p.dt_s], vec![], "dt (s)")
+}
+
+/// The parameter the simulation knob `k` sweeps over the scene `sc` (resolved as `p`);
+/// None for a re-measure, which runs no sweep.
+fn knob_parameter(k: Knob, sc: &Scene, p: &SimParams) -> anyhow::Result<Option<Parameter>> {
+    let fraction = p.dt_over_rayleigh();
+    Ok(Some(match k {
+        Knob::Dt => {
+            let values: Vec<f64> = DT_FRACTIONS
+                .into_iter()
+                .filter(|&f| f > fraction * 1.01)
+                .collect();
+            anyhow::ensure!(
+                !values.is_empty(),
+                "the scene's dt is already {fraction:.3} T_R: the dt knob has no larger step to try"
+            );
+            parameter("simulation.dt_rayleigh", values, vec![], k.unit())
+        }
+        Knob::Modulus => modulus_parameter(sc, fraction)?,
+        Knob::Settle => settle::still_speed_parameter(p)?,
+        Knob::Hold => settle::hold_parameter(p)?,
+        // The reference's runs to the override; `backend::of` puts them on the GPU.
+        Knob::Backend => own_dt(p),
+        Knob::Skin => {
+            let values = SKIN_DIAMETERS
+                .iter()
+                .map(|f| f * p.max_diameter())
+                .collect();
+            parameter("simulation.neighbour_skin_m", values, vec![], "skin (m)")
+        }
+        Knob::Pixel | Knob::Azimuths => return Ok(None),
+    }))
+}
+
+/// The modulus knob: every material's modulus times the factor, each from its own value;
+/// the time step at the reference's `fraction` of the (new) Rayleigh time.
+fn modulus_parameter(sc: &Scene, fraction: f64) -> anyhow::Result<Parameter> {
+    let mut paths = sc.materials.iter().map(|(name, m)| {
+        (
+            format!("materials.{name}.youngs_modulus_pa"),
+            m.youngs_modulus_pa,
+        )
+    });
+    let (first, e0) = paths.next().context("the scene has no materials")?;
+    let mut with: Vec<Tied> = paths
+        .map(|(path, e)| Tied {
+            path,
+            values: MODULUS_FACTORS.iter().map(|f| f * e).collect(),
+        })
+        .collect();
+    with.push(Tied {
+        path: "simulation.dt_rayleigh".into(),
+        values: vec![fraction; MODULUS_FACTORS.len()],
+    });
+    let values = MODULUS_FACTORS.iter().map(|f| f * e0).collect();
+    Ok(parameter(&first, values, with, "E (Pa)"))
 }
 
 /// The tradeoff's own file in its folder.
