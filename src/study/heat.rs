@@ -326,12 +326,21 @@ pub fn findings(a: &HeatAnalysis) -> anyhow::Result<Vec<HeatFinding>> {
     if rated.len() < 2 {
         bail!("the heat stage has fewer than two records with heat rates");
     }
-    let (k0, k1) = (rated[0], *rated.last().unwrap());
-    let layers = a.layer_counts.len();
-    let mm = |l: usize| (l as f64 * a.layer_m * 1e3, (l + 1) as f64 * a.layer_m * 1e3);
-    let mut out = Vec::new();
+    Ok(vec![
+        edge_finding(a),
+        rate_finding(a, &rated),
+        max_finding(a, &rated),
+    ])
+}
 
-    // Edge against centre: the edge's lead in mean temperature rise, over the stage's records.
+/// The heights of layer `l`, mm.
+fn layer_mm(a: &HeatAnalysis, l: usize) -> (f64, f64) {
+    (l as f64 * a.layer_m * 1e3, (l + 1) as f64 * a.layer_m * 1e3)
+}
+
+/// Edge against centre: the edge's lead in mean temperature rise, over the stage's records.
+fn edge_finding(a: &HeatAnalysis) -> HeatFinding {
+    let mm = |l: usize| layer_mm(a, l);
     let compared = a.compared_layers();
     let mut ahead = 0;
     let mut pooled = 0.0;
@@ -365,7 +374,7 @@ pub fn findings(a: &HeatAnalysis) -> anyhow::Result<Vec<HeatFinding>> {
             a.edge_counts[l].0, a.edge_counts[l].1, mean_lead, a.times_s[k_max]
         ));
     }
-    out.push(HeatFinding {
+    HeatFinding {
         finding: "Edge particles heat faster than central ones at the same height.",
         ok: !compared.is_empty() && 2 * ahead > compared.len() && pooled > 0.0,
         ours: if compared.is_empty() {
@@ -378,15 +387,18 @@ pub fn findings(a: &HeatAnalysis) -> anyhow::Result<Vec<HeatFinding>> {
                 compared.len()
             )
         },
-    });
+    }
+}
 
-    // The net heat rate over time.
+/// The net heat rate over time: from the first rated record to the last, against its peak.
+fn rate_finding(a: &HeatAnalysis, rated: &[usize]) -> HeatFinding {
+    let (k0, k1) = (rated[0], *rated.last().unwrap());
     let peak = rated
         .iter()
         .map(|&k| a.net_w[k])
         .fold(f64::NEG_INFINITY, f64::max);
     let (q0, q1) = (a.net_w[k0], a.net_w[k1]);
-    out.push(HeatFinding {
+    HeatFinding {
         finding: "The net heat rate falls over time.",
         ok: q1 < q0 && q1 < 0.5 * peak,
         ours: format!(
@@ -395,12 +407,17 @@ pub fn findings(a: &HeatAnalysis) -> anyhow::Result<Vec<HeatFinding>> {
             a.times_s[k1],
             100.0 * q1 / peak
         ),
-    });
+    }
+}
 
-    // Where the largest net heat rate is, record by record.
+/// Where the largest net heat rate is, record by record.
+fn max_finding(a: &HeatAnalysis, rated: &[usize]) -> HeatFinding {
+    let (k0, k1) = (rated[0], *rated.last().unwrap());
+    let layers = a.layer_counts.len();
+    let mm = |l: usize| layer_mm(a, l);
     let mut moves = Vec::new();
     let mut last = usize::MAX;
-    for &k in &rated {
+    for &k in rated {
         let l = a.max_layer(k);
         if l != last {
             moves.push(format!("layer {l} from {:.0} s", a.times_s[k]));
@@ -409,7 +426,7 @@ pub fn findings(a: &HeatAnalysis) -> anyhow::Result<Vec<HeatFinding>> {
     }
     let (l0, l1) = (a.max_layer(k0), a.max_layer(k1));
     let top = layers.saturating_sub(1);
-    out.push(HeatFinding {
+    HeatFinding {
         finding: "The maximum of the net heat rate moves from the bottom of the heap to the top.",
         ok: l0 == 0 && l1 > l0 && l1 + 1 >= top,
         ours: format!(
@@ -418,6 +435,5 @@ pub fn findings(a: &HeatAnalysis) -> anyhow::Result<Vec<HeatFinding>> {
             mm(top).1,
             moves.join(", ")
         ),
-    });
-    Ok(out)
+    }
 }

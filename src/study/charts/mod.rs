@@ -12,8 +12,8 @@
 //! `plotters` as family "sans-serif": titles 22 px, axis descriptions, legends and category
 //! names 16 px, tick labels 14 px. Series take their colours from [`PALETTE`] in order.
 //!
-//! The kinds, one file each: [`xy`] (x-y charts and the legend's corner), [`contour`] (the
-//! contour pair), [`bars`] (grouped bars); [`frame`] holds what they share (the fixed layout,
+//! The kinds, one file each: `xy.rs` (x-y charts and the legend's corner), `contour.rs` (the
+//! contour pair), `bars.rs` (grouped bars); `frame.rs` holds what they share (the fixed layout,
 //! the font, title, legend, mesh and number styles, the canvas and its PNG). A new kind of
 //! chart is a file here that draws on `frame::render` and writes with `frame::write`.
 

@@ -3,8 +3,8 @@
 //! with our numbers, whether we reproduce it.
 //!
 //! The sections, in the order of index.md after the summary table: one per one-parameter
-//! sweep ([`one`]), one per two-parameter sweep ([`surface`]), the Table 2 validation and the
-//! wheat heap's structure ([`seeds`]), one per heat run ([`heat`]). Each appends its text to
+//! sweep (`one.rs`), one per two-parameter sweep (`surface.rs`), the Table 2 validation and the
+//! wheat heap's structure (`seeds.rs`), one per heat run (`heat.rs`). Each appends its text to
 //! the body and its findings to the summary.
 
 mod heat;
