@@ -191,7 +191,7 @@ fn write_csv(path: &Path, vars: &[Variant]) -> anyhow::Result<()> {
         ])?;
     }
     let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
-    output::write_atomic(path, &bytes)
+    Ok(output::write_atomic(path, &bytes)?)
 }
 
 /// The title and what the table holds: the estimates, their standard errors, the verdicts.
