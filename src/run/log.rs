@@ -39,6 +39,9 @@ pub(super) struct Log {
     pub check_every: u64,
     out: PathBuf,
     pub frames: usize,
+    /// The scene's heat switch, as it was before any stage set it (`physics.heat_stages`
+    /// turns conduction on and off stage by stage through the solver's own switch).
+    pub heat_scene: bool,
     /// The mechanical energy, sampled after a chunk once [`ENERGY_EVERY_STEPS`] have passed.
     pub energy: EnergyWatch,
     /// The step of the last energy sample.
@@ -98,6 +101,7 @@ impl Log {
             check_every: ((CHECK_EVERY_S / p.dt_s).round() as u64).max(1),
             out: out.to_path_buf(),
             frames: 0,
+            heat_scene: p.heat,
             energy: EnergyWatch::default(),
             energy_at: 0,
         };

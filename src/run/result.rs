@@ -113,7 +113,7 @@ impl RunResult {
             }
             None => (None, None),
         };
-        let mean_temperature_k = if p.heat {
+        let mean_temperature_k = if log.heat_scene {
             Some(s.mean_temperature_k()?)
         } else {
             None
@@ -155,7 +155,7 @@ impl RunResult {
             energy_gain: log.energy.gained(),
             normal_force_clamped: p.clamp_normal,
             rolling_resistance: p.rolling,
-            heat: p.heat,
+            heat: log.heat_scene,
             heat_time_scale: p.heat_time_scale,
             mean_temperature_k,
             stages,

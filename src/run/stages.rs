@@ -22,7 +22,7 @@ pub(super) fn run_stage(
 ) -> anyhow::Result<anyhow::Result<StageSummary>> {
     // The scene's heat switch; `physics.heat_stages` turns conduction on only in the
     // stages it names.
-    let heat_scene = s.params().heat;
+    let heat_scene = log.heat_scene;
     let heat_now = heat_scene
         && s.params()
             .heat_stages

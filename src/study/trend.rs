@@ -83,6 +83,18 @@ pub enum Expect {
     Plateau(f64),
 }
 
+impl From<crate::sweep::Trend> for Expect {
+    fn from(t: crate::sweep::Trend) -> Expect {
+        use crate::sweep::Trend;
+        match t {
+            Trend::None => Expect::None,
+            Trend::FallsUnderDeg(d) => Expect::Falls(d),
+            Trend::RisesToDeg(a) => Expect::Rises(a),
+            Trend::PlateauAbove(x) => Expect::Plateau(x),
+        }
+    }
+}
+
 /// The study's expectation for a swept field (SPEC section 4), by its path.
 pub fn expectation(path: &str) -> Option<Expect> {
     Field::of(path).expectation()

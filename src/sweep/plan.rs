@@ -56,6 +56,26 @@ pub struct StudyTrend {
     /// The study's angle at the parameter's values, where it gives numbers.
     #[serde(default)]
     pub angles_deg: Vec<f64>,
+    /// The trend the verdict checks the sweep's angles against. Default: the study's
+    /// trend for the swept field where it has one (`study::trend::Field::expectation`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trend: Option<Trend>,
+}
+
+/// What the study finds a parameter does to the angle (SPEC section 4), as a sweep's
+/// `[study] trend` writes it: `"none"`, `{ falls_under_deg = 3 }`,
+/// `{ rises_to_deg = 40 }` or `{ plateau_above = 7 }`.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(rename_all = "snake_case")]
+pub enum Trend {
+    /// No significant effect.
+    None,
+    /// The angle falls, by under this many degrees over the sweep.
+    FallsUnderDeg(f64),
+    /// The angle rises, to about this many degrees at the largest value.
+    RisesToDeg(f64),
+    /// The angle rises, then stops rising above this value of the parameter.
+    PlateauAbove(f64),
 }
 
 /// A sweep file (TOML).

@@ -9,7 +9,7 @@ use super::super::charts::{self, Series, Style};
 use super::super::fit::STUDY;
 use super::super::results::SweepResults;
 use super::super::tables::table1_frictions;
-use super::super::trend::{mean, points_1d, shown, verdict, Field, Point};
+use super::super::trend::{mean, points_1d, shown, verdict, Expect, Field, Point};
 use super::Report;
 use crate::sweep::{self, Parameter};
 
@@ -53,7 +53,9 @@ pub(super) fn section(s: &SweepResults, out: &Path, rep: &mut Report) -> anyhow:
         table1_level(&pts, rep);
     }
     if pts.len() >= 2 {
-        if let Some(e) = field.expectation() {
+        // The sweep's own `[study] trend`, else the study's for the field.
+        let expect = plan.sweep.study.trend.map(Expect::from);
+        if let Some(e) = expect.or(field.expectation()) {
             // In the chart's unit (GPa, mm).
             let shown: Vec<Point> = pts
                 .iter()
