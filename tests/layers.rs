@@ -20,7 +20,7 @@ const ROOMS: [(&str, u32); 11] = [
 ];
 
 /// Upward imports ARCHITECTURE.md names under "Known departures": (from, to).
-const DEPARTURES: [(&str, &str); 1] = [("gpu", "render")];
+const DEPARTURES: [(&str, &str); 0] = [];
 
 fn rank(room: &str) -> Option<u32> {
     ROOMS.iter().find(|r| r.0 == room).map(|r| r.1)

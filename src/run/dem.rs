@@ -3,10 +3,10 @@
 //! of steps per call and reads back only its scalars. [`make_solver`] makes either for a
 //! [`Backend`].
 
+use crate::gpu::StateBuffers;
 use crate::gpu::{GpuContext, GpuSolver};
 use crate::output::Checkpoint;
 use crate::physics::Solver;
-use crate::render::Source;
 use crate::scene::SimParams;
 
 pub trait Dem {
@@ -50,7 +50,7 @@ pub trait Dem {
         None
     }
     /// The device and the state's own buffers, for the renderer (GPU solvers only).
-    fn render_state(&self) -> Option<(&GpuContext, Source<'_>)> {
+    fn render_state(&self) -> Option<(&GpuContext, StateBuffers<'_>)> {
         None
     }
 }
@@ -178,7 +178,7 @@ impl Dem for GpuSolver {
     fn mean_particle_mass(&self) -> f64 {
         GpuSolver::mean_particle_mass(self)
     }
-    fn render_state(&self) -> Option<(&GpuContext, Source<'_>)> {
+    fn render_state(&self) -> Option<(&GpuContext, StateBuffers<'_>)> {
         Some((&self.ctx, self.render_source()))
     }
 }

@@ -1,0 +1,105 @@
+//! The step on the GPU: a batch of steps encoded into one compute pass (each step the
+//! kernels of `kernels::Kernel` in order, the slot parity swapped), submitted, and the
+//! scalars read back and checked at the batch's end (`readback.rs`); a reorder now and then
+//! (`reorder.rs`).
+
+use anyhow::anyhow;
+
+use super::kernels::{self, Kernel};
+use super::solver::GpuSolver;
+
+/// Steps encoded per submission.
+const BATCH: u64 = 200;
+
+impl GpuSolver {
+    /// Work items of a kernel: particles, cells, or one workgroup.
+    fn items(&self, k: Kernel) -> u32 {
+        match k {
+            Kernel::SortCells => self.gp.grid_dims[3],
+            Kernel::ScanCells | Kernel::Reduce => 1,
+            _ => self.gp.n,
+        }
+    }
+
+    pub(super) fn dispatch(&self, pass: &mut wgpu::ComputePass<'_>, k: Kernel) {
+        pass.set_pipeline(&self.pipes.pipelines[k as usize]);
+        pass.dispatch_workgroups(kernels::groups(self.items(k), k.workgroup_size()), 1, 1);
+    }
+
+    /// The counting-sort grid of the active particles (no work unless the list is stale).
+    pub(super) fn encode_grid(&self, pass: &mut wgpu::ComputePass<'_>) {
+        for k in [
+            Kernel::CountCells,
+            Kernel::ScanCells,
+            Kernel::Scatter,
+            Kernel::SortCells,
+        ] {
+            self.dispatch(pass, k);
+        }
+    }
+
+    /// Encode `count` steps into one compute pass.
+    fn encode_steps(&mut self, pass: &mut wgpu::ComputePass<'_>, count: u64) {
+        for _ in 0..count {
+            pass.set_bind_group(0, &self.pipes.groups[self.parity], &[]);
+            self.dispatch(pass, Kernel::KickDrift);
+            // The grid and the list: no work unless kick_drift marked the list stale.
+            self.encode_grid(pass);
+            self.dispatch(pass, Kernel::BuildList);
+            self.dispatch(pass, Kernel::Forces);
+            self.dispatch(pass, Kernel::KickHeat);
+            self.parity ^= 1;
+        }
+    }
+
+    /// Seconds per dispatch of one kernel, `count` times in one pass (profiling aid for
+    /// `repose bench`; the state is left inconsistent: use a throwaway solver).
+    #[doc(hidden)]
+    pub fn time_kernel(&mut self, k: Kernel, count: u32) -> anyhow::Result<f64> {
+        let t = std::time::Instant::now();
+        let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_compute_pass(&Default::default());
+            pass.set_bind_group(0, &self.pipes.groups[self.parity], &[]);
+            for _ in 0..count {
+                self.dispatch(&mut pass, k);
+            }
+        }
+        self.ctx.queue.submit([enc.finish()]);
+        self.ctx
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| anyhow!("{e}"))?;
+        Ok(t.elapsed().as_secs_f64() / count as f64)
+    }
+
+    /// Advance `steps` steps; only the scalars come back. Stops with the blow-up message
+    /// (as the CPU solver's) or on a contact slot overflow.
+    pub fn advance(&mut self, steps: u64) -> anyhow::Result<()> {
+        let mut left = steps;
+        while left > 0 {
+            let count = left.min(BATCH);
+            let mut enc = self.ctx.device.create_command_encoder(&Default::default());
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("steps"),
+                    timestamp_writes: None,
+                });
+                self.encode_steps(&mut pass, count);
+            }
+            self.ctx.queue.submit([enc.finish()]);
+            left -= count;
+            self.steps += count;
+            self.time_s += count as f64 * self.params.dt_s;
+        }
+        self.read_scalars()?;
+        self.peak_overlap_ratio = self
+            .peak_overlap_ratio
+            .max(self.last.max_overlap_ratio as f64);
+        self.check()?;
+        if self.reorder_due() {
+            self.reorder()?;
+        }
+        Ok(())
+    }
+}
