@@ -1,7 +1,6 @@
 // forces.wgsl: contact detection with history, Hertz-Mindlin with the Coulomb limit, EPSD
-// rolling resistance, walls and conduction (SPEC section 1). CPU twins: physics::pair,
-// physics::wall_pair, physics::mechanics, contact::hertz_mindlin, rolling::epsd,
-// heat::conductance, walls::wall_contact.
+// rolling resistance, walls and conduction (SPEC section 1); mechanics applies
+// physics::contact::hertz_mindlin and physics::rolling::epsd as its CPU twin does.
 // One thread per particle gathers its own contacts (no float atomics): it walks its
 // neighbour list (grid.wgsl: build_list) in order; for each touching partner it finds the pair's previous
 // springs in its own old slot list by partner id, evaluates the pair in canonical
@@ -10,6 +9,14 @@
 // Then its walls (one slot per wall). Outputs: force (w: heat W), torque (w: largest overlap
 // ratio), slots_new, wall_slots, status (slot overflow, most contacts).
 // Workgroup: 64 threads.
+//
+// CPU twin: forces -> physics::Solver::pairs
+// CPU twin: forces -> physics::Solver::gather
+// CPU twin: particle_pair -> physics::pair
+// CPU twin: wall_contact -> physics::walls::wall_contact
+// CPU twin: mechanics -> physics::mechanics
+// CPU twin: conductance -> physics::heat::conductance
+// CPU twin: rotate_onto_plane -> physics::contact::rotate_onto_plane
 
 const C_DAMP: f32 = 1.8257418583505538; // 2 sqrt(5/6)
 

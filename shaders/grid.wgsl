@@ -1,5 +1,4 @@
-// grid.wgsl: cell grid by counting sort and the neighbour list built from it (CPU twins:
-// physics::grid::Grid::build, physics::neighbours::Neighbours::rebuild). Every kernel here
+// grid.wgsl: cell grid by counting sort and the neighbour list built from it. Every kernel here
 // does nothing unless the list is stale (status[2], set by kick_drift).
 // (cell_count starts zeroed and sort_cells zeroes it again after each rebuild.)
 // count_cells: each active particle counts its cell.
@@ -9,6 +8,14 @@
 //              partners in does not depend on the atomics' order (determinism); then the
 //              cell's counter is zeroed for the next step's count.
 // Workgroups: 64 threads (scan: 256 in one workgroup).
+//
+// CPU twin: count_cells -> physics::grid::Grid::build
+// CPU twin: scan_cells -> physics::grid::Grid::build
+// CPU twin: scatter -> physics::grid::Grid::build
+// CPU twin: sort_cells -> physics::grid::Grid::build
+// CPU twin: build_list -> physics::neighbours::Neighbours::rebuild
+// CPU twin: cell_coords -> physics::grid::Grid::cell_coords
+// CPU twin: cell_index -> physics::grid::Grid::cell_index
 
 fn cell_coords(p: vec3<i32>) -> vec3<u32> {
     let q = (p - params.grid_origin.xyz) / params.cell_and_removal.x;

@@ -1,22 +1,32 @@
-// integrate.wgsl: velocity Verlet (CPU twin: physics::Solver::kick_drift / kick_heat).
+// integrate.wgsl: velocity Verlet, the two half kicks around the drift.
 // kick_drift: v += dt/2 F/m, w += dt/2 T/I, x += v dt (fixed point, rounded to the nearest
 //             unit, the remainder carried in pos_frac: an increment below an f32 ulp of the
 //             coordinate is kept, without bias), then particles
 //             below the removal height become inactive; a particle that moved more than
 //             half the skin since the neighbour list was built marks the list stale, and
 //             one that moved farther in one step than a contact can resolve sets
-//             STATUS_TOO_FAST (CPU twin: Solver::check_moves).
-//             Thread w (< n_walls) raises a lifting cylinder by its speed times dt.
+//             STATUS_TOO_FAST.
+//             Thread w (< n_walls) raises a lifting cylinder by cylinder_lift_m(speed, dt).
 // kick_heat:  v += dt/2 F/m, w += dt/2 T/I; T += dt Q / C when heat is on.
 // Inputs: force, torque, props, pflags; outputs: pos, vel, omega, temp, pflags.
 // Workgroup: 64 threads, one per particle.
+//
+// CPU twin: kick_drift -> physics::step::kick_drift_one
+// CPU twin: kick_drift -> physics::Solver::check_moves
+// CPU twin: kick_heat -> physics::step::kick_heat_one
+// CPU twin: cylinder_lift_m -> physics::walls::cylinder_lift_m
+
+// The lift law: how far a cylinder lifting at `speed` (m/s) rises in `since_s` seconds (m).
+fn cylinder_lift_m(speed: f32, since_s: f32) -> f32 {
+    return speed * since_s;
+}
 
 @compute @workgroup_size(64)
 fn kick_drift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
     // A lifting cylinder rises by v dt a step (forces, the next pass, reads it).
     if (i < params.n_walls && (walls[i].flags & W_LIFTING) != 0u) {
-        walls[i].dims.w += walls[i].normal.w * params.dt;
+        walls[i].dims.w += cylinder_lift_m(walls[i].normal.w, params.dt);
     }
     if (i >= params.n) {
         return;

@@ -1,8 +1,11 @@
-// reduce.wgsl: the scalars read back after a batch of steps (CPU twins:
-// Solver::kinetic_energy, translational_kinetic_energy, max_overlap_ratio).
+// reduce.wgsl: the scalars read back after a batch of steps (the CPU keeps its largest
+// overlap ratio as a field, Solver::max_overlap_ratio, gathered in Solver::gather).
 // One workgroup of 256: thread t sums particles t, t + 256, ... in that order, then a fixed
 // tree combines the 256 partial sums, so the result does not depend on scheduling.
 // Outputs: scalars (kinetic energies, largest overlap ratio, active count, status).
+//
+// CPU twin: reduce -> physics::Solver::kinetic_energy
+// CPU twin: reduce -> physics::Solver::translational_kinetic_energy
 
 var<workgroup> ke_t: array<f32, 256>;
 var<workgroup> ke_r: array<f32, 256>;

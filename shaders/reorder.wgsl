@@ -1,10 +1,13 @@
-// reorder.wgsl: permute one per-particle buffer into cell order, dropping removed particles
-// (CPU twin: the retain in physics::Solver::remove_fallen). dst[k] = src[perm[k]], element by
-// element of `stride` 32-bit words, where perm is grid.wgsl's `sorted` (active particles in
-// cell order, by index within a cell). Run now and then between batches, one dispatch per
-// buffer, so that neighbours sit near each other in memory and removed particles cost nothing.
+// reorder.wgsl: permute one per-particle buffer into cell order, dropping removed particles.
+// dst[k] = src[perm[k]], element by element of `stride` 32-bit words, where perm is
+// grid.wgsl's `sorted` (active particles in cell order, by index within a cell). Run now and
+// then between batches, one dispatch per buffer, so that neighbours sit near each other in
+// memory and removed particles cost nothing. The CPU keeps its order and drops removed
+// particles with a retain (physics::Solver::remove_fallen).
 // A module of its own (bindings below), with layout.wgsl for ReorderParams.
 // Workgroup: 64 threads, one per 32-bit word, in rows of `rp.row` threads.
+//
+// CPU twin: gather -> none: GPU-only bookkeeping (memory order)
 
 @group(0) @binding(0) var<uniform> rp: ReorderParams;
 @group(0) @binding(1) var<storage, read> perm: array<u32>;

@@ -2,6 +2,9 @@
 // particles touching the base, each a disc coloured by its contact's normal stress
 // F_n / (pi r^2) (the normal force over the particle's cross-section, Pa) on the view's
 // range, over the base disk drawn in light grey.
+//
+// CPU twin: stress_vs -> none: render only (a picture; tests/render.rs checks it against golden images)
+// CPU twin: stress_fs -> none: render only (a picture; tests/render.rs checks it against golden images)
 
 struct StressOut {
     @builtin(position) clip: vec4<f32>,

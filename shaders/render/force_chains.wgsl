@@ -3,6 +3,9 @@
 // i * K_SLOTS + s is slot s of particle i; a contact is drawn from its lower-id side only.
 // Width and colour follow the normal force on the view's range; the depth is 1 - t, so the
 // strongest chains lie on top whatever the draw order.
+//
+// CPU twin: chain_vs -> none: render only (a picture; tests/render.rs checks it against golden images)
+// CPU twin: chain_fs -> none: render only (a picture; tests/render.rs checks it against golden images)
 
 struct ChainOut {
     @builtin(position) clip: vec4<f32>,

@@ -2,6 +2,8 @@
 // cell order after a reorder, and slots name partners by id) and the extents and colour
 // ranges of the state, reduced with atomic min/max (order-independent: the same bits
 // whatever the schedule). The host reads back the 64 bytes of `stats` only.
+//
+// CPU twin: prepare -> none: render only (the id map, extents and colour ranges a picture needs)
 
 @group(0) @binding(0) var<uniform> view: View;
 @group(0) @binding(1) var<storage, read> pos: array<vec4<i32>>;

@@ -3,6 +3,9 @@
 // (the bottom edge of the target) up. A pixel is covered when its centre lies inside or on
 // the rim of a sphere's projected disc: the rule of the exact CPU raster
 // (src/measure/raster.rs), which is this pass's oracle. No MSAA: hard pixels.
+//
+// CPU twin: sil_vs -> measure::raster::rasterise
+// CPU twin: sil_fs -> measure::raster::rasterise
 
 struct SilOut {
     @builtin(position) clip: vec4<f32>,

@@ -4,6 +4,13 @@
 // discards a miss and writes the hit's depth. The world position is interpolated per sample,
 // so with 4x MSAA the outline is antialiased. `sphere_colour` (linear light) comes from the
 // view's own file.
+//
+// CPU twin: sphere_vs -> none: render only (a picture; tests/render.rs checks it against golden images)
+// CPU twin: sphere_fs -> none: render only (a picture; tests/render.rs checks it against golden images)
+// CPU twin: base_vs -> none: render only (a picture; tests/render.rs checks it against golden images)
+// CPU twin: base_fs -> none: render only (a picture; tests/render.rs checks it against golden images)
+// CPU twin: cylinder_vs -> none: render only (a picture; tests/render.rs checks it against golden images)
+// CPU twin: cylinder_fs -> none: render only (a picture; tests/render.rs checks it against golden images)
 
 struct SphereOut {
     @builtin(position) clip: vec4<f32>,
