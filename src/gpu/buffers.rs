@@ -36,6 +36,10 @@ pub struct BufferSizes {
     pub reorder_params: u64,
 }
 
+/// Byte offset in `status` of word 2, the neighbour list's stale flag (set: the next step
+/// rebuilds the grid and the list).
+pub const STALE_FLAG_OFFSET: u64 = 2 * size_of::<u32>() as u64;
+
 /// The smallest buffer made (an empty state still binds something).
 pub const MIN_BUFFER: u64 = 16;
 
@@ -70,6 +74,11 @@ impl BufferSizes {
             reorder_scratch: slots.max(wall_slots),
             reorder_params: size_of::<ReorderParams>() as u64,
         }
+    }
+
+    /// Byte offset of wall `w` in the walls buffer.
+    pub fn wall_offset(&self, w: usize) -> u64 {
+        (w * size_of::<WallGpu>()) as u64
     }
 
     /// Refuse a state whose contact slots exceed the adapter's storage binding limit.

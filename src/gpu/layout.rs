@@ -6,7 +6,6 @@
 
 use bytemuck::{Pod, Zeroable};
 
-/// Flags in `Params::flags`.
 /// The 32-bit fixed-point position encoding shared by the solver and the render upload:
 /// units of `unit_m` = L / 2^30 around `origin`, L the power of two of at least four times
 /// the half extent (1 mm at the least), so the box and whatever leaves it stay in range.
@@ -32,6 +31,7 @@ impl FixedPoint {
     }
 }
 
+/// Flags in `Params::flags`.
 pub const FLAG_ROLLING: u32 = 1;
 pub const FLAG_HEAT: u32 = 2;
 pub const FLAG_CLAMP: u32 = 4;

@@ -73,7 +73,7 @@ impl GpuSolver {
         self.ctx.queue.submit([enc.finish()]);
         let bytes = self
             .ctx
-            .read_buffer(&self.bufs.scalars, std::mem::size_of::<Scalars>() as u64)?;
+            .read_buffer(&self.bufs.scalars, self.bufs.sizes.scalars)?;
         self.last = *bytemuck::from_bytes(&bytes);
         Ok(())
     }

@@ -3,7 +3,7 @@
 //! `gather`), so that neighbours sit near each other in memory and removed particles cost
 //! nothing. Histories name partners by id, so they move with their owners unchanged.
 
-use super::buffers::{zeroed, BufferSizes};
+use super::buffers::{zeroed, BufferSizes, STALE_FLAG_OFFSET};
 use super::kernels::{self, reorder_binding::*};
 use super::layout::ReorderParams;
 use super::pipelines::{pipeline, pipeline_layout};
@@ -149,9 +149,11 @@ impl GpuSolver {
             return Ok(());
         }
         // A fresh grid of the active particles.
-        self.ctx
-            .queue
-            .write_buffer(&self.bufs.status, 8, bytemuck::bytes_of(&1u32));
+        self.ctx.queue.write_buffer(
+            &self.bufs.status,
+            STALE_FLAG_OFFSET,
+            bytemuck::bytes_of(&1u32),
+        );
         let mut enc = self.ctx.device.create_command_encoder(&Default::default());
         {
             let mut pass = enc.begin_compute_pass(&Default::default());

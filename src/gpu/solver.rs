@@ -21,7 +21,7 @@
 use anyhow::{anyhow, bail};
 use glam::DVec3;
 
-use super::buffers::{BufferSizes, Buffers, Contents};
+use super::buffers::{BufferSizes, Buffers, Contents, STALE_FLAG_OFFSET};
 use super::context::GpuContext;
 use super::domain::Domain;
 use super::layout::*;
@@ -74,7 +74,7 @@ fn objects(ctx: &GpuContext, sizes: BufferSizes, contents: &Contents) -> anyhow:
     let bufs = Buffers::new(dev, sizes, contents);
     // The neighbour list starts stale.
     ctx.queue
-        .write_buffer(&bufs.status, 0, bytemuck::cast_slice(&[0u32, 0, 1, 0]));
+        .write_buffer(&bufs.status, STALE_FLAG_OFFSET, bytemuck::bytes_of(&1u32));
     let pipes = Pipelines::new(dev, &bufs);
     let reorder = Reorder::new(dev, &sizes);
     if let Some(e) = pollster::block_on(validation_scope.pop()) {
@@ -201,7 +201,7 @@ impl GpuSolver {
             } else {
                 w.flags &= !W_ACTIVE;
             }
-            let off = (c * std::mem::size_of::<WallGpu>()) as u64;
+            let off = self.bufs.sizes.wall_offset(c);
             self.ctx
                 .queue
                 .write_buffer(&self.bufs.walls, off, bytemuck::bytes_of(&self.walls[c]));
