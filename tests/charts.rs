@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use repose::render::colormap::{to_u8, ColourMap};
+use repose::image::colormap::{to_u8, ColourMap};
 use repose::study::charts::{
     bar_chart, contour_layout, contour_pair, legend_corner, map_range, xy_chart, xy_plot_rect,
     xy_ranges, Corner, PlotRect, Series, Style, HEIGHT, PALETTE, WIDTH,

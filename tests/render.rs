@@ -15,10 +15,11 @@ use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
 
 use repose::gpu::{GpuContext, GpuSolver};
+use repose::image as canvas;
 use repose::measure::{self, rasterise};
 use repose::output::Checkpoint;
 use repose::physics::{Load, Particle, Solver};
-use repose::render::{canvas, Picture, Renderer, State, Studio, Uploaded};
+use repose::render::{Picture, Renderer, State, Studio, Uploaded};
 use repose::scene::{self, SimParams, ViewKind};
 
 const THRESHOLD: u8 = 8;

@@ -10,17 +10,7 @@ const FN_LINES: usize = 120;
 const TEST_FILE_LINES: usize = 800;
 
 /// Over the limits today, to be split (issue 12): a path, or `path::function`.
-const KNOWN: &[&str] = &[
-    "src/tradeoff/mod.rs::plan",
-    "src/tradeoff/report.rs::write",
-    "src/gpu/solver.rs",
-    "src/gpu/solver.rs::from_state",
-    "src/study/heat.rs::analyse",
-    "src/study/report.rs",
-    "src/study/report.rs::report",
-    "src/study/charts.rs",
-    "tests/figure.rs",
-];
+const KNOWN: &[&str] = &[];
 
 fn files(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
     for e in std::fs::read_dir(dir).unwrap() {

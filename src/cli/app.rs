@@ -83,7 +83,7 @@ fn render_cmd(a: RenderArgs) -> anyhow::Result<()> {
         measure::write_png(&sil.image, &a.out)?;
     } else {
         let img = studio.render(render::State::Host(&cp), &params, &pic)?;
-        render::canvas::write_png(&a.out, &img)?;
+        crate::image::write_png(&a.out, &img)?;
     }
     println!(
         "{}: {} of {} at t = {:.4} s ({} particles)",

@@ -13,6 +13,8 @@ pub mod rgba;
 pub use apng::write_apng;
 pub use atomic::{write_atomic, AtomicFile, WriteError};
 pub use colormap::ColourMap;
-pub use golden::{check_golden, check_golden_with, diff, ImageDiff};
+pub use golden::{
+    check_golden, check_golden_with, diff, golden_failure_dir, update_requested, ImageDiff,
+};
 pub use png_io::{encode_png, read_png, write_png};
 pub use rgba::Rgba;

@@ -13,7 +13,6 @@
 mod area;
 mod base_stress;
 pub mod camera;
-pub mod canvas;
 pub mod colormap;
 mod force_chains;
 pub mod labels;

@@ -5,11 +5,11 @@ use std::path::{Path, PathBuf};
 
 use anyhow::Context as _;
 
-use super::canvas::{self, Rgba};
 use super::renderer::{self, Picture, Prepared, Renderer};
 use super::source::{Source, Uploaded};
 use super::Camera;
 use crate::gpu::context::GpuContext;
+use crate::image::{self, Rgba};
 use crate::measure::{self, MeasuredTwice};
 use crate::output::Checkpoint;
 use crate::scene::{SimParams, ViewKind};
@@ -161,7 +161,7 @@ impl Studio {
                 std::fs::create_dir_all(&dir)
                     .with_context(|| format!("cannot create {}", dir.display()))?;
                 let path = dir.join(format!("frame_{:05}.png", t.frames.len()));
-                canvas::write_png(&path, &img)?;
+                image::write_png(&path, &img)?;
                 t.frames.push(path);
             }
             Ok(())
@@ -178,7 +178,7 @@ impl Studio {
                 continue;
             }
             let path = out.join(format!("{}_animation.png", t.view.name()));
-            canvas::write_apng(&path, &t.frames, params.render.fps)?;
+            image::write_apng(&path, &t.frames, params.render.fps)?;
             files.push(path);
         }
         Ok(files)
@@ -213,7 +213,7 @@ impl Studio {
                     let sil = r.silhouette(ctx, p, pic.azimuth_deg, pic.pixel_m)?;
                     measure::write_png(&sil.image, &path)?;
                 } else {
-                    canvas::write_png(&path, &r.picture(ctx, p, pic, cfg)?)?;
+                    image::write_png(&path, &r.picture(ctx, p, pic, cfg)?)?;
                 }
                 files.push(path);
             }

@@ -3,6 +3,7 @@
 
 pub mod draw;
 pub mod files;
+pub mod pixels;
 
 use repose::physics::Solver;
 use repose::scene::{self, beta_of};

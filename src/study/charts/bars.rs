@@ -14,7 +14,7 @@ use super::frame::{
     titled, write, FONT, LABEL_PX,
 };
 use super::xy_plot_rect;
-use crate::render::canvas::Rgba;
+use crate::image::Rgba;
 
 /// Grouped bars: one group per category, one bar per series in each (series values in category order; NaN = missing bar), error whiskers where the error > 0, legend, y from 0.
 ///

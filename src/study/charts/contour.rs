@@ -13,8 +13,8 @@ use super::frame::{
     MARGIN_TOP, TICK_PX, TITLE_H, X_LABEL_AREA,
 };
 use super::{PlotRect, HEIGHT, WIDTH};
-use crate::render::canvas::Rgba;
-use crate::render::colormap::{to_u8, ColourMap};
+use crate::image::colormap::{to_u8, ColourMap};
+use crate::image::Rgba;
 
 /// Where the parts of a [`contour_pair`] chart lie.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -12,7 +12,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{PlotRect, HEIGHT, PALETTE, WIDTH};
-use crate::render::canvas::{self, Rgba};
+use crate::image::{self, Rgba};
 
 // Fixed layout of a single-plot chart (x-y and bar charts).
 pub(super) const TITLE_H: i32 = 40;
@@ -181,7 +181,7 @@ pub(super) fn render(
 }
 
 pub(super) fn write(path: &Path, img: &Rgba) -> anyhow::Result<()> {
-    canvas::write_png(path, img).with_context(|| format!("cannot write chart {}", path.display()))
+    image::write_png(path, img).with_context(|| format!("cannot write chart {}", path.display()))
 }
 
 /// The axes' text: tick labels 14 px, axis descriptions 16 px.

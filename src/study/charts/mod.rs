@@ -1,7 +1,7 @@
 //! Charts for the study report: x-y charts (mean +- sd with error bars, trend lines, per-seed
 //! dots), pairs of filled-contour panels (our fitted surface beside the study's) and grouped bar
 //! charts, drawn with `plotters` into an in-memory RGB buffer and written as 8-bit RGBA sRGB
-//! PNGs of [`WIDTH`] x [`HEIGHT`] pixels through [`crate::render::canvas::write_png`] (temporary file, then
+//! PNGs of [`WIDTH`] x [`HEIGHT`] pixels through [`crate::image::write_png`] (temporary file, then
 //! rename: a chart is written whole or not at all).
 //!
 //! Conventions: all values are in the caller's units (the charts only scale them); pixel

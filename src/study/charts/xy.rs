@@ -16,7 +16,7 @@ use super::frame::{
 };
 use super::xy_plot_rect;
 use super::{Series, Style};
-use crate::render::canvas::Rgba;
+use crate::image::Rgba;
 
 /// The axis ranges [`xy_chart`] uses for `series`, `((x_lo, x_hi), (y_lo, y_hi))` in data
 /// units: the extent of the finite points (y including +- the half-errors) with 5% margins on
