@@ -3,6 +3,9 @@
 
 use std::path::Path;
 
+mod common;
+use common::files::files_with_ext;
+
 /// The rooms bottom to top (ARCHITECTURE.md, "The rooms"); rooms of equal rank may not
 /// import each other either unless listed in `DEPARTURES`.
 const ROOMS: [(&str, u32); 12] = [
@@ -25,17 +28,6 @@ const DEPARTURES: [(&str, &str); 0] = [];
 
 fn rank(room: &str) -> Option<u32> {
     ROOMS.iter().find(|r| r.0 == room).map(|r| r.1)
-}
-
-fn files(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            files(&p, out);
-        } else if p.extension().is_some_and(|x| x == "rs") {
-            out.push(p);
-        }
-    }
 }
 
 /// The rooms a path after `crate::` names: one (`run::x`) or a braced list
@@ -72,8 +64,7 @@ fn top_names(part: &str) -> Vec<String> {
 #[test]
 fn no_room_imports_a_room_above_it() {
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut all = Vec::new();
-    files(&src, &mut all);
+    let all = files_with_ext(&src, "rs");
     let mut up = Vec::new();
     let mut seen = 0;
     for f in &all {

@@ -3,7 +3,10 @@
 //! function that is over and known is listed in `KNOWN`, and the test fails when a listed
 //! one has come under (so the list only shrinks).
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+mod common;
+use common::files::files_with_ext;
 
 const FILE_LINES: usize = 600;
 const FN_LINES: usize = 120;
@@ -11,17 +14,6 @@ const TEST_FILE_LINES: usize = 800;
 
 /// Over the limits today, to be split (issue 12): a path, or `path::function`.
 const KNOWN: &[&str] = &[];
-
-fn files(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            files(&p, ext, out);
-        } else if p.extension().is_some_and(|x| x == ext) {
-            out.push(p);
-        }
-    }
-}
 
 /// The code of `text` with comments, strings and character literals blanked (so braces in
 /// them do not count), line by line.
@@ -167,9 +159,7 @@ fn no_room_is_over_its_size() {
         ("shaders", "wgsl", FILE_LINES),
         ("tests", "rs", TEST_FILE_LINES),
     ] {
-        let mut all = Vec::new();
-        files(&root.join(dir), ext, &mut all);
-        for f in all {
+        for f in files_with_ext(&root.join(dir), ext) {
             let text = std::fs::read_to_string(&f).unwrap();
             let n = text.lines().count();
             checked += 1;

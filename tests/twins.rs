@@ -10,23 +10,15 @@
 //! Rust path names a `fn` of that module in `src/` (and the types on the way). And, on the
 //! GPU, that the lift law's two twins agree (`cylinder_lift_m`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
+
+mod common;
+use common::files::files_with_ext;
 
 const TWIN: &str = "CPU twin:";
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn files(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
-    for e in std::fs::read_dir(dir).unwrap() {
-        let p = e.unwrap().path();
-        if p.is_dir() {
-            files(&p, ext, out);
-        } else if p.extension().is_some_and(|x| x == ext) {
-            out.push(p);
-        }
-    }
 }
 
 fn ident(s: &str) -> String {
@@ -114,11 +106,7 @@ fn scope(path: &str) -> (Vec<PathBuf>, Vec<String>) {
     }
     let files = match file {
         Some(f) => vec![f],
-        None => {
-            let mut v = Vec::new();
-            files(&at, "rs", &mut v);
-            v
-        }
+        None => files_with_ext(&at, "rs"),
     };
     (files, segs[used..].to_vec())
 }
@@ -163,8 +151,7 @@ fn scope_name(files: &[PathBuf]) -> String {
 
 #[test]
 fn every_entry_point_names_its_cpu_twin() {
-    let mut shaders = Vec::new();
-    files(&root().join("shaders"), "wgsl", &mut shaders);
+    let shaders = files_with_ext(&root().join("shaders"), "wgsl");
     assert!(shaders.len() > 10, "only {} shaders found", shaders.len());
     let (mut wrong, mut entries, mut twins) = (Vec::new(), 0, 0);
     for f in &shaders {
