@@ -11,8 +11,8 @@
 // one literal a component, in the order c0..c6, inside the two colormap_* functions.
 // No entry points and no bindings: include it ahead of a shader that calls colormap().
 //
-// CPU twin: colormap -> render::colormap::ColourMap::eval
-// CPU twin: normalise -> render::colormap::normalise
+// CPU twin: colormap -> image::colormap::ColourMap::eval
+// CPU twin: normalise -> image::colormap::normalise
 
 fn colormap_viridis(t: f32) -> vec3<f32> {
     let c0 = vec3<f32>(0.2777273272234177, 0.005407344544966578, 0.3340998053353061);
