@@ -266,7 +266,9 @@ fn pairs_chunk(
         // blow-up check stops the run.
         let apart = (pa.pos - pb.pos).length_squared() >= reach * reach;
         let now = !apart;
-        if *was && !now {
+        // `&`, not `&&`: one branch on both, rarely taken (a contact ending), instead of a
+        // branch on the flag's load and another on the distance.
+        if *was & apart {
             hist[k] = Contact::empty(pb.id);
             *was = false;
             // The gather sums every slot: one that stops touching holds zeros.
