@@ -52,6 +52,11 @@ pub struct Scene {
     pub render: Render,
 }
 
+// The default of a switch that is on unless turned off.
+pub(super) fn yes() -> bool {
+    true
+}
+
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Simulation {
@@ -82,6 +87,14 @@ pub struct Simulation {
     /// must be below T_R.
     #[serde(default)]
     pub dt_past_rayleigh: bool,
+}
+
+// [simulation] defaults.
+pub(super) fn default_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+pub(super) fn one_u64() -> u64 {
+    1
 }
 
 /// The default time step, as a fraction of the Rayleigh time. The tradeoff and the envelope
@@ -209,6 +222,35 @@ pub struct Material {
     pub conductivity_w_m_k: f64,
 }
 
+// A material's defaults: the study's Table 1 (SPEC section 4), in the fields' units.
+pub(super) fn d_e() -> f64 {
+    1e8
+}
+pub(super) fn d_nu() -> f64 {
+    0.25
+}
+pub(super) fn d_rest() -> f64 {
+    0.3
+}
+pub(super) fn d_rho() -> f64 {
+    1137.0
+}
+pub(super) fn d_mus() -> f64 {
+    0.35
+}
+pub(super) fn d_mur() -> f64 {
+    0.15
+}
+pub(super) fn d_etar() -> f64 {
+    0.3
+}
+pub(super) fn d_cp() -> f64 {
+    1260.0
+}
+pub(super) fn d_k() -> f64 {
+    3.0
+}
+
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Base {
@@ -299,6 +341,17 @@ pub struct Fill {
     pub box_m: Option<[[f64; 3]; 2]>,
 }
 
+// [fill] defaults (the material and temperature also for [[particles]]).
+pub(super) fn d_particle() -> String {
+    "particle".into()
+}
+pub(super) fn d_t0() -> f64 {
+    300.0
+}
+pub(super) fn d_phi() -> f64 {
+    0.3
+}
+
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ParticleSpec {
@@ -366,6 +419,26 @@ pub enum Stage {
     },
 }
 
+// A stage's defaults.
+pub(super) fn d_settle() -> String {
+    "settle".into()
+}
+pub(super) fn d_run() -> String {
+    "run".into()
+}
+pub(super) fn d_max_t() -> f64 {
+    2.0
+}
+pub(super) fn d_min_t() -> f64 {
+    0.05
+}
+pub(super) fn d_hold() -> f64 {
+    0.02
+}
+pub(super) fn d_still_v() -> f64 {
+    0.005
+}
+
 impl Stage {
     /// The stage's name (`release` for a release).
     pub fn name(&self) -> &str {
@@ -404,6 +477,14 @@ pub struct Measure {
     /// Silhouette pixel edge, mm, > 0. Default 0.1.
     #[serde(default = "d_px")]
     pub pixel_mm: f64,
+}
+
+// [measure] defaults.
+pub(super) fn d_az() -> usize {
+    4
+}
+pub(super) fn d_px() -> f64 {
+    0.1
 }
 
 /// Millimetres to metres: the one conversion of a `_mm` value (the scene's pixel, the
@@ -465,74 +546,4 @@ impl Default for Output {
             silhouettes: true,
         }
     }
-}
-
-pub(super) fn default_gravity() -> [f64; 3] {
-    [0.0, 0.0, -9.81]
-}
-pub(super) fn one_u64() -> u64 {
-    1
-}
-pub(super) fn yes() -> bool {
-    true
-}
-pub(super) fn d_e() -> f64 {
-    1e8
-}
-pub(super) fn d_nu() -> f64 {
-    0.25
-}
-pub(super) fn d_rest() -> f64 {
-    0.3
-}
-pub(super) fn d_rho() -> f64 {
-    1137.0
-}
-pub(super) fn d_mus() -> f64 {
-    0.35
-}
-pub(super) fn d_mur() -> f64 {
-    0.15
-}
-pub(super) fn d_etar() -> f64 {
-    0.3
-}
-pub(super) fn d_cp() -> f64 {
-    1260.0
-}
-pub(super) fn d_k() -> f64 {
-    3.0
-}
-pub(super) fn d_particle() -> String {
-    "particle".into()
-}
-pub(super) fn d_t0() -> f64 {
-    300.0
-}
-pub(super) fn d_phi() -> f64 {
-    0.3
-}
-pub(super) fn d_settle() -> String {
-    "settle".into()
-}
-pub(super) fn d_run() -> String {
-    "run".into()
-}
-pub(super) fn d_max_t() -> f64 {
-    2.0
-}
-pub(super) fn d_min_t() -> f64 {
-    0.05
-}
-pub(super) fn d_hold() -> f64 {
-    0.02
-}
-pub(super) fn d_still_v() -> f64 {
-    0.005
-}
-pub(super) fn d_az() -> usize {
-    4
-}
-pub(super) fn d_px() -> f64 {
-    0.1
 }
