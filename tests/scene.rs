@@ -627,3 +627,64 @@ fn paper_fast_is_paper_default_at_half_the_rayleigh_time() {
     };
     assert_eq!(same(fs), same(ds));
 }
+
+// ---------------------------------------------------------------------------------------
+// Scenes that cannot be what the user meant (issue 13)
+
+/// `GOOD` without its `[[stages]]` (the default: one 0.1 s run).
+fn good_without_stages() -> String {
+    GOOD[..GOOD.find("[[stages]]").unwrap()].to_string()
+}
+
+#[test]
+fn a_measured_cylinder_that_is_never_released_is_rejected() {
+    // No stages: the default 0.1 s run would measure the column inside its cylinder.
+    let e = fail(&good_without_stages(), &[]);
+    assert_eq!(e.field, "stages", "{e}");
+    for n in ["never released", "no [[stages]]", "measure.enabled = false"] {
+        assert!(
+            e.message.contains(n),
+            "`{}` should contain `{n}`",
+            e.message
+        );
+    }
+    // Stages, but none releases it.
+    let t = GOOD.replace("kind = \"release\"", "kind = \"run\"\nduration_s = 0.01");
+    let e = fail(&t, &[]);
+    assert_eq!(e.field, "stages", "{e}");
+    assert!(e.message.contains("no stage has kind = \"release\""), "{e}");
+    // Not measured (a packed column, say for heat): a cylinder may stay.
+    ok(&good_without_stages(), &["measure.enabled=false"]);
+    ok(&t, &["measure.enabled=false"]);
+}
+
+#[test]
+fn a_settle_whose_minimum_passes_its_cap_is_rejected() {
+    let e = fail(GOOD, &["stages.0.min_time_s=1.5"]);
+    assert_eq!(e.field, "stages.0.min_time_s", "{e}");
+    assert!(e.message.contains("above max_time_s = 1 s"), "{e}");
+    // Equal is allowed: the stage runs exactly that long.
+    ok(GOOD, &["stages.0.min_time_s=1.0"]);
+}
+
+#[test]
+fn a_fill_taller_than_its_cylinder_is_rejected_with_the_count_that_fits() {
+    // 40 mm cylinder 0.2 m high, 4 mm spheres at the loose packing 0.3 over the 36 mm the
+    // centres may take: (0.2 - 0.004) m x 0.3 x pi 0.018^2 / (pi/6 0.004^3) = about 1,786.
+    let e = fail(GOOD, &["fill.count=5000"]);
+    assert_eq!(e.field, "fill.count", "{e}");
+    assert!(e.message.contains("spill over"), "{e}");
+    let fits: f64 = e
+        .message
+        .split("allowed: about ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no count in `{}`", e.message));
+    // The count it names loads, one more than a few percent beyond it does not.
+    assert!((1750.0..1820.0).contains(&fits), "{fits}");
+    ok(GOOD, &[&format!("fill.count={fits}")]);
+    fail(GOOD, &[&format!("fill.count={}", (fits * 1.03) as usize)]);
+    // A taller cylinder takes 5,000.
+    ok(GOOD, &["fill.count=5000", "cylinder.height_m=0.6"]);
+}

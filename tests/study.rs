@@ -327,7 +327,9 @@ fn heat_run(dir: &Path, edge_k: f64, centre_k: f64, rates: [[f64; 3]; 3]) {
     std::fs::create_dir_all(dir).unwrap();
     std::fs::write(
         dir.join("scene.toml"),
-        "name = \"synthetic-heat\"\n[materials.particle]\ndiameter_m = 0.004\n[base]\nradius_m = 0.02\n[cylinder]\nradius_m = 0.02\nheight_m = 0.1\n[fill]\ncount = 13\n",
+        "name = \"synthetic-heat\"\n[materials.particle]\ndiameter_m = 0.004\n[base]\nradius_m = 0.02\n[cylinder]\nradius_m = 0.02\nheight_m = 0.1\n[fill]\ncount = 13\n\
+         [[stages]]\nkind = \"settle\"\nname = \"fill\"\n[[stages]]\nkind = \"release\"\n\
+         [[stages]]\nkind = \"run\"\nname = \"heat\"\nduration_s = 0.03\n",
     )
     .unwrap();
     std::fs::write(

@@ -292,6 +292,10 @@ pub(super) fn fill(
     };
     let dm = materials[material].diameter_m;
     let count = fill_count(f, &region, dm)?;
+    if let (FillRegion::Cylinder { radius, .. }, Some((_, _, height))) = (&region, cylinder_region)
+    {
+        check_fill_fits(f, count, *radius, height, dm)?;
+    }
     if let FillRegion::Cylinder { radius, .. } = region {
         if radius <= dm[1] {
             return bad(
@@ -340,4 +344,37 @@ fn fill_count(f: &Fill, region: &FillRegion, dm: [f64; 2]) -> Res<usize> {
         return bad("fill.count", format!("{count} is outside [1, 5e6]"));
     }
     Ok(count)
+}
+
+/// The fill, as the generator stacks it (at `loose_packing_fraction`, or the simple-cubic
+/// lattice's pi/6, over the cross-section its centres may take), stands no higher than the
+/// cylinder: above it the fill would spill over the top.
+fn check_fill_fits(f: &Fill, count: usize, radius: f64, height: f64, dm: [f64; 2]) -> Res<()> {
+    let [lo, hi] = dm;
+    // The mean of d^3 for diameters uniform in [lo, hi].
+    let d3 = if hi > lo {
+        (hi.powi(4) - lo.powi(4)) / (4.0 * (hi - lo))
+    } else {
+        lo.powi(3)
+    };
+    let vp = std::f64::consts::PI / 6.0 * d3;
+    let phi = match f.packing {
+        Packing::Loose => f.loose_packing_fraction,
+        Packing::Lattice => std::f64::consts::PI / 6.0,
+    };
+    let area = std::f64::consts::PI * (radius - 0.5 * hi).powi(2);
+    let column = count as f64 * vp / (phi * area) + hi;
+    if column > height {
+        let fits = ((height - hi) * phi * area / vp).floor().max(0.0);
+        return bad(
+            "fill.count",
+            format!(
+                "{count} particles stand about {column:.3} m high as the fill places them \
+                 (packing fraction {phi:.2}), above the cylinder's height_m = {height} m: the \
+                 rest would spill over its top; allowed: about {fits} particles, a taller \
+                 cylinder or a denser fill.loose_packing_fraction"
+            ),
+        );
+    }
+    Ok(())
 }

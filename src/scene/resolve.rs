@@ -168,6 +168,17 @@ fn stages(s: &Scene, has_cylinder: bool) -> Res<Vec<Stage>> {
                 check_pos(&f("max_time_s"), *max_time_s)?;
                 check_nonneg(&f("min_time_s"), *min_time_s)?;
                 check_nonneg(&f("hold_s"), *hold_s)?;
+                // It would end the stage at its cap before its minimum.
+                if min_time_s > max_time_s {
+                    return bad(
+                        &f("min_time_s"),
+                        format!(
+                            "{min_time_s} s is above max_time_s = {max_time_s} s: the stage \
+                             would stop at max_time_s before its minimum; allowed: \
+                             min_time_s <= max_time_s"
+                        ),
+                    );
+                }
                 check_pos(&f("still_speed_m_s"), *still_speed_m_s)?;
                 if let Some(k) = ke_per_particle_j {
                     check_pos(&f("ke_per_particle_j"), *k)?;
@@ -186,6 +197,22 @@ fn stages(s: &Scene, has_cylinder: bool) -> Res<Vec<Stage>> {
     } else {
         s.stages.clone()
     };
+    // An angle measured on a column still standing in its cylinder is no angle of repose.
+    let measured = s.measure.enabled && s.base.is_some();
+    if has_cylinder && measured && !stages.iter().any(|st| matches!(st, Stage::Release)) {
+        let given = if s.stages.is_empty() {
+            "no [[stages]] are given (the default is one 0.1 s run)"
+        } else {
+            "no stage has kind = \"release\""
+        };
+        return bad(
+            "stages",
+            format!(
+                "the [cylinder] is never released but the heap is measured: {given}; add a \
+                 `release` stage after the fill settles, or set measure.enabled = false"
+            ),
+        );
+    }
     let hs = s.physics.heat_time_scale;
     if !(hs.is_finite() && (1.0..=1e6).contains(&hs)) {
         return bad(
