@@ -445,6 +445,49 @@ fn set_of_an_invalid_value_names_the_field_and_no_line() {
     assert_field(&e, "materials.wall.restitution", None, &["[0, 1]"]);
 }
 
+#[test]
+fn set_of_the_wrong_type_names_the_field_the_value_and_the_type() {
+    // Before issue 13 these named "(scene)" or the value as the field.
+    for (set, field, needles) in [
+        (
+            "fill.count=abc",
+            "fill.count",
+            ["\"abc\"", "expected usize"],
+        ),
+        ("fill.count=-5", "fill.count", ["-5", "expected usize"]),
+        (
+            "simulation.seed=1.5",
+            "simulation.seed",
+            ["1.5", "expected u64"],
+        ),
+        (
+            "materials.particle.density_kg_m3=\"x\"",
+            "materials.particle.density_kg_m3",
+            ["\"x\"", "expected f64"],
+        ),
+        (
+            "stages.0.max_time_s=\"a\"",
+            "stages.0.max_time_s",
+            ["\"a\"", "expected f64"],
+        ),
+        (
+            "simulation.nope=3",
+            "simulation.nope",
+            ["unknown field `nope`", "dt_s"],
+        ),
+    ] {
+        let e = fail(GOOD, &[set]);
+        assert_field(&e, field, None, &needles);
+        assert!(e.message.contains(&format!("--set {set}")), "{e}");
+    }
+    // The first of several overrides that breaks it is the one named.
+    let e = fail(
+        GOOD,
+        &["fill.count=50", "simulation.seed=x", "fill.count=y"],
+    );
+    assert_eq!(e.field, "simulation.seed", "{e}");
+}
+
 // ---------------------------------------------------------------------------------------
 // Derived constants (SPEC 1 and 2)
 

@@ -65,6 +65,10 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
         apply_set(&mut value, s).map_err(|m| err(None, s, m))?;
     }
     let scene: Scene = value.try_into().map_err(|e: toml::de::Error| {
+        if let Some((set, why)) = failing_set(text, sets) {
+            let path = set.split('=').next().unwrap_or(set).trim();
+            return err(None, path, format!("--set {set}: {why}"));
+        }
         let msg = e.message().to_string();
         let key = msg.split('`').nth(1).unwrap_or("(scene)").to_string();
         // The tree has no spans; the same error from the text alone does (unless --set
@@ -99,6 +103,21 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
         err(line, &field, message)
     })?;
     Ok((scene, params))
+}
+
+/// When the file alone reads as a scene and an override makes it fail: the first `--set`
+/// after which it fails and serde's message (the value and the type it expected). The file
+/// is parsed again only on this error path.
+fn failing_set<'a>(text: &str, sets: &'a [String]) -> Option<(&'a str, String)> {
+    let mut value: toml::Value = toml::from_str(text).ok()?;
+    value.clone().try_into::<Scene>().ok()?;
+    for s in sets {
+        apply_set(&mut value, s).ok()?;
+        if let Err(e) = value.clone().try_into::<Scene>() {
+            return Some((s.as_str(), e.message().to_string()));
+        }
+    }
+    None
 }
 
 /// The scene path of a shipped scene, relative to the crate root.
