@@ -445,7 +445,9 @@ fn gpu_small_heap_angle_within_cpu_seed_spread() {
         "render.stills=[]",
         "render.video=[]",
     ];
-    let dir = std::env::temp_dir().join(format!("repose-gpu-heap-{}", std::process::id()));
+    // Under target/test-tmp/ (cleared per test), not the system's temp folder, where one
+    // folder a run was left behind.
+    let dir = common::files::temp_dir("gpu-heap");
     let angle = |seed: u64, backend: Backend| -> f64 {
         let mut sets: Vec<String> = base.iter().map(|s| s.to_string()).collect();
         sets.push(format!("simulation.seed={seed}"));

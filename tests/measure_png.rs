@@ -261,3 +261,60 @@ fn png_errors_name_the_path() {
         std::fs::remove_file(f).unwrap();
     }
 }
+
+/// CRC-32 (PNG's, ISO 3309), for the forged header below.
+fn crc32(bytes: &[u8]) -> u32 {
+    let mut c = 0xFFFF_FFFFu32;
+    for &b in bytes {
+        c ^= b as u32;
+        for _ in 0..8 {
+            c = if c & 1 != 0 {
+                0xEDB8_8320 ^ (c >> 1)
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+/// A small grey PNG whose header claims `w` x `h` pixels: a decoder that trusts it
+/// allocates the claimed size before it finds the data short.
+fn forged_png(path: &std::path::Path, w: u32, h: u32) {
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, 4, 4);
+        enc.set_color(png::ColorType::Grayscale);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.write_header()
+            .unwrap()
+            .write_image_data(&[0; 16])
+            .unwrap();
+    }
+    // Signature (8), IHDR length (4) and type (4), then width and height.
+    bytes[16..20].copy_from_slice(&w.to_be_bytes());
+    bytes[20..24].copy_from_slice(&h.to_be_bytes());
+    let crc = crc32(&bytes[12..29]);
+    bytes[29..33].copy_from_slice(&crc.to_be_bytes());
+    std::fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn a_png_too_large_to_decode_is_refused_from_its_header() {
+    // Before issue 13 a 20,000 x 20,000 picture took 0.8-3.5 GB before any error.
+    let dir = common::files::temp_dir("png-too-large");
+    let path = dir.join("huge.png");
+    forged_png(&path, 20_000, 20_000);
+    let e = measure_png(&path, &opts(1e-4, 0.04))
+        .unwrap_err()
+        .to_string();
+    for n in ["huge.png", "20000 x 20000", "MAX_DECODE_PIXELS"] {
+        assert!(e.contains(n), "`{e}` should contain `{n}`");
+    }
+    let e = format!("{:#}", repose::image::read_png(&path).unwrap_err());
+    assert!(e.contains("20000 x 20000") && e.contains("huge.png"), "{e}");
+    // At the limit's own size the header passes and the short data is the error.
+    forged_png(&path, 8192, 8192);
+    let e = format!("{:#}", repose::image::read_png(&path).unwrap_err());
+    assert!(!e.contains("MAX_DECODE_PIXELS"), "{e}");
+}

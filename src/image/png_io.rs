@@ -63,6 +63,7 @@ fn decode_png<R: std::io::Read>(r: R) -> anyhow::Result<Rgba> {
     let mut dec = png::Decoder::new(r);
     dec.set_transformations(png::Transformations::normalize_to_color8());
     let mut reader = dec.read_info()?;
+    check_size(reader.info())?;
     let mut buf = vec![0; reader.output_buffer_size()];
     let frame = reader.next_frame(&mut buf)?;
     ensure!(
@@ -120,12 +121,49 @@ pub struct Samples {
     pub data: Vec<u8>,
 }
 
+/// The most pixels a PNG may have to be decoded (2^26, 67 Mpx: a 50 MP photograph fits, a
+/// 20,000 x 20,000 picture does not). The header is read first and a larger image refused
+/// before its buffer (up to 8 bytes a pixel) is allocated.
+pub const MAX_DECODE_PIXELS: u64 = 1 << 26;
+
 /// Why [`read_samples`] failed.
 #[derive(Debug)]
 pub enum ReadError {
     Io(std::io::Error),
     Decode(png::DecodingError),
+    /// More than [`MAX_DECODE_PIXELS`].
+    TooLarge {
+        width: u32,
+        height: u32,
+    },
 }
+
+/// The header's size, refused past [`MAX_DECODE_PIXELS`].
+fn check_size(info: &png::Info) -> Result<(), ReadError> {
+    if info.width as u64 * info.height as u64 > MAX_DECODE_PIXELS {
+        return Err(ReadError::TooLarge {
+            width: info.width,
+            height: info.height,
+        });
+    }
+    Ok(())
+}
+
+impl std::fmt::Display for ReadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReadError::Io(e) => write!(f, "{e}"),
+            ReadError::Decode(e) => write!(f, "{e}"),
+            ReadError::TooLarge { width, height } => write!(
+                f,
+                "{width} x {height} pixels is over the {MAX_DECODE_PIXELS} pixels a PNG may \
+                 have here (image::png_io::MAX_DECODE_PIXELS); scale the picture down"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for ReadError {}
 
 /// Read the first frame of the PNG at `path` as [`Samples`], letting the decoder allocate up
 /// to `limit_bytes`.
@@ -135,6 +173,7 @@ pub fn read_samples(path: &Path, limit_bytes: usize) -> Result<Samples, ReadErro
         png::Decoder::new_with_limits(BufReader::new(file), png::Limits { bytes: limit_bytes });
     dec.set_transformations(png::Transformations::EXPAND);
     let mut reader = dec.read_info().map_err(ReadError::Decode)?;
+    check_size(reader.info())?;
     let mut data = vec![0u8; reader.output_buffer_size()];
     let info = reader.next_frame(&mut data).map_err(ReadError::Decode)?;
     Ok(Samples {

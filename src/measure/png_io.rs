@@ -86,6 +86,10 @@ fn read_binary_png(path: &Path, threshold: u8, invert: bool) -> Result<BinaryIma
             path: path.to_path_buf(),
             cause,
         },
+        e @ ReadError::TooLarge { .. } => MeasureError::UnsupportedPng {
+            path: path.to_path_buf(),
+            what: e.to_string(),
+        },
     })?;
     let (width, height) = (info.width, info.height);
     let samples = info.color_type.samples();
