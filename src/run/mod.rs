@@ -12,6 +12,7 @@ use crate::output;
 use crate::scene::{Scene, SimParams};
 
 mod dem;
+pub mod folder;
 mod log;
 mod result;
 mod stages;
@@ -43,6 +44,14 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
     let mut s = make_solver(params, opts.backend)?;
     let n0 = s.particle_count();
     let out = &opts.out_dir;
+    let moved = folder::set_aside(out)?;
+    if moved > 0 && opts.stage_lines {
+        eprintln!(
+            "{}: the earlier run's {moved} files moved into {}/",
+            out.display(),
+            folder::PREVIOUS
+        );
+    }
     // The scene as run (overrides applied), for `repose render` of the checkpoints.
     let scene_toml = toml::to_string_pretty(scene).context("cannot write the scene as TOML")?;
     output::write_atomic(&out.join("scene.toml"), scene_toml.as_bytes())?;

@@ -1,0 +1,71 @@
+//! Issue 13's classes of quiet failure, each shown on the binary: a run folder holds one
+//! run, never a mix of two.
+
+use std::path::Path;
+
+mod common;
+use common::files::{repose, temp_dir};
+
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn a_second_run_into_a_folder_moves_the_first_aside_and_never_mixes_them() {
+    // Before issue 13 a run that stopped left the earlier run's result.json beside its own
+    // scene.toml, and `repose render` used the mix.
+    let dir = temp_dir("run-folder");
+    let out = dir.to_str().unwrap();
+    let scene = "scenes/verify/hertz-impact.toml";
+    let first = repose(&["run", scene, "--out", out, "--quiet"]);
+    assert!(first.status.success(), "{first:?}");
+    assert_eq!(
+        names(&dir),
+        ["checkpoint_run.json", "result.json", "scene.toml"]
+    );
+    // A second run that stops at its first step (5 m/s at dt = 1e-4 s is too fast).
+    let fast = [
+        "--set",
+        "simulation.dt_past_rayleigh=true",
+        "--set",
+        "simulation.dt_s=1e-4",
+        "--set",
+        "particles.0.velocity_m_s=[5.0, 0.0, 0.0]",
+    ];
+    let second = repose(&[&["run", scene, "--out", out, "--quiet"][..], &fast].concat());
+    assert!(!second.status.success(), "{second:?}");
+    assert_eq!(
+        names(&dir),
+        ["checkpoint_failed.json", "previous", "scene.toml"],
+        "no result.json of the first run beside the second's scene"
+    );
+    let here = std::fs::read_to_string(dir.join("scene.toml")).unwrap();
+    assert!(here.contains("dt_past_rayleigh = true"), "{here}");
+    let prev = dir.join("previous");
+    assert_eq!(
+        names(&prev),
+        ["checkpoint_run.json", "result.json", "scene.toml"]
+    );
+    let before = std::fs::read_to_string(prev.join("scene.toml")).unwrap();
+    assert!(!before.contains("dt_past_rayleigh = true"), "{before}");
+    // A third run keeps only the run before it; files a run does not write stay put.
+    std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+    let third = repose(&["run", scene, "--out", out, "--quiet"]);
+    assert!(third.status.success(), "{third:?}");
+    assert_eq!(
+        names(&dir),
+        [
+            "checkpoint_run.json",
+            "notes.txt",
+            "previous",
+            "result.json",
+            "scene.toml"
+        ]
+    );
+    assert_eq!(names(&prev), ["checkpoint_failed.json", "scene.toml"]);
+}
