@@ -507,6 +507,11 @@ fn a_run_locked_by_a_live_process_is_left_to_it() {
         stdout.contains("1 runs held by another live process: sliding_friction=0.3_seed=1"),
         "{stdout}"
     );
+    // Issue 13: the summary counted the held run as run by this process ("2 run now").
+    assert!(
+        stdout.contains("0 done before, 1 run now, 0 failed"),
+        "{stdout}"
+    );
     assert!(!live.join("result.json").exists(), "the held run was run");
     assert!(
         live.join("running.lock").exists(),

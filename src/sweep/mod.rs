@@ -48,6 +48,8 @@ pub struct SweepSummary {
     pub runs_total: usize,
     pub runs_in_shard: usize,
     pub already_done: usize,
+    /// Runs this process ran itself (a failed one counts; one held by or finished by
+    /// another process does not).
     pub ran: usize,
     pub failed: usize,
     /// Runs left to another live process that holds their lock (`runs/<key>/running.lock`).
@@ -62,6 +64,8 @@ const LOCK: &str = "running.lock";
 enum Outcome {
     /// Finished: its angle (None when not measured).
     Done(Option<f64>),
+    /// Finished by another process between this one's plan and its lock.
+    DoneElsewhere,
     /// Another process holds the run's lock (the holder, as `host pid N`).
     Held(String),
 }
@@ -112,6 +116,8 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
     }
     let next = AtomicUsize::new(0);
     let failed = AtomicUsize::new(0);
+    // Runs this process ran itself (not left to, or finished by, another).
+    let ran = AtomicUsize::new(0);
     let held: Mutex<Vec<String>> = Mutex::new(Vec::new());
     let first_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
     let jobs = opts.jobs.clamp(1, todo.len().max(1));
@@ -135,16 +141,21 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
                     let i = next.fetch_add(1, Ordering::SeqCst);
                     let Some(r) = todo.get(i) else { return };
                     match pool.install(|| one_run(s, r, out, opts.backend)) {
-                        Ok(Ok(Outcome::Done(angle))) => pb.set_message(format!(
-                            "{}: {}",
-                            r.key,
-                            angle.map_or("no angle".into(), |a| format!("{a:.2} deg"))
-                        )),
+                        Ok(Ok(Outcome::Done(angle))) => {
+                            ran.fetch_add(1, Ordering::SeqCst);
+                            pb.set_message(format!(
+                                "{}: {}",
+                                r.key,
+                                angle.map_or("no angle".into(), |a| format!("{a:.2} deg"))
+                            ))
+                        }
+                        Ok(Ok(Outcome::DoneElsewhere)) => {}
                         Ok(Ok(Outcome::Held(by))) => {
                             pb.println(format!("run {} is being run by {by}: left to it", r.key));
                             held.lock().unwrap().push(format!("{} ({by})", r.key));
                         }
                         Ok(Err(e)) => {
+                            ran.fetch_add(1, Ordering::SeqCst);
                             failed.fetch_add(1, Ordering::SeqCst);
                             pb.println(format!("run {} failed: {e:#}", r.key));
                         }
@@ -168,7 +179,7 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
         runs_total: all.len(),
         runs_in_shard: mine.len(),
         already_done: already,
-        ran: todo.len(),
+        ran: ran.into_inner(),
         failed: failed.into_inner(),
         held: held.into_inner().unwrap(),
     })
@@ -214,7 +225,7 @@ fn one_run(
     };
     // Finished by another process between the plan and the lock.
     if dir.join(RESULT).exists() {
-        return Ok(Ok(Outcome::Done(None)));
+        return Ok(Ok(Outcome::DoneElsewhere));
     }
     let _ = std::fs::remove_file(dir.join(FAILED));
     output::write_json(&dir.join("run.json"), r)?;

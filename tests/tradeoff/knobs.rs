@@ -115,7 +115,8 @@ fn settle_hold_and_backend_knobs_plan_their_sweeps() {
         .unwrap_or_else(|| panic!("{with:?}"));
     assert!(close(&tied.values, &[4e-9, 2.5e-8, 1e-7]), "{tied:?}");
     // No settle stage: nothing to loosen, said so.
-    let none = ["stages=[{kind=\"run\", duration_s=0.01}]".to_string()];
+    // (A release still, since issue 13 refuses a measured cylinder that never lifts.)
+    let none = ["stages=[{kind=\"release\"}, {kind=\"run\", duration_s=0.01}]".to_string()];
     let e = tradeoff::plan(Path::new(TINY), &none, 2, &[Knob::Settle]).err();
     let e = format!(
         "{:#}",
