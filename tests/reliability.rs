@@ -69,3 +69,48 @@ fn a_second_run_into_a_folder_moves_the_first_aside_and_never_mixes_them() {
     );
     assert_eq!(names(&prev), ["checkpoint_failed.json", "scene.toml"]);
 }
+
+#[test]
+fn particles_placed_into_each_other_or_a_wall_are_refused_before_a_step() {
+    // Before issue 13 these ran and stopped with time-step advice that did not apply.
+    let dir = temp_dir("start-overlap");
+    let out = dir.join("run");
+    let cases = [
+        (
+            "scenes/verify/hertz-impact.toml",
+            "particles.0.position_m=[-0.0005, 0.0, 0.0]",
+            "particles.0 and particles.1 start overlapping by 1.490e-3 m, 74.5%",
+        ),
+        (
+            "scenes/verify/wall-impact.toml",
+            "particles.0.position_m=[0.0, 0.0, 0.001]",
+            "particles.0 starts 1.000e-3 m into planes.0, 50.0%",
+        ),
+        (
+            "scenes/verify/creep.toml",
+            "particles.0.position_m=[0.05, 0.0, 0.0005]",
+            "into the [base]",
+        ),
+    ];
+    for (scene, set, want) in cases {
+        for cmd in ["check", "run"] {
+            let mut args = vec![cmd, scene, "--set", set];
+            if cmd == "run" {
+                args.extend(["--out", out.to_str().unwrap()]);
+            }
+            let o = repose(&args);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(!o.status.success(), "{cmd} {scene} --set {set}: {err}");
+            assert!(err.contains(want), "`{err}` should contain `{want}`");
+            assert!(err.contains("allowed: at most 5%"), "{err}");
+            assert!(!err.contains("time step"), "{err}");
+        }
+        assert!(!out.join("scene.toml").exists(), "refused after writing");
+    }
+    // The shipped scenes, the verify ones at their static overlaps included, all start.
+    for scene in std::fs::read_dir("scenes/verify").unwrap() {
+        let path = scene.unwrap().path();
+        let o = repose(&["check", path.to_str().unwrap()]);
+        assert!(o.status.success(), "{}: {o:?}", path.display());
+    }
+}

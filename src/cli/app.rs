@@ -347,6 +347,9 @@ fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
             anyhow::bail!("{}: {why}", a.scene.display());
         }
     }
+    if let Some(why) = crate::physics::limits::start_overlap(&p) {
+        anyhow::bail!("{}: {why}", a.scene.display());
+    }
     let n = p.explicit.len() + p.fill.as_ref().map_or(0, |f| f.count);
     println!(
         "{} particles, {} walls, {} stages",

@@ -297,3 +297,55 @@ fn lowest_wall(p: &SimParams) -> Option<f64> {
         })
         .reduce(f64::min)
 }
+
+/// Why the scene's explicit particles cannot start where they are: the first pair, or
+/// particle and wall, that overlap by more than [`OVERLAP_LIMIT`] of the smaller radius (a
+/// placement error, not a contact: the verify scenes start spheres at their static overlap,
+/// under 0.3% of the radius). `repose run` and `repose check` refuse such a scene before a
+/// step. The fill is placed without overlaps and is not checked here.
+pub fn start_overlap(p: &SimParams) -> Option<String> {
+    use glam::DVec3;
+    let e = &p.explicit;
+    let pct = |delta: f64, r: f64| 100.0 * delta / r;
+    for (i, a) in e.iter().enumerate() {
+        for (j, b) in e.iter().enumerate().skip(i + 1) {
+            let d = (DVec3::from(a.position) - DVec3::from(b.position)).length();
+            let (delta, r) = (a.radius + b.radius - d, a.radius.min(b.radius));
+            if delta > OVERLAP_LIMIT * r {
+                return Some(format!(
+                    "particles.{i} and particles.{j} start overlapping by {delta:.3e} m, {:.1}% \
+                     of the smaller radius; allowed: at most {}% (place them apart)",
+                    pct(delta, r),
+                    100.0 * OVERLAP_LIMIT
+                ));
+            }
+        }
+    }
+    for (i, a) in e.iter().enumerate() {
+        for (w, wall) in p.walls.iter().enumerate() {
+            let x = DVec3::from(a.position);
+            let Some(hit) = super::walls::wall_contact(&wall.kind, x, a.radius, None) else {
+                continue;
+            };
+            if hit.delta > OVERLAP_LIMIT * a.radius {
+                let name = if Some(w) == p.base_wall {
+                    "the [base]".to_string()
+                } else if Some(w) == p.cylinder_wall {
+                    "the [cylinder]".to_string()
+                } else {
+                    // The planes follow the base and the cylinder (scene/bodies.rs).
+                    let before = [p.base_wall, p.cylinder_wall].iter().flatten().count();
+                    format!("planes.{}", w - before)
+                };
+                return Some(format!(
+                    "particles.{i} starts {:.3e} m into {name}, {:.1}% of its radius; allowed: \
+                     at most {}% (move it out of the wall)",
+                    hit.delta,
+                    pct(hit.delta, a.radius),
+                    100.0 * OVERLAP_LIMIT
+                ));
+            }
+        }
+    }
+    None
+}

@@ -37,7 +37,8 @@ pub struct RunOptions {
 pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Result<RunResult> {
     std::fs::create_dir_all(&opts.out_dir)
         .with_context(|| format!("cannot create {}", opts.out_dir.display()))?;
-    if let Some(why) = crate::physics::limits::Margins::of(&params).and_then(|m| m.refusal()) {
+    let refusal = crate::physics::limits::Margins::of(&params).and_then(|m| m.refusal());
+    if let Some(why) = refusal.or_else(|| crate::physics::limits::start_overlap(&params)) {
         anyhow::bail!("{}: {why}", params.name);
     }
     let wall = Instant::now();
