@@ -608,9 +608,11 @@ duration_s = 0.001
     assert_eq!(c["stage"], "failed");
     assert!(!out.join("result.json").exists());
 
-    // Placed overlapping by 55% of a radius, at rest, at 1e-6 s: nothing moves
-    // far in a step, the overlap is past half a radius: a blow-up, with the time step
-    // against the Rayleigh and Hertz times and the fix.
+    // Head-on at 150 m/s each at 1e-6 s: a step moves each 0.075 of a radius (under the
+    // move check), and the Hertz overlap of a 300 m/s impact would pass the radius: a
+    // blow-up at 59% of a radius, with the time step against the Rayleigh and Hertz times
+    // and the fix. (Until issue 13 this case placed the spheres 55% into each other; that
+    // scene is now refused before a step, tests/reliability.rs.)
     let out1 = dir.join("out-overlap");
     let o = run_quiet(
         &scene,
@@ -619,13 +621,9 @@ duration_s = 0.001
             "--set",
             "simulation.dt_s=1e-6",
             "--set",
-            "particles.0.position_m=[-0.00145, 0.0, 0.0]",
+            "particles.0.velocity_m_s=[150.0, 0.0, 0.0]",
             "--set",
-            "particles.1.position_m=[0.00145, 0.0, 0.0]",
-            "--set",
-            "particles.0.velocity_m_s=[0.0, 0.0, 0.0]",
-            "--set",
-            "particles.1.velocity_m_s=[0.0, 0.0, 0.0]",
+            "particles.1.velocity_m_s=[-150.0, 0.0, 0.0]",
         ],
     );
     assert_eq!(o.status.code(), Some(1), "{}", show(&o));
