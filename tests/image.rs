@@ -6,15 +6,8 @@ use std::path::Path;
 
 use repose::image::{write_atomic, AtomicFile};
 
-/// The names in `dir` (the temporaries start with a dot).
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
+mod common;
+use common::files::dir_names;
 
 #[test]
 fn a_write_replaces_the_file_whole_and_leaves_no_temporary() {
@@ -23,7 +16,7 @@ fn a_write_replaces_the_file_whole_and_leaves_no_temporary() {
     write_atomic(&path, b"first").unwrap();
     write_atomic(&path, b"second, longer").unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), b"second, longer");
-    assert_eq!(names(dir.path()), ["result.json"]);
+    assert_eq!(dir_names(dir.path()), ["result.json"]);
 }
 
 #[test]
@@ -33,18 +26,18 @@ fn an_uncommitted_file_leaves_nothing_and_two_writers_do_not_share_a_temporary()
     {
         let mut f = AtomicFile::create(&path).unwrap();
         writeln!(f, "half a trace").unwrap();
-        assert_eq!(names(dir.path()).len(), 1);
+        assert_eq!(dir_names(dir.path()).len(), 1);
     }
-    assert!(names(dir.path()).is_empty());
+    assert!(dir_names(dir.path()).is_empty());
     let mut a = AtomicFile::create(&path).unwrap();
     let mut b = AtomicFile::create(&path).unwrap();
-    assert_eq!(names(dir.path()).len(), 2);
+    assert_eq!(dir_names(dir.path()).len(), 2);
     a.write_all(b"a").unwrap();
     b.write_all(b"b").unwrap();
     a.commit().unwrap();
     b.commit().unwrap();
     assert_eq!(std::fs::read(&path).unwrap(), b"b");
-    assert_eq!(names(dir.path()), ["trace.csv"]);
+    assert_eq!(dir_names(dir.path()), ["trace.csv"]);
 }
 
 #[test]
@@ -56,7 +49,7 @@ fn a_failed_write_names_the_path_and_writes_nothing() {
         e.contains("no-such-dir") && e.starts_with("cannot create"),
         "{e}"
     );
-    assert!(names(dir.path()).is_empty());
+    assert!(dir_names(dir.path()).is_empty());
     let e = write_atomic(Path::new("/"), b"x").unwrap_err().to_string();
     assert!(e.contains("no file name"), "{e}");
 }

@@ -1,19 +1,8 @@
 //! Issue 13's classes of quiet failure, each shown on the binary: a run folder holds one
 //! run, never a mix of two.
 
-use std::path::Path;
-
 mod common;
-use common::files::{repose, temp_dir};
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
+use common::files::{dir_names, repose, temp_dir};
 
 #[test]
 fn a_second_run_into_a_folder_moves_the_first_aside_and_never_mixes_them() {
@@ -25,7 +14,7 @@ fn a_second_run_into_a_folder_moves_the_first_aside_and_never_mixes_them() {
     let first = repose(&["run", scene, "--out", out, "--quiet"]);
     assert!(first.status.success(), "{first:?}");
     assert_eq!(
-        names(&dir),
+        dir_names(&dir),
         ["checkpoint_run.json", "result.json", "scene.toml"]
     );
     // A second run that stops at its first step (5 m/s at dt = 1e-4 s is too fast).
@@ -40,7 +29,7 @@ fn a_second_run_into_a_folder_moves_the_first_aside_and_never_mixes_them() {
     let second = repose(&[&["run", scene, "--out", out, "--quiet"][..], &fast].concat());
     assert!(!second.status.success(), "{second:?}");
     assert_eq!(
-        names(&dir),
+        dir_names(&dir),
         ["checkpoint_failed.json", "previous", "scene.toml"],
         "no result.json of the first run beside the second's scene"
     );
@@ -48,7 +37,7 @@ fn a_second_run_into_a_folder_moves_the_first_aside_and_never_mixes_them() {
     assert!(here.contains("dt_past_rayleigh = true"), "{here}");
     let prev = dir.join("previous");
     assert_eq!(
-        names(&prev),
+        dir_names(&prev),
         ["checkpoint_run.json", "result.json", "scene.toml"]
     );
     let before = std::fs::read_to_string(prev.join("scene.toml")).unwrap();
@@ -58,7 +47,7 @@ fn a_second_run_into_a_folder_moves_the_first_aside_and_never_mixes_them() {
     let third = repose(&["run", scene, "--out", out, "--quiet"]);
     assert!(third.status.success(), "{third:?}");
     assert_eq!(
-        names(&dir),
+        dir_names(&dir),
         [
             "checkpoint_run.json",
             "notes.txt",
@@ -67,7 +56,7 @@ fn a_second_run_into_a_folder_moves_the_first_aside_and_never_mixes_them() {
             "scene.toml"
         ]
     );
-    assert_eq!(names(&prev), ["checkpoint_failed.json", "scene.toml"]);
+    assert_eq!(dir_names(&prev), ["checkpoint_failed.json", "scene.toml"]);
 }
 
 #[test]
