@@ -103,3 +103,45 @@ fn particles_placed_into_each_other_or_a_wall_are_refused_before_a_step() {
         assert!(o.status.success(), "{}: {o:?}", path.display());
     }
 }
+
+#[test]
+fn a_run_that_would_never_finish_is_refused_with_its_cost() {
+    // Before issue 13 a dt of 1e-12 s started a run of 4.5e12 steps with no estimate.
+    let dir = temp_dir("cost");
+    let out = dir.join("run");
+    let o = repose(&["check"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    // The default heap: (1.5 + 3.0) s of settle caps at 1e-6 s, 1,500 particles.
+    assert!(
+        text.contains("cost at most: 4.500e6 steps, 6.750e9 particle-steps"),
+        "{text}"
+    );
+    assert!(!text.contains("refuses"), "{text}");
+    let tiny = ["--set", "simulation.dt_s=1e-12"];
+    let o = repose(&[&["check"][..], &tiny].concat());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{o:?}");
+    assert!(text.contains("4.500e12 steps"), "{text}");
+    assert!(
+        text.contains("repose run refuses it without --no-cost-limit"),
+        "{text}"
+    );
+    let o = repose(&[&["run", "--out", out.to_str().unwrap()][..], &tiny].concat());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("years on the CPU") && err.contains("7.0 days"),
+        "{err}"
+    );
+    assert!(!out.join("scene.toml").exists(), "refused after writing");
+    // The flag is there for a run that is meant to be long; a short one runs with it.
+    let o = repose(&[
+        "run",
+        "scenes/verify/hertz-impact.toml",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--no-cost-limit",
+    ]);
+    assert!(o.status.success(), "{o:?}");
+}

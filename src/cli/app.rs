@@ -23,6 +23,7 @@ pub fn main(cli: Cli) -> anyhow::Result<()> {
             out: None,
             threads: None,
             quiet: false,
+            no_cost_limit: false,
         }),
         Some(Command::Run(a)) => run_cmd(a),
         Some(Command::Check(a)) => check_cmd(a),
@@ -284,6 +285,10 @@ fn run_in_pool(a: RunArgs) -> anyhow::Result<()> {
     if let Some(note) = params.dt_note() {
         eprintln!("{note}");
     }
+    let cost = crate::physics::cost::Cost::of(&params, rayon::current_num_threads());
+    if let Some(why) = cost.refusal().filter(|_| !a.no_cost_limit) {
+        anyhow::bail!("{}: {why}", a.scene.scene.display());
+    }
     let r = run::run(
         &sc,
         params,
@@ -349,6 +354,11 @@ fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
     }
     if let Some(why) = crate::physics::limits::start_overlap(&p) {
         anyhow::bail!("{}: {why}", a.scene.display());
+    }
+    let cost = crate::physics::cost::Cost::of(&p, rayon::current_num_threads());
+    println!("{}", cost.line());
+    if let Some(why) = cost.refusal() {
+        println!("repose run refuses it without --no-cost-limit: {why}");
     }
     let n = p.explicit.len() + p.fill.as_ref().map_or(0, |f| f.count);
     println!(

@@ -210,6 +210,10 @@ pub struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Start even when the cost estimate (`repose check`) passes its limits: 7 days on the
+    /// CPU or 64 GiB.
+    #[arg(long)]
+    pub no_cost_limit: bool,
 }
 
 #[derive(Args, Debug)]

@@ -8,6 +8,7 @@
 //! count: the same scene gives the same bits with any number of threads.
 
 pub mod contact;
+pub mod cost;
 pub mod energy;
 pub mod error;
 pub mod fill;
