@@ -105,9 +105,8 @@ impl Log {
             energy: EnergyWatch::default(),
             energy_at: 0,
         };
-        if s.steps() - log.energy_at >= ENERGY_EVERY_STEPS {
-            log.energy.sample(s.mechanical_energy());
-        }
+        // The energy at the start, which every rise is measured from.
+        log.energy.sample(s.mechanical_energy());
         log.energy_at = s.steps();
         log.video_frame(s)?;
         Ok(log)
@@ -186,7 +185,10 @@ pub(super) fn advance_chunk(
     if let Err(e) = s.advance(chunk) {
         return Ok(Err(e));
     }
-    log.energy.sample(s.mechanical_energy());
+    if s.steps() - log.energy_at >= ENERGY_EVERY_STEPS {
+        log.energy.sample(s.mechanical_energy());
+        log.energy_at = s.steps();
+    }
     let every = log.trace_every;
     if let Some(t) = log.trace.as_mut().filter(|_| log.trace_on) {
         if every > 0 && s.steps().is_multiple_of(every) {
