@@ -360,7 +360,7 @@ fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
     if let Some(why) = cost.refusal() {
         println!("repose run refuses it without --no-cost-limit: {why}");
     }
-    let n = p.explicit.len() + p.fill.as_ref().map_or(0, |f| f.count);
+    let n = p.initial_particles();
     println!(
         "{} particles, {} walls, {} stages",
         n,

@@ -321,6 +321,16 @@ pub(crate) fn check_diameter(d: f64) -> Result<(), MeasureError> {
     }
 }
 
+/// Check a measurement's setting: the pixel, the base diameter and at least one azimuth.
+fn check_views(pixel_m: f64, base_diameter_m: f64, azimuths: usize) -> Result<(), MeasureError> {
+    check_pixel(pixel_m)?;
+    check_diameter(base_diameter_m)?;
+    if azimuths == 0 {
+        return Err(MeasureError::NoAzimuths);
+    }
+    Ok(())
+}
+
 /// Mean and sample standard deviation (n - 1; 0 for one value). `None` for no values.
 pub fn mean_spread(v: &[f64]) -> Option<(f64, f64)> {
     if v.is_empty() {
@@ -380,11 +390,7 @@ pub fn measure_heap(
     azimuths: usize,
     pixel_m: f64,
 ) -> Result<(HeapMeasurement, Vec<Silhouette>), MeasureError> {
-    check_pixel(pixel_m)?;
-    check_diameter(base_diameter_m)?;
-    if azimuths == 0 {
-        return Err(MeasureError::NoAzimuths);
-    }
+    check_views(pixel_m, base_diameter_m, azimuths)?;
     let az = azimuths_deg(azimuths);
     let sils = rasterise_views(spheres, base_centre, base_diameter_m, &az, pixel_m)?;
     measure_views(&az, sils, pixel_m, base_diameter_m)
@@ -437,11 +443,7 @@ pub fn measure_twice<E: From<MeasureError>>(
     pixel_m: f64,
     mut silhouettes: impl FnMut(&[f64], f64) -> Result<Vec<Silhouette>, E>,
 ) -> Result<MeasuredTwice, E> {
-    check_pixel(pixel_m)?;
-    check_diameter(base_diameter_m)?;
-    if azimuths == 0 {
-        return Err(MeasureError::NoAzimuths.into());
-    }
+    check_views(pixel_m, base_diameter_m, azimuths)?;
     let az = azimuths_deg(azimuths);
     let (m, sils) = measure_views(&az, silhouettes(&az, pixel_m)?, pixel_m, base_diameter_m)?;
     let coarse_px = 2.0 * pixel_m;

@@ -32,7 +32,7 @@ pub struct Cost {
 
 impl Cost {
     pub fn of(p: &SimParams, threads: usize) -> Cost {
-        let particles = p.explicit.len() + p.fill.as_ref().map_or(0, |f| f.count);
+        let particles = p.initial_particles();
         let time_s: f64 = p
             .stages
             .iter()

@@ -274,7 +274,7 @@ fn check_views(s: &Scene) -> Res<()> {
 /// `output.trace_particles` names particles that exist.
 fn check_trace_ids(p: &SimParams) -> Res<()> {
     if let Some(ids) = &p.output.trace_particles {
-        let n = p.explicit.len() + p.fill.as_ref().map_or(0, |f| f.count);
+        let n = p.initial_particles();
         if let Some(bad_id) = ids.iter().find(|&&i| i as usize >= n) {
             return bad(
                 "output.trace_particles",

@@ -138,6 +138,11 @@ impl SimParams {
         })
     }
 
+    /// The particles the scene starts with: the explicit ones and the fill's.
+    pub fn initial_particles(&self) -> usize {
+        self.explicit.len() + self.fill.as_ref().map_or(0, |f| f.count)
+    }
+
     /// The neighbour skin for particles of largest diameter `max_d`, m.
     pub fn skin_m(&self, max_d: f64) -> f64 {
         self.neighbour_skin_m
