@@ -731,3 +731,12 @@ fn a_fill_taller_than_its_cylinder_is_rejected_with_the_count_that_fits() {
     // A taller cylinder takes 5,000.
     ok(GOOD, &["fill.count=5000", "cylinder.height_m=0.6"]);
 }
+
+#[test]
+fn a_default_material_is_what_an_empty_material_table_reads_as() {
+    // Material::default (the study's Table 1 for the report) and serde's defaults agree.
+    let read: scene::Material = toml::from_str("").unwrap();
+    let made = scene::Material::default();
+    assert_eq!(format!("{read:?}"), format!("{made:?}"));
+    assert_eq!((made.sliding_friction, made.rolling_friction), (0.35, 0.15));
+}

@@ -222,6 +222,26 @@ pub struct Material {
     pub conductivity_w_m_k: f64,
 }
 
+/// A material with nothing set: the study's Table 1.
+impl Default for Material {
+    fn default() -> Self {
+        Material {
+            diameter_m: None,
+            diameter_range_m: None,
+            youngs_modulus_pa: d_e(),
+            youngs_modulus_real_pa: None,
+            poisson_ratio: d_nu(),
+            restitution: d_rest(),
+            density_kg_m3: d_rho(),
+            sliding_friction: d_mus(),
+            rolling_friction: d_mur(),
+            rolling_damping: d_etar(),
+            heat_capacity_j_kg_k: d_cp(),
+            conductivity_w_m_k: d_k(),
+        }
+    }
+}
+
 // A material's defaults: the study's Table 1 (SPEC section 4), in the fields' units.
 pub(super) fn d_e() -> f64 {
     1e8

@@ -4,9 +4,9 @@
 use crate::scene::Material;
 
 /// Table 1's sliding and rolling friction (mu_s, mu_r), where eq. 13 is evaluated along the
-/// other parameters: the defaults of `scene::Material` (a material table with nothing set).
+/// other parameters: the defaults of `scene::Material`.
 pub fn table1_frictions() -> (f64, f64) {
-    let m: Material = toml::from_str("").expect("every material field has a default");
+    let m = Material::default();
     (m.sliding_friction, m.rolling_friction)
 }
 
