@@ -189,7 +189,7 @@ fn apng_single_frame_empty_list_and_size_mismatch() {
     let e = format!("{:#}", canvas::write_apng(&bad, &frames, 30.0).unwrap_err());
     assert!(e.contains("odd-size.png") && e.contains("9x6"), "{e}");
     assert!(!bad.exists());
-    assert!(!repose::output::tmp_path(&bad).exists());
+    assert!(!repose::image::atomic::tmp_path(&bad).exists());
 }
 
 // ---------------------------------------------------------------------------------------------

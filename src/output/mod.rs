@@ -8,7 +8,7 @@ use std::path::Path;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
-pub use crate::image::atomic::{tmp_path, write_atomic};
+pub use crate::image::atomic::write_atomic;
 use crate::physics::{Contact, Load, Particle, Solver};
 
 /// Serialize as pretty JSON and write atomically.

@@ -95,11 +95,6 @@ impl From<crate::sweep::Trend> for Expect {
     }
 }
 
-/// The study's expectation for a swept field (SPEC section 4), by its path.
-pub fn expectation(path: &str) -> Option<Expect> {
-    Field::of(path).expectation()
-}
-
 /// One point of a 1-D sweep: the value and its seeds' results.
 #[derive(Clone, Debug)]
 pub struct Point {

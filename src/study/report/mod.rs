@@ -22,7 +22,7 @@ use crate::output;
 
 pub use super::results::{RunRecord, SweepResults};
 pub use super::tables::TABLE2;
-pub use super::trend::{expectation, mean, noise, points_1d, sd, verdict, Expect, Point};
+pub use super::trend::{mean, noise, points_1d, sd, verdict, Expect, Point};
 pub use seeds::stress_profile;
 
 /// A finding and whether we reproduce it, for the summary.
