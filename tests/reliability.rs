@@ -2,7 +2,7 @@
 //! run, never a mix of two.
 
 mod common;
-use common::files::{dir_names, repose, temp_dir};
+use common::files::{dir_names, repose, temp_dir, text};
 
 #[test]
 fn a_second_run_into_a_folder_moves_the_first_aside_and_never_mixes_them() {
@@ -142,6 +142,138 @@ fn a_run_that_would_never_finish_is_refused_with_its_cost() {
         out.to_str().unwrap(),
         "--quiet",
         "--no-cost-limit",
+    ]);
+    assert!(o.status.success(), "{o:?}");
+}
+
+#[test]
+fn a_checkpoint_renders_only_with_its_own_scene_and_says_what_differs() {
+    // Before issue 13 a checkpoint rendered with another scene's file rendered silently.
+    let dir = temp_dir("checkpoint-scene");
+    let scene = "scenes/verify/hertz-impact.toml";
+    let o = repose(&["run", scene, "--out", dir.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{o:?}");
+    let cp = dir.join("checkpoint_run.json");
+    let png = dir.join("x.png");
+    let render = |extra: &[&str]| {
+        let base = [
+            "render",
+            cp.to_str().unwrap(),
+            "--out",
+            png.to_str().unwrap(),
+        ];
+        repose(&[&base[..], extra].concat())
+    };
+    // How it is looked at is not the scene's identity: these render.
+    for set in [
+        "render.colour_by=speed",
+        "measure.pixel_mm=0.2",
+        "output.checkpoints=false",
+        "name=\"renamed\"",
+    ] {
+        let o = render(&["--set", set]);
+        assert!(o.status.success(), "--set {set}: {o:?}");
+    }
+    // Another material, or another scene file: refused, naming the fields and the fix.
+    let o = render(&["--set", "materials.particle.youngs_modulus_pa=2e8"]);
+    let err = text(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(err.contains("was not made from this scene"), "{err}");
+    assert!(
+        err.contains("materials.0.youngs_modulus_pa: 100000000.0 against 200000000.0"),
+        "{err}"
+    );
+    assert!(err.contains("--other-scene"), "{err}");
+    let o = render(&["--scene", "scenes/verify/wall-impact.toml"]);
+    assert!(!o.status.success(), "{o:?}");
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("explicit.0.position: [-0.00201,0.0,0.0] against [0.0,0.0,0.00201]"),
+        "{err}"
+    );
+    // Asked for, it renders and still says what differs.
+    let o = render(&["--set", "simulation.dt_s=1e-7", "--other-scene"]);
+    assert!(o.status.success(), "{o:?}");
+    assert!(text(&o.stderr).contains("dt_s: 2e-7 against 1e-7"), "{o:?}");
+    // Checkpoints written before scenes were hashed still load, unchecked, and say so.
+    let o = repose(&[
+        "render",
+        "tests/data/heap/checkpoint.json",
+        "--scene",
+        "tests/data/heap/scene.toml",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{o:?}");
+    assert!(text(&o.stderr).contains("not checked"), "{o:?}");
+}
+
+#[test]
+fn a_non_finite_state_is_written_so_that_it_reads_and_renders() {
+    // Before issue 13 a blown-up state wrote NaN as JSON null, and the checkpoint could no
+    // longer be read.
+    use repose::output::Checkpoint;
+    let dir = temp_dir("non-finite");
+    let scene = "scenes/verify/hertz-impact.toml";
+    let mut s = common::cpu(scene, &[]);
+    s.particles[1].vel.x = f64::NAN;
+    s.particles[1].pos.y = f64::NEG_INFINITY;
+    let path = dir.join("checkpoint_failed.json");
+    Checkpoint::of(&s, "failed")
+        .save(&path, &s.params.identity())
+        .unwrap();
+    let back = Checkpoint::load(&path).unwrap();
+    assert_eq!(back.particles.len(), 1);
+    assert_eq!(back.particles[0].id, 0);
+    assert_eq!(back.non_finite.len(), 1);
+    let bad = &back.non_finite[0];
+    assert_eq!(
+        (bad.id, bad.vel[0].as_str(), bad.pos[1].as_str()),
+        (1, "NaN", "-inf")
+    );
+    assert_eq!(bad.pos[0], s.particles[1].pos.x.to_string());
+    assert!(back.check_scene(&s.params).unwrap());
+    std::fs::copy(scene, dir.join("scene.toml")).unwrap();
+    let png = dir.join("x.png");
+    let o = repose(&[
+        "render",
+        path.to_str().unwrap(),
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{o:?}");
+    assert!(text(&o.stderr).contains("1 particles"), "{o:?}");
+    assert!(text(&o.stdout).contains("(1 particles)"), "{o:?}");
+}
+
+#[test]
+fn starting_speeds_and_temperatures_past_any_heap_are_refused() {
+    // Before issue 13 a start at 1e300 m/s ran to "use dt <= 0.000e0 s", a spin of
+    // 1e300 rad/s ran to exit 0 with an infinite energy written as null, and 1e308 K ran.
+    let scene = "scenes/verify/hertz-impact.toml";
+    for (set, want) in [
+        (
+            "particles.0.velocity_m_s=[1e300, 0.0, 0.0]",
+            "particles.0.velocity_m_s: [1e300, 0.0, 0.0] m/s: a speed above 1000 m/s",
+        ),
+        (
+            "particles.1.angular_velocity_rad_s=[0.0, 6e5, 0.0]",
+            "a surface speed |omega| d/2 above 1000 m/s (at most 5.000e5 rad/s",
+        ),
+        (
+            "particles.0.temperature_k=1e308",
+            "particles.0.temperature_k: 1e308 K: must be in (0, 10000] K",
+        ),
+    ] {
+        let o = repose(&["check", scene, "--set", set]);
+        assert!(!o.status.success(), "{set}: {o:?}");
+        assert!(text(&o.stderr).contains(want), "{}", text(&o.stderr));
+    }
+    let o = repose(&[
+        "check",
+        scene,
+        "--set",
+        "particles.0.velocity_m_s=[999.0, 0.0, 0.0]",
     ]);
     assert!(o.status.success(), "{o:?}");
 }

@@ -297,6 +297,8 @@ fn checkpoint_of(parts: Vec<Particle>, p: &SimParams) -> Checkpoint {
         loads: vec![Load::default(); n],
         contacts: Vec::new(),
         wall_contacts: vec![Vec::new(); n],
+        scene: None,
+        non_finite: Vec::new(),
     }
 }
 

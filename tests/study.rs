@@ -205,6 +205,8 @@ fn base_stress_profile_sums_forces_over_annuli() {
             vec![contact(w + 1, 5e-3)],
         ],
         particles: parts,
+        scene: None,
+        non_finite: Vec::new(),
     };
     let prof = report::stress_profile(&cp, &p).unwrap();
     assert_eq!(prof.len(), 5);

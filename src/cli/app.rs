@@ -67,6 +67,7 @@ fn render_cmd(a: RenderArgs) -> anyhow::Result<()> {
             scene::load(&path, &a.sets)?
         }
     };
+    check_checkpoint_scene(&a, &cp, &params)?;
     if let Some(az) = a.azimuth {
         if !az.is_finite() {
             anyhow::bail!("--azimuth {az}: must be finite");
@@ -94,6 +95,40 @@ fn render_cmd(a: RenderArgs) -> anyhow::Result<()> {
         cp.time_s,
         cp.particles.len()
     );
+    Ok(())
+}
+
+/// Refuse a scene whose physics or geometry is not the checkpoint's, naming what differs
+/// (unless --other-scene); say so when the checkpoint cannot be checked, or has particles
+/// left out as not finite.
+fn check_checkpoint_scene(
+    a: &RenderArgs,
+    cp: &output::Checkpoint,
+    params: &crate::scene::SimParams,
+) -> anyhow::Result<()> {
+    let name = a.checkpoint.display();
+    match cp.check_scene(params) {
+        Ok(true) => {}
+        Ok(false) => eprintln!(
+            "note: {name} was written before checkpoints carried their scene's hash; not checked against the scene"
+        ),
+        Err(diff) => {
+            let list = diff.join("\n  ");
+            let list = format!("(field: the checkpoint's against the scene's)\n  {list}");
+            if !a.other_scene {
+                anyhow::bail!(
+                    "{name} was not made from this scene (physics or geometry differ; render, measure and output may):\n  {list}\nrender it with the run's own scene.toml, or pass --other-scene"
+                );
+            }
+            eprintln!("warning: {name} was made from another scene (--other-scene):\n  {list}");
+        }
+    }
+    if !cp.non_finite.is_empty() {
+        eprintln!(
+            "note: {} particles of {name} were not finite (the blow-up) and are not drawn; their values are in its non_finite list",
+            cp.non_finite.len()
+        );
+    }
     Ok(())
 }
 

@@ -70,6 +70,10 @@ pub struct RenderArgs {
     /// The PNG to write.
     #[arg(long)]
     pub out: PathBuf,
+    /// Render even when the scene's physics or geometry is not the checkpoint's (the
+    /// differences are printed).
+    #[arg(long)]
+    pub other_scene: bool,
 }
 
 #[derive(Args, Debug)]

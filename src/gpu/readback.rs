@@ -265,6 +265,8 @@ impl GpuSolver {
             loads: s.loads,
             contacts: s.contacts,
             wall_contacts: s.wall_contacts,
+            scene: None,
+            non_finite: Vec::new(),
         })
     }
 

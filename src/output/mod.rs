@@ -10,6 +10,11 @@ use serde::{Deserialize, Serialize};
 
 pub use crate::image::atomic::write_atomic;
 use crate::physics::{Contact, Load, Particle, Solver};
+use crate::scene::{SceneIdentity, SimParams};
+
+/// The largest checkpoint read, bytes (4 GiB: about four million particles with their
+/// contacts); a larger file is refused before it is read.
+pub const MAX_CHECKPOINT_BYTES: u64 = 4 << 30;
 
 /// Serialize as pretty JSON and write atomically.
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> anyhow::Result<()> {
@@ -35,12 +40,63 @@ pub struct Checkpoint {
     /// Touching particle pairs: (id a, id b, history), a < b.
     pub contacts: Vec<(u32, u32, Contact)>,
     pub wall_contacts: Vec<Vec<Contact>>,
+    /// The scene the run was made from (None in checkpoints written before scenes were
+    /// hashed, which load unchecked).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene: Option<SceneIdentity>,
+    /// Particles whose state was not finite when the checkpoint was written (a blow-up):
+    /// left out of `particles`, so that the rest reads and renders, and kept here as text.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub non_finite: Vec<NonFinite>,
+}
+
+/// A particle whose state was not finite, its values as text (`NaN`, `inf`, `-inf`, or the
+/// number).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct NonFinite {
+    pub id: u32,
+    pub pos: [String; 3],
+    pub vel: [String; 3],
+    pub omega: [String; 3],
+    pub temp: String,
+}
+
+impl NonFinite {
+    fn of(p: &Particle) -> Self {
+        let t = |v: glam::DVec3| v.to_array().map(|x| x.to_string());
+        NonFinite {
+            id: p.id,
+            pos: t(p.pos),
+            vel: t(p.vel),
+            omega: t(p.omega),
+            temp: p.temp.to_string(),
+        }
+    }
+}
+
+fn finite_particle(p: &Particle) -> bool {
+    p.pos.is_finite() && p.vel.is_finite() && p.omega.is_finite() && p.temp.is_finite()
+}
+
+fn finite_contact(c: &Contact) -> bool {
+    c.xi.is_finite()
+        && c.mk.is_finite()
+        && c.overlap_m.is_finite()
+        && c.normal_n.is_finite()
+        && c.tangential_n.is_finite()
+}
+
+fn finite_load(l: &Load) -> bool {
+    l.force.is_finite()
+        && l.torque.is_finite()
+        && l.heat_w.is_finite()
+        && l.max_overlap_ratio.is_finite()
 }
 
 impl Checkpoint {
     /// Read a checkpoint written by a run.
     pub fn load(path: &Path) -> anyhow::Result<Self> {
-        let text = std::fs::read_to_string(path)
+        let text = crate::scene::read_bounded(path, MAX_CHECKPOINT_BYTES)
             .with_context(|| format!("cannot read checkpoint {}", path.display()))?;
         serde_json::from_str(&text)
             .with_context(|| format!("{}: not a repose checkpoint", path.display()))
@@ -62,6 +118,63 @@ impl Checkpoint {
         .map_err(|e| anyhow::anyhow!("checkpoint does not fit the scene: {e}"))
     }
 
+    /// Write it (atomically), marked with the scene it was run from. A state that is not
+    /// finite (JSON has no NaN) is written as its finite part, the rest in `non_finite`.
+    pub fn save(mut self, path: &Path, scene: &SceneIdentity) -> anyhow::Result<()> {
+        self.scene = Some(scene.clone());
+        if !self.particles.iter().all(finite_particle) {
+            self = self.finite_part();
+        }
+        if !self.loads.iter().all(finite_load) {
+            // Loads only make a restored run continue bit for bit; such a state does not.
+            self.loads.clear();
+        }
+        self.contacts.retain(|(_, _, c)| finite_contact(c));
+        for w in &mut self.wall_contacts {
+            w.retain(finite_contact);
+        }
+        write_json(path, &self)
+    }
+
+    /// The finite particles (their wall contacts with them), the others in `non_finite`,
+    /// and the contacts between finite particles.
+    fn finite_part(mut self) -> Self {
+        let aligned = self.wall_contacts.len() == self.particles.len();
+        let mut walls = std::mem::take(&mut self.wall_contacts).into_iter();
+        let mut kept = Vec::with_capacity(self.particles.len());
+        for p in std::mem::take(&mut self.particles) {
+            let w = walls.next();
+            if finite_particle(&p) {
+                if let (true, Some(w)) = (aligned, w) {
+                    self.wall_contacts.push(w);
+                }
+                kept.push(p);
+            } else {
+                self.non_finite.push(NonFinite::of(&p));
+            }
+        }
+        let bad: std::collections::HashSet<u32> = self.non_finite.iter().map(|n| n.id).collect();
+        self.contacts
+            .retain(|(a, b, _)| !bad.contains(a) && !bad.contains(b));
+        self.particles = kept;
+        self.loads.clear();
+        self
+    }
+
+    /// Whether this checkpoint was made from `params`' physics and geometry: Ok when it
+    /// was, or when it predates scene hashes (the second value says which); else the
+    /// fields that differ.
+    pub fn check_scene(&self, params: &SimParams) -> Result<bool, Vec<String>> {
+        let Some(mine) = &self.scene else {
+            return Ok(false);
+        };
+        let theirs = params.identity();
+        if mine.hash == theirs.hash && mine.physics == theirs.physics {
+            return Ok(true);
+        }
+        Err(mine.differences(&theirs, 8))
+    }
+
     pub fn of(s: &Solver, stage: &str) -> Self {
         Checkpoint {
             scene_name: s.params.name.clone(),
@@ -75,6 +188,8 @@ impl Checkpoint {
             loads: s.loads.clone(),
             contacts: s.nb.pairs(&s.particles),
             wall_contacts: s.wall_contacts.clone(),
+            scene: None,
+            non_finite: Vec::new(),
         }
     }
 }

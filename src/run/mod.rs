@@ -42,6 +42,8 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         anyhow::bail!("{}: {why}", params.name);
     }
     let wall = Instant::now();
+    // Taken before the stages switch heat on and off: what `repose render` checks against.
+    let identity = params.identity();
     let mut s = make_solver(params, opts.backend)?;
     let n0 = s.particle_count();
     let out = &opts.out_dir;
@@ -80,9 +82,9 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             ));
         }
         if s.params().output.checkpoints && summary.kind != "release" {
-            output::write_json(
+            s.checkpoint(&summary.name)?.save(
                 &out.join(format!("checkpoint_{}.json", summary.name)),
-                &s.checkpoint(&summary.name)?,
+                &identity,
             )?;
         }
         stages.push(summary);
@@ -96,10 +98,8 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
         if let Some(st) = &log.studio {
             st.finish_videos(s.params(), out)?;
         }
-        output::write_json(
-            &out.join("checkpoint_failed.json"),
-            &s.checkpoint("failed")?,
-        )?;
+        s.checkpoint("failed")?
+            .save(&out.join("checkpoint_failed.json"), &identity)?;
         return Err(e);
     }
     let (renders, measured) = pictures_and_measurement(s.as_ref(), &mut log, out)?;

@@ -2,7 +2,7 @@
 //! walls (base, cylinder, planes), the explicit particles and the generated fill. Part of
 //! [`SimParams::resolve`]; errors are (field path, message).
 
-use super::resolve::{bad, check_finite, check_nonneg, check_pos, Res};
+use super::resolve::{bad, check_finite, check_nonneg, check_pos, check_temperature, Res};
 use super::*;
 
 /// A material's diameter when it gives neither `diameter_m` nor `diameter_range_m`, m.
@@ -13,6 +13,12 @@ pub const MAX_LOOSE_PACKING_FRACTION: f64 = 0.35;
 pub const COLUMN_PACKING_FRACTION: f64 = 0.6;
 /// The most particles a fill may make.
 pub const MAX_FILL_COUNT: usize = 5_000_000;
+/// The fastest a particle may start, m/s, and the fastest its surface may spin (|omega| r):
+/// far past any heap's speeds (the study's fall from the cylinder is under 1 m/s) and below
+/// the speed of sound in grains, past which a contact law for slow impacts means nothing.
+pub const MAX_START_SPEED_M_S: f64 = 1e3;
+/// The hottest anything may start or be held, K: above the melting point of any solid.
+pub const MAX_TEMPERATURE_K: f64 = 1e4;
 
 /// Every material, checked, in the scene's (alphabetical) order.
 pub(super) fn materials(s: &Scene) -> Res<Vec<MaterialParams>> {
@@ -157,7 +163,7 @@ pub(super) fn walls(s: &Scene, materials: &[MaterialParams]) -> Res<Walls> {
         check_pos("base.radius_m", b.radius_m)?;
         check_finite("base.z_m", b.z_m)?;
         if let Some(t) = b.temperature_k {
-            check_pos("base.temperature_k", t)?;
+            check_temperature("base.temperature_k", t)?;
         }
         base_centre = [0.0, 0.0, b.z_m];
         base_radius = Some(b.radius_m);
@@ -208,7 +214,7 @@ pub(super) fn walls(s: &Scene, materials: &[MaterialParams]) -> Res<Walls> {
         }
         let n = n.normalize();
         if let Some(t) = p.temperature_k {
-            check_pos(&format!("planes.{i}.temperature_k"), t)?;
+            check_temperature(&format!("planes.{i}.temperature_k"), t)?;
         }
         w.list.push(WallParams {
             kind: WallKind::Plane {
@@ -230,7 +236,7 @@ pub(super) fn particles(s: &Scene, materials: &[MaterialParams]) -> Res<Vec<Part
         let material = find(materials, &f("material"), &p.material)?;
         let d = p.diameter_m.unwrap_or(materials[material].diameter_m[0]);
         check_pos(&f("diameter_m"), d)?;
-        check_pos(&f("temperature_k"), p.temperature_k)?;
+        check_temperature(&f("temperature_k"), p.temperature_k)?;
         for (k, v) in [
             ("position_m", p.position_m),
             ("velocity_m_s", p.velocity_m_s),
@@ -239,6 +245,27 @@ pub(super) fn particles(s: &Scene, materials: &[MaterialParams]) -> Res<Vec<Part
             if v.iter().any(|x| !x.is_finite()) {
                 return bad(&f(k), "must be finite".into());
             }
+        }
+        let speed = glam::DVec3::from(p.velocity_m_s).length();
+        if speed > MAX_START_SPEED_M_S {
+            return bad(
+                &f("velocity_m_s"),
+                format!(
+                    "{:?} m/s: a speed above {MAX_START_SPEED_M_S} m/s",
+                    p.velocity_m_s
+                ),
+            );
+        }
+        let spin = glam::DVec3::from(p.angular_velocity_rad_s).length() * 0.5 * d;
+        if spin > MAX_START_SPEED_M_S {
+            return bad(
+                &f("angular_velocity_rad_s"),
+                format!(
+                    "{:?} rad/s: a surface speed |omega| d/2 above {MAX_START_SPEED_M_S} m/s (at most {:.3e} rad/s at this diameter)",
+                    p.angular_velocity_rad_s,
+                    MAX_START_SPEED_M_S / (0.5 * d)
+                ),
+            );
         }
         explicit.push(ParticleInit {
             position: p.position_m,
@@ -262,7 +289,7 @@ pub(super) fn fill(
     cylinder_region: Option<([f64; 3], f64, f64)>,
 ) -> Res<FillParams> {
     let material = find(materials, "fill.material", &f.material)?;
-    check_pos("fill.temperature_k", f.temperature_k)?;
+    check_temperature("fill.temperature_k", f.temperature_k)?;
     if !(f.loose_packing_fraction > 0.0 && f.loose_packing_fraction <= MAX_LOOSE_PACKING_FRACTION) {
         return bad(
             "fill.loose_packing_fraction",

@@ -5,6 +5,7 @@
 //! Errors name the file, the line (when it can be found), the field and the allowed range.
 
 mod bodies;
+mod identity;
 mod material;
 mod overrides;
 pub mod reference;
@@ -14,7 +15,9 @@ mod schema;
 mod view;
 pub use bodies::{
     COLUMN_PACKING_FRACTION, DEFAULT_DIAMETER_M, MAX_FILL_COUNT, MAX_LOOSE_PACKING_FRACTION,
+    MAX_START_SPEED_M_S, MAX_TEMPERATURE_K,
 };
+pub use identity::{SceneIdentity, NOT_PHYSICS};
 pub use material::{beta_of, rayleigh_time, MaterialParams, PairParams};
 pub use overrides::apply_set;
 use overrides::{locate_path, table_above};
@@ -37,15 +40,38 @@ pub struct SceneError {
     pub message: String,
 }
 
+/// The largest scene file read, bytes (64 MiB: half a million explicit particles). A larger
+/// file, or a stream that does not end, is refused before it is parsed.
+pub const MAX_SCENE_BYTES: u64 = 64 << 20;
+
 /// Load a scene file, apply `--set path=value` overrides, parse and validate.
 pub fn load(path: &Path, sets: &[String]) -> Result<(Scene, SimParams), SceneError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+    let fail = |message: String| SceneError {
         file: path.display().to_string(),
         line: None,
         field: "(file)".into(),
-        message: format!("cannot read: {e}"),
-    })?;
+        message,
+    };
+    let text =
+        read_bounded(path, MAX_SCENE_BYTES).map_err(|e| fail(format!("cannot read: {e}")))?;
     load_str(&text, &path.display().to_string(), sets)
+}
+
+/// A text file's contents, refused (as an `InvalidData` error naming the limit) past
+/// `max_bytes`; the bound holds for pipes and devices, whose size is not known beforehand.
+pub fn read_bounded(path: &Path, max_bytes: u64) -> std::io::Result<String> {
+    use std::io::Read;
+    let mut text = String::new();
+    std::fs::File::open(path)?
+        .take(max_bytes + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > max_bytes {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("larger than {} MiB, the most read", max_bytes >> 20),
+        ));
+    }
+    Ok(text)
 }
 
 /// As [`load`], from text; `file` names it in errors.

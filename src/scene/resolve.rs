@@ -299,6 +299,15 @@ pub(super) fn check_pos(field: &str, v: f64) -> Res<()> {
         Err((field.into(), format!("{v} must be positive and finite")))
     }
 }
+/// A temperature: above 0 K, at most [`MAX_TEMPERATURE_K`](super::MAX_TEMPERATURE_K).
+pub(super) fn check_temperature(field: &str, v: f64) -> Res<()> {
+    let max = super::MAX_TEMPERATURE_K;
+    if v > 0.0 && v <= max {
+        Ok(())
+    } else {
+        Err((field.into(), format!("{v:?} K: must be in (0, {max}] K")))
+    }
+}
 pub(super) fn check_nonneg(field: &str, v: f64) -> Res<()> {
     if v >= 0.0 && v.is_finite() {
         Ok(())

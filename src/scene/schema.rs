@@ -282,7 +282,7 @@ pub struct Base {
     /// Material name. Default `wall`, else `particle`, else the first by name.
     #[serde(default)]
     pub material: Option<String>,
-    /// Fixed temperature, K, > 0: holds the base at it (heat on). Default: none (adiabatic).
+    /// Fixed temperature, K, in (0, 1e4]: holds the base at it (heat on). Default: none (adiabatic).
     #[serde(default)]
     pub temperature_k: Option<f64>,
 }
@@ -314,7 +314,7 @@ pub struct Plane {
     /// Material name. Default `wall`, else `particle`, else the first by name.
     #[serde(default)]
     pub material: Option<String>,
-    /// Fixed temperature, K, > 0. Default: none (adiabatic).
+    /// Fixed temperature, K, in (0, 1e4]. Default: none (adiabatic).
     #[serde(default)]
     pub temperature_k: Option<f64>,
 }
@@ -346,7 +346,7 @@ pub struct Fill {
     /// Fill seed. Default: `simulation.seed`.
     #[serde(default)]
     pub seed: Option<u64>,
-    /// Initial temperature, K, > 0. Default 300.
+    /// Initial temperature, K, in (0, 1e4]. Default 300.
     #[serde(default = "d_t0")]
     pub temperature_k: f64,
     /// `loose` (default) or `lattice`.
@@ -377,13 +377,14 @@ pub(super) fn d_phi() -> f64 {
 pub struct ParticleSpec {
     /// Centre, m, finite.
     pub position_m: [f64; 3],
-    /// Velocity, m/s, finite. Default 0.
+    /// Velocity, m/s, of length at most 1000. Default 0.
     #[serde(default)]
     pub velocity_m_s: [f64; 3],
-    /// Angular velocity, rad/s, finite. Default 0.
+    /// Angular velocity, rad/s, with a surface speed (|omega| d/2) of at most 1000 m/s.
+    /// Default 0.
     #[serde(default)]
     pub angular_velocity_rad_s: [f64; 3],
-    /// Temperature, K, > 0. Default 300.
+    /// Temperature, K, in (0, 1e4]. Default 300.
     #[serde(default = "d_t0")]
     pub temperature_k: f64,
     /// Material name. Default `particle`.

@@ -136,19 +136,20 @@ radius_m = 0.02
 below_base_m = 0.012
 [[particles]]
 position_m = [0.0, 0.0, HEIGHT]
-velocity_m_s = [0.0, 0.0, -SPEED]
 [[stages]]
 kind = "run"
 duration_s = 0.01
 "#;
 
 /// One 4 mm sphere thrown straight down at `speed` (m/s) from `height` (m) above a 40 mm
-/// base disk, with removal 12 mm below it.
+/// base disk, with removal 12 mm below it. The speed is set on the resolved parameters, so
+/// it may pass the scene's start limit (`scene::MAX_START_SPEED_M_S`): these tests are of
+/// the move check, which stops the speeds a run reaches.
 pub fn thrown(speed: f64, height: f64) -> scene::SimParams {
-    let text = THROWN
-        .replace("SPEED", &format!("{speed:?}"))
-        .replace("HEIGHT", &format!("{height:?}"));
-    scene::load_str(&text, "thrown.toml", &[])
+    let text = THROWN.replace("HEIGHT", &format!("{height:?}"));
+    let mut p = scene::load_str(&text, "thrown.toml", &[])
         .expect("scene loads")
-        .1
+        .1;
+    p.explicit[0].velocity = [0.0, 0.0, -speed];
+    p
 }
