@@ -45,10 +45,12 @@ fn a_failed_write_names_the_path_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("no-such-dir").join("x.png");
     let e = write_atomic(&path, b"x").unwrap_err().to_string();
-    assert!(
-        e.contains("no-such-dir") && e.starts_with("cannot create"),
-        "{e}"
+    // The target is named, not the temporary file, with the step and the cause.
+    let want = format!(
+        "cannot write {} (creating its temporary file): No such file or directory",
+        path.display()
     );
+    assert!(e.starts_with(&want), "{e}");
     assert!(dir_names(dir.path()).is_empty());
     let e = write_atomic(Path::new("/"), b"x").unwrap_err().to_string();
     assert!(e.contains("no file name"), "{e}");

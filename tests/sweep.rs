@@ -10,7 +10,7 @@ use repose::sweep::{self, Parameter, Sweep};
 use serde_json::Value;
 
 mod common;
-use common::files::{repose, show, temp_dir};
+use common::files::{files_with_ext, repose, show, temp_dir};
 
 /// `repose sweep FILE --out OUT --quiet EXTRA...`.
 fn sweep(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
@@ -525,4 +525,45 @@ fn a_run_locked_by_a_live_process_is_left_to_it() {
         !dead.join("running.lock").exists(),
         "the lock outlived its run"
     );
+}
+
+/// A sweep that cannot write (here a file-size limit, which write(2) reports as it reports a
+/// full disk) stops with the cause and the file it was writing, leaves no temporary file
+/// and marks no run failed; resumed with room, it runs them. Before issue 13 each run was
+/// marked failed with "cannot write .../.checkpoint_fill.json.tmp", and the sweep went on.
+#[test]
+fn a_sweep_that_cannot_write_stops_with_the_cause_and_leaves_no_temporary() {
+    let dir = temp_dir("sweep-full");
+    let file = sweep_file(&dir, &[0.3, 0.5], &[1], 0.005);
+    let out = dir.join("out");
+    // SIGXFSZ ignored, a write past the limit fails with EFBIG instead of killing.
+    let o = Command::new("bash")
+        .arg("-c")
+        .arg(r#"trap '' XFSZ; ulimit -f 24; exec "$0" sweep "$1" --out "$2" --quiet"#)
+        .arg(env!("CARGO_BIN_EXE_repose"))
+        .arg(&file)
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "{}", show(&o));
+    assert!(err.contains("its outputs could not be written"), "{err}");
+    assert!(
+        err.contains("checkpoint_fill.json (writing): File too large"),
+        "{err}"
+    );
+    assert!(!err.contains(".tmp"), "{err}");
+    assert!(!err.contains("runs failed"), "{err}");
+    assert_eq!(files_with_ext(&out, "tmp"), Vec::<PathBuf>::new());
+    assert_eq!(
+        files_with_ext(&out, "txt"),
+        Vec::<PathBuf>::new(),
+        "no failed.txt"
+    );
+    let o = sweep(&file, &out, &[]);
+    assert!(o.status.success(), "{}", show(&o));
+    for r in ["sliding_friction=0.3_seed=1", "sliding_friction=0.5_seed=1"] {
+        assert!(out.join("runs").join(r).join("result.json").exists(), "{r}");
+    }
 }

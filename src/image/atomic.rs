@@ -9,13 +9,13 @@ use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// A failed atomic write: what failed, on which file (the temporary one for creating and
-/// writing, the target for the rename), and the I/O cause (shown in the message, not chained,
-/// so it prints once).
+/// A failed atomic write: the file that could not be written (the target: its temporary
+/// file is an implementation detail, and removed), at which step, and the I/O cause (a
+/// full disk, a permission; shown in the message, not chained, so it prints once).
 #[derive(Debug, thiserror::Error)]
-#[error("cannot {action} {}: {cause}", path.display())]
+#[error("cannot write {} ({action}): {cause}", path.display())]
 pub struct WriteError {
-    /// "create", "write" or "rename to".
+    /// "creating its temporary file", "writing" or "renaming it into place".
     pub action: &'static str,
     pub path: PathBuf,
     pub cause: std::io::Error,
@@ -31,6 +31,10 @@ fn fail<'a>(
         cause,
     }
 }
+
+const CREATE: &str = "creating its temporary file";
+const WRITE: &str = "writing";
+const RENAME: &str = "renaming it into place";
 
 /// A fresh temporary name beside `path`: `DIR/.<name>.<pid>.<n>.tmp`, `n` counting the
 /// process's writes (so two writers of one file never share a temporary file).
@@ -60,7 +64,7 @@ impl AtomicFile {
     pub fn create(path: &Path) -> Result<AtomicFile, WriteError> {
         if path.file_name().is_none() {
             return Err(WriteError {
-                action: "create",
+                action: CREATE,
                 path: path.to_path_buf(),
                 cause: std::io::Error::new(
                     std::io::ErrorKind::InvalidInput,
@@ -69,7 +73,7 @@ impl AtomicFile {
             });
         }
         let tmp = tmp_path(path);
-        let file = File::create(&tmp).map_err(fail("create", &tmp))?;
+        let file = File::create(&tmp).map_err(fail(CREATE, path))?;
         Ok(AtomicFile {
             out: Some(BufWriter::new(file)),
             tmp,
@@ -84,13 +88,18 @@ impl AtomicFile {
         };
         let file = out
             .into_inner()
-            .map_err(|e| fail("write", &self.tmp)(e.into_error()))?;
-        file.sync_all().map_err(fail("write", &self.tmp))?;
+            .map_err(|e| fail(WRITE, &self.path)(e.into_error()))?;
+        file.sync_all().map_err(fail(WRITE, &self.path))?;
         drop(file);
-        std::fs::rename(&self.tmp, &self.path).map_err(fail("rename to", &self.path))?;
+        std::fs::rename(&self.tmp, &self.path).map_err(fail(RENAME, &self.path))?;
         // Renamed: nothing left to remove.
         self.tmp = PathBuf::new();
         Ok(())
+    }
+
+    /// A write into this file that failed, as the error naming the target.
+    pub fn write_failed(&self, cause: std::io::Error) -> WriteError {
+        fail(WRITE, &self.path)(cause)
     }
 
     fn out(&mut self) -> &mut BufWriter<File> {
@@ -124,7 +133,6 @@ impl Drop for AtomicFile {
 /// Write `bytes` to `path` atomically.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     let mut f = AtomicFile::create(path)?;
-    let tmp = f.tmp.clone();
-    f.write_all(bytes).map_err(fail("write", &tmp))?;
+    f.write_all(bytes).map_err(fail(WRITE, path))?;
     f.commit()
 }

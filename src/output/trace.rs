@@ -25,12 +25,16 @@ pub struct Trace {
 impl Trace {
     pub fn create(path: &Path, ids: Option<Vec<u32>>, contacts: bool) -> anyhow::Result<Self> {
         let mut w = AtomicFile::create(path)?;
-        writeln!(w, "{HEADER}")?;
+        writeln!(w, "{HEADER}").map_err(|e| w.write_failed(e))?;
         Ok(Trace { w, ids, contacts })
     }
 
     /// One record of the state `c` (a checkpoint: a copy of the solver's state).
     pub fn record(&mut self, c: &Checkpoint) -> anyhow::Result<()> {
+        self.rows(c).map_err(|e| self.w.write_failed(e).into())
+    }
+
+    fn rows(&mut self, c: &Checkpoint) -> std::io::Result<()> {
         let t = c.time_s;
         for (i, p) in c.particles.iter().enumerate() {
             if let Some(ids) = &self.ids {

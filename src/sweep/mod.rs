@@ -245,9 +245,26 @@ fn one_run(
         });
     match res {
         Ok(res) => Ok(Ok(Outcome::Done(res.angle_deg))),
-        Err(e) => {
-            output::write_atomic(&dir.join(FAILED), format!("{e:#}\n").as_bytes())?;
-            Ok(Err(e))
+        // The run is not at fault, and another run would fail as it did: stop the sweep
+        // (resumed, it runs again) with the cause, which failed.txt could not hold anyway.
+        Err(e) if is_output_failure(&e) => {
+            Err(e.context(format!("run {}: its outputs could not be written", r.key)))
         }
+        Err(e) => match output::write_atomic(&dir.join(FAILED), format!("{e:#}\n").as_bytes()) {
+            Ok(()) => Ok(Err(e)),
+            Err(w) => Err(anyhow::Error::new(w).context(format!(
+                "run {} failed ({e:#}), and its {FAILED} could not be written",
+                r.key
+            ))),
+        },
     }
+}
+
+/// Whether a run stopped because a file could not be written or read (a full disk, a
+/// permission), not because of its scene or its physics.
+fn is_output_failure(e: &anyhow::Error) -> bool {
+    e.chain().any(|c| {
+        c.downcast_ref::<output::WriteError>().is_some()
+            || c.downcast_ref::<std::io::Error>().is_some()
+    })
 }
