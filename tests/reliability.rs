@@ -147,6 +147,50 @@ fn a_run_that_would_never_finish_is_refused_with_its_cost() {
 }
 
 #[test]
+fn a_sweep_with_a_run_that_would_never_finish_is_refused_before_any_run() {
+    // Before issue 13 the sweep ran its first run and then started the endless one.
+    let dir = temp_dir("sweep-cost");
+    let file = dir.join("dt.toml");
+    let scene =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/verify/hertz-impact.toml");
+    std::fs::write(
+        &file,
+        format!(
+            r#"scene = "{}"
+seeds = [1]
+set = ['stages=[{{kind="run",duration_s=1.0}}]']
+[[parameters]]
+path = "simulation.dt_s"
+values = [2e-7, 1e-13]
+"#,
+            scene.display()
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let args = [
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let o = repose(&[&args[..], &["--quiet"]].concat());
+    let err = text(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    // 1e13 steps of 2 particles at 7e6 particle-steps/s on one thread: 33 days.
+    assert!(
+        err.contains("run dt_s=0.0000000000001_seed=1: the run could take up to 33.1 days"),
+        "{err}"
+    );
+    assert!(err.contains("--no-cost-limit"), "{err}");
+    assert_eq!(
+        dir_names(&out.join("runs")),
+        Vec::<String>::new(),
+        "no run started"
+    );
+}
+
+#[test]
 fn a_checkpoint_renders_only_with_its_own_scene_and_says_what_differs() {
     // Before issue 13 a checkpoint rendered with another scene's file rendered silently.
     let dir = temp_dir("checkpoint-scene");

@@ -259,6 +259,7 @@ eq13 = true
             shard: None,
             progress: false,
             retry_failed: false,
+            no_cost_limit: false,
         },
     )
     .unwrap();

@@ -237,6 +237,7 @@ fn sweep_cmd(a: SweepArgs) -> anyhow::Result<()> {
             shard,
             progress: !a.quiet,
             retry_failed: a.retry_failed,
+            no_cost_limit: a.no_cost_limit,
         },
     )?;
     println!(

@@ -144,6 +144,10 @@ pub struct SweepArgs {
     /// Run again the runs that failed before (otherwise a failure is kept as a result).
     #[arg(long)]
     pub retry_failed: bool,
+    /// Start runs past the cost limits (an estimated 7 days or 64 GiB a run; `repose check`
+    /// prints a scene's estimate).
+    #[arg(long)]
+    pub no_cost_limit: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,

@@ -1,7 +1,8 @@
 //! What a scene will cost before it runs, as an upper bound: every settle stage to its time
-//! cap, every particle to the end. `repose check` prints it; `repose run` refuses a scene
-//! past [`MAX_WALL_S`] or [`MAX_MEMORY_BYTES`] unless `--no-cost-limit` (a dt of 1e-12 s,
-//! say, would run for years with no output).
+//! cap, every particle to the end. `repose check` prints it; `repose run` and `repose
+//! sweep` (each run at its threads) refuse a scene past [`MAX_WALL_S`] or
+//! [`MAX_MEMORY_BYTES`] unless `--no-cost-limit` (a dt of 1e-12 s, say, would run for years
+//! with no output).
 
 use crate::scene::{SimParams, Stage};
 
@@ -12,6 +13,9 @@ pub const CPU_RATE_PER_THREAD: f64 = 7.0e6;
 /// constants; the resident size of `repose bench` at box-200k (303 MB) less box-20k's
 /// (37 MB), over the 180,000 particles between them, rounded up.
 pub const BYTES_PER_PARTICLE: f64 = 1500.0;
+/// Memory of a run before its particles, bytes: box-20k's resident 37 MB less its 20,000
+/// particles at [`BYTES_PER_PARTICLE`], rounded up.
+pub const BASE_BYTES: f64 = 10e6;
 /// The longest estimated run `repose run` starts without `--no-cost-limit`: 7 days, s.
 pub const MAX_WALL_S: f64 = 7.0 * 86_400.0;
 /// The most estimated memory `repose run` starts without `--no-cost-limit`: 64 GiB.
@@ -49,7 +53,7 @@ impl Cost {
             particles,
             steps,
             particle_steps,
-            memory_bytes: particles as f64 * BYTES_PER_PARTICLE,
+            memory_bytes: BASE_BYTES + particles as f64 * BYTES_PER_PARTICLE,
             wall_s: particle_steps / (CPU_RATE_PER_THREAD * threads as f64),
             threads,
         }

@@ -40,6 +40,8 @@ pub struct SweepOptions {
     pub progress: bool,
     /// Run again the runs that failed before (a failure is otherwise kept as a result).
     pub retry_failed: bool,
+    /// Start runs whose estimated cost passes the limits (`physics::cost`).
+    pub no_cost_limit: bool,
 }
 
 /// What a sweep did.
@@ -84,8 +86,13 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
     check_plan(out, &plan)?;
     output::write_json(&out.join("sweep.json"), &plan)?;
     // Check every run's scene before starting any (a typo in a value fails at once).
+    // And its cost: one run past the limits is refused before any starts.
     for r in &all {
-        scene::load(&s.scene, &r.sets).with_context(|| format!("run {}", r.key))?;
+        let (_, p) = scene::load(&s.scene, &r.sets).with_context(|| format!("run {}", r.key))?;
+        let cost = crate::physics::cost::Cost::of(&p, opts.threads_per_job);
+        if let Some(why) = cost.refusal().filter(|_| !opts.no_cost_limit) {
+            bail!("run {}: {why}", r.key);
+        }
     }
     let mine = shard(&all, opts.shard);
     let done = |r: &RunSpec| {

@@ -323,6 +323,7 @@ pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::Sweep
             shard: o.shard,
             progress: o.progress,
             retry_failed: false,
+            no_cost_limit: false,
         };
         if o.progress {
             eprintln!("tradeoff {name}: {} runs", s.expand().len());
