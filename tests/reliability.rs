@@ -321,3 +321,28 @@ fn starting_speeds_and_temperatures_past_any_heap_are_refused() {
     ]);
     assert!(o.status.success(), "{o:?}");
 }
+
+#[test]
+fn a_silhouette_pixel_too_fine_to_measure_is_refused_before_the_run() {
+    // Before issue 13 a pixel of 1e-4 mm was accepted, and the run failed at its end, when
+    // the measurement could not allocate 4e5 x 4e5 pixels.
+    let o = repose(&["check", "--set", "measure.pixel_mm=0.0001"]);
+    let err = text(&o.stderr);
+    assert!(!o.status.success(), "{err}");
+    assert!(
+        err.contains("measure.pixel_mm: 0.0001 mm puts 4.000e5 pixels across the base"),
+        "{err}"
+    );
+    assert!(err.contains("pixel_mm >= 2.441e-3"), "{err}");
+    let o = repose(&["check", "--set", "measure.pixel_mm=0.0025"]);
+    assert!(o.status.success(), "{o:?}");
+    // Not measured, it is not the measurement's pixel.
+    let o = repose(&[
+        "check",
+        "--set",
+        "measure.pixel_mm=0.0001",
+        "--set",
+        "measure.enabled=false",
+    ]);
+    assert!(o.status.success(), "{o:?}");
+}

@@ -252,6 +252,20 @@ fn check_views(s: &Scene) -> Res<()> {
         );
     }
     check_pos("measure.pixel_mm", s.measure.pixel_mm)?;
+    if let Some(b) = s.base.as_ref().filter(|_| s.measure.enabled) {
+        let across = 2.0 * b.radius_m / s.measure.pixel_m();
+        if across > MAX_PIXELS_ACROSS_BASE {
+            return bad(
+                "measure.pixel_mm",
+                format!(
+                    "{} mm puts {across:.3e} pixels across the base (a silhouette of about \
+                     its square); at most {MAX_PIXELS_ACROSS_BASE}: pixel_mm >= {:.3e}",
+                    s.measure.pixel_mm,
+                    2e3 * b.radius_m / MAX_PIXELS_ACROSS_BASE
+                ),
+            );
+        }
+    }
     s.render.validate()?;
     if s.base.is_none() {
         let needs_base = [ViewKind::BaseStress, ViewKind::Silhouette];

@@ -495,10 +495,14 @@ pub struct Measure {
     /// Number of view azimuths, spread over [0, 180) degrees, in [1, 360]. Default 4.
     #[serde(default = "d_az")]
     pub azimuths: usize,
-    /// Silhouette pixel edge, mm, > 0. Default 0.1.
+    /// Silhouette pixel edge, mm, > 0, with at most 16384 pixels across the base. Default 0.1.
     #[serde(default = "d_px")]
     pub pixel_mm: f64,
 }
+
+/// The most silhouette pixels across the base diameter (a silhouette is about as tall as it
+/// is wide: 16384^2 is the 2^28 pixels the measurement allocates at most).
+pub const MAX_PIXELS_ACROSS_BASE: f64 = 16384.0;
 
 // [measure] defaults.
 pub(super) fn d_az() -> usize {
