@@ -370,39 +370,13 @@ fn run_in_pool(a: RunArgs) -> anyhow::Result<()> {
 
 fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
     let (_, p) = scene::load(&a.scene, &a.sets)?;
-    println!(
-        "dt = {:.3e} s, Rayleigh time = {:.3e} s (dt = {:.3} T_R)",
-        p.dt_s,
-        p.rayleigh_time_s,
-        p.dt_over_rayleigh()
-    );
-    if let Some(note) = p.dt_note() {
-        println!("{note}");
+    let c = run::check(&p, rayon::current_num_threads());
+    for line in &c.lines {
+        println!("{line}");
     }
-    if let Some(m) = crate::physics::limits::Margins::of(&p) {
-        println!("margins against the stability envelope (1 is the limit):");
-        for line in m.lines() {
-            println!("  {line}");
-        }
-        if let Some(why) = m.refusal() {
-            anyhow::bail!("{}: {why}", a.scene.display());
-        }
-    }
-    if let Some(why) = crate::physics::limits::start_overlap(&p) {
+    if let Some(why) = c.refusal {
         anyhow::bail!("{}: {why}", a.scene.display());
     }
-    let cost = crate::physics::cost::Cost::of(&p, rayon::current_num_threads());
-    println!("{}", cost.line());
-    if let Some(why) = cost.refusal() {
-        println!("repose run refuses it without --no-cost-limit: {why}");
-    }
-    let n = p.initial_particles();
-    println!(
-        "{} particles, {} walls, {} stages",
-        n,
-        p.walls.len(),
-        p.stages.len()
-    );
     println!("{}: ok", a.scene.display());
     Ok(())
 }

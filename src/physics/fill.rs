@@ -9,6 +9,10 @@ use crate::scene::{FillParams, FillRegion, Packing, SimParams};
 
 /// Centres are kept this factor of a radius off the region's walls and each other.
 const GAP: f64 = 1.02;
+/// Random placements tried for one particle of a loose fill before it gives up.
+const MAX_TRIES: usize = 1_000_000;
+/// The most lattice sites a layer of a lattice fill may have (a layer is laid out whole).
+const MAX_LAYER_SITES: f64 = 1e8;
 
 /// Centres and radii of the fill, in a deterministic order (by height, then draw order).
 pub fn generate(p: &SimParams, f: &FillParams) -> Result<Vec<(DVec3, f64)>, String> {
@@ -115,6 +119,13 @@ fn lattice(
     let a = 2.0 * r_max * (1.0 - 1e-4);
     let mut z = region.min_z() + r_max;
     let (lo, hi) = region.bounds_xy();
+    let sites = ((hi[0] - lo[0]) / a + 1.0) * ((hi[1] - lo[1]) / a + 1.0);
+    if sites.is_nan() || sites > MAX_LAYER_SITES {
+        return Err(format!(
+            "the fill region is {sites:.3e} particle sites wide (at most {MAX_LAYER_SITES:.0e} \
+             a layer): a lattice fill this wide is not a heap; narrow the region"
+        ));
+    }
     let mut layer = Vec::new();
     let mut y = lo[1] + r_max * GAP;
     while y <= hi[1] {
@@ -180,8 +191,23 @@ fn loose(
     let mut top = min_z + r_max * GAP + height;
     for &r in &radii {
         let mut tries = 0usize;
+        let mut fitted = 0usize;
         loop {
             tries += 1;
+            // Before the region test: a region with no room for this radius (the walls'
+            // gap, GAP r, wider than it) must end too.
+            if tries > MAX_TRIES {
+                let why = if fitted == 0 {
+                    "no place in the region is far enough from its walls (2% of a radius)"
+                } else {
+                    "every place tried overlapped another particle"
+                };
+                return Err(format!(
+                    "could not place the fill: {why} ({MAX_TRIES} tries for a particle of \
+                     radius {r:.3e} m, {} placed)",
+                    out.len()
+                ));
+            }
             if tries.is_multiple_of(2000) {
                 top += r_max; // too crowded: let the column grow
             }
@@ -191,6 +217,7 @@ fn loose(
             if !region.inside(q, r) {
                 continue;
             }
+            fitted += 1;
             let k = key(q);
             let clear = (-1..=1).all(|dz| {
                 (-1..=1).all(|dy| {
@@ -208,9 +235,6 @@ fn loose(
                 grid.entry(k).or_default().push(out.len());
                 out.push((q, r));
                 break;
-            }
-            if tries > 1_000_000 {
-                return Err("could not place the fill without overlaps".into());
             }
         }
     }

@@ -11,11 +11,13 @@ use crate::measure::{self, MeasuredTwice};
 use crate::output;
 use crate::scene::{Scene, SimParams};
 
+mod check;
 mod dem;
 pub mod folder;
 mod log;
 mod result;
 mod stages;
+pub use check::{check, Check};
 pub use dem::Dem;
 pub use dem::{make_solver, Backend};
 use result::MeasuredFrom;
@@ -37,8 +39,7 @@ pub struct RunOptions {
 pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Result<RunResult> {
     std::fs::create_dir_all(&opts.out_dir)
         .with_context(|| format!("cannot create {}", opts.out_dir.display()))?;
-    let refusal = crate::physics::limits::Margins::of(&params).and_then(|m| m.refusal());
-    if let Some(why) = refusal.or_else(|| crate::physics::limits::start_overlap(&params)) {
+    if let Some(why) = check(&params, 1).refusal {
         anyhow::bail!("{}: {why}", params.name);
     }
     let wall = Instant::now();

@@ -20,7 +20,7 @@ pub use bodies::{
 pub use identity::{SceneIdentity, NOT_PHYSICS};
 pub use material::{beta_of, rayleigh_time, MaterialParams, PairParams};
 pub use overrides::apply_set;
-use overrides::{locate_path, table_above};
+use overrides::{field_at, locate_path, named_field};
 pub use resolved::*;
 pub use schema::*;
 pub use view::*;
@@ -85,10 +85,27 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
     let line_of = |offset: usize| text[..offset.min(text.len())].matches('\n').count() + 1;
     let mut value: toml::Value = toml::from_str(text).map_err(|e| {
         let line = e.span().map(|s| line_of(s.start));
-        err(line, "(syntax)", e.message().to_string())
+        let mut message = e.message().to_string();
+        // The parser gives no message for some characters (a NUL in a comment): name it.
+        if message.is_empty() {
+            let at = e.span().map_or(0, |s| s.start).min(text.len());
+            let c = text.get(at..).and_then(|t| t.chars().next());
+            message = match c {
+                Some(c) => format!("the character {c:?} is not allowed here"),
+                None => "the file ends too soon".into(),
+            };
+        }
+        err(line, "(syntax)", message)
     })?;
     for s in sets {
-        apply_set(&mut value, s).map_err(|m| err(None, s, m))?;
+        apply_set(&mut value, s).map_err(|m| {
+            let path = s.split('=').next().unwrap_or(s).trim();
+            err(
+                None,
+                if path.is_empty() { s } else { path },
+                format!("--set {s}: {m}"),
+            )
+        })?;
     }
     let scene: Scene = value.try_into().map_err(|e: toml::de::Error| {
         if let Some((set, why)) = failing_set(text, sets) {
@@ -96,9 +113,8 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
             return err(None, path, format!("--set {set}: {why}"));
         }
         let msg = e.message().to_string();
-        let key = msg.split('`').nth(1).unwrap_or("(scene)").to_string();
         // The tree has no spans; the same error from the text alone does (unless --set
-        // caused it). Name the field by the table it sits in.
+        // caused it). Name the field by the line and the table it sits in.
         let span = toml::from_str::<Scene>(text)
             .err()
             .filter(|e2| e2.message() == e.message())
@@ -106,15 +122,9 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
         match span {
             Some(sp) => {
                 let line = line_of(sp.start);
-                let table = table_above(text, line);
-                let field = if table.is_empty() {
-                    key
-                } else {
-                    format!("{table}.{key}")
-                };
-                err(Some(line), &field, msg)
+                err(Some(line), &field_at(text, line, &msg), msg)
             }
-            None => err(None, &key, msg),
+            None => err(None, &named_field(&msg).unwrap_or("(scene)".into()), msg),
         }
     })?;
     let params = SimParams::resolve(&scene).map_err(|(field, message)| {

@@ -43,6 +43,16 @@ pub fn apply_set(root: &mut toml::Value, set: &str) -> Result<(), String> {
                     t.insert(k.to_string(), value);
                     return Ok(());
                 }
+                // An element of a list the file does not write (a default): there is no
+                // list to index, and a table made in its place would be a type error.
+                if !t.contains_key(*k) && keys[i + 1].parse::<usize>().is_ok() {
+                    let whole = keys[..=i].join(".");
+                    return Err(format!(
+                        "`{whole}` is not in the scene, so it has no element {}: set it whole, \
+                         e.g. `{whole}=[...]`",
+                        keys[i + 1]
+                    ));
+                }
                 t.entry(k.to_string())
                     .or_insert_with(|| toml::Value::Table(Default::default()))
             }
@@ -66,19 +76,51 @@ pub fn apply_set(root: &mut toml::Value, set: &str) -> Result<(), String> {
     Ok(())
 }
 
-/// The table header (`a.b` of `[a.b]` or `[[a.b]]`) that line `line` (1-based) sits under.
+/// The table that line `line` (1-based) sits in, as a field path: `a.b` of `[a.b]`, or
+/// `a.N` of the N-th `[[a]]` block (from 0).
 pub(super) fn table_above(text: &str, line: usize) -> String {
-    text.lines()
-        .take(line)
-        .filter_map(|l| {
-            let t = l.trim();
-            t.strip_prefix("[[")
-                .and_then(|r| r.strip_suffix("]]"))
-                .or_else(|| t.strip_prefix('[').and_then(|r| r.strip_suffix(']')))
-                .map(|h| h.trim().to_string())
-        })
-        .last()
-        .unwrap_or_default()
+    let mut blocks: std::collections::HashMap<String, usize> = Default::default();
+    let mut table = String::new();
+    for l in text.lines().take(line) {
+        let t = l.trim();
+        if let Some(h) = t.strip_prefix("[[").and_then(|r| r.strip_suffix("]]")) {
+            let h = h.trim().to_string();
+            let n = blocks.entry(h.clone()).or_insert(0);
+            table = format!("{h}.{n}");
+            *n += 1;
+        } else if let Some(h) = t.strip_prefix('[').and_then(|r| r.strip_suffix(']')) {
+            table = h.trim().to_string();
+        }
+    }
+    table
+}
+
+/// The field serde's "missing field `k`" or "unknown field `k`" names.
+pub(super) fn named_field(message: &str) -> Option<String> {
+    ["missing field `", "unknown field `"]
+        .iter()
+        .find_map(|p| message.strip_prefix(p))
+        .and_then(|r| r.split('`').next())
+        .map(str::to_string)
+}
+
+/// The field a parse error at line `line` is about: the key written on that line, else the
+/// field a "missing field `k`" or "unknown field `k`" message names, else the table.
+pub(super) fn field_at(text: &str, line: usize, message: &str) -> String {
+    let table = table_above(text, line);
+    let on_line = text
+        .lines()
+        .nth(line.saturating_sub(1))
+        .filter(|l| !l.trim_start().starts_with('['))
+        .and_then(|l| l.split_once('='))
+        .map(|(k, _)| k.trim().trim_matches('"').to_string())
+        .filter(|k| !k.is_empty());
+    match (on_line.or_else(|| named_field(message)), table.is_empty()) {
+        (Some(k), true) => k,
+        (Some(k), false) => format!("{table}.{k}"),
+        (None, false) => table,
+        (None, true) => "(scene)".into(),
+    }
 }
 
 /// The line of a dotted field path such as `materials.particle.poisson_ratio` or
