@@ -752,6 +752,26 @@ fn fuzz_findings_stay_fixed() {
         let e = Solver::new(p).err().expect("refused");
         assert!(e.contains(want), "{e}");
     }
+    // A checkpoint whose particle names a material the scene lacks indexed out of range.
+    let data = root().join("tests/data/heap");
+    let (_, params) = scene::load(&data.join("scene.toml"), &[]).unwrap();
+    let mut cp = Checkpoint::load(&data.join("checkpoint.json")).unwrap();
+    cp.particles[3].material = 6;
+    let mut s = Solver::new(params.clone()).unwrap();
+    let e = cp.restore_into(&mut s).unwrap_err().to_string();
+    let id = cp.particles[3].id;
+    assert!(
+        e.contains(&format!("particle {id} has material 6 (the scene has 2)")),
+        "{e}"
+    );
+    cp.particles[3].material = 0;
+    cp.particles[5].radius = -1.0;
+    let e = cp.check_fits(&params).unwrap_err();
+    let id = cp.particles[5].id;
+    assert!(
+        e.contains(&format!("particle {id} has a radius, mass or inertia")),
+        "{e}"
+    );
     // An element of a vector the file leaves to its default became a table.
     let text = "[[particles]]\nposition_m = [0.0, 0.0, 0.0]\n";
     let sets = ["particles.0.velocity_m_s.2=1.0".to_string()];

@@ -117,7 +117,7 @@ fn check_checkpoint_scene(
             let list = format!("(field: the checkpoint's against the scene's)\n  {list}");
             if !a.other_scene {
                 anyhow::bail!(
-                    "{name} was not made from this scene (physics or geometry differ; render, measure and output may):\n  {list}\nrender it with the run's own scene.toml, or pass --other-scene"
+                    "{name} was not made from this scene: its physics or geometry differ (only the name, [render], [measure] and [output] may):\n  {list}\nrender it with the run's own scene.toml, or pass --other-scene"
                 );
             }
             eprintln!("warning: {name} was made from another scene (--other-scene):\n  {list}");
@@ -382,6 +382,11 @@ fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
 }
 
 fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
+    for (flag, mm) in [("--pixel-mm", a.pixel_mm), ("--base-mm", a.base_mm)] {
+        if !(mm.is_finite() && mm > 0.0) {
+            anyhow::bail!("{flag} {mm}: must be a length in mm, finite and > 0");
+        }
+    }
     let m = measure::measure_png(
         &a.image,
         &measure::PngOptions {

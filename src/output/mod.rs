@@ -102,8 +102,59 @@ impl Checkpoint {
             .with_context(|| format!("{}: not a repose checkpoint", path.display()))
     }
 
+    /// Whether this state can be a state of `params`' scene at all: its walls, and each
+    /// particle's material, sizes and state (a checkpoint edited by hand, or another
+    /// scene's, must be refused, not indexed out of range). The first fault, named.
+    pub fn check_fits(&self, params: &SimParams) -> Result<(), String> {
+        let walls = params.walls.len();
+        if self.wall_active.len() != walls {
+            return Err(format!(
+                "the checkpoint has {} walls, the scene {walls}",
+                self.wall_active.len()
+            ));
+        }
+        if !self.particles.windows(2).all(|w| w[0].id < w[1].id) {
+            return Err("its particles are not in increasing id order".into());
+        }
+        let materials = params.materials.len();
+        for p in &self.particles {
+            let fault = if p.material as usize >= materials {
+                Some(format!(
+                    "material {} (the scene has {materials})",
+                    p.material
+                ))
+            } else if ![p.radius, p.mass, p.inertia]
+                .iter()
+                .all(|x| x.is_finite() && *x > 0.0)
+            {
+                Some("a radius, mass or inertia that is not finite and > 0".into())
+            } else if !(finite_particle(p) && p.temp > 0.0) {
+                Some("a position, velocity, spin or temperature that is not finite".into())
+            } else {
+                None
+            };
+            if let Some(f) = fault {
+                return Err(format!("particle {} has {f}", p.id));
+            }
+        }
+        let bad_wall = self
+            .wall_contacts
+            .iter()
+            .flatten()
+            .find(|c| c.partner as usize >= walls);
+        if let Some(c) = bad_wall {
+            return Err(format!(
+                "a wall contact names wall {} (the scene has {walls})",
+                c.partner
+            ));
+        }
+        Ok(())
+    }
+
     /// Put this state into a solver made from the same scene.
     pub fn restore_into(&self, s: &mut Solver) -> anyhow::Result<()> {
+        self.check_fits(&s.params)
+            .map_err(|e| anyhow::anyhow!("checkpoint does not fit the scene: {e}"))?;
         s.restore(
             self.particles.clone(),
             self.time_s,

@@ -59,6 +59,8 @@ impl Uploaded {
     /// Upload the active particles of `c` with their contacts and the walls' state;
     /// `params` is its scene (the wall-slot stride, the cylinder's lift speed).
     pub fn new(ctx: &GpuContext, c: &Checkpoint, params: &SimParams) -> anyhow::Result<Self> {
+        c.check_fits(params)
+            .map_err(|e| anyhow::anyhow!("checkpoint does not fit the scene: {e}"))?;
         let parts = &c.particles;
         let fixed = encoding(c)?;
         // Buffers may not be empty: an empty state is one inactive entry.
