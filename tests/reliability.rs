@@ -346,3 +346,26 @@ fn a_silhouette_pixel_too_fine_to_measure_is_refused_before_the_run() {
     ]);
     assert!(o.status.success(), "{o:?}");
 }
+
+#[test]
+fn an_infinite_speed_is_a_blow_up_not_a_smaller_time_step() {
+    // Before issue 13 a particle that reached an infinite speed was "too fast" for the step,
+    // with the advice "use dt <= 0.000e0 s".
+    let mut p = common::thrown(1.0, 0.01);
+    p.explicit[0].velocity = [0.0, 0.0, f64::NEG_INFINITY];
+    let mut s = repose::physics::Solver::new(p).unwrap();
+    let e = s.advance(10).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        matches!(e, repose::physics::StepError::BlowUp { .. }),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("particle 0 has a non-finite velocity"),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("Rayleigh time") && !msg.contains("0.000e0"),
+        "{msg}"
+    );
+}

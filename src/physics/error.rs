@@ -158,6 +158,17 @@ impl super::Solver {
             .filter(|p| !p.fixed)
             .max_by(|a, b| a.vel.length_squared().total_cmp(&b.vel.length_squared()));
         let (id, speed) = fastest.map_or((0, f64::NAN), |p| (p.id, p.vel.length()));
+        // No time step resolves an infinite speed: the state blew up, and the fix is the
+        // step against the contact times, not a smaller dt from this speed.
+        if !speed.is_finite() {
+            return Err(StepError::blow_up(
+                &self.params,
+                self.time_s,
+                self.steps,
+                format!("particle {id} has a non-finite velocity"),
+                self.hertz_time_s(1.0),
+            ));
+        }
         Err(StepError::too_fast(
             &self.params,
             self.time_s,
