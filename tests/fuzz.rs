@@ -77,10 +77,11 @@ fn fuzz<S: Strategy>(
     }
     let [refused, read, stepped] = seen.map(|n| n.into_inner());
     eprintln!(
-        "fuzz {name}: {} cases, no panic, {:.1} s ({refused} refused with a message, {read} \
-         read or accepted, {stepped} of those stepped; shrinking reruns counted too)",
+        "fuzz {name}: {} cases, no panic, {:.1} s ({refused} refused with a message, {} \
+         read or accepted, {stepped} of those stepped)",
         round * CASES as u64,
-        start.elapsed().as_secs_f64()
+        start.elapsed().as_secs_f64(),
+        read + stepped
     );
 }
 
