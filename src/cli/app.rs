@@ -6,8 +6,8 @@ use anyhow::Context;
 
 use super::bench;
 use crate::cli::{
-    BenchArgs, Cli, Command, EnvelopeArgs, MeasureArgs, MergeArgs, RenderArgs, RunArgs, SceneArgs,
-    SweepArgs, TradeoffArgs,
+    BenchArgs, Cli, Command, EnvelopeArgs, ExportArgs, MeasureArgs, MergeArgs, RenderArgs, RunArgs,
+    SceneArgs, SweepArgs, TradeoffArgs,
 };
 use crate::scene::ViewKind;
 use crate::{measure, output, render, run, scene, sweep, tradeoff};
@@ -30,6 +30,7 @@ pub fn main(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Measure(a)) => measure_cmd(a),
         Some(Command::Bench(a)) => bench_cmd(a),
         Some(Command::Render(a)) => render_cmd(a),
+        Some(Command::Export(a)) => export_cmd(a),
         Some(Command::Sweep(a)) => sweep_cmd(a),
         Some(Command::Tradeoff(a)) => tradeoff_cmd(a),
         Some(Command::Envelope(a)) => envelope_cmd(a),
@@ -50,24 +51,8 @@ fn render_cmd(a: RenderArgs) -> anyhow::Result<()> {
     })?;
     let size = a.size.as_deref().map(parse_size).transpose()?;
     let cp = output::Checkpoint::load(&a.checkpoint)?;
-    let (_, mut params) = match &a.scene {
-        Some(path) => scene::load(path, &a.sets)?,
-        None => {
-            let path = a
-                .checkpoint
-                .parent()
-                .unwrap_or(Path::new("."))
-                .join("scene.toml");
-            if !path.exists() {
-                anyhow::bail!(
-                    "{} not found (`repose run` writes it beside its checkpoints); name the scene with --scene",
-                    path.display()
-                );
-            }
-            scene::load(&path, &a.sets)?
-        }
-    };
-    check_checkpoint_scene(&a, &cp, &params)?;
+    let mut params = checkpoint_scene(&a.checkpoint, a.scene.as_deref(), &a.sets)?;
+    check_checkpoint_scene(&a.checkpoint, a.other_scene, &cp, &params)?;
     if let Some(az) = a.azimuth {
         if !az.is_finite() {
             anyhow::bail!("--azimuth {az}: must be finite");
@@ -98,15 +83,60 @@ fn render_cmd(a: RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The scene of a checkpoint: `scene`, or the run's scene.toml beside it, with `sets`.
+fn checkpoint_scene(
+    checkpoint: &Path,
+    scene: Option<&Path>,
+    sets: &[String],
+) -> anyhow::Result<crate::scene::SimParams> {
+    let path = match scene {
+        Some(p) => p.to_path_buf(),
+        None => {
+            let path = checkpoint
+                .parent()
+                .unwrap_or(Path::new("."))
+                .join("scene.toml");
+            if !path.exists() {
+                anyhow::bail!(
+                    "{} not found (`repose run` writes it beside its checkpoints); name the scene with --scene",
+                    path.display()
+                );
+            }
+            path
+        }
+    };
+    Ok(scene::load(&path, sets)?.1)
+}
+
+/// `repose export`: one checkpoint as a ParaView frame and its collection.
+fn export_cmd(a: ExportArgs) -> anyhow::Result<()> {
+    let cp = output::Checkpoint::load(&a.checkpoint)?;
+    let params = checkpoint_scene(&a.checkpoint, a.scene.as_deref(), &[])?;
+    check_checkpoint_scene(&a.checkpoint, a.other_scene, &cp, &params)?;
+    cp.check_fits(&params)
+        .map_err(|e| anyhow::anyhow!("checkpoint does not fit the scene: {e}"))?;
+    let mut series = output::vtk::VtkSeries::create(&a.vtk)?;
+    series.frame(&cp, &params)?;
+    println!(
+        "{}: {} particles and {} contacts at t = {:.4} s (open run.pvd in ParaView)",
+        a.vtk.display(),
+        cp.particles.len(),
+        cp.contacts.len(),
+        cp.time_s
+    );
+    Ok(())
+}
+
 /// Refuse a scene whose physics or geometry is not the checkpoint's, naming what differs
-/// (unless --other-scene); say so when the checkpoint cannot be checked, or has particles
+/// (unless `other_scene`); say so when the checkpoint cannot be checked, or has particles
 /// left out as not finite.
 fn check_checkpoint_scene(
-    a: &RenderArgs,
+    checkpoint: &Path,
+    other_scene: bool,
     cp: &output::Checkpoint,
     params: &crate::scene::SimParams,
 ) -> anyhow::Result<()> {
-    let name = a.checkpoint.display();
+    let name = checkpoint.display();
     match cp.check_scene(params) {
         Ok(true) => {}
         Ok(false) => eprintln!(
@@ -115,7 +145,7 @@ fn check_checkpoint_scene(
         Err(diff) => {
             let list = diff.join("\n  ");
             let list = format!("(field: the checkpoint's against the scene's)\n  {list}");
-            if !a.other_scene {
+            if !other_scene {
                 anyhow::bail!(
                     "{name} was not made from this scene: its physics or geometry differ (only the name, [render], [measure] and [output] may):\n  {list}\nrender it with the run's own scene.toml, or pass --other-scene"
                 );

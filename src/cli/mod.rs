@@ -29,6 +29,8 @@ pub enum Command {
     Bench(BenchArgs),
     /// Render a checkpoint written by a run: one view into one PNG.
     Render(RenderArgs),
+    /// Write a checkpoint written by a run as ParaView files (VTK XML and a .pvd).
+    Export(ExportArgs),
     /// Run (or resume) a parameter sweep: runs in parallel, results.csv and results.json.
     Sweep(SweepArgs),
     /// Speed against accuracy: the scene over fill seeds against variants that change one
@@ -45,6 +47,21 @@ pub enum Command {
     Report(ReportArgs),
     /// The GPU adapter, its backend and the limits that matter.
     Info,
+}
+
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// A checkpoint_<stage>.json written by `repose run`.
+    pub checkpoint: PathBuf,
+    /// The folder of the ParaView files (particles, contacts, walls and run.pvd).
+    #[arg(long)]
+    pub vtk: PathBuf,
+    /// The scene of the run. Default: scene.toml beside the checkpoint (written by the run).
+    #[arg(long)]
+    pub scene: Option<PathBuf>,
+    /// Write it even when the scene's physics or geometry is not the checkpoint's.
+    #[arg(long)]
+    pub other_scene: bool,
 }
 
 #[derive(Args, Debug)]

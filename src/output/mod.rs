@@ -2,6 +2,7 @@
 //! the same folder, then a rename), JSON for results and checkpoints, CSV for traces.
 
 pub mod trace;
+pub mod vtk;
 
 use std::path::Path;
 

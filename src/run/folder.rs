@@ -11,12 +11,14 @@ use crate::scene::ViewKind;
 
 /// The folder an earlier run's outputs are moved into.
 pub const PREVIOUS: &str = "previous";
+/// The folder of a run's ParaView files (`output.vtk_every_steps`).
+pub const VTK_DIR: &str = "vtk";
 
 /// `name` is a file (or, `dir`, a folder of video frames) that a run writes.
 fn is_run_output(name: &str, dir: bool) -> bool {
     let view = |f: &dyn Fn(&str) -> bool| ViewKind::ALL.iter().any(|v| f(v.name()));
     if dir {
-        return view(&|v| name == v);
+        return name == VTK_DIR || view(&|v| name == v);
     }
     matches!(name, "result.json" | "scene.toml" | "trace.csv")
         || (name.starts_with("checkpoint_") && name.ends_with(".json"))

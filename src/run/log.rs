@@ -1,5 +1,6 @@
-//! What the stepping loop writes as it goes: the trace, the video frames, the progress
-//! bar, the energy watch and the tally of particle-steps; and one chunk of steps with them.
+//! What the stepping loop writes as it goes: the trace, the video frames, the ParaView
+//! frames, the progress bar, the energy watch and the tally of particle-steps; and one
+//! chunk of steps with them.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -8,6 +9,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use super::Dem;
 use crate::output::trace::Trace;
+use crate::output::vtk::VtkSeries;
 use crate::physics::energy::EnergyWatch;
 use crate::render::{State, Studio};
 
@@ -35,6 +37,9 @@ pub(super) struct Log {
     pub frame_every: u64,
     /// Steps between trace records (0: no trace).
     pub trace_every: u64,
+    /// ParaView frames (`output.vtk_every_steps`; None: none), and the steps between them.
+    pub vtk: Option<VtkSeries>,
+    pub vtk_every: u64,
     /// Steps between stillness checks and progress updates ([`CHECK_EVERY_S`]).
     pub check_every: u64,
     out: PathBuf,
@@ -98,6 +103,12 @@ impl Log {
                 rc.frame_every_steps
             },
             trace_every,
+            vtk: if p.output.vtk_every_steps > 0 {
+                Some(VtkSeries::create(&out.join(super::folder::VTK_DIR))?)
+            } else {
+                None
+            },
+            vtk_every: p.output.vtk_every_steps,
             check_every: ((CHECK_EVERY_S / p.dt_s).round() as u64).max(1),
             out: out.to_path_buf(),
             frames: 0,
@@ -109,7 +120,16 @@ impl Log {
         log.energy.sample(s.mechanical_energy());
         log.energy_at = s.steps();
         log.video_frame(s)?;
+        log.vtk_frame(s)?;
         Ok(log)
+    }
+
+    /// Write the current state as the next ParaView frame (when the scene asks for them).
+    pub fn vtk_frame(&mut self, s: &dyn Dem) -> anyhow::Result<()> {
+        if let Some(v) = self.vtk.as_mut() {
+            v.frame(&s.checkpoint("vtk")?, s.params())?;
+        }
+        Ok(())
     }
 
     /// Render the scene's video views of the current state as the next frame.
@@ -128,7 +148,11 @@ impl Log {
     /// Steps to the next stop: at most `limit`, and not past the next trace record or video
     /// frame.
     pub fn next_chunk(&self, steps: u64, limit: u64) -> u64 {
-        next_chunk(steps, limit, &[self.trace_every, self.frame_every])
+        next_chunk(
+            steps,
+            limit,
+            &[self.trace_every, self.frame_every, self.vtk_every],
+        )
     }
 
     /// Print a line above the progress bar (or on stderr when it is hidden).
@@ -197,6 +221,9 @@ pub(super) fn advance_chunk(
     }
     if log.frame_every > 0 && s.steps().is_multiple_of(log.frame_every) {
         log.video_frame(s)?;
+    }
+    if log.vtk_every > 0 && s.steps().is_multiple_of(log.vtk_every) {
+        log.vtk_frame(s)?;
     }
     if log.last.elapsed().as_secs_f64() > 0.25 {
         log.last = Instant::now();

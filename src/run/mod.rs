@@ -82,6 +82,9 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
                 summary.kinetic_energy_j
             ));
         }
+        if summary.kind != "release" {
+            log.vtk_frame(s.as_ref())?;
+        }
         if s.params().output.checkpoints && summary.kind != "release" {
             s.checkpoint(&summary.name)?.save(
                 &out.join(format!("checkpoint_{}.json", summary.name)),

@@ -558,6 +558,11 @@ pub struct Output {
     /// Write the measured silhouettes as PNG (`silhouette_azNNN.png`). Default true.
     #[serde(default = "yes")]
     pub silhouettes: bool,
+    /// Write ParaView files (`vtk/`: particles, contacts and walls as VTK XML PolyData, and
+    /// `run.pvd`, the collection that plays them in time) every N steps, at the start and at
+    /// each stage's end (0: none). Default 0.
+    #[serde(default)]
+    pub vtk_every_steps: u64,
 }
 
 impl Default for Output {
@@ -569,6 +574,7 @@ impl Default for Output {
             trace_stages: None,
             checkpoints: true,
             silhouettes: true,
+            vtk_every_steps: 0,
         }
     }
 }
