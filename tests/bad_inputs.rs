@@ -106,7 +106,9 @@ const CASES: &[Case] = &[
     case(VIEWS, &["render", "{d}/run/checkpoint_run.json", "--out", "{d}/x.png", "--size", "9x9"], "[16, 8192]"),
     case(VIEWS, &["render", "{d}/run/checkpoint_run.json", "--out", "{d}/x.png", "--view", "xray"], "--view xray: not one of"),
     case(VIEWS, &["render", "{d}/run/checkpoint_run.json", "--out", "{d}/x.png", "--azimuth", "nan"], "--azimuth NaN: must be finite"),
-    case(VIEWS, &["measure", "{d}/blank.png", "--pixel-mm", "0.1", "--base-mm", "10"], "no foreground"),
+    case(VIEWS, &["measure", "{d}/blank.png", "--pixel-mm", "0.1", "--base-mm", "10"], "no heap pixel"),
+    case(VIEWS, &["measure", "{d}/white.png", "--pixel-mm", "0.1", "--base-mm", "10"], "no heap pixel (threshold 127, the heap taken as the dark side)"),
+    case(VIEWS, &["measure", "{d}/black.png", "--invert", "--pixel-mm", "0.1", "--base-mm", "10"], "not a heap to measure: the heap would cover 100% of the frame"),
     case(VIEWS, &["measure", "{d}/blank.png", "--pixel-mm=-1", "--base-mm", "10"], "--pixel-mm -1: must be a length in mm"),
     case(VIEWS, &["measure", "{d}/blank.png", "--pixel-mm", "0.1", "--base-mm", "0"], "--base-mm 0: must be a length in mm"),
     // Files.
@@ -181,6 +183,9 @@ fn prepare(d: &Path) {
     // PNGs: blank, cut short, and one whose header claims 20000 x 20000 pixels.
     let blank = repose::image::png_io::encode_grey(64, 32, &[0u8; 64 * 32]).unwrap();
     std::fs::write(d.join("blank.png"), &blank).unwrap();
+    std::fs::copy(d.join("blank.png"), d.join("black.png")).unwrap();
+    let white = repose::image::png_io::encode_grey(64, 32, &[255u8; 64 * 32]).unwrap();
+    std::fs::write(d.join("white.png"), &white).unwrap();
     std::fs::write(d.join("cut.png"), &blank[..blank.len() / 2]).unwrap();
     let mut huge = blank.clone();
     huge[16..20].copy_from_slice(&20000u32.to_be_bytes());

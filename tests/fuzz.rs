@@ -516,7 +516,14 @@ fn fuzz_png_reader() {
     let grey = repose::image::png_io::encode_grey(24, 16, &[200u8; 24 * 16]).unwrap();
     let rgba =
         repose::image::encode_png(&repose::image::Rgba::new(20, 12, [90, 40, 200, 255])).unwrap();
-    let seeds = [grey, rgba];
+    // A JPEG too: `repose measure` reads photographs through the `image` crate.
+    let mut jpeg = Vec::new();
+    image::codecs::jpeg::JpegEncoder::new_with_quality(&mut jpeg, 80)
+        .encode_image(&image::GrayImage::from_fn(32, 24, |x, y| {
+            image::Luma([if y > 12 && x > 8 && x < 24 { 60 } else { 200 }])
+        }))
+        .unwrap();
+    let seeds = [grey, rgba, jpeg];
     let big = prop::sample::select(vec![0u32, 1, 16, 8193, 1 << 13, 1 << 16, 1 << 31, u32::MAX]);
     let strategy = (
         0..seeds.len(),
@@ -552,7 +559,7 @@ fn fuzz_png_reader() {
             pixel_m: 1e-4,
             base_diameter_m: 1e-3,
             invert: false,
-            threshold: 128,
+            threshold: Some(128),
             base_row: None,
             centre_col: None,
         };

@@ -11,7 +11,7 @@ fn opts(p: f64, d: f64) -> PngOptions {
         pixel_m: p,
         base_diameter_m: d,
         invert: false,
-        threshold: 127,
+        threshold: Some(127),
         base_row: None,
         centre_col: None,
     }
@@ -101,14 +101,10 @@ fn png_round_trip_with_auto_base_and_centre() {
     let mi = measure_png(&ipath, &o).unwrap();
     assert!((mi.angle_deg - direct.angle_deg).abs() < 0.1);
     assert_eq!(mi.azimuths[0].area_m2, direct.area_m2);
-    // read without invert the foreground is the complement (the image less the cone, centre
-    // detected at the image middle): a clearly different area
-    let wrong = measure_png(&ipath, &opts(p, d)).unwrap();
-    eprintln!(
-        "inverted read as not inverted: area {:.4e} vs {:.4e}",
-        wrong.azimuths[0].area_m2, direct.area_m2
-    );
-    assert!((wrong.azimuths[0].area_m2 - direct.area_m2).abs() > 0.03 * direct.area_m2);
+    // Read without invert, the heap's side is found from the picture's edges (issue 14;
+    // before, the foreground was the complement, the image less the cone): the same heap.
+    let auto = measure_png(&ipath, &opts(p, d)).unwrap();
+    assert_eq!(auto.azimuths[0].area_m2, direct.area_m2);
 
     // given base row and centre are used as given: centre moved by 200 px changes the area
     let mut o = opts(p, d);
@@ -183,7 +179,7 @@ fn png_colour_types_are_converted_to_luminance() {
     assert_eq!(m.azimuths[0].area_m2, direct.area_m2);
     // threshold above the heap's luma 174: nothing is foreground
     let mut o = opts(p, d);
-    o.threshold = 180;
+    o.threshold = Some(180);
     assert!(matches!(
         measure_png(&path16, &o),
         Err(MeasureError::NoForeground { .. })
@@ -235,8 +231,12 @@ fn png_errors_name_the_path() {
     let junk = test_path("junk.png");
     std::fs::write(&junk, b"this is not a png").unwrap();
     let err = measure_png(&junk, &opts(1e-4, 0.04)).unwrap_err();
-    assert!(matches!(err, MeasureError::PngDecode { .. }));
-    assert!(err.to_string().contains("junk.png"), "{err}");
+    assert!(matches!(err, MeasureError::UnsupportedPng { .. }), "{err}");
+    assert!(
+        err.to_string()
+            .contains("junk.png: unsupported image: cannot decode"),
+        "{err}"
+    );
 
     // all black: no foreground to detect the base from
     let black = test_path("black.png");

@@ -243,7 +243,8 @@ pub struct RunArgs {
 
 #[derive(Args, Debug)]
 pub struct MeasureArgs {
-    /// A PNG: heap bright on dark (or --invert), the base at the bottom of the heap.
+    /// A picture (PNG, JPEG, TIFF, WebP, BMP) of a heap on its base, the base at the bottom
+    /// of the heap; a bright heap on a dark ground or a dark one on a bright ground.
     pub image: PathBuf,
     /// Pixel edge, mm.
     #[arg(long)]
@@ -251,12 +252,13 @@ pub struct MeasureArgs {
     /// Base diameter, mm.
     #[arg(long)]
     pub base_mm: f64,
-    /// The heap is dark on a bright background.
+    /// The heap is dark on a bright background (default: found from the picture's edges).
     #[arg(long)]
     pub invert: bool,
-    /// Luminance threshold (0-255) between background and heap.
-    #[arg(long, default_value_t = 127)]
-    pub threshold: u8,
+    /// Luminance threshold (0-255) between background and heap. Default: 127 for a
+    /// two-valued picture, Otsu's threshold for a photograph.
+    #[arg(long)]
+    pub threshold: Option<u8>,
     /// Row of the base surface (pixels below it are ignored). Default: under the lowest heap row.
     #[arg(long)]
     pub base_row: Option<usize>,

@@ -109,24 +109,12 @@ pub fn encode_grey(width: u32, height: u32, data: &[u8]) -> Result<Vec<u8>, png:
     Ok(out)
 }
 
-/// The samples of a PNG's first frame as stored, after expansion: palette images become RGB
-/// (or RGBA with a tRNS chunk), sub-byte grey becomes 8-bit; 8 and 16-bit samples are kept
-/// (16-bit ones big-endian). Rows are `line_size` bytes apart.
-pub struct Samples {
-    pub width: usize,
-    pub height: usize,
-    pub color_type: png::ColorType,
-    pub bit_depth: png::BitDepth,
-    pub line_size: usize,
-    pub data: Vec<u8>,
-}
-
 /// The most pixels a PNG may have to be decoded (2^26, 67 Mpx: a 50 MP photograph fits, a
 /// 20,000 x 20,000 picture does not). The header is read first and a larger image refused
 /// before its buffer (up to 8 bytes a pixel) is allocated.
 pub const MAX_DECODE_PIXELS: u64 = 1 << 26;
 
-/// Why [`read_samples`] failed.
+/// Why a PNG could not be read.
 #[derive(Debug)]
 pub enum ReadError {
     Io(std::io::Error),
@@ -164,24 +152,3 @@ impl std::fmt::Display for ReadError {
 }
 
 impl std::error::Error for ReadError {}
-
-/// Read the first frame of the PNG at `path` as [`Samples`], letting the decoder allocate up
-/// to `limit_bytes`.
-pub fn read_samples(path: &Path, limit_bytes: usize) -> Result<Samples, ReadError> {
-    let file = File::open(path).map_err(ReadError::Io)?;
-    let mut dec =
-        png::Decoder::new_with_limits(BufReader::new(file), png::Limits { bytes: limit_bytes });
-    dec.set_transformations(png::Transformations::EXPAND);
-    let mut reader = dec.read_info().map_err(ReadError::Decode)?;
-    check_size(reader.info())?;
-    let mut data = vec![0u8; reader.output_buffer_size()];
-    let info = reader.next_frame(&mut data).map_err(ReadError::Decode)?;
-    Ok(Samples {
-        width: info.width as usize,
-        height: info.height as usize,
-        color_type: info.color_type,
-        bit_depth: info.bit_depth,
-        line_size: info.line_size,
-        data,
-    })
-}

@@ -23,6 +23,7 @@
 //!   never on `u = 0`.
 
 mod angle;
+pub mod photo;
 mod png_io;
 mod raster;
 
@@ -250,8 +251,9 @@ pub enum MeasureError {
     },
     /// No foreground pixel where the base row or centre had to be detected.
     #[error(
-        "{path}: no foreground pixel (threshold {threshold}, invert {invert}), \
-         cannot detect the base row / centre"
+        "{path}: no heap pixel (threshold {threshold}, the heap taken as the {} side): a blank \
+         picture? Cannot detect the base row / centre",
+        if *invert { "dark" } else { "bright" }
     )]
     NoForeground {
         /// The PNG file.
@@ -260,6 +262,14 @@ pub enum MeasureError {
         threshold: u8,
         /// Whether the foreground was taken as the dark side.
         invert: bool,
+    },
+    /// A picture that shows no heap to measure (blank, inverted, cut off, two bodies).
+    #[error("{path}: not a heap to measure: {why}")]
+    NotAHeap {
+        /// The picture.
+        path: PathBuf,
+        /// What is wrong with it.
+        why: String,
     },
     /// File system error.
     #[error("{path}: {cause}")]
@@ -285,8 +295,8 @@ pub enum MeasureError {
         /// The cause.
         cause: png::EncodingError,
     },
-    /// A PNG layout this module does not handle, or an image too large for PNG.
-    #[error("{path}: unsupported PNG: {what}")]
+    /// A picture this module cannot read (a format, a size), or an image too large for PNG.
+    #[error("{path}: unsupported image: {what}")]
     UnsupportedPng {
         /// The file.
         path: PathBuf,

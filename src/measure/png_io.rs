@@ -8,11 +8,7 @@ use super::{
     MeasureError, Silhouette,
 };
 use crate::image::atomic::write_atomic;
-use crate::image::png_io::{self, ReadError};
-
-/// Memory the PNG decoder may allocate, bytes (1 GiB; the png crate's default is 64 MiB,
-/// too little for a 16-bit RGBA photograph).
-const DECODE_LIMIT_BYTES: usize = 1 << 30;
+use crate::image::png_io;
 
 /// Fraction of the foreground rows (the lowest ones) whose horizontal extent gives the
 /// auto-detected base centre.
@@ -57,89 +53,19 @@ pub struct PngOptions {
     pub pixel_m: f64,
     /// Base diameter D, m (finite, > 0).
     pub base_diameter_m: f64,
-    /// `false`: foreground = luminance > `threshold` (bright heap on a dark background, as
-    /// [`write_png`] writes); `true`: foreground = luminance <= `threshold` (dark heap).
+    /// `true`: the heap is dark, foreground = luminance <= the threshold; `false`: the
+    /// heap's side is found from the frame's edges (a bright heap on a dark ground, as
+    /// [`write_png`] writes, is foreground = luminance > the threshold).
     pub invert: bool,
-    /// Luminance threshold on the 0-255 scale (16-bit samples are divided by 257).
-    pub threshold: u8,
+    /// Luminance threshold on the 0-255 scale (16-bit samples are divided by 257). None:
+    /// 127 for a two-valued picture, Otsu's for a photograph (`photo::binarise`).
+    pub threshold: Option<u8>,
     /// Base surface = bottom edge of row `base_row - 1`; `None`: detect (the bottom edge of
     /// the lowest row that holds foreground).
     pub base_row: Option<usize>,
     /// Base centre, pixel units from the left edge of column 0; `None`: detect (see
     /// [`measure_png`]).
     pub centre_col: Option<f64>,
-}
-
-/// Read a PNG and binarise it: `true` where the pixel is foreground.
-///
-/// Any PNG colour type and bit depth is accepted: palette and sub-8-bit grey are expanded to
-/// 8 bits, 16-bit samples are scaled to 0-255 by dividing by 257. Luminance is the Rec. 601
-/// luma `(299 R + 587 G + 114 B) / 1000` of the stored (gamma-encoded) values, or the grey
-/// value itself; alpha is ignored. Only the first frame of an animated PNG is read.
-fn read_binary_png(path: &Path, threshold: u8, invert: bool) -> Result<BinaryImage, MeasureError> {
-    let info = png_io::read_samples(path, DECODE_LIMIT_BYTES).map_err(|e| match e {
-        ReadError::Io(cause) => MeasureError::Io {
-            path: path.to_path_buf(),
-            cause,
-        },
-        ReadError::Decode(cause) => MeasureError::PngDecode {
-            path: path.to_path_buf(),
-            cause,
-        },
-        e @ ReadError::TooLarge { .. } => MeasureError::UnsupportedPng {
-            path: path.to_path_buf(),
-            what: e.to_string(),
-        },
-    })?;
-    let (width, height) = (info.width, info.height);
-    let samples = info.color_type.samples();
-    let bytes_per_sample = match info.bit_depth {
-        png::BitDepth::Eight => 1,
-        png::BitDepth::Sixteen => 2,
-        other => {
-            return Err(MeasureError::UnsupportedPng {
-                path: path.to_path_buf(),
-                what: format!("bit depth {other:?} after expansion"),
-            })
-        }
-    };
-    // Sample `i` of a pixel on the 0-255 scale.
-    let sample = |px: &[u8], i: usize| -> f64 {
-        if bytes_per_sample == 1 {
-            px[i] as f64
-        } else {
-            u16::from_be_bytes([px[2 * i], px[2 * i + 1]]) as f64 / 257.0
-        }
-    };
-    let is_rgb = matches!(info.color_type, png::ColorType::Rgb | png::ColorType::Rgba);
-    if !is_rgb
-        && !matches!(
-            info.color_type,
-            png::ColorType::Grayscale | png::ColorType::GrayscaleAlpha
-        )
-    {
-        return Err(MeasureError::UnsupportedPng {
-            path: path.to_path_buf(),
-            what: format!("colour type {:?} after expansion", info.color_type),
-        });
-    }
-    let px_bytes = samples * bytes_per_sample;
-    let t = threshold as f64;
-    let mut img = BinaryImage::new(width, height);
-    for row in 0..height {
-        let line = &info.data[row * info.line_size..row * info.line_size + width * px_bytes];
-        for col in 0..width {
-            let px = &line[col * px_bytes..(col + 1) * px_bytes];
-            let lum = if is_rgb {
-                (299.0 * sample(px, 0) + 587.0 * sample(px, 1) + 114.0 * sample(px, 2)) / 1000.0
-            } else {
-                sample(px, 0)
-            };
-            let fg = if invert { lum <= t } else { lum > t };
-            img.pixels[row * width + col] = fg;
-        }
-    }
-    Ok(img)
 }
 
 /// Measure one binarised picture: read a PNG, binarise, find base and centre, measure.
@@ -169,7 +95,12 @@ fn read_binary_png(path: &Path, threshold: u8, invert: bool) -> Result<BinaryIma
 pub fn measure_png(path: &Path, opts: &PngOptions) -> Result<HeapMeasurement, MeasureError> {
     check_pixel(opts.pixel_m)?;
     check_diameter(opts.base_diameter_m)?;
-    let img = read_binary_png(path, opts.threshold, opts.invert)?;
+    let grey = super::photo::read_grey(path)?;
+    let (img, how) = super::photo::binarise(&grey, opts.threshold, opts.invert.then_some(true))
+        .map_err(|why| MeasureError::NotAHeap {
+            path: path.to_path_buf(),
+            why,
+        })?;
     let in_file = |e: MeasureError| MeasureError::InFile {
         path: path.to_path_buf(),
         cause: Box::new(e),
@@ -177,8 +108,8 @@ pub fn measure_png(path: &Path, opts: &PngOptions) -> Result<HeapMeasurement, Me
     img.validate().map_err(in_file)?;
     let no_fg = || MeasureError::NoForeground {
         path: path.to_path_buf(),
-        threshold: opts.threshold,
-        invert: opts.invert,
+        threshold: how.threshold,
+        invert: how.dark_heap,
     };
     let w = img.width;
     let row_has_fg = |row: usize| img.pixels[row * w..(row + 1) * w].iter().any(|&v| v);
