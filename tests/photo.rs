@@ -159,3 +159,43 @@ fn a_dark_drawn_heap_on_white_needs_no_invert() {
     let m = measure_png(&path, &opts()).unwrap();
     assert!((m.angle_deg - 26.57).abs() < 0.5, "{}", m.angle_deg);
 }
+
+#[test]
+fn repose_measure_writes_its_overlay_beside_the_photograph() {
+    let d = dir();
+    let path = d.join("heap.jpg");
+    save_jpeg(&photo(30.0, true, &[W as f64 / 2.0]), &path, 80);
+    let o = common::files::repose(&[
+        "measure",
+        path.to_str().unwrap(),
+        "--pixel-mm",
+        "0.1",
+        "--base-mm",
+        "40",
+    ]);
+    assert!(o.status.success(), "{}", common::files::show(&o));
+    let out: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(
+        (out["angle_deg"].as_f64().unwrap() - 30.0).abs() < 0.5,
+        "{out}"
+    );
+    let img = image::open(d.join("heap.measured.png")).unwrap().to_rgba8();
+    assert_eq!(img.dimensions(), (W, H));
+    let count = |c: [u8; 4]| img.pixels().filter(|p| p.0 == c).count();
+    // The base line across 400 pixels, 2 rows; the triangle's two flanks; the outline.
+    assert!(
+        count([40, 200, 60, 255]) >= 700,
+        "{}",
+        count([40, 200, 60, 255])
+    );
+    assert!(
+        count([50, 110, 255, 255]) >= 400,
+        "{}",
+        count([50, 110, 255, 255])
+    );
+    assert!(
+        count([230, 40, 40, 255]) >= 100,
+        "{}",
+        count([230, 40, 40, 255])
+    );
+}

@@ -417,7 +417,7 @@ fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
             anyhow::bail!("{flag} {mm}: must be a length in mm, finite and > 0");
         }
     }
-    let m = measure::measure_png(
+    let measured = measure::measure_picture(
         &a.image,
         &measure::PngOptions {
             pixel_m: scene::mm_to_m(a.pixel_mm),
@@ -428,7 +428,20 @@ fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
             centre_col: a.centre_col,
         },
     )?;
-    println!("{}", serde_json::to_string_pretty(&m)?);
+    let m = &measured.measurement;
+    let overlay = a.overlay.clone().unwrap_or_else(|| {
+        let stem = a.image.file_stem().unwrap_or_default().to_string_lossy();
+        a.image.with_file_name(format!("{stem}.measured.png"))
+    });
+    let img = measure::overlay::overlay(&measured.picture, &measured.silhouette, m)?;
+    match crate::image::write_png(&overlay, &img) {
+        Ok(()) => eprintln!("overlay          {}", overlay.display()),
+        // Asked for by name, it must be written; beside the image, a read-only folder only
+        // costs the picture, not the measurement.
+        Err(e) if a.overlay.is_none() => eprintln!("warning: no overlay: {e:#}"),
+        Err(e) => return Err(e),
+    }
+    println!("{}", serde_json::to_string_pretty(m)?);
     Ok(())
 }
 

@@ -265,6 +265,10 @@ pub struct MeasureArgs {
     /// Column of the base centre. Default: the middle of the heap's foot.
     #[arg(long)]
     pub centre_col: Option<f64>,
+    /// The picture with what was measured drawn on it (the heap's outline, the base, the
+    /// equal-area triangle). Default: <image stem>.measured.png beside the image.
+    #[arg(long)]
+    pub overlay: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

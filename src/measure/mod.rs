@@ -23,6 +23,7 @@
 //!   never on `u = 0`.
 
 mod angle;
+pub mod overlay;
 pub mod photo;
 mod png_io;
 mod raster;
@@ -33,7 +34,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 pub use angle::measure_silhouette;
-pub use png_io::{measure_png, write_png, PngOptions};
+pub use png_io::{measure_picture, measure_png, write_png, MeasuredPicture, PngOptions};
 pub use raster::{frame, rasterise, try_rasterise, Frame, MAX_PIXELS};
 
 /// A binary image, row-major, row 0 at the top; `true` = covered by a particle.

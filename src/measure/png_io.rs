@@ -93,6 +93,18 @@ pub struct PngOptions {
 /// (base row out of range, base wider than the image, ...) wrapped in
 /// [`MeasureError::InFile`].
 pub fn measure_png(path: &Path, opts: &PngOptions) -> Result<HeapMeasurement, MeasureError> {
+    Ok(measure_picture(path, opts)?.measurement)
+}
+
+/// A picture measured: the measurement, the silhouette it was taken on and the picture.
+pub struct MeasuredPicture {
+    pub measurement: HeapMeasurement,
+    pub silhouette: Silhouette,
+    pub picture: super::photo::Grey,
+}
+
+/// As [`measure_png`], keeping the silhouette and the picture (for the overlay).
+pub fn measure_picture(path: &Path, opts: &PngOptions) -> Result<MeasuredPicture, MeasureError> {
     check_pixel(opts.pixel_m)?;
     check_diameter(opts.base_diameter_m)?;
     let grey = super::photo::read_grey(path)?;
@@ -158,5 +170,9 @@ pub fn measure_png(path: &Path, opts: &PngOptions) -> Result<HeapMeasurement, Me
         centre_col,
     };
     let m = measure_silhouette(&sil, opts.base_diameter_m, 0.0).map_err(in_file)?;
-    Ok(aggregate(vec![m], opts.pixel_m, opts.base_diameter_m))
+    Ok(MeasuredPicture {
+        measurement: aggregate(vec![m], opts.pixel_m, opts.base_diameter_m),
+        silhouette: sil,
+        picture: grey,
+    })
 }

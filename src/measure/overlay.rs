@@ -1,0 +1,71 @@
+//! What a measured picture was measured on, drawn over it: the heap's outline (red), the
+//! base surface across the base diameter (green) and the equal-area triangle on it (blue),
+//! so a person sees at a glance what the angle is of.
+
+use super::photo::Grey;
+use super::{HeapMeasurement, Silhouette};
+use crate::image::Rgba;
+
+const OUTLINE: [u8; 4] = [230, 40, 40, 255];
+const BASE: [u8; 4] = [40, 200, 60, 255];
+const TRIANGLE: [u8; 4] = [50, 110, 255, 255];
+
+/// The picture in grey with the outline, the base line and the equal-area triangle.
+pub fn overlay(picture: &Grey, sil: &Silhouette, m: &HeapMeasurement) -> anyhow::Result<Rgba> {
+    let (w, h) = (picture.width, picture.height);
+    let mut data = Vec::with_capacity(w * h * 4);
+    for &v in &picture.luma {
+        let g = v.clamp(0.0, 255.0) as u8;
+        data.extend([g, g, g, 255]);
+    }
+    let mut put = |x: i64, y: i64, c: [u8; 4]| {
+        if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h {
+            let i = 4 * (y as usize * w + x as usize);
+            data[i..i + 4].copy_from_slice(&c);
+        }
+    };
+    let img = &sil.image;
+    let fg = |x: usize, y: usize| img.pixels[y * w + x];
+    for y in 0..h {
+        for x in 0..w {
+            let edge = fg(x, y)
+                && (x == 0
+                    || y == 0
+                    || x + 1 == w
+                    || y + 1 == h
+                    || !fg(x - 1, y)
+                    || !fg(x + 1, y)
+                    || !fg(x, y - 1)
+                    || !fg(x, y + 1));
+            if edge {
+                put(x as i64, y as i64, OUTLINE);
+            }
+        }
+    }
+    // The base surface is the bottom edge of row base_row - 1: drawn on that row, 2 px.
+    let r = 0.5 * m.base_diameter_m / m.pixel_m;
+    let (left, right) = (sil.centre_col - r, sil.centre_col + r);
+    let base_y = sil.base_row as f64;
+    for x in left.floor() as i64..=right.ceil() as i64 {
+        put(x, sil.base_row as i64 - 1, BASE);
+        put(x, sil.base_row as i64, BASE);
+    }
+    if let Some(a) = m.azimuths.first() {
+        let apex = (sil.centre_col, base_y - a.height_m / m.pixel_m);
+        for end in [(left, base_y), (right, base_y)] {
+            line(&mut put, end, apex, TRIANGLE);
+        }
+    }
+    Rgba::from_raw(w as u32, h as u32, data)
+}
+
+/// A 2 px line from `a` to `b` (pixel coordinates, y down).
+fn line(put: &mut impl FnMut(i64, i64, [u8; 4]), a: (f64, f64), b: (f64, f64), c: [u8; 4]) {
+    let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
+    for k in 0..=n {
+        let t = k as f64 / n as f64;
+        let (x, y) = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));
+        put(x.floor() as i64, y.floor() as i64, c);
+        put(x.floor() as i64 + 1, y.floor() as i64, c);
+    }
+}
