@@ -556,7 +556,7 @@ fn fuzz_png_reader() {
             );
         }
         let opts = repose::measure::PngOptions {
-            pixel_m: 1e-4,
+            pixel_m: Some(1e-4),
             base_diameter_m: 1e-3,
             invert: false,
             threshold: Some(128),

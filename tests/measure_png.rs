@@ -8,7 +8,7 @@ use common::draw::*;
 
 fn opts(p: f64, d: f64) -> PngOptions {
     PngOptions {
-        pixel_m: p,
+        pixel_m: Some(p),
         base_diameter_m: d,
         invert: false,
         threshold: Some(127),

@@ -65,7 +65,7 @@ fn save_jpeg(img: &GrayImage, path: &Path, quality: u8) {
 
 fn opts() -> PngOptions {
     PngOptions {
-        pixel_m: PIXEL_M,
+        pixel_m: Some(PIXEL_M),
         base_diameter_m: BASE_M,
         invert: false,
         threshold: None,
@@ -198,4 +198,21 @@ fn repose_measure_writes_its_overlay_beside_the_photograph() {
         "{}",
         count([230, 40, 40, 255])
     );
+}
+
+#[test]
+fn without_a_pixel_size_the_heaps_foot_is_the_base() {
+    // `--base-mm` alone: the pixel is D over the width of the heap's foot.
+    let d = dir();
+    let path = d.join("unscaled.jpg");
+    save_jpeg(&photo(32.0, false, &[W as f64 / 2.0]), &path, 90);
+    let mut o = opts();
+    o.pixel_m = None;
+    let m = measure_png(&path, &o).unwrap();
+    assert!(
+        (m.pixel_m / PIXEL_M - 1.0).abs() < 0.01,
+        "pixel {} m",
+        m.pixel_m
+    );
+    assert!((m.angle_deg - 32.0).abs() < 0.5, "{}", m.angle_deg);
 }

@@ -412,15 +412,15 @@ fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
 }
 
 fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
-    for (flag, mm) in [("--pixel-mm", a.pixel_mm), ("--base-mm", a.base_mm)] {
-        if !(mm.is_finite() && mm > 0.0) {
+    for (flag, mm) in [("--pixel-mm", a.pixel_mm), ("--base-mm", Some(a.base_mm))] {
+        if let Some(mm) = mm.filter(|mm| !(mm.is_finite() && *mm > 0.0)) {
             anyhow::bail!("{flag} {mm}: must be a length in mm, finite and > 0");
         }
     }
     let measured = measure::measure_picture(
         &a.image,
         &measure::PngOptions {
-            pixel_m: scene::mm_to_m(a.pixel_mm),
+            pixel_m: a.pixel_mm.map(scene::mm_to_m),
             base_diameter_m: scene::mm_to_m(a.base_mm),
             invert: a.invert,
             threshold: a.threshold,

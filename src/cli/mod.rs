@@ -246,9 +246,9 @@ pub struct MeasureArgs {
     /// A picture (PNG, JPEG, TIFF, WebP, BMP) of a heap on its base, the base at the bottom
     /// of the heap; a bright heap on a dark ground or a dark one on a bright ground.
     pub image: PathBuf,
-    /// Pixel edge, mm.
+    /// Pixel edge, mm. Default: the base diameter over the width of the heap's foot.
     #[arg(long)]
-    pub pixel_mm: f64,
+    pub pixel_mm: Option<f64>,
     /// Base diameter, mm.
     #[arg(long)]
     pub base_mm: f64,

@@ -49,8 +49,9 @@ pub fn write_png(sil: &BinaryImage, path: &Path) -> Result<(), MeasureError> {
 /// Options for measuring any binarised image (a photograph of a real heap included).
 #[derive(Clone, Debug)]
 pub struct PngOptions {
-    /// Pixel edge length in the object plane, m (finite, > 0).
-    pub pixel_m: f64,
+    /// Pixel edge length in the object plane, m (finite, > 0). None: the base diameter over
+    /// the width of the heap's foot (a heap that covers its base).
+    pub pixel_m: Option<f64>,
     /// Base diameter D, m (finite, > 0).
     pub base_diameter_m: f64,
     /// `true`: the heap is dark, foreground = luminance <= the threshold; `false`: the
@@ -105,7 +106,9 @@ pub struct MeasuredPicture {
 
 /// As [`measure_png`], keeping the silhouette and the picture (for the overlay).
 pub fn measure_picture(path: &Path, opts: &PngOptions) -> Result<MeasuredPicture, MeasureError> {
-    check_pixel(opts.pixel_m)?;
+    if let Some(p) = opts.pixel_m {
+        check_pixel(p)?;
+    }
     check_diameter(opts.base_diameter_m)?;
     let grey = super::photo::read_grey(path)?;
     let (img, how) = super::photo::binarise(&grey, opts.threshold, opts.invert.then_some(true))
@@ -142,36 +145,42 @@ pub fn measure_picture(path: &Path, opts: &PngOptions) -> Result<MeasuredPicture
             height: img.height,
         }));
     }
-    let centre_col = match opts.centre_col {
-        Some(c) => c,
-        None => {
-            let fg_rows: Vec<usize> = (0..base_row).rev().filter(|&r| row_has_fg(r)).collect();
-            if fg_rows.is_empty() {
-                return Err(no_fg());
+    // The heap's foot: the combined extent of its lowest rows.
+    let fg_rows: Vec<usize> = (0..base_row).rev().filter(|&r| row_has_fg(r)).collect();
+    let foot = (!fg_rows.is_empty()).then(|| {
+        let k = ((CENTRE_ROWS_FRACTION * fg_rows.len() as f64).ceil() as usize).max(1);
+        let (mut left, mut right) = (usize::MAX, 0usize);
+        for &r in &fg_rows[..k] {
+            let line = &img.pixels[r * w..(r + 1) * w];
+            if let Some(l) = line.iter().position(|&v| v) {
+                left = left.min(l);
             }
-            let k = ((CENTRE_ROWS_FRACTION * fg_rows.len() as f64).ceil() as usize).max(1);
-            let (mut left, mut right) = (usize::MAX, 0usize);
-            for &r in &fg_rows[..k] {
-                let line = &img.pixels[r * w..(r + 1) * w];
-                if let Some(l) = line.iter().position(|&v| v) {
-                    left = left.min(l);
-                }
-                if let Some(rt) = line.iter().rposition(|&v| v) {
-                    right = right.max(rt);
-                }
+            if let Some(rt) = line.iter().rposition(|&v| v) {
+                right = right.max(rt);
             }
-            (left + right + 1) as f64 / 2.0
         }
+        (left, right)
+    });
+    let centre_col = match (opts.centre_col, foot) {
+        (Some(c), _) => c,
+        (None, Some((left, right))) => (left + right + 1) as f64 / 2.0,
+        (None, None) => return Err(no_fg()),
+    };
+    // Without a pixel size, the heap's foot is the base: D across its width.
+    let pixel_m = match (opts.pixel_m, foot) {
+        (Some(p), _) => p,
+        (None, Some((left, right))) => opts.base_diameter_m / (right + 1 - left) as f64,
+        (None, None) => return Err(no_fg()),
     };
     let sil = Silhouette {
         image: img,
-        pixel_m: opts.pixel_m,
+        pixel_m,
         base_row,
         centre_col,
     };
     let m = measure_silhouette(&sil, opts.base_diameter_m, 0.0).map_err(in_file)?;
     Ok(MeasuredPicture {
-        measurement: aggregate(vec![m], opts.pixel_m, opts.base_diameter_m),
+        measurement: aggregate(vec![m], pixel_m, opts.base_diameter_m),
         silhouette: sil,
         picture: grey,
     })
