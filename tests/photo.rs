@@ -189,7 +189,7 @@ fn repose_measure_writes_its_overlay_beside_the_photograph() {
         count([40, 200, 60, 255])
     );
     assert!(
-        count([50, 110, 255, 255]) >= 400,
+        count([50, 110, 255, 255]) >= 200, // the profile fits overdraw it over their windows
         "{}",
         count([50, 110, 255, 255])
     );
@@ -198,6 +198,9 @@ fn repose_measure_writes_its_overlay_beside_the_photograph() {
         "{}",
         count([230, 40, 40, 255])
     );
+    // The profile fits over their windows, 0.2-0.8 R on each flank.
+    let yellow = count([250, 210, 30, 255]);
+    assert!(yellow >= 200, "{yellow}");
 }
 
 #[test]

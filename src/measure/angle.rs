@@ -35,81 +35,16 @@ pub fn measure_silhouette(
     base_diameter_m: f64,
     azimuth_deg: f64,
 ) -> Result<AzimuthMeasurement, MeasureError> {
-    check_pixel(sil.pixel_m)?;
-    check_diameter(base_diameter_m)?;
-    let img = &sil.image;
-    img.validate()?;
-    if sil.base_row == 0 || sil.base_row > img.height {
-        return Err(MeasureError::BadBaseRow {
-            base_row: sil.base_row,
-            height: img.height,
-        });
-    }
-    if !sil.centre_col.is_finite() {
-        return Err(MeasureError::BadCentre(sil.centre_col));
-    }
+    let r_px = checked(sil, base_diameter_m)?;
     let p = sil.pixel_m;
-    let r_px = 0.5 * base_diameter_m / p;
-    if sil.centre_col - r_px < -1e-6 || sil.centre_col + r_px > img.width as f64 + 1e-6 {
-        return Err(MeasureError::BaseWiderThanImage {
-            base_diameter_m,
-            base_px: 2.0 * r_px,
-            centre_col: sil.centre_col,
-            width: img.width,
-        });
-    }
-
-    let w = img.width;
-    // Signed horizontal offset of each column centre from the base centre, pixels.
-    let offset = |col: usize| col as f64 + 0.5 - sil.centre_col;
-    let in_base: Vec<bool> = (0..w)
-        .map(|c| offset(c).abs() <= r_px + EDGE_TOL_PX)
-        .collect();
-
-    // One pass over the rows above the base: area count and highest covered row per column.
-    let mut count: usize = 0;
-    let mut top_row: Vec<Option<usize>> = vec![None; w];
-    for row in 0..sil.base_row {
-        let line = &img.pixels[row * w..(row + 1) * w];
-        for (col, &v) in line.iter().enumerate() {
-            if v {
-                if in_base[col] {
-                    count += 1;
-                }
-                if top_row[col].is_none() {
-                    top_row[col] = Some(row);
-                }
-            }
-        }
-    }
+    let (count, top_row) = survey(sil, r_px);
     let area_m2 = count as f64 * p * p;
     let d = base_diameter_m;
     let height_m = 2.0 * area_m2 / d;
     let angle_deg = (4.0 * area_m2 / (d * d)).atan().to_degrees();
-
-    // Flank samples (|u| in m, upper edge in m).
-    let (lo, hi) = (
-        FIT_INNER * r_px - EDGE_TOL_PX,
-        FIT_OUTER * r_px + EDGE_TOL_PX,
-    );
-    let mut left: Vec<(f64, f64)> = Vec::new();
-    let mut right: Vec<(f64, f64)> = Vec::new();
-    for (col, top) in top_row.iter().enumerate() {
-        let Some(row) = *top else { continue };
-        let off = offset(col);
-        let a = off.abs();
-        if a < lo || a > hi {
-            continue;
-        }
-        let sample = (a * p, (sil.base_row - row) as f64 * p);
-        if off < 0.0 {
-            left.push(sample);
-        } else if off > 0.0 {
-            right.push(sample);
-        }
-    }
-    let profile_left_deg = flank_angle(&left);
-    let profile_right_deg = flank_angle(&right);
+    let [left, right] = flanks(sil, r_px, &top_row);
+    let profile_left_deg = left.map(|l| l.angle_deg());
+    let profile_right_deg = right.map(|l| l.angle_deg());
     let profile_angle_deg = match (profile_left_deg, profile_right_deg) {
         (Some(l), Some(r)) => Some(0.5 * (l + r)),
         (Some(x), None) | (None, Some(x)) => Some(x),
@@ -126,9 +61,120 @@ pub fn measure_silhouette(
     })
 }
 
-/// Least-squares line `z = a + b x` through `(x, z)` samples; returns `atan(-b)` in degrees,
-/// `None` for fewer than 3 samples or no spread in x.
-fn flank_angle(samples: &[(f64, f64)]) -> Option<f64> {
+/// A flank's least-squares line `z = a + b |u|` (m) over its fit window `from..to` of `|u|`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlankLine {
+    pub a_m: f64,
+    pub b: f64,
+    pub from_m: f64,
+    pub to_m: f64,
+}
+
+impl FlankLine {
+    /// The flank angle `atan(-b)`, degrees.
+    pub fn angle_deg(&self) -> f64 {
+        (-self.b).atan().to_degrees()
+    }
+}
+
+/// The profile fits of [`measure_silhouette`] as lines (left flank, right flank), to draw.
+pub fn flank_lines(
+    sil: &Silhouette,
+    base_diameter_m: f64,
+) -> Result<[Option<FlankLine>; 2], MeasureError> {
+    let r_px = checked(sil, base_diameter_m)?;
+    let (_, top_row) = survey(sil, r_px);
+    Ok(flanks(sil, r_px, &top_row))
+}
+
+/// The checks of [`measure_silhouette`]; the base radius in pixels.
+fn checked(sil: &Silhouette, base_diameter_m: f64) -> Result<f64, MeasureError> {
+    check_pixel(sil.pixel_m)?;
+    check_diameter(base_diameter_m)?;
+    let img = &sil.image;
+    img.validate()?;
+    if sil.base_row == 0 || sil.base_row > img.height {
+        return Err(MeasureError::BadBaseRow {
+            base_row: sil.base_row,
+            height: img.height,
+        });
+    }
+    if !sil.centre_col.is_finite() {
+        return Err(MeasureError::BadCentre(sil.centre_col));
+    }
+    let r_px = 0.5 * base_diameter_m / sil.pixel_m;
+    if sil.centre_col - r_px < -1e-6 || sil.centre_col + r_px > img.width as f64 + 1e-6 {
+        return Err(MeasureError::BaseWiderThanImage {
+            base_diameter_m,
+            base_px: 2.0 * r_px,
+            centre_col: sil.centre_col,
+            width: img.width,
+        });
+    }
+    Ok(r_px)
+}
+
+/// One pass over the rows above the base: the covered pixels over the base (the area's
+/// count) and the highest covered row of each column.
+fn survey(sil: &Silhouette, r_px: f64) -> (usize, Vec<Option<usize>>) {
+    let img = &sil.image;
+    let w = img.width;
+    let in_base: Vec<bool> = (0..w)
+        .map(|c| offset(sil, c).abs() <= r_px + EDGE_TOL_PX)
+        .collect();
+    let mut count: usize = 0;
+    let mut top_row: Vec<Option<usize>> = vec![None; w];
+    for row in 0..sil.base_row {
+        let line = &img.pixels[row * w..(row + 1) * w];
+        for (col, &v) in line.iter().enumerate() {
+            if v {
+                if in_base[col] {
+                    count += 1;
+                }
+                if top_row[col].is_none() {
+                    top_row[col] = Some(row);
+                }
+            }
+        }
+    }
+    (count, top_row)
+}
+
+/// Signed horizontal offset of column `col`'s centre from the base centre, pixels.
+fn offset(sil: &Silhouette, col: usize) -> f64 {
+    col as f64 + 0.5 - sil.centre_col
+}
+
+/// The flank fits over the window `[FIT_INNER, FIT_OUTER] R` (left, right).
+fn flanks(sil: &Silhouette, r_px: f64, top_row: &[Option<usize>]) -> [Option<FlankLine>; 2] {
+    let p = sil.pixel_m;
+    let (lo, hi) = (
+        FIT_INNER * r_px - EDGE_TOL_PX,
+        FIT_OUTER * r_px + EDGE_TOL_PX,
+    );
+    let mut left: Vec<(f64, f64)> = Vec::new();
+    let mut right: Vec<(f64, f64)> = Vec::new();
+    for (col, top) in top_row.iter().enumerate() {
+        let Some(row) = *top else { continue };
+        let off = offset(sil, col);
+        let a = off.abs();
+        if a < lo || a > hi {
+            continue;
+        }
+        let sample = (a * p, (sil.base_row - row) as f64 * p);
+        if off < 0.0 {
+            left.push(sample);
+        } else if off > 0.0 {
+            right.push(sample);
+        }
+    }
+    let window = (FIT_INNER * r_px * p, FIT_OUTER * r_px * p);
+    [flank_line(&left, window), flank_line(&right, window)]
+}
+
+/// Least-squares line `z = a + b x` through `(x, z)` samples, `None` for fewer than 3
+/// samples or no spread in x.
+fn flank_line(samples: &[(f64, f64)], (from_m, to_m): (f64, f64)) -> Option<FlankLine> {
     if samples.len() < 3 {
         return None;
     }
@@ -143,5 +189,11 @@ fn flank_angle(samples: &[(f64, f64)]) -> Option<f64> {
     if sxx <= 0.0 {
         return None;
     }
-    Some((-(sxz / sxx)).atan().to_degrees())
+    let b = sxz / sxx;
+    Some(FlankLine {
+        a_m: mz - b * mx,
+        b,
+        from_m,
+        to_m,
+    })
 }

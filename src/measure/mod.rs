@@ -33,7 +33,7 @@ use std::path::PathBuf;
 use rayon::prelude::*;
 use serde::Serialize;
 
-pub use angle::measure_silhouette;
+pub use angle::{flank_lines, measure_silhouette, FlankLine};
 pub use png_io::{measure_picture, measure_png, write_png, MeasuredPicture, PngOptions};
 pub use raster::{frame, rasterise, try_rasterise, Frame, MAX_PIXELS};
 

@@ -1,6 +1,7 @@
 //! What a measured picture was measured on, drawn over it: the heap's outline (red), the
-//! base surface across the base diameter (green) and the equal-area triangle on it (blue),
-//! so a person sees at a glance what the angle is of.
+//! base surface across the base diameter (green), the equal-area triangle on it (blue) and
+//! the two flanks' profile fits over their windows (yellow), so a person sees at a glance
+//! what the angles are of.
 
 use super::photo::Grey;
 use super::{HeapMeasurement, Silhouette};
@@ -9,6 +10,7 @@ use crate::image::Rgba;
 const OUTLINE: [u8; 4] = [230, 40, 40, 255];
 const BASE: [u8; 4] = [40, 200, 60, 255];
 const TRIANGLE: [u8; 4] = [50, 110, 255, 255];
+const PROFILE: [u8; 4] = [250, 210, 30, 255];
 
 /// The picture in grey with the outline, the base line and the equal-area triangle.
 pub fn overlay(picture: &Grey, sil: &Silhouette, m: &HeapMeasurement) -> anyhow::Result<Rgba> {
@@ -54,6 +56,19 @@ pub fn overlay(picture: &Grey, sil: &Silhouette, m: &HeapMeasurement) -> anyhow:
         let apex = (sil.centre_col, base_y - a.height_m / m.pixel_m);
         for end in [(left, base_y), (right, base_y)] {
             line(&mut put, end, apex, TRIANGLE);
+        }
+    }
+    let p = m.pixel_m;
+    let fits = super::flank_lines(sil, m.base_diameter_m)?;
+    for (side, fit) in [(-1.0, fits[0]), (1.0, fits[1])] {
+        if let Some(f) = fit {
+            let at = |u: f64| {
+                (
+                    sil.centre_col + side * u / p,
+                    base_y - (f.a_m + f.b * u) / p,
+                )
+            };
+            line(&mut put, at(f.from_m), at(f.to_m), PROFILE);
         }
     }
     Rgba::from_raw(w as u32, h as u32, data)
