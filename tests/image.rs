@@ -55,3 +55,21 @@ fn a_failed_write_names_the_path_and_writes_nothing() {
     let e = write_atomic(Path::new("/"), b"x").unwrap_err().to_string();
     assert!(e.contains("no file name"), "{e}");
 }
+
+#[test]
+fn temporaries_of_killed_writers_are_removed_and_live_ones_kept() {
+    // A SIGKILL mid-write leaves `.<name>.<pid>.<n>.tmp`; the next run in the folder removes
+    // it (a resumed sweep found one from its killed run, tests/sweep.rs).
+    let dir = tempfile::tempdir().unwrap();
+    let dead = dir.path().join(".checkpoint_fill.json.999999999.3.tmp");
+    let mine = dir
+        .path()
+        .join(format!(".result.json.{}.0.tmp", std::process::id()));
+    let other = dir.path().join(".notes.tmp");
+    for p in [&dead, &mine, &other] {
+        std::fs::write(p, b"x").unwrap();
+    }
+    let n = repose::image::atomic::remove_stale_temporaries(dir.path()).unwrap();
+    assert_eq!(n, 1);
+    assert!(!dead.exists() && mine.exists() && other.exists());
+}

@@ -9,7 +9,7 @@ use std::path::Path;
 use anyhow::Context;
 use serde::{Deserialize, Serialize};
 
-pub use crate::image::atomic::{write_atomic, WriteError};
+pub use crate::image::atomic::{remove_stale_temporaries, write_atomic, WriteError};
 use crate::physics::{Contact, Load, Particle, Solver};
 use crate::scene::{SceneIdentity, SimParams};
 

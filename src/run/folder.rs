@@ -26,9 +26,11 @@ fn is_run_output(name: &str, dir: bool) -> bool {
         || view(&|v| name == format!("{v}.png") || name == format!("{v}_animation.png"))
 }
 
-/// Move an earlier run's outputs in `out` into `out/previous/`; the number moved.
+/// Move an earlier run's outputs in `out` into `out/previous/`, and remove the temporaries
+/// a killed run left there; the number moved.
 pub fn set_aside(out: &Path) -> anyhow::Result<usize> {
     let read = || format!("cannot read {}", out.display());
+    crate::image::atomic::remove_stale_temporaries(out).with_context(read)?;
     let mut names = Vec::new();
     for e in std::fs::read_dir(out).with_context(read)? {
         let e = e.with_context(read)?;

@@ -77,6 +77,9 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
     let out = &opts.out_dir;
     std::fs::create_dir_all(out.join("runs"))
         .with_context(|| format!("cannot create {}", out.display()))?;
+    // A killed sweep's half-written sweep.json or results (each run's own go at its start).
+    output::remove_stale_temporaries(out)
+        .with_context(|| format!("cannot read {}", out.display()))?;
     let all = s.expand();
     // The sweep as run: a resumed or merged sweep must be the same sweep.
     let plan = Plan {
