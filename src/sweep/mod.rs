@@ -88,15 +88,7 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
     };
     check_plan(out, &plan)?;
     output::write_json(&out.join("sweep.json"), &plan)?;
-    // Check every run's scene before starting any (a typo in a value fails at once).
-    // And its cost: one run past the limits is refused before any starts.
-    for r in &all {
-        let (_, p) = scene::load(&s.scene, &r.sets).with_context(|| format!("run {}", r.key))?;
-        let cost = crate::physics::cost::Cost::of(&p, opts.threads_per_job);
-        if let Some(why) = cost.refusal().filter(|_| !opts.no_cost_limit) {
-            bail!("run {}: {why}", r.key);
-        }
-    }
+    check_runs(s, &all, opts)?;
     let mine = shard(&all, opts.shard);
     let done = |r: &RunSpec| {
         let d = out.join("runs").join(&r.key);
@@ -193,6 +185,19 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
         failed: failed.into_inner(),
         held: held.into_inner().unwrap(),
     })
+}
+
+/// Check every run's scene before starting any (a typo in a value fails at once), and its
+/// cost: one run past the limits is refused before any starts.
+fn check_runs(s: &Sweep, all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<()> {
+    for r in all {
+        let (_, p) = scene::load(&s.scene, &r.sets).with_context(|| format!("run {}", r.key))?;
+        let cost = crate::physics::cost::Cost::of(&p, opts.threads_per_job);
+        if let Some(why) = cost.refusal().filter(|_| !opts.no_cost_limit) {
+            bail!("run {}: {why}", r.key);
+        }
+    }
+    Ok(())
 }
 
 /// A folder may take a sweep whose runs agree with the ones it holds: the same key must
