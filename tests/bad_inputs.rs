@@ -187,11 +187,7 @@ fn prepare(d: &Path) {
     let white = repose::image::png_io::encode_grey(64, 32, &[255u8; 64 * 32]).unwrap();
     std::fs::write(d.join("white.png"), &white).unwrap();
     std::fs::write(d.join("cut.png"), &blank[..blank.len() / 2]).unwrap();
-    let mut huge = blank.clone();
-    huge[16..20].copy_from_slice(&20000u32.to_be_bytes());
-    huge[20..24].copy_from_slice(&20000u32.to_be_bytes());
-    let crc = crc32fast::hash(&huge[12..29]);
-    huge[29..33].copy_from_slice(&crc.to_be_bytes());
+    let huge = common::pixels::png_with_size(&blank, 20000, 20000);
     std::fs::write(d.join("huge.png"), &huge).unwrap();
 }
 

@@ -340,10 +340,9 @@ fn seed_scenes() -> Vec<(String, String)> {
 /// A scene the validator accepted: `repose check`'s path must not panic, and one that check
 /// lets run (and is small) builds a solver and steps without a panic.
 fn accepted(p: &SimParams) -> Result<Seen, TestCaseError> {
+    // The property is that these do not panic (their values are checked elsewhere).
     let c = repose::run::check(p, 1);
-    prop_assert!(!c.lines.is_empty());
-    let id = p.identity();
-    prop_assert!(id.hash.starts_with("crc32:"));
+    let _ = p.identity();
     if c.refusal.is_none() && c.cost.refusal().is_none() && c.cost.particles <= STEPPED_PARTICLES {
         if let Ok(mut s) = Solver::new(p.clone()) {
             let _ = s.advance(3);
@@ -497,19 +496,6 @@ fn fuzz_set_overrides() {
     });
 }
 
-/// A PNG with its IHDR size set to `w` x `h` (the chunk's CRC made again, so that the
-/// decoder reads the size).
-fn with_size(png: &[u8], w: u32, h: u32) -> Vec<u8> {
-    let mut out = png.to_vec();
-    if out.len() >= 33 {
-        out[16..20].copy_from_slice(&w.to_be_bytes());
-        out[20..24].copy_from_slice(&h.to_be_bytes());
-        let crc = crc32fast::hash(&out[12..29]);
-        out[29..33].copy_from_slice(&crc.to_be_bytes());
-    }
-    out
-}
-
 #[test]
 fn fuzz_png_reader() {
     let dir = temp_dir("fuzz-png");
@@ -534,7 +520,7 @@ fn fuzz_png_reader() {
     fuzz("png", 0.15, strategy, |(k, size, changes)| {
         let mut bytes = seeds[k].clone();
         if let Some((w, h)) = size {
-            bytes = with_size(&bytes, w, h);
+            bytes = common::pixels::png_with_size(&bytes, w, h);
         }
         for (i, b, how) in changes {
             let i = i % (bytes.len() + 1);

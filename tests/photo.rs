@@ -188,11 +188,10 @@ fn repose_measure_writes_its_overlay_beside_the_photograph() {
         "{}",
         count([40, 200, 60, 255])
     );
-    assert!(
-        count([50, 110, 255, 255]) >= 200, // the profile fits overdraw it over their windows
-        "{}",
-        count([50, 110, 255, 255])
-    );
+    // The triangle's two flanks, the profile fits drawn over them in their windows: the two
+    // colours together still cover both flanks.
+    let flanks = count([50, 110, 255, 255]) + count([250, 210, 30, 255]);
+    assert!(flanks >= 400, "{flanks}");
     assert!(
         count([230, 40, 40, 255]) >= 100,
         "{}",

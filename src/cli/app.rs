@@ -412,11 +412,6 @@ fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
 }
 
 fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
-    for (flag, mm) in [("--pixel-mm", a.pixel_mm), ("--base-mm", Some(a.base_mm))] {
-        if let Some(mm) = mm.filter(|mm| !(mm.is_finite() && *mm > 0.0)) {
-            anyhow::bail!("{flag} {mm}: must be a length in mm, finite and > 0");
-        }
-    }
     let measured = measure::measure_picture(
         &a.image,
         &measure::PngOptions {
@@ -427,7 +422,21 @@ fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
             base_row: a.base_row,
             centre_col: a.centre_col,
         },
-    )?;
+    )
+    .map_err(|e| match e {
+        // The measurement's own checks, named by the flags they came from.
+        measure::MeasureError::BadPixelSize(_) => anyhow::anyhow!(
+            "--pixel-mm {}: must be a length in mm, finite and > 0",
+            a.pixel_mm.unwrap_or(f64::NAN)
+        ),
+        measure::MeasureError::BadBaseDiameter(_) => {
+            anyhow::anyhow!(
+                "--base-mm {}: must be a length in mm, finite and > 0",
+                a.base_mm
+            )
+        }
+        e => e.into(),
+    })?;
     let m = &measured.measurement;
     let overlay = a.overlay.clone().unwrap_or_else(|| {
         let stem = a.image.file_stem().unwrap_or_default().to_string_lossy();

@@ -63,7 +63,7 @@ fn decode_png<R: std::io::Read>(r: R) -> anyhow::Result<Rgba> {
     let mut dec = png::Decoder::new(r);
     dec.set_transformations(png::Transformations::normalize_to_color8());
     let mut reader = dec.read_info()?;
-    check_size(reader.info())?;
+    check_size(reader.info().width, reader.info().height)?;
     let mut buf = vec![0; reader.output_buffer_size()];
     let frame = reader.next_frame(&mut buf)?;
     ensure!(
@@ -114,41 +114,21 @@ pub fn encode_grey(width: u32, height: u32, data: &[u8]) -> Result<Vec<u8>, png:
 /// before its buffer (up to 8 bytes a pixel) is allocated.
 pub const MAX_DECODE_PIXELS: u64 = 1 << 26;
 
-/// Why a PNG could not be read.
-#[derive(Debug)]
-pub enum ReadError {
-    Io(std::io::Error),
-    Decode(png::DecodingError),
-    /// More than [`MAX_DECODE_PIXELS`].
-    TooLarge {
-        width: u32,
-        height: u32,
-    },
+/// A picture past [`MAX_DECODE_PIXELS`], refused from its header.
+#[derive(Debug, thiserror::Error)]
+#[error(
+    "{width} x {height} pixels is over the {MAX_DECODE_PIXELS} pixels a picture may have here \
+     (image::png_io::MAX_DECODE_PIXELS); scale the picture down"
+)]
+pub struct TooLarge {
+    pub width: u32,
+    pub height: u32,
 }
 
-/// The header's size, refused past [`MAX_DECODE_PIXELS`].
-fn check_size(info: &png::Info) -> Result<(), ReadError> {
-    if info.width as u64 * info.height as u64 > MAX_DECODE_PIXELS {
-        return Err(ReadError::TooLarge {
-            width: info.width,
-            height: info.height,
-        });
+/// A header's size, refused past [`MAX_DECODE_PIXELS`] (every picture reader's bound).
+pub fn check_size(width: u32, height: u32) -> Result<(), TooLarge> {
+    if width as u64 * height as u64 > MAX_DECODE_PIXELS {
+        return Err(TooLarge { width, height });
     }
     Ok(())
 }
-
-impl std::fmt::Display for ReadError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ReadError::Io(e) => write!(f, "{e}"),
-            ReadError::Decode(e) => write!(f, "{e}"),
-            ReadError::TooLarge { width, height } => write!(
-                f,
-                "{width} x {height} pixels is over the {MAX_DECODE_PIXELS} pixels a PNG may \
-                 have here (image::png_io::MAX_DECODE_PIXELS); scale the picture down"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for ReadError {}

@@ -280,14 +280,6 @@ pub enum MeasureError {
         /// The cause (shown in the message, not chained, so it prints once).
         cause: std::io::Error,
     },
-    /// PNG decoding error.
-    #[error("{path}: cannot decode PNG: {cause}")]
-    PngDecode {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        cause: png::DecodingError,
-    },
     /// PNG encoding error.
     #[error("{path}: cannot encode PNG: {cause}")]
     PngEncode {

@@ -12,7 +12,7 @@ use std::path::Path;
 use ::image::{DynamicImage, ImageReader, Limits};
 
 use super::{BinaryImage, MeasureError};
-use crate::image::png_io::MAX_DECODE_PIXELS;
+use crate::image::png_io::check_size;
 
 /// Memory the decoder may allocate, bytes (1 GiB: a 16-bit RGBA photograph at the pixel
 /// bound).
@@ -46,7 +46,8 @@ pub struct Binarised {
 
 /// Read any common image format as luminance: grey as it is, colour as the Rec. 601 luma
 /// `(299 R + 587 G + 114 B) / 1000` of the stored values; 16-bit samples / 257; alpha
-/// ignored. Refused before decoding past [`MAX_DECODE_PIXELS`].
+/// ignored. Refused before decoding past
+/// [`MAX_DECODE_PIXELS`](crate::image::png_io::MAX_DECODE_PIXELS).
 pub fn read_grey(path: &Path) -> Result<Grey, MeasureError> {
     let io = |cause: std::io::Error| MeasureError::Io {
         path: path.to_path_buf(),
@@ -65,12 +66,7 @@ pub fn read_grey(path: &Path) -> Result<Grey, MeasureError> {
     let (w, h) = open()?
         .into_dimensions()
         .map_err(|e| bad(format!("cannot decode the image: {e}")))?;
-    if w as u64 * h as u64 > MAX_DECODE_PIXELS {
-        return Err(bad(format!(
-            "{w} x {h} pixels is over the {MAX_DECODE_PIXELS} pixels an image may have here \
-             (image::png_io::MAX_DECODE_PIXELS); scale the picture down"
-        )));
-    }
+    check_size(w, h).map_err(|e| bad(e.to_string()))?;
     let mut reader = open()?;
     let mut limits = Limits::default();
     limits.max_alloc = Some(DECODE_LIMIT_BYTES);

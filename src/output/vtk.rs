@@ -16,7 +16,7 @@ use vtkio::model::{
 use vtkio::Vtk;
 
 use super::{write_atomic, Checkpoint};
-use crate::physics::walls::cylinder_lift_m;
+use crate::physics::walls::scene_cylinder_lift_m;
 use crate::scene::{SimParams, WallKind};
 
 /// The parts of a frame, in the collection's part order.
@@ -48,15 +48,6 @@ impl VtkSeries {
         })
     }
 
-    /// Frames written so far.
-    pub fn len(&self) -> usize {
-        self.frames.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.frames.is_empty()
-    }
-
     /// Write the state `c` of `params`' scene as the next frame (once a step), then the
     /// collection.
     pub fn frame(&mut self, c: &Checkpoint, params: &SimParams) -> anyhow::Result<()> {
@@ -83,7 +74,7 @@ pub fn file_name(part: &str, frame: usize) -> String {
 }
 
 /// The three parts of a frame.
-pub fn frame(c: &Checkpoint, params: &SimParams) -> [Vtk; 3] {
+fn frame(c: &Checkpoint, params: &SimParams) -> [Vtk; 3] {
     [particles(c), contacts(c), walls(c, params)]
 }
 
@@ -219,11 +210,9 @@ fn walls(c: &Checkpoint, params: &SimParams) -> Vtk {
                 centre,
                 radius,
                 z_top,
-                lift_speed,
+                ..
             } => {
-                let lifted = c
-                    .lift_start_s
-                    .map_or(0.0, |t0| cylinder_lift_m(lift_speed, c.time_s - t0));
+                let lifted = scene_cylinder_lift_m(params, c.lift_start_s, c.time_s);
                 let bottom = DVec3::from(centre) + DVec3::Z * lifted;
                 let top = DVec3::new(centre[0], centre[1], z_top);
                 for k in 0..CIRCLE_SEGMENTS {

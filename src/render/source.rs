@@ -35,15 +35,13 @@ pub struct Uploaded {
     lift_m: f64,
 }
 
-/// The encoding of the particles' box (the solver's encoding, around the box's centre).
-fn encoding(c: &Checkpoint) -> anyhow::Result<FixedPoint> {
+/// The encoding of the particles' box (the solver's encoding, around the box's centre); the
+/// positions are finite (`Checkpoint::check_fits`).
+fn encoding(c: &Checkpoint) -> FixedPoint {
     let parts = &c.particles;
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     for p in parts {
-        if !p.pos.is_finite() {
-            anyhow::bail!("particle {} has a non-finite position", p.id);
-        }
         lo = lo.min(p.pos);
         hi = hi.max(p.pos);
     }
@@ -52,7 +50,7 @@ fn encoding(c: &Checkpoint) -> anyhow::Result<FixedPoint> {
     } else {
         (0.5 * (lo + hi), 0.5 * (hi - lo).max_element())
     };
-    Ok(FixedPoint::new(origin, half))
+    FixedPoint::new(origin, half)
 }
 
 impl Uploaded {
@@ -62,7 +60,7 @@ impl Uploaded {
         c.check_fits(params)
             .map_err(|e| anyhow::anyhow!("checkpoint does not fit the scene: {e}"))?;
         let parts = &c.particles;
-        let fixed = encoding(c)?;
+        let fixed = encoding(c);
         // Buffers may not be empty: an empty state is one inactive entry.
         let mut packed = Packed::particles(parts, &fixed, params, parts.len().max(1));
         let index: std::collections::HashMap<u32, usize> =

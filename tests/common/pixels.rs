@@ -19,3 +19,16 @@ pub fn count(img: &Rgba, x0: u32, y0: u32, x1: u32, y1: u32, f: impl Fn([u8; 4])
     }
     n
 }
+
+/// A PNG with its IHDR size set to `w` x `h`, the chunk's CRC made again (so that a decoder
+/// reads the size and the size checks are what refuse it).
+pub fn png_with_size(png: &[u8], w: u32, h: u32) -> Vec<u8> {
+    let mut out = png.to_vec();
+    if out.len() >= 33 {
+        out[16..20].copy_from_slice(&w.to_be_bytes());
+        out[20..24].copy_from_slice(&h.to_be_bytes());
+        let crc = crc32fast::hash(&out[12..29]);
+        out[29..33].copy_from_slice(&crc.to_be_bytes());
+    }
+    out
+}
