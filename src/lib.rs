@@ -5,6 +5,7 @@
 //! -> `measure` (silhouette -> area -> angle) -> `output` (result.json, trace.csv); `render`
 //! draws figures, video frames and the GPU silhouettes from the solver's buffers.
 
+pub mod calibrate;
 pub mod cli;
 pub mod gpu;
 pub mod image;

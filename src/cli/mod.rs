@@ -2,6 +2,7 @@
 
 pub mod app;
 pub mod bench;
+pub mod calibrate;
 
 use std::path::PathBuf;
 
@@ -41,6 +42,9 @@ pub enum Command {
     /// by Young's modulus (scenes/sweeps/envelope.toml) as regions against a tradeoff's
     /// reference runs, with the predicted limit.
     Envelope(EnvelopeArgs),
+    /// Find the value of a scene field (or two) whose seed-mean angle (or any result) meets a
+    /// target: a given angle, or a photo's measured one.
+    Calibrate(calibrate::CalibrateArgs),
     /// Join the output folders of sweep shards into one.
     Merge(MergeArgs),
     /// The study reproduced: tables, charts and findings from sweep and run folders.

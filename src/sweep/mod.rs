@@ -88,14 +88,46 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
     };
     check_plan(out, &plan)?;
     output::write_json(&out.join("sweep.json"), &plan)?;
-    check_runs(s, &all, opts)?;
+    check_runs(&s.scene, &all, opts)?;
     let mine = shard(&all, opts.shard);
+    let done = run_runs(&s.scene, &mine, opts)?;
+    write_results(out)?;
+    Ok(SweepSummary {
+        runs_total: all.len(),
+        runs_in_shard: mine.len(),
+        already_done: done.already_done,
+        ran: done.ran,
+        failed: done.failed,
+        held: done.held,
+    })
+}
+
+/// What [`run_runs`] did.
+#[derive(Clone, Debug, Default)]
+pub struct RunsDone {
+    /// Runs with a result (or, unless retried, a failure) before this call.
+    pub already_done: usize,
+    /// Runs this process ran itself (a failed one counts).
+    pub ran: usize,
+    pub failed: usize,
+    /// Runs left to another live process (`key (host pid N)`).
+    pub held: Vec<String>,
+}
+
+/// Run (or resume) `runs` of the scene at `scene`, each into `opts.out_dir/runs/<key>/`,
+/// `opts.jobs` at once: the runs with a result are skipped, each run goes under its lock,
+/// a failed run is kept as `failed.txt`, an output failure stops them all. Used by a sweep
+/// and by `repose calibrate`, whose runs are its probes.
+pub fn run_runs(scene: &Path, runs: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<RunsDone> {
+    let out = &opts.out_dir;
+    std::fs::create_dir_all(out.join("runs"))
+        .with_context(|| format!("cannot create {}", out.display()))?;
     let done = |r: &RunSpec| {
         let d = out.join("runs").join(&r.key);
         d.join(RESULT).exists() || (!opts.retry_failed && d.join(FAILED).exists())
     };
-    let todo: Vec<RunSpec> = mine.iter().filter(|r| !done(r)).cloned().collect();
-    let already = mine.len() - todo.len();
+    let todo: Vec<RunSpec> = runs.iter().filter(|r| !done(r)).cloned().collect();
+    let already = runs.len() - todo.len();
     let pb = if opts.progress {
         ProgressBar::with_draw_target(
             Some(todo.len() as u64),
@@ -142,7 +174,7 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
                     }
                     let i = next.fetch_add(1, Ordering::SeqCst);
                     let Some(r) = todo.get(i) else { return };
-                    match pool.install(|| one_run(s, r, out, opts.backend)) {
+                    match pool.install(|| one_run(scene, r, out, opts.backend)) {
                         Ok(Ok(Outcome::Done(angle))) => {
                             ran.fetch_add(1, Ordering::SeqCst);
                             pb.set_message(format!(
@@ -176,10 +208,7 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
     if let Some(e) = first_error.into_inner().unwrap() {
         return Err(e);
     }
-    write_results(out)?;
-    Ok(SweepSummary {
-        runs_total: all.len(),
-        runs_in_shard: mine.len(),
+    Ok(RunsDone {
         already_done: already,
         ran: ran.into_inner(),
         failed: failed.into_inner(),
@@ -189,9 +218,9 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
 
 /// Check every run's scene before starting any (a typo in a value fails at once), and its
 /// cost: one run past the limits is refused before any starts.
-fn check_runs(s: &Sweep, all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<()> {
+pub fn check_runs(scene: &Path, all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<()> {
     for r in all {
-        let (_, p) = scene::load(&s.scene, &r.sets).with_context(|| format!("run {}", r.key))?;
+        let (_, p) = scene::load(scene, &r.sets).with_context(|| format!("run {}", r.key))?;
         let cost = crate::physics::cost::Cost::of(&p, opts.threads_per_job);
         if let Some(why) = cost.refusal().filter(|_| !opts.no_cost_limit) {
             bail!("run {}: {why}", r.key);
@@ -227,7 +256,7 @@ fn check_plan(out: &Path, plan: &Plan) -> anyhow::Result<()> {
 /// One run into `runs/<key>/`, under its lock. Outer error: an output failure (stops the
 /// sweep); inner: the run failed (kept as `failed.txt`).
 fn one_run(
-    s: &Sweep,
+    scene: &Path,
     r: &RunSpec,
     out: &Path,
     backend: Backend,
@@ -244,7 +273,7 @@ fn one_run(
     }
     let _ = std::fs::remove_file(dir.join(FAILED));
     output::write_json(&dir.join("run.json"), r)?;
-    let res = scene::load(&s.scene, &r.sets)
+    let res = scene::load(scene, &r.sets)
         .map_err(anyhow::Error::from)
         .and_then(|(sc, params)| {
             run::run(

@@ -1,0 +1,421 @@
+//! `repose calibrate`: the value of a scene field (or two) whose seed-mean result meets a
+//! target (an angle, given or measured off a photo; any number of result.json). Each probe
+//! is a value run over the fill seeds, each run a folder `runs/<key>/` as in a sweep
+//! (`sweep::run_runs`), so a killed calibration resumes with nothing redone: the search
+//! ([`search`] for one parameter, [`plane`] for two) is a function of the probes so far.
+//! Writes `calibration.json` (the question, every probe, the answer), `probes.csv` (a row
+//! per run) and `calibration.png` (the chart, [`chart`]).
+
+pub mod chart;
+pub mod fit;
+pub mod plane;
+pub mod probe;
+pub mod search;
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, ensure, Context as _};
+use serde::Serialize;
+
+use crate::output;
+use crate::sweep::{self, RunSpec, SweepOptions};
+pub use probe::Probe;
+pub use search::{Answer, Step};
+
+/// A varied scene field and its range.
+#[derive(Clone, Debug, Serialize)]
+pub struct Varied {
+    /// The field, as for `--set`.
+    pub path: String,
+    pub lo: f64,
+    pub hi: f64,
+}
+
+/// A result field and the value its seed mean should take.
+#[derive(Clone, Debug, Serialize)]
+pub struct Target {
+    /// A number of result.json (`angle_deg`, `angle_profile_deg`, `particles_final`, ...).
+    pub field: String,
+    pub value: f64,
+    /// The target's own variance (0 for a given number).
+    pub var: f64,
+    /// Where it came from (`given`, or the photo measured).
+    pub from: String,
+}
+
+/// The question.
+#[derive(Clone, Debug, Serialize)]
+pub struct Calibration {
+    pub scene: PathBuf,
+    /// Overrides of every run (`--set`).
+    pub sets: Vec<String>,
+    pub vary: Vec<Varied>,
+    pub targets: Vec<Target>,
+    /// Fill seeds; every probe runs once with each.
+    pub seeds: Vec<u64>,
+    pub max_runs: usize,
+    /// Keep the scene's stills and video (off by default: a calibration needs the angle).
+    pub pictures: bool,
+}
+
+/// What a calibration found.
+#[derive(Clone, Debug, Serialize)]
+pub struct Outcome {
+    pub answer: Answer,
+    pub probes: Vec<Probe>,
+    /// Runs in the calibration, and those this process ran (the rest were done before).
+    pub runs: usize,
+    pub ran: usize,
+}
+
+/// `calibration.json`.
+#[derive(Serialize)]
+struct Record<'a> {
+    calibration: &'a Calibration,
+    status: &'a str,
+    probes: &'a [Probe],
+    answer: Option<&'a Answer>,
+    /// Why the target was out of reach.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    unreachable: Option<&'a str>,
+}
+
+impl Calibration {
+    /// One target per varied field (one or two), ranges lo < hi, two seeds or more, room for
+    /// the probes a search needs.
+    pub fn check(&self) -> anyhow::Result<()> {
+        match (self.vary.len(), self.targets.len()) {
+            (1, 1) | (2, 2) => {}
+            (2, 1) => bail!(
+                "two varied fields against one target: every point of a curve meets it, so \
+                 there is no one answer; give a second --target (e.g. --target \
+                 particles_final=140) or vary one field"
+            ),
+            (1, 2) => bail!(
+                "one varied field against two targets: they are met together only by \
+                 chance; vary a second field (--vary B --range LO..HI) or drop a target"
+            ),
+            (0, _) => bail!("nothing to vary: give --vary PATH --range LO..HI"),
+            (_, 0) => bail!("no target: give --target-angle DEG, --photo IMG or --target FIELD=VALUE"),
+            (v, t) => bail!("{v} varied fields against {t} targets: one or two of each, as many targets as fields"),
+        }
+        for v in &self.vary {
+            ensure!(
+                v.lo.is_finite() && v.hi.is_finite() && v.lo < v.hi,
+                "--range {}..{} for {}: LO and HI finite, LO < HI",
+                v.lo,
+                v.hi,
+                v.path
+            );
+        }
+        if self.vary.len() == 2 {
+            ensure!(
+                self.vary[0].path != self.vary[1].path,
+                "--vary {} given twice",
+                self.vary[0].path
+            );
+        }
+        for t in &self.targets {
+            ensure!(
+                t.value.is_finite(),
+                "target {} = {}: not a finite number",
+                t.field,
+                t.value
+            );
+        }
+        let mut s = self.seeds.clone();
+        s.sort();
+        s.dedup();
+        ensure!(
+            s.len() >= 2 && s.len() == self.seeds.len(),
+            "--seeds {}: at least 2 seeds (their spread is the noise the search stops at)",
+            self.seeds.len()
+        );
+        let least = 4 * self.seeds.len();
+        ensure!(
+            self.max_runs >= least,
+            "--max-runs {}: a search needs at least 4 probes of {} seeds ({least} runs)",
+            self.max_runs,
+            self.seeds.len()
+        );
+        Ok(())
+    }
+
+    /// The runs of one probe at `at`, numbered from `index`.
+    pub fn runs_at(&self, at: &[f64], index: usize) -> Vec<RunSpec> {
+        let short = short_names(&self.vary);
+        let mut sets = self.sets.clone();
+        if !self.pictures {
+            sets.extend([
+                "render.stills=[]".to_string(),
+                "render.video=[]".to_string(),
+            ]);
+        }
+        let mut key = String::new();
+        for ((v, x), name) in self.vary.iter().zip(at).zip(&short) {
+            sets.push(format!("{}={}", v.path, sweep::toml_number(*x)));
+            key += &format!("{name}={}_", sweep::toml_number(*x));
+        }
+        self.seeds
+            .iter()
+            .enumerate()
+            .map(|(i, &seed)| {
+                let mut sets = sets.clone();
+                sets.push(format!("simulation.seed={seed}"));
+                RunSpec {
+                    index: index + i,
+                    key: format!("{key}seed={seed}"),
+                    values: at.to_vec(),
+                    seed,
+                    sets,
+                }
+            })
+            .collect()
+    }
+
+    fn step(&self, probes: &[Probe]) -> Step {
+        let runs = self.max_runs;
+        let seeds = self.seeds.len();
+        match self.vary.as_slice() {
+            [v] => search::step(
+                &search::Search1 {
+                    lo: v.lo,
+                    hi: v.hi,
+                    target: self.targets[0].value,
+                    target_var: self.targets[0].var,
+                    seeds,
+                    max_runs: runs,
+                },
+                probes,
+            ),
+            [a, b] => plane::step(
+                &plane::Search2 {
+                    lo: [a.lo, b.lo],
+                    hi: [a.hi, b.hi],
+                    target: [self.targets[0].value, self.targets[1].value],
+                    target_var: [self.targets[0].var, self.targets[1].var],
+                    seeds,
+                    max_runs: runs,
+                },
+                probes,
+            ),
+            _ => Step::Unreachable("one or two varied fields".into()),
+        }
+    }
+}
+
+/// The last segment of each field's path, or the whole path (dots as `-`) when they clash.
+fn short_names(vary: &[Varied]) -> Vec<String> {
+    let last: Vec<&str> = vary
+        .iter()
+        .map(|v| v.path.rsplit('.').next().unwrap_or(&v.path))
+        .collect();
+    let clash = last.len() == 2 && last[0] == last[1];
+    vary.iter()
+        .zip(&last)
+        .map(|(v, l)| {
+            if clash {
+                v.path.replace('.', "-")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect()
+}
+
+/// Run (or resume) the calibration into `opts.out_dir`; `say` gets a line per probe.
+pub fn calibrate(
+    c: &Calibration,
+    opts: &SweepOptions,
+    say: &mut dyn FnMut(String),
+) -> anyhow::Result<Outcome> {
+    c.check()?;
+    let out = &opts.out_dir;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    output::remove_stale_temporaries(out)
+        .with_context(|| format!("cannot read {}", out.display()))?;
+    let mut probes: Vec<Probe> = Vec::new();
+    let (mut runs, mut ran) = (0, 0);
+    loop {
+        match c.step(&probes) {
+            Step::Probe(points) => {
+                let specs: Vec<RunSpec> = points
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(i, at)| c.runs_at(at, runs + i * c.seeds.len()))
+                    .collect();
+                check_folder(out, &specs)?;
+                sweep::check_runs(&c.scene, &specs, opts)?;
+                let done = sweep::run_runs(&c.scene, &specs, opts)?;
+                ensure!(
+                    done.held.is_empty(),
+                    "runs held by another live process: {} (is this calibration running \
+                     elsewhere? remove runs/<key>/running.lock if that process is gone)",
+                    done.held.join(", ")
+                );
+                runs += specs.len();
+                ran += done.ran;
+                for (at, chunk) in points.iter().zip(specs.chunks(c.seeds.len())) {
+                    let p = read_probe(c, out, at, chunk)?;
+                    say(probe_line(c, probes.len() + 1, &p));
+                    probes.push(p);
+                }
+                write_record(out, c, "running", &probes, None, None)?;
+            }
+            Step::Done(answer) => {
+                write_record(out, c, "done", &probes, Some(&answer), None)?;
+                write_probes_csv(out, c, &probes)?;
+                chart::chart(&out.join("calibration.png"), c, &probes, Some(&answer))?;
+                return Ok(Outcome {
+                    answer,
+                    probes,
+                    runs,
+                    ran,
+                });
+            }
+            Step::Unreachable(why) => {
+                write_record(out, c, "unreachable", &probes, None, Some(&why))?;
+                write_probes_csv(out, c, &probes)?;
+                if !probes.is_empty() {
+                    chart::chart(&out.join("calibration.png"), c, &probes, None)?;
+                }
+                bail!(
+                    "no answer: {why} (every probe is in {})",
+                    out.join("calibration.json").display()
+                );
+            }
+        }
+    }
+}
+
+/// A folder's runs must be this calibration's: a run already there under a key must have
+/// been made with the same overrides (another scene's --set, another seed list is another
+/// calibration: refused, not mixed).
+fn check_folder(out: &Path, specs: &[RunSpec]) -> anyhow::Result<()> {
+    for r in specs {
+        let path = out.join("runs").join(&r.key).join("run.json");
+        let Ok(text) = std::fs::read_to_string(&path) else {
+            continue;
+        };
+        let old: RunSpec = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a run of a calibration", path.display()))?;
+        ensure!(
+            old.sets == r.sets,
+            "{} holds another calibration: run {} was made with other settings; give this \
+             one another --out",
+            out.display(),
+            r.key
+        );
+    }
+    Ok(())
+}
+
+/// The probe at `at` from its runs' result.json.
+fn read_probe(c: &Calibration, out: &Path, at: &[f64], runs: &[RunSpec]) -> anyhow::Result<Probe> {
+    let mut values = vec![Vec::new(); c.targets.len()];
+    for r in runs {
+        let dir = out.join("runs").join(&r.key);
+        let failed = dir.join("failed.txt");
+        if failed.exists() {
+            let why = std::fs::read_to_string(&failed).unwrap_or_default();
+            bail!(
+                "run {} failed: {}; the calibration stops (narrow --range past the values that \
+                 fail, or mend the scene; delete {} to run it again)",
+                r.key,
+                why.trim(),
+                failed.display()
+            );
+        }
+        let path = dir.join("result.json");
+        let v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(&path)
+                .with_context(|| format!("cannot read {}", path.display()))?,
+        )
+        .with_context(|| format!("{}: not a result", path.display()))?;
+        for (t, target) in c.targets.iter().enumerate() {
+            let x = v
+                .get(&target.field)
+                .and_then(|x| x.as_f64())
+                .with_context(|| {
+                    format!(
+                    "run {}: result.json has no number `{}` (is the measurement on? the fields \
+                     are result.json's, e.g. angle_deg, angle_profile_deg, particles_final)",
+                    r.key, target.field
+                )
+                })?;
+            values[t].push(x);
+        }
+    }
+    Ok(Probe {
+        at: at.to_vec(),
+        values,
+    })
+}
+
+fn probe_line(c: &Calibration, n: usize, p: &Probe) -> String {
+    let at: Vec<String> = c
+        .vary
+        .iter()
+        .zip(&p.at)
+        .map(|(v, x)| format!("{} = {}", v.path, sweep::toml_number(*x)))
+        .collect();
+    let got: Vec<String> = c
+        .targets
+        .iter()
+        .enumerate()
+        .map(|(t, target)| {
+            format!(
+                "{} {:.3} +- {:.3} (target {})",
+                target.field,
+                p.mean(t),
+                p.se(t),
+                target.value
+            )
+        })
+        .collect();
+    format!("probe {n:>2}  {}: {}", at.join(", "), got.join(", "))
+}
+
+fn write_record(
+    out: &Path,
+    c: &Calibration,
+    status: &str,
+    probes: &[Probe],
+    answer: Option<&Answer>,
+    unreachable: Option<&str>,
+) -> anyhow::Result<()> {
+    output::write_json(
+        &out.join("calibration.json"),
+        &Record {
+            calibration: c,
+            status,
+            probes,
+            answer,
+            unreachable,
+        },
+    )?;
+    Ok(())
+}
+
+/// `probes.csv`: a row per run, the probe's number, the varied values, the seed and each
+/// target's value.
+fn write_probes_csv(out: &Path, c: &Calibration, probes: &[Probe]) -> anyhow::Result<()> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut head = vec!["probe".to_string()];
+    head.extend(c.vary.iter().map(|v| v.path.clone()));
+    head.push("seed".into());
+    head.extend(c.targets.iter().map(|t| t.field.clone()));
+    w.write_record(&head)?;
+    for (n, p) in probes.iter().enumerate() {
+        for (i, seed) in c.seeds.iter().enumerate() {
+            let mut row = vec![(n + 1).to_string()];
+            row.extend(p.at.iter().map(|x| sweep::toml_number(*x)));
+            row.push(seed.to_string());
+            row.extend(p.values.iter().map(|v| v[i].to_string()));
+            w.write_record(&row)?;
+        }
+    }
+    let bytes = w.into_inner().map_err(|e| anyhow::anyhow!("csv: {e}"))?;
+    output::write_atomic(&out.join("probes.csv"), &bytes)?;
+    Ok(())
+}

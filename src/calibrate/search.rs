@@ -1,0 +1,297 @@
+//! The search on one parameter: bracket the target between the range's ends, close in by
+//! false position with the Illinois rule (the end kept twice has its distance halved, so
+//! the bracket shrinks from both sides), stop when the bracket's ends are within the seed
+//! noise of each other, then probe a fresh pair of values either side of the estimate and
+//! read the answer off the straight line through the pair and the two nearest probes. The
+//! pair's runs are new, not chosen by their own noise, which is what makes the interval
+//! honest (docs/calibrate.md gives its coverage).
+//!
+//! Everything is a function of the probes so far: the driver asks [`step`] what to run
+//! next, runs it, and asks again, so a resumed calibration replays the same probes.
+
+use serde::Serialize;
+
+use super::fit::{fit_line, t95, Line};
+use super::probe::{pooled_var, Grid, Probe};
+
+/// The bracket's ends are within the seed noise of each other when their means differ by
+/// at most this many standard errors of the difference.
+pub const WITHIN_NOISE_SE: f64 = 2.0;
+/// The confirming pair is set this many standard errors of the seed mean either side of the
+/// estimate (by the local slope), so the angle differs across it by twice as many.
+pub const PAIR_HALF_SPAN_SE: f64 = 4.0;
+/// A pair's line tells its slope when the slope is this many of its standard errors.
+const PAIR_TOLD_SE: f64 = 3.0;
+/// Each pair after the first is this many times as wide.
+const PAIR_WIDENING: f64 = 2.0;
+/// The probes the first pair's slope is taken from lie within this many standard errors
+/// of the seed mean of the target.
+const SLOPE_WINDOW_SE: f64 = 5.0;
+/// Pairs at most.
+const MAX_PAIRS: usize = 3;
+/// False position is kept this fraction of the bracket away from its ends.
+const KEEP_OFF_ENDS: f64 = 0.05;
+
+/// One parameter against one target.
+#[derive(Clone, Debug)]
+pub struct Search1 {
+    pub lo: f64,
+    pub hi: f64,
+    pub target: f64,
+    /// The target's own variance (0 for a given number; a photo's measurement spread).
+    pub target_var: f64,
+    /// Runs per probe.
+    pub seeds: usize,
+    pub max_runs: usize,
+}
+
+/// What to do next.
+#[derive(Clone, Debug)]
+pub enum Step {
+    /// Run these points (each a value per varied parameter), all seeds each.
+    Probe(Vec<Vec<f64>>),
+    Done(Answer),
+    /// The target is not met inside the ranges, and why.
+    Unreachable(String),
+}
+
+/// The calibrated values.
+#[derive(Clone, Debug, Serialize)]
+pub struct Answer {
+    /// The value of each varied parameter.
+    pub value: Vec<f64>,
+    /// Its standard uncertainty.
+    pub standard_uncertainty: Vec<f64>,
+    /// Its 95% interval.
+    pub interval_95: Vec<[f64; 2]>,
+    /// The search ended within the seed noise (not at the run limit), the answer lies in
+    /// the range, and the local slope is told from 0.
+    pub converged: bool,
+    /// Why the search stopped.
+    pub stop: String,
+    /// One parameter: the local line the answer is read from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub line: Option<LineReport>,
+}
+
+/// The line through the last probes, as reported.
+#[derive(Clone, Debug, Serialize)]
+pub struct LineReport {
+    /// Target units per parameter unit.
+    pub slope: f64,
+    pub slope_se: f64,
+    pub intercept: f64,
+    pub dof: usize,
+    /// The parameter values of the probes it was fitted to.
+    pub fitted_at: Vec<f64>,
+    /// The last bracket of the search.
+    pub bracket: [f64; 2],
+    /// The seeds' spread (pooled sample sd) in target units, and as parameter units by the
+    /// slope: how far one heap strays.
+    pub seed_sd: f64,
+    pub seed_sd_as_parameter: f64,
+    /// Times the probes' means cross the target, in order of the parameter (1 for a
+    /// monotonic response).
+    pub crossings: usize,
+}
+
+/// What to run next, or the answer, from the probes so far (in the order they were run).
+pub fn step(s: &Search1, probes: &[Probe]) -> Step {
+    let g = |p: &Probe| p.mean(0) - s.target;
+    let x = |p: &Probe| p.at[0];
+    let grid = Grid::of(s.lo, s.hi);
+    if probes.len() < 2 {
+        return Step::Probe(vec![vec![s.lo], vec![s.hi]]);
+    }
+    if (g(&probes[0]) < 0.0) == (g(&probes[1]) < 0.0) {
+        return Step::Unreachable(format!(
+            "the seed mean is {:.3} at {} and {:.3} at {}: the target {} is not between them \
+             (widen --range, or this scene does not reach the target)",
+            probes[0].mean(0),
+            s.lo,
+            probes[1].mean(0),
+            s.hi,
+            s.target
+        ));
+    }
+    let se = |p: &Probe| p.se(0);
+    // Illinois false position, replayed over the probes.
+    let (mut a, mut b) = (0usize, 1usize);
+    let (mut ga, mut gb) = (g(&probes[0]), g(&probes[1]));
+    let mut kept = 0i32; // -1: a kept last, +1: b kept last
+    let mut k = 2;
+    let stop = loop {
+        let (pa, pb) = (&probes[a], &probes[b]);
+        if (g(pb) - g(pa)).abs() <= WITHIN_NOISE_SE * (se(pa).powi(2) + se(pb).powi(2)).sqrt() {
+            break "the bracket's ends are within the seed noise";
+        }
+        if (k + 3) * s.seeds > s.max_runs {
+            break "the run limit (--max-runs) was reached";
+        }
+        let (xa, xb) = (x(pa), x(pb));
+        let w = (xb - xa).abs();
+        let c = (xa * gb - xb * ga) / (gb - ga);
+        let c = grid.round(c.clamp(
+            xa.min(xb) + KEEP_OFF_ENDS * w,
+            xa.max(xb) - KEEP_OFF_ENDS * w,
+        ));
+        if c == xa || c == xb {
+            break "the bracket is as narrow as the value grid";
+        }
+        let Some(pc) = probes.get(k) else {
+            return Step::Probe(vec![vec![c]]);
+        };
+        let gc = g(pc);
+        if (gc < 0.0) == (gb < 0.0) {
+            b = k;
+            gb = gc;
+            if kept == -1 {
+                ga /= 2.0;
+            }
+            kept = -1;
+        } else {
+            a = k;
+            ga = gc;
+            if kept == 1 {
+                gb /= 2.0;
+            }
+            kept = 1;
+        }
+        k += 1;
+    };
+    finish(s, probes, k, (a, b), stop, grid)
+}
+
+/// The confirming pair and the answer, after the search's first `searched` probes.
+fn finish(
+    s: &Search1,
+    probes: &[Probe],
+    searched: usize,
+    (a, b): (usize, usize),
+    stop: &str,
+    grid: Grid,
+) -> Step {
+    let search = &probes[..searched];
+    let (pa, pb) = (&search[a], &search[b]);
+    let (xa, xb) = (pa.at[0], pb.at[0]);
+    let (ga, gb) = (pa.mean(0) - s.target, pb.mean(0) - s.target);
+    let between = xa - ga * (xb - xa) / (gb - ga);
+    let sd = pooled_var(search, 0).sqrt();
+    let local = line_near(search, between, 4);
+    // The first pair's spacing from the slope through the probes whose means lie within
+    // SLOPE_WINDOW_SE standard errors of the target (where the response is near its line,
+    // and wide enough that noise does not make it steep), else the local line's, else the
+    // range's secant; a pair too close to tell its slope is followed by a wider one.
+    let se_mean = sd / (s.seeds as f64).sqrt();
+    let window: Vec<(f64, f64)> = search
+        .iter()
+        .filter(|p| (p.mean(0) - s.target).abs() <= SLOPE_WINDOW_SE * se_mean)
+        .flat_map(|p| p.points(0, 0))
+        .collect();
+    let secant = ((probes[1].mean(0) - probes[0].mean(0)) / (s.hi - s.lo)).abs();
+    let slope = fit_line(&window)
+        .filter(|l| l.slope.abs() > PAIR_TOLD_SE * l.slope_se())
+        .or(local)
+        .map(|l| l.slope.abs())
+        .filter(|m| *m > 0.0 && m.is_finite())
+        .unwrap_or(secant);
+    let estimate = local
+        .and_then(|l| l.inverse(s.target, 0.0))
+        .map_or(between, |e| e.0)
+        .clamp(xa.min(xb), xa.max(xb));
+    // Confirming pairs, each PAIR_WIDENING times wider than the last, until the line through
+    // them (and the two nearest searched probes) tells its slope from the noise, or the runs
+    // or MAX_PAIRS run out.
+    let mut half = (PAIR_HALF_SPAN_SE * sd / (s.seeds as f64).sqrt() / slope)
+        .max((xb - xa).abs() / 2.0)
+        .max(grid.step());
+    let mut pairs = 0;
+    let (fitted, line) = loop {
+        let fitted: Vec<Probe> = nearest(search, estimate, 4 - 2 * pairs.min(1))
+            .into_iter()
+            .chain(probes[searched..searched + 2 * pairs].iter().cloned())
+            .collect();
+        let points: Vec<(f64, f64)> = fitted.iter().flat_map(|p| p.points(0, 0)).collect();
+        let line = fit_line(&points);
+        let told = line.is_some_and(|l| l.slope.abs() > PAIR_TOLD_SE * l.slope_se());
+        let room = (searched + 2 * pairs + 2) * s.seeds <= s.max_runs;
+        if (pairs > 0 && told) || !room || pairs == MAX_PAIRS {
+            match line {
+                Some(l) => break (fitted, l),
+                None => return Step::Unreachable("the last probes do not define a line".into()),
+            }
+        }
+        // A pair that would pass an end of the range is moved inside it; one wider than the
+        // range leaves the line as it is.
+        let wider = 2.0 * half > s.hi - s.lo;
+        if wider && pairs > 0 {
+            if let Some(l) = line {
+                break (fitted, l);
+            }
+        }
+        if probes.len() < searched + 2 * pairs + 2 {
+            let centre = estimate.clamp(s.lo + half, s.hi - half);
+            let pair = [centre - half, centre + half].map(|v| grid.round(v.clamp(s.lo, s.hi)));
+            return Step::Probe(pair.iter().map(|&v| vec![v]).collect());
+        }
+        pairs += 1;
+        half *= PAIR_WIDENING;
+    };
+    let Some((value, u)) = line.inverse(s.target, s.target_var) else {
+        return Step::Unreachable(
+            "the seed mean is flat near the target: no value meets it".into(),
+        );
+    };
+    let half = t95(line.dof()) * u;
+    let told = line.slope.abs() > 2.0 * line.slope_se();
+    let inside = (s.lo..=s.hi).contains(&value);
+    let converged = stop != "the run limit (--max-runs) was reached" && told && inside;
+    let stop = match (told, inside) {
+        (false, _) => format!("{stop}; the local slope is not told from 0 (a plateau?)"),
+        (_, false) => format!("{stop}; the answer lies outside the range"),
+        _ => stop.to_string(),
+    };
+    Step::Done(Answer {
+        value: vec![value],
+        standard_uncertainty: vec![u],
+        interval_95: vec![[value - half, value + half]],
+        converged,
+        stop,
+        line: Some(LineReport {
+            slope: line.slope,
+            slope_se: line.slope_se(),
+            intercept: line.intercept,
+            dof: line.dof(),
+            fitted_at: fitted.iter().map(|p| p.at[0]).collect(),
+            bracket: [xa.min(xb), xa.max(xb)],
+            seed_sd: sd,
+            seed_sd_as_parameter: sd / line.slope.abs(),
+            crossings: crossings(probes, s.target),
+        }),
+    })
+}
+
+/// The `k` probes nearest `x` (ties to the earlier).
+fn nearest(probes: &[Probe], x: f64, k: usize) -> Vec<Probe> {
+    let mut by: Vec<&Probe> = probes.iter().collect();
+    by.sort_by(|p, q| (p.at[0] - x).abs().total_cmp(&(q.at[0] - x).abs()));
+    by.into_iter().take(k).cloned().collect()
+}
+
+/// The line through the seed values of the `k` probes nearest `x`.
+fn line_near(probes: &[Probe], x: f64, k: usize) -> Option<Line> {
+    let pts: Vec<(f64, f64)> = nearest(probes, x, k)
+        .iter()
+        .flat_map(|p| p.points(0, 0).collect::<Vec<_>>())
+        .collect();
+    fit_line(&pts)
+}
+
+/// Sign changes of mean - target along the parameter.
+fn crossings(probes: &[Probe], target: f64) -> usize {
+    let mut by: Vec<&Probe> = probes.iter().collect();
+    by.sort_by(|p, q| p.at[0].total_cmp(&q.at[0]));
+    by.windows(2)
+        .filter(|w| (w[0].mean(0) < target) != (w[1].mean(0) < target))
+        .count()
+}

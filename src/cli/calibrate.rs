@@ -1,0 +1,295 @@
+//! `repose calibrate`: its arguments and what it prints.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Context as _};
+use clap::{Args, ValueEnum};
+
+use super::{Backend, SceneArgs};
+use crate::calibrate::{self, Calibration, Target, Varied};
+use crate::{measure, scene, sweep};
+
+/// Which angle of a run a target angle is compared with.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Estimate {
+    /// The equal-area angle (result.json's angle_deg).
+    EqualArea,
+    /// The flanks' profile fits (angle_profile_deg).
+    Profile,
+}
+
+impl Estimate {
+    fn field(self) -> &'static str {
+        match self {
+            Estimate::EqualArea => "angle_deg",
+            Estimate::Profile => "angle_profile_deg",
+        }
+    }
+}
+
+#[derive(Args, Debug)]
+pub struct CalibrateArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// The angle of repose to meet, deg (compared with --estimate's angle).
+    #[arg(long)]
+    pub target_angle: Option<f64>,
+    /// A photograph of the lab's heap: the target is its measured angle (with --base-mm,
+    /// and --pixel-mm, --invert, --threshold as for `repose measure`).
+    #[arg(long)]
+    pub photo: Option<PathBuf>,
+    /// The photo's base diameter, mm.
+    #[arg(long)]
+    pub base_mm: Option<f64>,
+    /// The photo's pixel edge, mm. Default: from the heap's foot and --base-mm.
+    #[arg(long)]
+    pub pixel_mm: Option<f64>,
+    /// The photo's heap is dark on a bright ground (default: found from its edges).
+    #[arg(long)]
+    pub invert: bool,
+    /// The photo's luminance threshold (default: Otsu's).
+    #[arg(long)]
+    pub threshold: Option<u8>,
+    /// Any number of result.json to meet, FIELD=VALUE (e.g. particles_final=140); with two
+    /// --vary, two targets.
+    #[arg(long = "target", value_name = "FIELD=VALUE")]
+    pub targets: Vec<String>,
+    /// Which angle --target-angle and --photo mean.
+    #[arg(long, value_enum, default_value_t = Estimate::EqualArea)]
+    pub estimate: Estimate,
+    /// The scene field to vary (as for --set); twice for two fields against two targets.
+    #[arg(long, required = true)]
+    pub vary: Vec<String>,
+    /// LO..HI for each --vary, in order.
+    #[arg(long, required = true)]
+    pub range: Vec<String>,
+    /// Fill seeds per probe (1..=N).
+    #[arg(long, default_value_t = 3)]
+    pub seeds: u64,
+    /// Runs at most (probes x seeds).
+    #[arg(long, default_value_t = 60)]
+    pub max_runs: usize,
+    /// Output folder. Default: renders/calibrate-<scene stem>/
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Runs at once. Default: the cores divided by --threads-per-job.
+    #[arg(long)]
+    pub jobs: Option<usize>,
+    /// Solver threads of each run (results do not depend on it).
+    #[arg(long, default_value_t = 1)]
+    pub threads_per_job: usize,
+    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
+    pub backend: Backend,
+    /// Keep the scene's stills and video (a calibration renders only its silhouettes).
+    #[arg(long)]
+    pub pictures: bool,
+    /// Start runs past the cost limits (`repose check` prints a scene's estimate).
+    #[arg(long)]
+    pub no_cost_limit: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `LO..HI`.
+fn parse_range(s: &str) -> anyhow::Result<(f64, f64)> {
+    let bad = || anyhow::anyhow!("--range {s}: expected LO..HI (e.g. 0.1..1)");
+    let (lo, hi) = s.split_once("..").ok_or_else(bad)?;
+    Ok((
+        lo.trim().parse().map_err(|_| bad())?,
+        hi.trim().parse().map_err(|_| bad())?,
+    ))
+}
+
+fn targets(a: &CalibrateArgs, out: &std::path::Path) -> anyhow::Result<Vec<Target>> {
+    let mut t = Vec::new();
+    if let Some(deg) = a.target_angle {
+        t.push(Target {
+            field: a.estimate.field().into(),
+            value: deg,
+            var: 0.0,
+            from: "given".into(),
+        });
+    }
+    if let Some(photo) = &a.photo {
+        t.push(photo_target(a, photo, out)?);
+    } else if a.base_mm.is_some() || a.pixel_mm.is_some() || a.invert || a.threshold.is_some() {
+        bail!("--base-mm, --pixel-mm, --invert and --threshold are the photo's: give --photo IMG");
+    }
+    for s in &a.targets {
+        let (f, v) = s
+            .split_once('=')
+            .with_context(|| format!("--target {s}: expected FIELD=VALUE (e.g. angle_deg=35)"))?;
+        let value = v
+            .trim()
+            .parse()
+            .map_err(|_| anyhow::anyhow!("--target {s}: `{v}` is not a number"))?;
+        t.push(Target {
+            field: f.trim().into(),
+            value,
+            var: 0.0,
+            from: "given".into(),
+        });
+    }
+    Ok(t)
+}
+
+/// The photo's measured angle; its overlay goes to `<out>/<photo stem>.measured.png`.
+fn photo_target(
+    a: &CalibrateArgs,
+    photo: &std::path::Path,
+    out: &std::path::Path,
+) -> anyhow::Result<Target> {
+    let base = a
+        .base_mm
+        .context("--photo needs --base-mm (the base diameter in the photo)")?;
+    let measured = measure::measure_picture(
+        photo,
+        &measure::PngOptions {
+            pixel_m: a.pixel_mm.map(scene::mm_to_m),
+            base_diameter_m: scene::mm_to_m(base),
+            invert: a.invert,
+            threshold: a.threshold,
+            base_row: None,
+            centre_col: None,
+        },
+    )
+    .with_context(|| format!("measuring {}", photo.display()))?;
+    let m = &measured.measurement;
+    let value = match a.estimate {
+        Estimate::EqualArea => m.angle_deg,
+        Estimate::Profile => m.angle_profile_deg.unwrap_or(f64::NAN),
+    };
+    anyhow::ensure!(
+        value.is_finite(),
+        "{}: no {} angle measured",
+        photo.display(),
+        a.estimate.field()
+    );
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    let stem = photo.file_stem().unwrap_or_default().to_string_lossy();
+    let overlay = out.join(format!("{stem}.measured.png"));
+    let img = measure::overlay::overlay(&measured.picture, &measured.silhouette, m)?;
+    crate::image::write_png(&overlay, &img)?;
+    eprintln!(
+        "photo            {}: {value:.3} deg (overlay {})",
+        photo.display(),
+        overlay.display()
+    );
+    Ok(Target {
+        field: a.estimate.field().into(),
+        value,
+        var: 0.0,
+        from: format!("photo {}", photo.display()),
+    })
+}
+
+pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
+    anyhow::ensure!(
+        a.vary.len() == a.range.len(),
+        "{} --vary and {} --range: one range for each varied field, in order",
+        a.vary.len(),
+        a.range.len()
+    );
+    anyhow::ensure!(
+        a.threads_per_job >= 1,
+        "--threads-per-job must be at least 1"
+    );
+    let stem = a
+        .scene
+        .scene
+        .file_stem()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned();
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("renders").join(format!("calibrate-{stem}")));
+    let vary = a
+        .vary
+        .iter()
+        .zip(&a.range)
+        .map(|(p, r)| {
+            let (lo, hi) = parse_range(r)?;
+            Ok(Varied {
+                path: p.clone(),
+                lo,
+                hi,
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let c = Calibration {
+        scene: a.scene.scene.clone(),
+        sets: a.scene.sets.clone(),
+        vary,
+        targets: targets(&a, &out)?,
+        seeds: (1..=a.seeds).collect(),
+        max_runs: a.max_runs,
+        pictures: a.pictures,
+    };
+    c.check()?;
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = a.jobs.unwrap_or((cores / a.threads_per_job).max(1)).max(1);
+    eprintln!(
+        "repose calibrate: {} -> {}, {} seeds a probe, at most {} runs, {jobs} at once",
+        c.scene.display(),
+        out.display(),
+        c.seeds.len(),
+        c.max_runs
+    );
+    let start = std::time::Instant::now();
+    let quiet = a.quiet;
+    let o = calibrate::calibrate(
+        &c,
+        &sweep::SweepOptions {
+            out_dir: out.clone(),
+            backend: a.backend.into(),
+            jobs,
+            threads_per_job: a.threads_per_job,
+            shard: None,
+            progress: !quiet,
+            retry_failed: false,
+            no_cost_limit: a.no_cost_limit,
+        },
+        &mut |line| eprintln!("{line}"),
+    )?;
+    let ans = &o.answer;
+    for (i, v) in c.vary.iter().enumerate() {
+        let [lo, hi] = ans.interval_95[i];
+        println!(
+            "{:<16} {} = {:.5} +- {:.5} (standard uncertainty; 95%: {:.5} to {:.5})",
+            "answer", v.path, ans.value[i], ans.standard_uncertainty[i], lo, hi
+        );
+    }
+    if let Some(l) = &ans.line {
+        println!(
+            "{:<16} {:.3} per unit (+- {:.3}); one heap strays {:.3} ({:.5} of the field) from the mean",
+            "local slope", l.slope, l.slope_se, l.seed_sd, l.seed_sd_as_parameter
+        );
+        if l.crossings > 1 {
+            println!("{:<16} the probes cross the target {} times: the response is not monotonic within the noise", "warning", l.crossings);
+        }
+    }
+    println!(
+        "{:<16} {} ({})",
+        "converged",
+        if ans.converged { "yes" } else { "NO" },
+        ans.stop
+    );
+    println!(
+        "{:<16} {} probes, {} runs ({} run now), {:.0} s",
+        "runs",
+        o.probes.len(),
+        o.runs,
+        o.ran,
+        start.elapsed().as_secs_f64()
+    );
+    println!(
+        "{:<16} {}",
+        "calibration",
+        out.join("calibration.json").display()
+    );
+    println!("{:<16} {}", "chart", out.join("calibration.png").display());
+    Ok(())
+}

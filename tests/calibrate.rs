@@ -1,0 +1,280 @@
+//! The calibration's search, on responses of known root with seeded Gaussian seed noise:
+//! the 95% interval holds the root as often as it claims (within the trials' own scatter),
+//! the target out of reach and a flat response are said so, the run limit is kept; the
+//! two-field search meets two targets; the question is refused where it has no one answer.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use repose::calibrate::fit::{fit_line, t95};
+use repose::calibrate::plane::{self, Search2};
+use repose::calibrate::probe::Grid;
+use repose::calibrate::search::{self, Search1};
+use repose::calibrate::{Calibration, Probe, Step, Target, Varied};
+
+fn gauss(rng: &mut ChaCha8Rng) -> f64 {
+    let (u, v): (f64, f64) = (rng.gen_range(1e-12..1.0), rng.gen());
+    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+}
+
+/// The study's sliding-friction curve of the default heap (docs/study/data/sliding-friction.csv,
+/// seed means): steep, then a plateau.
+fn paper_curve(x: f64) -> f64 {
+    let (xs, ms) = (
+        [0.1, 0.2, 0.35, 0.5, 0.75, 1.0],
+        [21.3, 32.1, 40.96, 42.5, 42.95, 42.8],
+    );
+    let k = xs.windows(2).position(|w| x <= w[1]).unwrap_or(4);
+    ms[k] + (ms[k + 1] - ms[k]) * (x - xs[k]) / (xs[k + 1] - xs[k])
+}
+
+/// Run the one-field search on `f` with seed sd `sd`; the answer and the runs it took.
+fn search1(
+    f: &dyn Fn(f64) -> f64,
+    s: &Search1,
+    sd: f64,
+    rng: &mut ChaCha8Rng,
+) -> (Step, Vec<Probe>) {
+    let mut probes = Vec::new();
+    loop {
+        match search::step(s, &probes) {
+            Step::Probe(points) => {
+                for at in points {
+                    let values = (0..s.seeds).map(|_| f(at[0]) + sd * gauss(rng)).collect();
+                    probes.push(Probe {
+                        at,
+                        values: vec![values],
+                    });
+                }
+            }
+            done => return (done, probes),
+        }
+    }
+}
+
+fn s1(lo: f64, hi: f64, target: f64) -> Search1 {
+    Search1 {
+        lo,
+        hi,
+        target,
+        target_var: 0.0,
+        seeds: 3,
+        max_runs: 60,
+    }
+}
+
+/// Over 300 calibrations each, the 95% interval holds the root at least 89% of the time (at
+/// a true 95%, 300 trials scatter by 1.3%; the search's adaptive probes cost a few percent,
+/// docs/calibrate.md), the error's rms is within 1.6 of the mean reported uncertainty, and
+/// 9 in 10 calibrations take at most 14 probes (42 runs at 3 seeds, under the default limit of 60). An interval from the seed noise alone (without
+/// the slope's own uncertainty) or from the searched probes alone fails the first.
+#[test]
+fn the_95_percent_interval_holds_the_root_as_often_as_it_says() {
+    let linear = |x: f64| 20.0 + 25.0 * x;
+    // (name, response, target, root)
+    type Case<'a> = (&'a str, &'a dyn Fn(f64) -> f64, f64, f64);
+    let cases: [Case; 2] = [
+        ("linear", &linear, 30.0, 0.4),
+        // 35 deg on the paper's curve: between 0.2 (32.1) and 0.35 (40.96).
+        (
+            "paper",
+            &paper_curve,
+            35.0,
+            0.2 + (35.0 - 32.1) / (40.96 - 32.1) * 0.15,
+        ),
+    ];
+    for (name, f, target, root) in cases {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let (mut held, mut sq, mut u_sum, mut counts) = (0, 0.0, 0.0, Vec::new());
+        let trials = 300;
+        for _ in 0..trials {
+            let (step, probes) = search1(f, &s1(0.1, 1.0, target), 1.0, &mut rng);
+            let Step::Done(a) = step else {
+                panic!("{name}: no answer: {step:?}")
+            };
+            let [lo, hi] = a.interval_95[0];
+            held += usize::from(lo <= root && root <= hi);
+            sq += (a.value[0] - root).powi(2);
+            u_sum += a.standard_uncertainty[0];
+            counts.push(probes.len());
+        }
+        counts.sort();
+        let p90 = counts[trials * 9 / 10];
+        let coverage = held as f64 / trials as f64;
+        let rms = (sq / trials as f64).sqrt();
+        let u_mean = u_sum / trials as f64;
+        assert!(
+            coverage >= 0.89,
+            "{name}: the 95% interval held the root {coverage:.3} of the time"
+        );
+        assert!(
+            rms <= 1.6 * u_mean,
+            "{name}: rms error {rms:.5} against mean u {u_mean:.5}"
+        );
+        eprintln!(
+            "{name}: coverage {coverage:.3}, rms {rms:.5}, mean u {u_mean:.5}, 9 in 10 within {p90} probes"
+        );
+        assert!(
+            p90 <= 14,
+            "{name}: 1 in 10 calibrations took over {p90} probes"
+        );
+    }
+}
+
+#[test]
+fn a_target_outside_the_ranges_reach_is_said_so_with_both_ends() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let (step, probes) = search1(&paper_curve, &s1(0.1, 1.0, 50.0), 0.5, &mut rng);
+    let Step::Unreachable(why) = step else {
+        panic!("{step:?}")
+    };
+    assert_eq!(probes.len(), 2, "only the ends are run");
+    assert!(why.contains("target 50 is not between them"), "{why}");
+}
+
+#[test]
+fn the_run_limit_is_kept_and_the_answer_then_is_not_called_converged() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let s = Search1 {
+        max_runs: 15,
+        ..s1(0.1, 1.0, 35.0)
+    };
+    // Little noise: the bracket would shrink for many probes.
+    let (step, probes) = search1(&paper_curve, &s, 0.05, &mut rng);
+    let Step::Done(a) = step else {
+        panic!("{step:?}")
+    };
+    assert!(probes.len() * 3 <= 15, "{} probes", probes.len());
+    assert!(!a.converged);
+    assert!(a.stop.contains("--max-runs"), "{}", a.stop);
+}
+
+/// A target met on the plateau (the angle hardly changes there): the slope is not told from
+/// 0, the answer is not called converged and its interval is wide.
+#[test]
+fn a_target_on_a_plateau_is_not_called_converged() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let plateau = |x: f64| {
+        if x < 0.3 {
+            30.0 + 40.0 * x
+        } else {
+            42.0 + 0.2 * x
+        }
+    };
+    let (step, _) = search1(&plateau, &s1(0.1, 1.0, 42.1), 1.0, &mut rng);
+    match step {
+        Step::Done(a) => {
+            assert!(!a.converged, "{a:?}");
+            let [lo, hi] = a.interval_95[0];
+            assert!(hi - lo > 0.2, "interval {lo}..{hi}");
+        }
+        Step::Unreachable(_) => {}
+        s => panic!("{s:?}"),
+    }
+}
+
+/// Two fields against two targets: targets met by a known pair, the answer within its 95%
+/// interval in at least 85 of 100 calibrations (the interval leaves out the planes' own
+/// uncertainty), in at most 14 probes.
+#[test]
+fn two_fields_meet_two_targets() {
+    let f = |a: f64, b: f64| [30.0 + 20.0 * a + 5.0 * b, 100.0 - 10.0 * a + 40.0 * b];
+    let root = [0.35, 0.6];
+    let t = f(root[0], root[1]);
+    let s = Search2 {
+        lo: [0.1, 0.1],
+        hi: [1.0, 1.0],
+        target: t,
+        target_var: [0.0, 0.0],
+        seeds: 3,
+        max_runs: 60,
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let (mut held, mut most) = (0, 0);
+    for _ in 0..100 {
+        let mut probes: Vec<Probe> = Vec::new();
+        let a = loop {
+            match plane::step(&s, &probes) {
+                Step::Probe(points) => {
+                    for at in points {
+                        let v = f(at[0], at[1]);
+                        let values = (0..2)
+                            .map(|k| (0..3).map(|_| v[k] + gauss(&mut rng)).collect())
+                            .collect();
+                        probes.push(Probe { at, values });
+                    }
+                }
+                Step::Done(a) => break a,
+                s => panic!("{s:?}"),
+            }
+        };
+        most = most.max(probes.len());
+        held += usize::from(
+            (0..2).all(|i| a.interval_95[i][0] <= root[i] && root[i] <= a.interval_95[i][1]),
+        );
+    }
+    assert!(
+        held >= 85,
+        "both intervals held the root {held} of 100 times"
+    );
+    assert!(most <= 14, "{most} probes");
+}
+
+fn question(vary: usize, targets: usize) -> Calibration {
+    Calibration {
+        scene: "tests/data/tiny-heap.toml".into(),
+        sets: vec![],
+        vary: (0..vary)
+            .map(|i| Varied {
+                path: format!("materials.particle.f{i}"),
+                lo: 0.1,
+                hi: 1.0,
+            })
+            .collect(),
+        targets: (0..targets)
+            .map(|i| Target {
+                field: format!("t{i}"),
+                value: 1.0,
+                var: 0.0,
+                from: "given".into(),
+            })
+            .collect(),
+        seeds: vec![1, 2, 3],
+        max_runs: 60,
+        pictures: false,
+    }
+}
+
+#[test]
+fn a_question_without_one_answer_is_refused_with_the_reason() {
+    let err = |c: &Calibration| format!("{:#}", c.check().unwrap_err());
+    assert!(err(&question(2, 1)).contains("every point of a curve meets it"));
+    assert!(err(&question(1, 2)).contains("met together only by chance"));
+    let mut c = question(1, 1);
+    c.seeds = vec![1];
+    assert!(err(&c).contains("at least 2 seeds"));
+    c.seeds = vec![1, 1, 2];
+    assert!(err(&c).contains("at least 2 seeds"));
+    let mut c = question(1, 1);
+    c.max_runs = 11;
+    assert!(err(&c).contains("at least 4 probes of 3 seeds (12 runs)"));
+    let mut c = question(1, 1);
+    c.vary[0].hi = 0.1;
+    assert!(err(&c).contains("LO < HI"));
+    assert!(question(1, 1).check().is_ok() && question(2, 2).check().is_ok());
+}
+
+#[test]
+fn probe_values_lie_on_a_short_grid_and_the_line_inverts_exactly() {
+    assert_eq!(Grid::of(0.1, 1.0).round(0.26171875), 0.2617);
+    assert_eq!(Grid::of(0.1, 1.0).step(), 1e-4);
+    // 1e8..1e9: the decade 1e8, its thousandth 1e5.
+    assert_eq!(Grid::of(1e8, 1e9).round(314_159_265.0), 314_200_000.0);
+    let line = fit_line(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0), (3.0, 7.0)]).unwrap();
+    let (x, u) = line.inverse(4.0, 0.0).unwrap();
+    assert!((x - 1.5).abs() < 1e-12 && u.abs() < 1e-12, "{x} {u}");
+    // With a target variance only: u = sd / slope.
+    let (_, u) = line.inverse(4.0, 0.25).unwrap();
+    assert!((u - 0.25).abs() < 1e-12, "{u}");
+    assert!((t95(2) - 4.302_652_7).abs() < 1e-6, "{}", t95(2));
+    assert!((t95(100_000) - 1.959_98).abs() < 1e-4);
+}
