@@ -278,3 +278,68 @@ fn probe_values_lie_on_a_short_grid_and_the_line_inverts_exactly() {
     assert!((t95(2) - 4.302_652_7).abs() < 1e-6, "{}", t95(2));
     assert!((t95(100_000) - 1.959_98).abs() < 1e-4);
 }
+
+proptest::proptest! {
+    // Seeded (the same cases every run) and nothing persisted.
+    #![proptest_config(proptest::prelude::ProptestConfig {
+        cases: 2000,
+        failure_persistence: None,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(14),
+        ..proptest::prelude::ProptestConfig::default()
+    })]
+    /// Any response (noise, plateaus, jumps, values far apart), any range and target: the
+    /// search ends within its run limit, never probes outside the range, and never panics
+    /// (a pair wider than the range once did).
+    #[test]
+    fn any_response_ends_inside_its_range_and_run_limit(
+        lo in -1e3f64..1e3,
+        width in 1e-6f64..1e4,
+        target in -50f64..50.0,
+        scale in 0f64..100.0,
+        noise in 0f64..20.0,
+        jump in -50f64..50.0,
+        seed in 0u64..1000,
+        max_runs in 12usize..90,
+    ) {
+        let hi = lo + width;
+        let f = move |x: f64| scale * (x - lo) / width + if x > lo + width / 2.0 { jump } else { 0.0 };
+        let s = Search1 { lo, hi, target, target_var: 0.0, seeds: 3, max_runs };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let (_, probes) = search1(&f, &s, noise, &mut rng);
+        proptest::prop_assert!(probes.len() * 3 <= max_runs.max(6), "{} probes", probes.len());
+        for p in &probes {
+            proptest::prop_assert!((lo..=hi).contains(&p.at[0]), "{} outside {lo}..{hi}", p.at[0]);
+        }
+    }
+
+    /// The same of the two-field search on any affine response with noise.
+    #[test]
+    fn any_plane_ends_inside_its_ranges_and_run_limit(
+        lo in proptest::array::uniform2(-1e3f64..1e3),
+        width in proptest::array::uniform2(1e-6f64..1e4),
+        target in proptest::array::uniform2(-50f64..50.0),
+        j in proptest::array::uniform4(-100f64..100.0),
+        noise in 0f64..20.0,
+        seed in 0u64..1000,
+        max_runs in 12usize..90,
+    ) {
+        let hi = [lo[0] + width[0], lo[1] + width[1]];
+        let s = Search2 { lo, hi, target, target_var: [0.0; 2], seeds: 3, max_runs };
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut probes: Vec<Probe> = Vec::new();
+        while let Step::Probe(points) = plane::step(&s, &probes) {
+            for at in points {
+                let u = [(at[0] - lo[0]) / width[0], (at[1] - lo[1]) / width[1]];
+                let v = [j[0] * u[0] + j[1] * u[1], j[2] * u[0] + j[3] * u[1]];
+                let values = (0..2).map(|k| (0..3).map(|_| v[k] + noise * gauss(&mut rng)).collect()).collect();
+                probes.push(Probe { at, values });
+            }
+            proptest::prop_assert!(probes.len() * 3 <= max_runs.max(9), "{} probes", probes.len());
+        }
+        for p in &probes {
+            for i in 0..2 {
+                proptest::prop_assert!((lo[i]..=hi[i]).contains(&p.at[i]), "{:?} outside", p.at);
+            }
+        }
+    }
+}

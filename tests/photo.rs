@@ -218,3 +218,58 @@ fn without_a_pixel_size_the_heaps_foot_is_the_base() {
     );
     assert!((m.angle_deg - 32.0).abs() < 0.5, "{}", m.angle_deg);
 }
+
+/// A bright heap whose foot (`foot_px` wide) does not cover its plate: the plate, `PLATE_PX`
+/// wide and 8 rows thick, as bright as the heap, under it from row BASE_ROW down.
+fn photo_on_plate(angle_deg: f64, foot_px: f64) -> GrayImage {
+    let half = 0.5 * foot_px;
+    let height = half * angle_deg.to_radians().tan();
+    let c = W as f64 / 2.0;
+    GrayImage::from_fn(W, H, |x, y| {
+        let px = x as f64 + 0.5;
+        let up = BASE_ROW as f64 - (y as f64 + 0.5);
+        let heap = up > 0.0 && (px - c).abs() <= half * (1.0 - up / height);
+        let plate = up < 0.0 && up > -8.0 && (px - c).abs() <= PLATE_PX / 2.0;
+        let v = if heap || plate {
+            185.0 + 22.0 * noise(x, y, 1)
+        } else {
+            70.0 + 15.0 * (px / 23.0).sin() * (y as f64 / 31.0).cos() + 20.0 * noise(x, y, 2)
+        };
+        Luma([v.clamp(0.0, 255.0) as u8])
+    })
+}
+
+/// The plate of [`photo_on_plate`], pixels (the base, BASE_M across).
+const PLATE_PX: f64 = 400.0;
+
+#[test]
+fn a_plate_wider_than_the_heaps_foot_is_the_base() {
+    // The heap's foot covers 80% of its plate: the plate is the base (its width D, the heap
+    // measured above it), where the foot would make the pixel 25% too small.
+    let d = dir();
+    let path = d.join("plate.jpg");
+    save_jpeg(&photo_on_plate(30.0, 0.8 * PLATE_PX), &path, 90);
+    let mut o = opts();
+    o.pixel_m = None;
+    let got = repose::measure::measure_picture(&path, &o).unwrap();
+    let plate = got.plate.expect("the plate is found");
+    assert_eq!(plate.top_row, BASE_ROW as usize);
+    assert_eq!(plate.rows, 8);
+    let m = &got.measurement;
+    assert!(
+        (m.pixel_m / PIXEL_M - 1.0).abs() < 0.01,
+        "pixel {} m",
+        m.pixel_m
+    );
+    // The equal-area triangle stands on the whole base: a 30 deg cone on 80% of it has
+    // area 0.64 R^2 tan 30, so tan = 0.64 tan 30 (20.28 deg); the flanks' fits see 30 deg.
+    // Had the plate's 8 rows been taken for heap, both would be larger.
+    let equal_area = (0.64 * 30f64.to_radians().tan()).atan().to_degrees();
+    assert!(
+        (m.angle_deg - equal_area).abs() < 0.5,
+        "equal-area {} against {equal_area}",
+        m.angle_deg
+    );
+    let profile = m.angle_profile_deg.unwrap();
+    assert!((profile - 30.0).abs() < 0.5, "profile {profile}");
+}

@@ -35,12 +35,19 @@ pub fn chart(
                 .map(|p| (p.at[0], p.mean(0), p.se(0)))
                 .collect(),
         },
-        Series {
-            label: format!("target {}", t.value),
-            style: Style::DashedLine,
-            points: vec![(c.vary[0].lo, t.value, 0.0), (c.vary[0].hi, t.value, 0.0)],
-        },
     ];
+    // The target across the range, or, with an answer, across a quarter of it either side
+    // of the answer (the legend then finds a corner free of it).
+    let (lo, hi) = (c.vary[0].lo, c.vary[0].hi);
+    let (x0, x1) = answer.map_or((lo, hi), |a| {
+        let q = (hi - lo) / 4.0;
+        ((a.value[0] - q).max(lo), (a.value[0] + q).min(hi))
+    });
+    series.push(Series {
+        label: format!("target {}", t.value),
+        style: Style::DashedLine,
+        points: vec![(x0, t.value, 0.0), (x1, t.value, 0.0)],
+    });
     if let Some(a) = answer {
         let (lo, hi) = probes
             .iter()
@@ -65,12 +72,12 @@ pub fn chart(
         }
         let [ilo, ihi] = a.interval_95[0];
         series.push(Series {
-            label: format!("answer {:.4} (95%: {:.4} to {:.4})", a.value[0], ilo, ihi),
+            label: format!("answer {:.4}", a.value[0]),
             style: Style::Line,
             points: vec![(a.value[0], lo, 0.0), (a.value[0], hi, 0.0)],
         });
         series.push(Series {
-            label: "95% interval".into(),
+            label: format!("95%: {ilo:.4} to {ihi:.4}"),
             style: Style::DashedLine,
             points: vec![
                 (ilo, lo, 0.0),

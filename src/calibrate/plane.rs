@@ -69,7 +69,7 @@ pub fn step(s: &Search2, probes: &[Probe]) -> Step {
     let grids = [Grid::of(s.lo[0], s.hi[0]), Grid::of(s.lo[1], s.hi[1])];
     let on_grid = |v: Vector2<f64>| {
         (0..2)
-            .map(|i| grids[i].round(v[i].clamp(s.lo[i], s.hi[i])))
+            .map(|i| grids[i].round(v[i]).clamp(s.lo[i], s.hi[i]))
             .collect::<Vec<f64>>()
     };
     let lo = Vector2::new(s.lo[0], s.lo[1]);

@@ -131,10 +131,13 @@ pub fn step(s: &Search1, probes: &[Probe]) -> Step {
         let (xa, xb) = (x(pa), x(pb));
         let w = (xb - xa).abs();
         let c = (xa * gb - xb * ga) / (gb - ga);
-        let c = grid.round(c.clamp(
-            xa.min(xb) + KEEP_OFF_ENDS * w,
-            xa.max(xb) - KEEP_OFF_ENDS * w,
-        ));
+        let (inner_lo, inner_hi) = (xa.min(xb), xa.max(xb));
+        let c = grid
+            .round(
+                c.max(inner_lo + KEEP_OFF_ENDS * w)
+                    .min(inner_hi - KEEP_OFF_ENDS * w),
+            )
+            .clamp(inner_lo, inner_hi);
         if c == xa || c == xb {
             break "the bracket is as narrow as the value grid";
         }
@@ -230,8 +233,11 @@ fn finish(
             }
         }
         if probes.len() < searched + 2 * pairs + 2 {
-            let centre = estimate.clamp(s.lo + half, s.hi - half);
-            let pair = [centre - half, centre + half].map(|v| grid.round(v.clamp(s.lo, s.hi)));
+            // At most the whole range.
+            let half = half.min((s.hi - s.lo) / 2.0);
+            // (max then min: the bounds may cross by a rounding when the pair spans the range)
+            let centre = estimate.max(s.lo + half).min(s.hi - half);
+            let pair = [centre - half, centre + half].map(|v| grid.round(v).clamp(s.lo, s.hi));
             return Step::Probe(pair.iter().map(|&v| vec![v]).collect());
         }
         pairs += 1;

@@ -439,6 +439,14 @@ fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
         e => e.into(),
     })?;
     let m = &measured.measurement;
+    if let Some(p) = measured.plate {
+        eprintln!(
+            "base             the plate under the heap: rows {} to {}, {} px wide (D across it)",
+            p.top_row,
+            p.top_row + p.rows - 1,
+            p.right + 1 - p.left
+        );
+    }
     let overlay = a.overlay.clone().unwrap_or_else(|| {
         let stem = a.image.file_stem().unwrap_or_default().to_string_lossy();
         a.image.with_file_name(format!("{stem}.measured.png"))

@@ -50,6 +50,10 @@ pub struct CalibrateArgs {
     /// The photo's luminance threshold (default: Otsu's).
     #[arg(long)]
     pub threshold: Option<u8>,
+    /// The standard uncertainty of the target angle, deg (e.g. the lab repeats' sd over the
+    /// root of their count): carried into the answer's uncertainty. Default 0.
+    #[arg(long, default_value_t = 0.0)]
+    pub target_sd: f64,
     /// Any number of result.json to meet, FIELD=VALUE (e.g. particles_final=140); with two
     /// --vary, two targets.
     #[arg(long = "target", value_name = "FIELD=VALUE")]
@@ -102,12 +106,17 @@ fn parse_range(s: &str) -> anyhow::Result<(f64, f64)> {
 }
 
 fn targets(a: &CalibrateArgs, out: &std::path::Path) -> anyhow::Result<Vec<Target>> {
+    anyhow::ensure!(
+        a.target_sd.is_finite() && a.target_sd >= 0.0,
+        "--target-sd {}: a standard uncertainty in deg, finite and >= 0",
+        a.target_sd
+    );
     let mut t = Vec::new();
     if let Some(deg) = a.target_angle {
         t.push(Target {
             field: a.estimate.field().into(),
             value: deg,
-            var: 0.0,
+            var: a.target_sd.powi(2),
             from: "given".into(),
         });
     }
@@ -179,7 +188,7 @@ fn photo_target(
     Ok(Target {
         field: a.estimate.field().into(),
         value,
-        var: 0.0,
+        var: a.target_sd.powi(2),
         from: format!("photo {}", photo.display()),
     })
 }

@@ -25,6 +25,7 @@
 mod angle;
 pub mod overlay;
 pub mod photo;
+pub mod plate;
 mod png_io;
 mod raster;
 

@@ -102,6 +102,9 @@ pub struct MeasuredPicture {
     pub measurement: HeapMeasurement,
     pub silhouette: Silhouette,
     pub picture: super::photo::Grey,
+    /// The plate under the heap, when the base was found as one (a photograph's band of
+    /// rows of one extent; `--base-row` turns the search off).
+    pub plate: Option<super::plate::Plate>,
 }
 
 /// As [`measure_png`], keeping the silhouette and the picture (for the overlay).
@@ -129,15 +132,20 @@ pub fn measure_picture(path: &Path, opts: &PngOptions) -> Result<MeasuredPicture
     let w = img.width;
     let row_has_fg = |row: usize| img.pixels[row * w..(row + 1) * w].iter().any(|&v| v);
 
-    let base_row = match opts.base_row {
-        Some(b) => b,
-        None => {
-            (0..img.height)
-                .rev()
-                .find(|&r| row_has_fg(r))
-                .ok_or_else(no_fg)?
-                + 1
-        }
+    let lowest = (0..img.height)
+        .rev()
+        .find(|&r| row_has_fg(r))
+        .ok_or_else(no_fg)?;
+    // A photograph's plate under the heap is its base (two-valued pictures, the run's own
+    // silhouettes, keep their foot).
+    let plate = match opts.base_row {
+        None if how.photo => super::plate::find_plate(&img, lowest),
+        _ => None,
+    };
+    let base_row = match (opts.base_row, plate) {
+        (Some(b), _) => b,
+        (None, Some(p)) => p.top_row,
+        (None, None) => lowest + 1,
     };
     if base_row == 0 || base_row > img.height {
         return Err(in_file(MeasureError::BadBaseRow {
@@ -145,22 +153,25 @@ pub fn measure_picture(path: &Path, opts: &PngOptions) -> Result<MeasuredPicture
             height: img.height,
         }));
     }
-    // The heap's foot: the combined extent of its lowest rows.
+    // The heap's foot: the combined extent of its lowest rows; or the plate.
     let fg_rows: Vec<usize> = (0..base_row).rev().filter(|&r| row_has_fg(r)).collect();
-    let foot = (!fg_rows.is_empty()).then(|| {
-        let k = ((CENTRE_ROWS_FRACTION * fg_rows.len() as f64).ceil() as usize).max(1);
-        let (mut left, mut right) = (usize::MAX, 0usize);
-        for &r in &fg_rows[..k] {
-            let line = &img.pixels[r * w..(r + 1) * w];
-            if let Some(l) = line.iter().position(|&v| v) {
-                left = left.min(l);
+    let foot = match plate {
+        Some(p) => Some((p.left, p.right)),
+        None => (!fg_rows.is_empty()).then(|| {
+            let k = ((CENTRE_ROWS_FRACTION * fg_rows.len() as f64).ceil() as usize).max(1);
+            let (mut left, mut right) = (usize::MAX, 0usize);
+            for &r in &fg_rows[..k] {
+                let line = &img.pixels[r * w..(r + 1) * w];
+                if let Some(l) = line.iter().position(|&v| v) {
+                    left = left.min(l);
+                }
+                if let Some(rt) = line.iter().rposition(|&v| v) {
+                    right = right.max(rt);
+                }
             }
-            if let Some(rt) = line.iter().rposition(|&v| v) {
-                right = right.max(rt);
-            }
-        }
-        (left, right)
-    });
+            (left, right)
+        }),
+    };
     let centre_col = match (opts.centre_col, foot) {
         (Some(c), _) => c,
         (None, Some((left, right))) => (left + right + 1) as f64 / 2.0,
@@ -183,5 +194,6 @@ pub fn measure_picture(path: &Path, opts: &PngOptions) -> Result<MeasuredPicture
         measurement: aggregate(vec![m], pixel_m, opts.base_diameter_m),
         silhouette: sil,
         picture: grey,
+        plate,
     })
 }
