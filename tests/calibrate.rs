@@ -172,9 +172,9 @@ fn a_target_on_a_plateau_is_not_called_converged() {
     }
 }
 
-/// Two fields against two targets: targets met by a known pair, the answer within its 95%
-/// interval in at least 85 of 100 calibrations (the interval leaves out the planes' own
-/// uncertainty), in at most 14 probes.
+/// Two fields against two targets: targets met by a known pair, both 95% intervals holding
+/// it in at least 340 of 400 calibrations (two independent 95% intervals hold together 90%
+/// of the time, 360 +- 6; this search gives 363), in at most 14 probes.
 #[test]
 fn two_fields_meet_two_targets() {
     let f = |a: f64, b: f64| [30.0 + 20.0 * a + 5.0 * b, 100.0 - 10.0 * a + 40.0 * b];
@@ -190,7 +190,7 @@ fn two_fields_meet_two_targets() {
     };
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let (mut held, mut most) = (0, 0);
-    for _ in 0..100 {
+    for _ in 0..400 {
         let mut probes: Vec<Probe> = Vec::new();
         let a = loop {
             match plane::step(&s, &probes) {
@@ -212,9 +212,10 @@ fn two_fields_meet_two_targets() {
             (0..2).all(|i| a.interval_95[i][0] <= root[i] && root[i] <= a.interval_95[i][1]),
         );
     }
+    eprintln!("two fields: both intervals held the root {held} of 400 times, within {most} probes");
     assert!(
-        held >= 85,
-        "both intervals held the root {held} of 100 times"
+        held >= 340,
+        "both intervals held the root {held} of 400 times"
     );
     assert!(most <= 14, "{most} probes");
 }

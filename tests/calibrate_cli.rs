@@ -14,33 +14,32 @@ use common::files::{repose, show, temp_dir, text};
 const SCENE: &str = "tests/data/tiny-heap.toml";
 const FRICTION: &str = "materials.particle.sliding_friction";
 
-/// The seed-mean equal-area angle of the tiny heap at sliding friction `mu`, seeds 1-3.
-fn angle_at(mu: f64, dir: &Path) -> f64 {
-    let mut sum = 0.0;
+/// The seed means (seeds 1-3) of the tiny heap's result `fields` with `sets`.
+fn means_at(sets: &[String], fields: &[&str], dir: &Path) -> Vec<f64> {
+    let mut sum = vec![0.0; fields.len()];
     for seed in 1..=3 {
         let out = dir.join(format!("known-{seed}"));
-        let o = repose(&[
-            "run",
-            SCENE,
-            "--set",
-            &format!("{FRICTION}={mu}"),
-            "--set",
-            &format!("simulation.seed={seed}"),
-            "--set",
-            "render.stills=[]",
-            "--set",
-            "render.video=[]",
-            "--out",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
+        let seed_set = format!("simulation.seed={seed}");
+        let mut args = vec!["run", SCENE, "--out", out.to_str().unwrap(), "--quiet"];
+        for s in sets.iter().chain([&seed_set]) {
+            args.extend(["--set", s.as_str()]);
+        }
+        args.extend(["--set", "render.stills=[]", "--set", "render.video=[]"]);
+        let o = repose(&args);
         assert!(o.status.success(), "{}", show(&o));
         let r: Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("result.json")).unwrap())
                 .unwrap();
-        sum += r["angle_deg"].as_f64().unwrap();
+        for (s, f) in sum.iter_mut().zip(fields) {
+            *s += r[*f].as_f64().unwrap();
+        }
     }
-    sum / 3.0
+    sum.iter().map(|s| s / 3.0).collect()
+}
+
+/// The seed-mean equal-area angle of the tiny heap at sliding friction `mu`.
+fn angle_at(mu: f64, dir: &Path) -> f64 {
+    means_at(&[format!("{FRICTION}={mu}")], &["angle_deg"], dir)[0]
 }
 
 fn calibrate(out: &Path, extra: &[&str]) -> std::process::Output {
@@ -169,4 +168,108 @@ fn one_target_with_two_fields_is_refused_before_any_run() {
         show(&o)
     );
     assert!(!out.join("runs").exists());
+}
+
+/// Two fields against two targets: the angle and the particles kept that a known friction
+/// and base radius give are calibrated back to both, each inside its 95% interval.
+#[test]
+fn a_known_friction_and_base_are_found_again_from_the_angle_and_the_heap_they_give() {
+    let dir = temp_dir("calibrate-two");
+    let known = [0.4, 0.0142];
+    let t = means_at(
+        &[
+            format!("{FRICTION}={}", known[0]),
+            format!("base.radius_m={}", known[1]),
+        ],
+        &["angle_deg", "particles_final"],
+        &dir,
+    );
+    let out = dir.join("cal");
+    let (a, b) = (
+        format!("angle_deg={}", t[0]),
+        format!("particles_final={}", t[1]),
+    );
+    let o = calibrate(
+        &out,
+        &[
+            "--target",
+            &a,
+            "--target",
+            &b,
+            "--vary",
+            FRICTION,
+            "--range",
+            "0.1..0.6",
+            "--vary",
+            "base.radius_m",
+            "--range",
+            "0.012..0.016",
+        ],
+    );
+    assert!(o.status.success(), "{}", show(&o));
+    let rec = record(&out);
+    let ans = &rec["answer"];
+    assert_eq!(ans["converged"], true, "{ans}");
+    for (i, k) in known.iter().enumerate() {
+        let [lo, hi] = [0, 1].map(|j| ans["interval_95"][i][j].as_f64().unwrap());
+        assert!(
+            lo <= *k && *k <= hi,
+            "field {i}: {k} outside {lo}..{hi}: {}",
+            show(&o)
+        );
+    }
+    let png = image::open(out.join("calibration.png")).unwrap();
+    assert_eq!((png.width(), png.height()), (800, 520));
+}
+
+/// A photo as the target: a drawn heap of 44 deg (a two-valued picture, 400 pixels across
+/// its 40 mm base) is measured, its overlay written beside the runs, and calibrated to.
+#[test]
+fn a_photos_measured_angle_is_the_target() {
+    let dir = temp_dir("calibrate-photo");
+    let (w, h, base_row, half) = (600u32, 300u32, 260.0, 200.0);
+    let top = half * 44f64.to_radians().tan();
+    let img = image::GrayImage::from_fn(w, h, |x, y| {
+        let (px, up) = (x as f64 + 0.5 - w as f64 / 2.0, base_row - (y as f64 + 0.5));
+        let inside = up > 0.0 && px.abs() <= half * (1.0 - up / top);
+        image::Luma([if inside { 255 } else { 0 }])
+    });
+    let photo = dir.join("lab-heap.png");
+    img.save(&photo).unwrap();
+    let out = dir.join("cal");
+    let o = calibrate(
+        &out,
+        &[
+            "--photo",
+            photo.to_str().unwrap(),
+            "--base-mm",
+            "40",
+            "--vary",
+            FRICTION,
+            "--range",
+            "0.05..0.5",
+        ],
+    );
+    assert!(o.status.success(), "{}", show(&o));
+    let rec = record(&out);
+    let t = &rec["calibration"]["targets"][0];
+    assert!((t["value"].as_f64().unwrap() - 44.0).abs() < 0.5, "{t}");
+    assert!(t["from"].as_str().unwrap().starts_with("photo "), "{t}");
+    assert!(out.join("lab-heap.measured.png").exists());
+    assert_eq!(rec["status"], "done");
+    // The photo's own flags without a photo are refused.
+    let o = calibrate(
+        &out,
+        &[
+            "--target-angle",
+            "40",
+            "--base-mm",
+            "40",
+            "--vary",
+            FRICTION,
+            "--range",
+            "0.1..0.5",
+        ],
+    );
+    assert!(text(&o.stderr).contains("give --photo IMG"), "{}", show(&o));
 }

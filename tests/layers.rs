@@ -8,7 +8,7 @@ use common::files::files_with_ext;
 
 /// The rooms bottom to top (ARCHITECTURE.md, "The rooms"); rooms of equal rank may not
 /// import each other either unless listed in `DEPARTURES`.
-const ROOMS: [(&str, u32); 12] = [
+const ROOMS: [(&str, u32); 13] = [
     ("image", 0),
     ("scene", 0),
     ("measure", 1),
@@ -20,6 +20,7 @@ const ROOMS: [(&str, u32); 12] = [
     ("sweep", 6),
     ("study", 7),
     ("tradeoff", 8),
+    ("calibrate", 8),
     ("cli", 9),
 ];
 

@@ -143,7 +143,8 @@ impl Calibration {
 
     /// The runs of one probe at `at`, numbered from `index`.
     pub fn runs_at(&self, at: &[f64], index: usize) -> Vec<RunSpec> {
-        let short = short_names(&self.vary);
+        let paths: Vec<&str> = self.vary.iter().map(|v| v.path.as_str()).collect();
+        let short = sweep::short_names(&paths);
         let mut sets = self.sets.clone();
         if !self.pictures {
             sets.extend([
@@ -151,10 +152,8 @@ impl Calibration {
                 "render.video=[]".to_string(),
             ]);
         }
-        let mut key = String::new();
-        for ((v, x), name) in self.vary.iter().zip(at).zip(&short) {
+        for (v, x) in self.vary.iter().zip(at) {
             sets.push(format!("{}={}", v.path, sweep::toml_number(*x)));
-            key += &format!("{name}={}_", sweep::toml_number(*x));
         }
         self.seeds
             .iter()
@@ -164,7 +163,7 @@ impl Calibration {
                 sets.push(format!("simulation.seed={seed}"));
                 RunSpec {
                     index: index + i,
-                    key: format!("{key}seed={seed}"),
+                    key: sweep::run_key(&short, at, seed),
                     values: at.to_vec(),
                     seed,
                     sets,
@@ -202,25 +201,6 @@ impl Calibration {
             _ => Step::Unreachable("one or two varied fields".into()),
         }
     }
-}
-
-/// The last segment of each field's path, or the whole path (dots as `-`) when they clash.
-fn short_names(vary: &[Varied]) -> Vec<String> {
-    let last: Vec<&str> = vary
-        .iter()
-        .map(|v| v.path.rsplit('.').next().unwrap_or(&v.path))
-        .collect();
-    let clash = last.len() == 2 && last[0] == last[1];
-    vary.iter()
-        .zip(&last)
-        .map(|(v, l)| {
-            if clash {
-                v.path.replace('.', "-")
-            } else {
-                l.to_string()
-            }
-        })
-        .collect()
 }
 
 /// Run (or resume) the calibration into `opts.out_dir`; `say` gets a line per probe.

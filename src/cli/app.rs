@@ -6,8 +6,8 @@ use anyhow::Context;
 
 use super::bench;
 use crate::cli::{
-    BenchArgs, Cli, Command, EnvelopeArgs, ExportArgs, MeasureArgs, MergeArgs, RenderArgs, RunArgs,
-    SceneArgs, SweepArgs, TradeoffArgs,
+    BenchArgs, Cli, Command, EnvelopeArgs, ExportArgs, MergeArgs, RenderArgs, RunArgs, SceneArgs,
+    SweepArgs, TradeoffArgs,
 };
 use crate::scene::ViewKind;
 use crate::{measure, output, render, run, scene, sweep, tradeoff};
@@ -27,7 +27,7 @@ pub fn main(cli: Cli) -> anyhow::Result<()> {
         }),
         Some(Command::Run(a)) => run_cmd(a),
         Some(Command::Check(a)) => check_cmd(a),
-        Some(Command::Measure(a)) => measure_cmd(a),
+        Some(Command::Measure(a)) => super::measure::measure_cmd(a),
         Some(Command::Bench(a)) => bench_cmd(a),
         Some(Command::Render(a)) => render_cmd(a),
         Some(Command::Export(a)) => export_cmd(a),
@@ -409,57 +409,6 @@ fn check_cmd(a: SceneArgs) -> anyhow::Result<()> {
         anyhow::bail!("{}: {why}", a.scene.display());
     }
     println!("{}: ok", a.scene.display());
-    Ok(())
-}
-
-fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
-    let measured = measure::measure_picture(
-        &a.image,
-        &measure::PngOptions {
-            pixel_m: a.pixel_mm.map(scene::mm_to_m),
-            base_diameter_m: scene::mm_to_m(a.base_mm),
-            invert: a.invert,
-            threshold: a.threshold,
-            base_row: a.base_row,
-            centre_col: a.centre_col,
-        },
-    )
-    .map_err(|e| match e {
-        // The measurement's own checks, named by the flags they came from.
-        measure::MeasureError::BadPixelSize(_) => anyhow::anyhow!(
-            "--pixel-mm {}: must be a length in mm, finite and > 0",
-            a.pixel_mm.unwrap_or(f64::NAN)
-        ),
-        measure::MeasureError::BadBaseDiameter(_) => {
-            anyhow::anyhow!(
-                "--base-mm {}: must be a length in mm, finite and > 0",
-                a.base_mm
-            )
-        }
-        e => e.into(),
-    })?;
-    let m = &measured.measurement;
-    if let Some(p) = measured.plate {
-        eprintln!(
-            "base             the plate under the heap: rows {} to {}, {} px wide (D across it)",
-            p.top_row,
-            p.top_row + p.rows - 1,
-            p.right + 1 - p.left
-        );
-    }
-    let overlay = a.overlay.clone().unwrap_or_else(|| {
-        let stem = a.image.file_stem().unwrap_or_default().to_string_lossy();
-        a.image.with_file_name(format!("{stem}.measured.png"))
-    });
-    let img = measure::overlay::overlay(&measured.picture, &measured.silhouette, m)?;
-    match crate::image::write_png(&overlay, &img) {
-        Ok(()) => eprintln!("overlay          {}", overlay.display()),
-        // Asked for by name, it must be written; beside the image, a read-only folder only
-        // costs the picture, not the measurement.
-        Err(e) if a.overlay.is_none() => eprintln!("warning: no overlay: {e:#}"),
-        Err(e) => return Err(e),
-    }
-    println!("{}", serde_json::to_string_pretty(m)?);
     Ok(())
 }
 

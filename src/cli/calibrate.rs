@@ -5,9 +5,9 @@ use std::path::PathBuf;
 use anyhow::{bail, Context as _};
 use clap::{Args, ValueEnum};
 
-use super::{Backend, SceneArgs};
+use super::{Backend, PictureArgs, SceneArgs};
 use crate::calibrate::{self, Calibration, Target, Varied};
-use crate::{measure, scene, sweep};
+use crate::{measure, sweep};
 
 /// Which angle of a run a target angle is compared with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -41,15 +41,9 @@ pub struct CalibrateArgs {
     /// The photo's base diameter, mm.
     #[arg(long)]
     pub base_mm: Option<f64>,
-    /// The photo's pixel edge, mm. Default: from the heap's foot and --base-mm.
-    #[arg(long)]
-    pub pixel_mm: Option<f64>,
-    /// The photo's heap is dark on a bright ground (default: found from its edges).
-    #[arg(long)]
-    pub invert: bool,
-    /// The photo's luminance threshold (default: Otsu's).
-    #[arg(long)]
-    pub threshold: Option<u8>,
+    /// The photo's --pixel-mm, --invert and --threshold, as for `repose measure`.
+    #[command(flatten)]
+    pub picture: PictureArgs,
     /// The standard uncertainty of the target angle, deg (e.g. the lab repeats' sd over the
     /// root of their count): carried into the answer's uncertainty. Default 0.
     #[arg(long, default_value_t = 0.0)]
@@ -122,7 +116,11 @@ fn targets(a: &CalibrateArgs, out: &std::path::Path) -> anyhow::Result<Vec<Targe
     }
     if let Some(photo) = &a.photo {
         t.push(photo_target(a, photo, out)?);
-    } else if a.base_mm.is_some() || a.pixel_mm.is_some() || a.invert || a.threshold.is_some() {
+    } else if a.base_mm.is_some()
+        || a.picture.pixel_mm.is_some()
+        || a.picture.invert
+        || a.picture.threshold.is_some()
+    {
         bail!("--base-mm, --pixel-mm, --invert and --threshold are the photo's: give --photo IMG");
     }
     for s in &a.targets {
@@ -152,18 +150,8 @@ fn photo_target(
     let base = a
         .base_mm
         .context("--photo needs --base-mm (the base diameter in the photo)")?;
-    let measured = measure::measure_picture(
-        photo,
-        &measure::PngOptions {
-            pixel_m: a.pixel_mm.map(scene::mm_to_m),
-            base_diameter_m: scene::mm_to_m(base),
-            invert: a.invert,
-            threshold: a.threshold,
-            base_row: None,
-            centre_col: None,
-        },
-    )
-    .with_context(|| format!("measuring {}", photo.display()))?;
+    let measured = super::measure::measure_picture(photo, &a.picture, base, None, None)
+        .with_context(|| format!("measuring {}", photo.display()))?;
     let m = &measured.measurement;
     let value = match a.estimate {
         Estimate::EqualArea => m.angle_deg,

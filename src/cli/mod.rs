@@ -3,6 +3,7 @@
 pub mod app;
 pub mod bench;
 pub mod calibrate;
+pub mod measure;
 
 use std::path::PathBuf;
 
@@ -250,12 +251,32 @@ pub struct MeasureArgs {
     /// A picture (PNG, JPEG, TIFF, WebP, BMP) of a heap on its base, the base at the bottom
     /// of the heap; a bright heap on a dark ground or a dark one on a bright ground.
     pub image: PathBuf,
-    /// Pixel edge, mm. Default: the base diameter over the width of the heap's foot.
-    #[arg(long)]
-    pub pixel_mm: Option<f64>,
     /// Base diameter, mm.
     #[arg(long)]
     pub base_mm: f64,
+    #[command(flatten)]
+    pub picture: PictureArgs,
+    /// Row of the base surface (pixels below it are ignored). Default: under the lowest heap
+    /// row, or the top of the plate under it.
+    #[arg(long)]
+    pub base_row: Option<usize>,
+    /// Column of the base centre. Default: the middle of the heap's foot (or its plate).
+    #[arg(long)]
+    pub centre_col: Option<f64>,
+    /// The picture with what was measured drawn on it (the heap's outline, the base, the
+    /// equal-area triangle). Default: <image stem>.measured.png beside the image.
+    #[arg(long)]
+    pub overlay: Option<PathBuf>,
+}
+
+/// How a picture is read and scaled: what `repose measure` and `repose calibrate --photo`
+/// share.
+#[derive(Args, Debug, Clone)]
+pub struct PictureArgs {
+    /// Pixel edge, mm. Default: the base diameter over the width of the base found in the
+    /// picture (the plate under the heap, else the heap's foot).
+    #[arg(long)]
+    pub pixel_mm: Option<f64>,
     /// The heap is dark on a bright background (default: found from the picture's edges).
     #[arg(long)]
     pub invert: bool,
@@ -263,16 +284,6 @@ pub struct MeasureArgs {
     /// two-valued picture, Otsu's threshold for a photograph.
     #[arg(long)]
     pub threshold: Option<u8>,
-    /// Row of the base surface (pixels below it are ignored). Default: under the lowest heap row.
-    #[arg(long)]
-    pub base_row: Option<usize>,
-    /// Column of the base centre. Default: the middle of the heap's foot.
-    #[arg(long)]
-    pub centre_col: Option<f64>,
-    /// The picture with what was measured drawn on it (the heap's outline, the base, the
-    /// equal-area triangle). Default: <image stem>.measured.png beside the image.
-    #[arg(long)]
-    pub overlay: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]

@@ -19,7 +19,8 @@ mod plan;
 mod results;
 
 pub use plan::{
-    parse_shard, shard, toml_number, Parameter, Plan, RunSpec, StudyTrend, Sweep, Tied, Trend,
+    parse_shard, run_key, shard, short_names, toml_number, Parameter, Plan, RunSpec, StudyTrend,
+    Sweep, Tied, Trend,
 };
 pub use results::{collect, merge, write_results, MergeSummary};
 

@@ -223,8 +223,7 @@ impl Sweep {
                 .collect();
             for &seed in &self.seeds {
                 let mut sets = self.set.clone();
-                let mut key = String::new();
-                for ((p, &k), name) in self.parameters.iter().zip(&at).zip(&short) {
+                for (p, &k) in self.parameters.iter().zip(&at) {
                     let v = p.values[k];
                     for path in std::iter::once(&p.path).chain(&p.also) {
                         sets.push(format!("{path}={}", toml_number(v)));
@@ -232,10 +231,9 @@ impl Sweep {
                     for t in &p.with {
                         sets.push(format!("{}={}", t.path, toml_number(t.values[k])));
                     }
-                    key += &format!("{name}={}_", toml_number(v));
                 }
                 sets.push(format!("simulation.seed={seed}"));
-                key += &format!("seed={seed}");
+                let key = run_key(&short, &values, seed);
                 runs.push(RunSpec {
                     index: runs.len(),
                     key,
@@ -248,27 +246,40 @@ impl Sweep {
         runs
     }
 
-    /// The last segment of each parameter's path, or the whole path (dots as `-`) when two
-    /// parameters share it.
     fn short_names(&self) -> Vec<String> {
-        let last: Vec<&str> = self
-            .parameters
-            .iter()
-            .map(|p| p.path.rsplit('.').next().unwrap_or(&p.path))
-            .collect();
-        let clash = last.len() == 2 && last[0] == last[1];
-        self.parameters
-            .iter()
-            .zip(&last)
-            .map(|(p, l)| {
-                if clash {
-                    p.path.replace('.', "-")
-                } else {
-                    l.to_string()
-                }
-            })
-            .collect()
+        let paths: Vec<&str> = self.parameters.iter().map(|p| p.path.as_str()).collect();
+        short_names(&paths)
     }
+}
+
+/// The names of the fields in run keys: the last segment of each path, or the whole path
+/// (dots as `-`) when two fields share it.
+pub fn short_names(paths: &[&str]) -> Vec<String> {
+    let last: Vec<&str> = paths
+        .iter()
+        .map(|p| p.rsplit('.').next().unwrap_or(p))
+        .collect();
+    let clash = last.len() == 2 && last[0] == last[1];
+    paths
+        .iter()
+        .zip(&last)
+        .map(|(p, l)| {
+            if clash {
+                p.replace('.', "-")
+            } else {
+                l.to_string()
+            }
+        })
+        .collect()
+}
+
+/// A run's folder name: `name=value_` for each field (`short_names`), then `seed=N`.
+pub fn run_key(names: &[String], values: &[f64], seed: u64) -> String {
+    let mut key = String::new();
+    for (name, v) in names.iter().zip(values) {
+        key += &format!("{name}={}_", toml_number(*v));
+    }
+    key + &format!("seed={seed}")
 }
 
 /// A number as TOML writes it (integers keep a `.0` off: `3`, `0.35`, `0.005`, `1e-9`).
