@@ -32,6 +32,7 @@ const COST: &str = "runs that would not finish";
 const SET: &str = "`--set`";
 const VIEWS: &str = "measurement and pictures";
 const FILES: &str = "files: missing, large, foreign, broken";
+const CALIBRATE: &str = "calibration questions";
 
 #[rustfmt::skip]
 const CASES: &[Case] = &[
@@ -129,6 +130,22 @@ const CASES: &[Case] = &[
     case(FILES, &["measure", "{d}/syntax.toml", "--pixel-mm", "0.1", "--base-mm", "10"], "syntax.toml"),
     case(FILES, &["run", "--quiet", "--out", "{d}/syntax.toml/out"], "cannot create"),
     case(FILES, &["sweep", "{d}/syntax.toml", "--quiet"], "syntax.toml"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--range", "0.1..1", "--vary", "materials.particle.rolling_friction", "--range", "0.05..0.3", "--out", "{d}/cal"], "every point of a curve meets it"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--target", "particles_final=140", "--vary", "materials.particle.sliding_friction", "--range", "0.1..1", "--out", "{d}/cal"], "met together only by chance"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "1..0.1"], "LO < HI"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1-1"], "expected LO..HI"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1", "--range", "0.2..0.3"], "one range for each varied field"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1", "--seeds", "1"], "--seeds 1: 2 to 1000"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1", "--seeds", "10000000000"], "--seeds 10000000000: 2 to 1000"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1", "--max-runs", "5"], "at least 4 probes of 3 seeds (12 runs)"),
+    case(CALIBRATE, &["calibrate", "--target", "angle", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "--target angle: expected FIELD=VALUE"),
+    case(CALIBRATE, &["calibrate", "--target", "angle_deg=steep", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "`steep` is not a number"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "nan", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "not a finite number"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--target-sd=-1", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "--target-sd -1"),
+    case(CALIBRATE, &["calibrate", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "no target"),
+    case(CALIBRATE, &["calibrate", "--photo", "{d}/white.png", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "--photo needs --base-mm"),
+    case(CALIBRATE, &["calibrate", "--photo", "{d}/white.png", "--base-mm", "40", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "white.png"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--base-mm", "40", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "give --photo IMG"),
 ];
 
 /// The prepared files the cases name (`{d}/...`).

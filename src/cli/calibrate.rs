@@ -9,6 +9,9 @@ use super::{Backend, PictureArgs, SceneArgs};
 use crate::calibrate::{self, Calibration, Target, Varied};
 use crate::{measure, sweep};
 
+/// Seeds a probe at most.
+const MAX_SEEDS: u64 = 1000;
+
 /// Which angle of a run a target angle is compared with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum Estimate {
@@ -191,6 +194,11 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
     anyhow::ensure!(
         a.threads_per_job >= 1,
         "--threads-per-job must be at least 1"
+    );
+    anyhow::ensure!(
+        (2..=MAX_SEEDS).contains(&a.seeds),
+        "--seeds {}: 2 to {MAX_SEEDS} (their spread is the noise the search stops at)",
+        a.seeds
     );
     let stem = a
         .scene
