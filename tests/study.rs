@@ -260,6 +260,7 @@ eq13 = true
             progress: false,
             retry_failed: false,
             no_cost_limit: false,
+            batch: 1,
         },
     )
     .unwrap();

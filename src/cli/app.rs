@@ -246,6 +246,12 @@ fn sweep_cmd(a: SweepArgs) -> anyhow::Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = a.jobs.unwrap_or((cores / a.threads_per_job).max(1));
     anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
+    anyhow::ensure!(a.batch >= 1, "--batch must be at least 1");
+    anyhow::ensure!(
+        a.batch == 1 || a.backend == crate::cli::Backend::Cpu,
+        "--batch {} runs on the CPU backend only: the GPU's batch (one solver over one domain) is not built yet",
+        a.batch
+    );
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("renders").join(s.name()));
@@ -269,6 +275,7 @@ fn sweep_cmd(a: SweepArgs) -> anyhow::Result<()> {
             progress: !a.quiet,
             retry_failed: a.retry_failed,
             no_cost_limit: a.no_cost_limit,
+            batch: a.batch,
         },
     )?;
     println!(

@@ -256,6 +256,7 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
             progress: !quiet,
             retry_failed: false,
             no_cost_limit: a.no_cost_limit,
+            batch: 1,
         },
         &mut |line| eprintln!("{line}"),
     )?;

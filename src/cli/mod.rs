@@ -166,6 +166,11 @@ pub struct SweepArgs {
     /// Run again the runs that failed before (otherwise a failure is kept as a result).
     #[arg(long)]
     pub retry_failed: bool,
+    /// Run up to K runs together as one batch (CPU): runs that share their stages, time step
+    /// and backend, each heap's solver on a thread of its own, stage by stage; the results
+    /// are those of the runs alone, bit for bit (docs/sweeps.md).
+    #[arg(long, default_value_t = 1)]
+    pub batch: usize,
     /// Start runs past the cost limits (an estimated 7 days or 64 GiB a run; `repose check`
     /// prints a scene's estimate).
     #[arg(long)]

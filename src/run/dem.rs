@@ -9,7 +9,7 @@ use crate::output::Checkpoint;
 use crate::physics::Solver;
 use crate::scene::SimParams;
 
-pub trait Dem {
+pub trait Dem: Send {
     fn params(&self) -> &SimParams;
     /// `cpu` or `gpu (<adapter>)`.
     fn backend(&self) -> String;

@@ -11,6 +11,7 @@ use crate::measure::{self, MeasuredTwice};
 use crate::output;
 use crate::scene::{Scene, SimParams};
 
+pub mod batch;
 mod check;
 mod dem;
 pub mod folder;
@@ -21,7 +22,7 @@ pub use check::{check, Check};
 pub use dem::Dem;
 pub use dem::{make_solver, Backend};
 use result::MeasuredFrom;
-pub use result::{RunResult, StageSummary};
+pub use result::{BatchShare, RunResult, StageSummary};
 
 use log::{with_state, Log};
 
@@ -37,42 +38,93 @@ pub struct RunOptions {
 
 /// Run every stage, measure, write the outputs into `opts.out_dir`.
 pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Result<RunResult> {
-    std::fs::create_dir_all(&opts.out_dir)
-        .with_context(|| format!("cannot create {}", opts.out_dir.display()))?;
-    if let Some(why) = check(&params, 1).refusal {
-        anyhow::bail!("{}: {why}", params.name);
+    let mut r = Running::start(scene, params, opts)?;
+    for k in 0..r.stage_list.len() {
+        if !r.stage(k)? {
+            break;
+        }
     }
-    let wall = Instant::now();
-    // Taken before the stages switch heat on and off: what `repose render` checks against.
-    let identity = params.identity();
-    let mut s = make_solver(params, opts.backend)?;
-    let n0 = s.particle_count();
-    let out = &opts.out_dir;
-    let moved = folder::set_aside(out)?;
-    if moved > 0 && opts.stage_lines {
-        eprintln!(
-            "{}: the earlier run's {moved} files moved into {}/",
-            out.display(),
-            folder::PREVIOUS
-        );
+    r.finish(None)
+}
+
+/// A run under way, between its phases: started (solver, folder, records), its stages one
+/// by one, finished (pictures, measurement, result.json). `run` goes through them in turn;
+/// a batch ([`batch`]) takes several runs through each stage together.
+pub(crate) struct Running {
+    scene: Scene,
+    out: PathBuf,
+    stage_lines: bool,
+    wall: Instant,
+    /// The scene's identity, taken before the stages switch heat on and off: what `repose
+    /// render` checks against.
+    identity: crate::scene::SceneIdentity,
+    s: Box<dyn Dem>,
+    n0: usize,
+    log: Log,
+    stages: Vec<StageSummary>,
+    pub(crate) stage_list: Vec<crate::scene::Stage>,
+    /// The solver's stop (a blow-up), which ends the run after its stage.
+    failed: Option<anyhow::Error>,
+}
+
+impl Running {
+    /// The solver made, the folder set aside and the scene as run written, the records open.
+    pub(crate) fn start(
+        scene: &Scene,
+        params: SimParams,
+        opts: &RunOptions,
+    ) -> anyhow::Result<Running> {
+        std::fs::create_dir_all(&opts.out_dir)
+            .with_context(|| format!("cannot create {}", opts.out_dir.display()))?;
+        if let Some(why) = check(&params, 1).refusal {
+            anyhow::bail!("{}: {why}", params.name);
+        }
+        let wall = Instant::now();
+        let identity = params.identity();
+        let s = make_solver(params, opts.backend)?;
+        let n0 = s.particle_count();
+        let out = opts.out_dir.clone();
+        let moved = folder::set_aside(&out)?;
+        if moved > 0 && opts.stage_lines {
+            eprintln!(
+                "{}: the earlier run's {moved} files moved into {}/",
+                out.display(),
+                folder::PREVIOUS
+            );
+        }
+        // The scene as run (overrides applied), for `repose render` of the checkpoints.
+        let scene_toml = toml::to_string_pretty(scene).context("cannot write the scene as TOML")?;
+        output::write_atomic(&out.join("scene.toml"), scene_toml.as_bytes())?;
+        let log = Log::open(s.as_ref(), &out, opts.progress)?;
+        let stage_list = s.params().stages.clone();
+        Ok(Running {
+            scene: scene.clone(),
+            out,
+            stage_lines: opts.stage_lines,
+            wall,
+            identity,
+            s,
+            n0,
+            log,
+            stages: Vec::new(),
+            stage_list,
+            failed: None,
+        })
     }
-    // The scene as run (overrides applied), for `repose render` of the checkpoints.
-    let scene_toml = toml::to_string_pretty(scene).context("cannot write the scene as TOML")?;
-    output::write_atomic(&out.join("scene.toml"), scene_toml.as_bytes())?;
-    let mut log = Log::open(s.as_ref(), out, opts.progress)?;
-    let mut stages = Vec::new();
-    let stage_list = s.params().stages.clone();
-    let mut result: anyhow::Result<()> = Ok(());
-    for (k, stage) in stage_list.iter().enumerate() {
-        let summary = match stages::run_stage(s.as_mut(), k, stage, &mut log)? {
+
+    /// Stage `k`, its line, ParaView frame and checkpoint. Ok(false): the solver stopped
+    /// (kept for [`finish`](Self::finish)); the error is an output failure.
+    pub(crate) fn stage(&mut self, k: usize) -> anyhow::Result<bool> {
+        let stage = self.stage_list[k].clone();
+        let summary = match stages::run_stage(self.s.as_mut(), k, &stage, &mut self.log)? {
             Ok(summary) => summary,
             Err(e) => {
-                result = Err(e);
-                break;
+                self.failed = Some(e);
+                return Ok(false);
             }
         };
-        if opts.stage_lines {
-            log.println(format!(
+        if self.stage_lines {
+            self.log.println(format!(
                 "stage {:<10} ended by {:<8} at t = {:.4} s ({} steps), {} particles, KE {:.3e} J",
                 summary.name,
                 summary.ended_by,
@@ -83,42 +135,65 @@ pub fn run(scene: &Scene, params: SimParams, opts: &RunOptions) -> anyhow::Resul
             ));
         }
         if summary.kind != "release" {
-            log.vtk_frame(s.as_ref())?;
+            self.log.vtk_frame(self.s.as_ref())?;
         }
-        if s.params().output.checkpoints && summary.kind != "release" {
-            s.checkpoint(&summary.name)?.save(
-                &out.join(format!("checkpoint_{}.json", summary.name)),
-                &identity,
+        if self.s.params().output.checkpoints && summary.kind != "release" {
+            self.s.checkpoint(&summary.name)?.save(
+                &self.out.join(format!("checkpoint_{}.json", summary.name)),
+                &self.identity,
             )?;
         }
-        stages.push(summary);
+        self.stages.push(summary);
+        Ok(true)
     }
-    log.pb.finish_and_clear();
-    if let Some(t) = log.trace.take() {
-        t.finish()?;
+
+    /// The solver stopped in a stage (the run ends there).
+    pub(crate) fn stopped(&self) -> bool {
+        self.failed.is_some()
     }
-    if let Err(e) = result {
-        // The video up to the blow-up and the state just before it are kept for diagnosis.
-        if let Some(st) = &log.studio {
-            st.finish_videos(s.params(), out)?;
+
+    /// Particles stepped so far, summed over the steps.
+    pub(crate) fn particle_steps(&self) -> f64 {
+        self.log.particle_steps
+    }
+
+    /// The pictures, the measurement and result.json (with the batch's share when run in
+    /// one); or the solver's stop, with the video and the state before it kept.
+    pub(crate) fn finish(mut self, batch: Option<BatchShare>) -> anyhow::Result<RunResult> {
+        let (s, log, out) = (self.s.as_ref(), &mut self.log, &self.out);
+        log.pb.finish_and_clear();
+        if let Some(t) = log.trace.take() {
+            t.finish()?;
         }
-        s.checkpoint("failed")?
-            .save(&out.join("checkpoint_failed.json"), &identity)?;
-        return Err(e);
+        if let Some(e) = self.failed {
+            // The video up to the blow-up and the state just before it are kept for diagnosis.
+            if let Some(st) = &log.studio {
+                st.finish_videos(s.params(), out)?;
+            }
+            s.checkpoint("failed")?
+                .save(&out.join("checkpoint_failed.json"), &self.identity)?;
+            return Err(e);
+        }
+        let (renders, measured) = pictures_and_measurement(s, log, out)?;
+        let mut res = RunResult::new(
+            &self.scene,
+            s,
+            log,
+            std::mem::take(&mut self.stages),
+            self.n0,
+            self.wall.elapsed().as_secs_f64(),
+            renders,
+            measured,
+        )?;
+        if let Some(b) = batch {
+            res.wall_s = b.batch_wall_s * b.share;
+            res.particle_steps_per_s = b.particle_steps_per_s;
+            res.threads = 1;
+            res.batch = Some(b);
+        }
+        output::write_json(&out.join("result.json"), &res)?;
+        Ok(res)
     }
-    let (renders, measured) = pictures_and_measurement(s.as_ref(), &mut log, out)?;
-    let res = RunResult::new(
-        scene,
-        s.as_ref(),
-        &log,
-        stages,
-        n0,
-        wall.elapsed().as_secs_f64(),
-        renders,
-        measured,
-    )?;
-    output::write_json(&out.join("result.json"), &res)?;
-    Ok(res)
 }
 
 /// The final state's pictures and the videos joined (relative to `out`), then the

@@ -84,7 +84,24 @@ pub struct RunResult {
     pub renders: Vec<String>,
     /// Video frames written per view.
     pub video_frames: usize,
+    /// Run in a batch (`repose sweep --batch`): then `wall_s` is this run's share of the
+    /// batch's wall time and `particle_steps_per_s` the batch's rate.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub batch: Option<BatchShare>,
     pub scene: Scene,
+}
+
+/// A run's part in its batch.
+#[derive(Clone, Debug, Serialize)]
+pub struct BatchShare {
+    /// Runs in the batch.
+    pub runs: usize,
+    /// This run's share of the batch's particle-steps, by which its wall time is counted.
+    pub share: f64,
+    /// The batch's wall time from its first start to its last result, s.
+    pub batch_wall_s: f64,
+    /// The batch's particle-steps over its time stepping, 1/s.
+    pub particle_steps_per_s: f64,
 }
 
 /// The measurement and where its silhouettes came from (`gpu` or `cpu`).
@@ -162,6 +179,7 @@ impl RunResult {
             silhouettes_from,
             renders,
             video_frames: log.frames,
+            batch: None,
             scene: scene.clone(),
         })
     }

@@ -14,6 +14,7 @@ use anyhow::{bail, Context as _};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
+mod batch;
 mod lock;
 mod plan;
 mod results;
@@ -43,6 +44,8 @@ pub struct SweepOptions {
     pub retry_failed: bool,
     /// Start runs whose estimated cost passes the limits (`physics::cost`).
     pub no_cost_limit: bool,
+    /// Runs per batch (`run::batch`; 1: each run alone).
+    pub batch: usize,
 }
 
 /// What a sweep did.
@@ -129,6 +132,12 @@ pub fn run_runs(scene: &Path, runs: &[RunSpec], opts: &SweepOptions) -> anyhow::
     };
     let todo: Vec<RunSpec> = runs.iter().filter(|r| !done(r)).cloned().collect();
     let already = runs.len() - todo.len();
+    // What the workers take one at a time: a run, or a batch of up to `opts.batch`.
+    let items: Vec<Vec<RunSpec>> = if opts.batch > 1 {
+        batch::group(scene, &todo, opts.batch, opts.backend)
+    } else {
+        todo.iter().map(|r| vec![r.clone()]).collect()
+    };
     let pb = if opts.progress {
         ProgressBar::with_draw_target(
             Some(todo.len() as u64),
@@ -155,7 +164,7 @@ pub fn run_runs(scene: &Path, runs: &[RunSpec], opts: &SweepOptions) -> anyhow::
     let ran = AtomicUsize::new(0);
     let held: Mutex<Vec<String>> = Mutex::new(Vec::new());
     let first_error: Mutex<Option<anyhow::Error>> = Mutex::new(None);
-    let jobs = opts.jobs.clamp(1, todo.len().max(1));
+    let jobs = opts.jobs.clamp(1, items.len().max(1));
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             scope.spawn(|| {
@@ -174,33 +183,43 @@ pub fn run_runs(scene: &Path, runs: &[RunSpec], opts: &SweepOptions) -> anyhow::
                         return;
                     }
                     let i = next.fetch_add(1, Ordering::SeqCst);
-                    let Some(r) = todo.get(i) else { return };
-                    match pool.install(|| one_run(scene, r, out, opts.backend)) {
-                        Ok(Ok(Outcome::Done(angle))) => {
-                            ran.fetch_add(1, Ordering::SeqCst);
-                            pb.set_message(format!(
-                                "{}: {}",
-                                r.key,
-                                angle.map_or("no angle".into(), |a| format!("{a:.2} deg"))
-                            ))
+                    let Some(item) = items.get(i) else { return };
+                    let outcomes = if opts.batch > 1 {
+                        batch::one_batch(scene, item, out, opts.backend)
+                    } else {
+                        vec![pool.install(|| one_run(scene, &item[0], out, opts.backend))]
+                    };
+                    for (r, res) in item.iter().zip(outcomes) {
+                        match res {
+                            Ok(Ok(Outcome::Done(angle))) => {
+                                ran.fetch_add(1, Ordering::SeqCst);
+                                pb.set_message(format!(
+                                    "{}: {}",
+                                    r.key,
+                                    angle.map_or("no angle".into(), |a| format!("{a:.2} deg"))
+                                ))
+                            }
+                            Ok(Ok(Outcome::DoneElsewhere)) => {}
+                            Ok(Ok(Outcome::Held(by))) => {
+                                pb.println(format!(
+                                    "run {} is being run by {by}: left to it",
+                                    r.key
+                                ));
+                                held.lock().unwrap().push(format!("{} ({by})", r.key));
+                            }
+                            Ok(Err(e)) => {
+                                ran.fetch_add(1, Ordering::SeqCst);
+                                failed.fetch_add(1, Ordering::SeqCst);
+                                pb.println(format!("run {} failed: {e:#}", r.key));
+                            }
+                            // Output errors (disk full, permissions) stop the sweep.
+                            Err(e) => {
+                                first_error.lock().unwrap().get_or_insert(e);
+                                return;
+                            }
                         }
-                        Ok(Ok(Outcome::DoneElsewhere)) => {}
-                        Ok(Ok(Outcome::Held(by))) => {
-                            pb.println(format!("run {} is being run by {by}: left to it", r.key));
-                            held.lock().unwrap().push(format!("{} ({by})", r.key));
-                        }
-                        Ok(Err(e)) => {
-                            ran.fetch_add(1, Ordering::SeqCst);
-                            failed.fetch_add(1, Ordering::SeqCst);
-                            pb.println(format!("run {} failed: {e:#}", r.key));
-                        }
-                        // Output errors (disk full, permissions) stop the sweep.
-                        Err(e) => {
-                            first_error.lock().unwrap().get_or_insert(e);
-                            return;
-                        }
+                        pb.inc(1);
                     }
-                    pb.inc(1);
                 }
             });
         }
@@ -256,12 +275,7 @@ fn check_plan(out: &Path, plan: &Plan) -> anyhow::Result<()> {
 
 /// One run into `runs/<key>/`, under its lock. Outer error: an output failure (stops the
 /// sweep); inner: the run failed (kept as `failed.txt`).
-fn one_run(
-    scene: &Path,
-    r: &RunSpec,
-    out: &Path,
-    backend: Backend,
-) -> anyhow::Result<anyhow::Result<Outcome>> {
+fn one_run(scene: &Path, r: &RunSpec, out: &Path, backend: Backend) -> RunOutcome {
     let dir = out.join("runs").join(&r.key);
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     let _lock = match RunLock::claim(&dir)? {
@@ -288,8 +302,16 @@ fn one_run(
                 },
             )
         });
+    outcome(r, &dir, res.map(|res| res.angle_deg))
+}
+
+/// How a run that ran went: done with its angle, failed (kept as `failed.txt`), or an
+/// output failure (the outer error, which stops the sweep).
+type RunOutcome = anyhow::Result<anyhow::Result<Outcome>>;
+
+fn outcome(r: &RunSpec, dir: &Path, res: anyhow::Result<Option<f64>>) -> RunOutcome {
     match res {
-        Ok(res) => Ok(Ok(Outcome::Done(res.angle_deg))),
+        Ok(angle) => Ok(Ok(Outcome::Done(angle))),
         // The run is not at fault, and another run would fail as it did: stop the sweep
         // (resumed, it runs again) with the cause, which failed.txt could not hold anyway.
         Err(e) if is_output_failure(&e) => {

@@ -324,6 +324,7 @@ pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::Sweep
             progress: o.progress,
             retry_failed: false,
             no_cost_limit: false,
+            batch: 1,
         };
         if o.progress {
             eprintln!("tradeoff {name}: {} runs", s.expand().len());
