@@ -84,7 +84,7 @@ fn the_95_percent_interval_holds_the_root_as_often_as_it_says() {
     ];
     for (name, f, target, root) in cases {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let (mut held, mut sq, mut u_sum, mut counts) = (0, 0.0, 0.0, Vec::new());
+        let (mut held, mut sq, mut u_sum, mut counts, mut multi) = (0, 0.0, 0.0, Vec::new(), 0);
         let trials = 300;
         for _ in 0..trials {
             let (step, probes) = search1(f, &s1(0.1, 1.0, target), 1.0, &mut rng);
@@ -96,6 +96,7 @@ fn the_95_percent_interval_holds_the_root_as_often_as_it_says() {
             sq += (a.value[0] - root).powi(2);
             u_sum += a.standard_uncertainty[0];
             counts.push(probes.len());
+            multi += usize::from(a.line.as_ref().unwrap().crossings >= 5);
         }
         counts.sort();
         let p90 = counts[trials * 9 / 10];
@@ -111,7 +112,7 @@ fn the_95_percent_interval_holds_the_root_as_often_as_it_says() {
             "{name}: rms error {rms:.5} against mean u {u_mean:.5}"
         );
         eprintln!(
-            "{name}: coverage {coverage:.3}, rms {rms:.5}, mean u {u_mean:.5}, 9 in 10 within {p90} probes"
+            "{name}: coverage {coverage:.3}, rms {rms:.5}, mean u {u_mean:.5}, 9 in 10 within {p90} probes, {multi} crossing the target 5 times or more"
         );
         assert!(
             p90 <= 14,
@@ -148,28 +149,40 @@ fn the_run_limit_is_kept_and_the_answer_then_is_not_called_converged() {
     assert!(a.stop.contains("--max-runs"), "{}", a.stop);
 }
 
-/// A target met on the plateau (the angle hardly changes there): the slope is not told from
-/// 0, the answer is not called converged and its interval is wide.
+/// A target met on a plateau (the angle rises 0.7 deg over the last 0.7 of the range, under
+/// the noise of one probe, sd 2 deg a seed): the end of the range may fall under the target
+/// by its noise (then it is out of reach, said so); where the search answers, it is called
+/// converged only when its 95% interval holds the root, and otherwise says why. At least half
+/// the 20 calibrations answer.
 #[test]
 fn a_target_on_a_plateau_is_not_called_converged() {
-    let mut rng = ChaCha8Rng::seed_from_u64(5);
     let plateau = |x: f64| {
         if x < 0.3 {
             30.0 + 40.0 * x
         } else {
-            42.0 + 0.2 * x
+            42.0 + (x - 0.3)
         }
     };
-    let (step, _) = search1(&plateau, &s1(0.1, 1.0, 42.1), 1.0, &mut rng);
-    match step {
-        Step::Done(a) => {
-            assert!(!a.converged, "{a:?}");
-            let [lo, hi] = a.interval_95[0];
-            assert!(hi - lo > 0.2, "interval {lo}..{hi}");
+    let mut answered = 0;
+    for seed in 0..20 {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        match search1(&plateau, &s1(0.1, 1.0, 42.2), 2.0, &mut rng).0 {
+            Step::Done(a) => {
+                answered += 1;
+                // Converged only where its interval holds the root (0.5); otherwise it says
+                // why (no told slope, no pair that tells it, crossings again and again).
+                let [lo, hi] = a.interval_95[0];
+                if a.converged {
+                    assert!(lo <= 0.5 && 0.5 <= hi, "seed {seed}: {a:?}");
+                } else {
+                    assert!(a.stop.contains("; "), "seed {seed}: {}", a.stop);
+                }
+            }
+            Step::Unreachable(why) => assert!(why.contains("not between them"), "{why}"),
+            s => panic!("{s:?}"),
         }
-        Step::Unreachable(_) => {}
-        s => panic!("{s:?}"),
     }
+    assert!(answered >= 10, "{answered} of 20 answered");
 }
 
 /// Two fields against two targets: targets met by a known pair, both 95% intervals holding
@@ -308,8 +321,10 @@ proptest::proptest! {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let (_, probes) = search1(&f, &s, noise, &mut rng);
         proptest::prop_assert!(probes.len() * 3 <= max_runs.max(6), "{} probes", probes.len());
-        for p in &probes {
+        for (i, p) in probes.iter().enumerate() {
             proptest::prop_assert!((lo..=hi).contains(&p.at[0]), "{} outside {lo}..{hi}", p.at[0]);
+            // Every probe is new: a value run twice would count its runs twice.
+            proptest::prop_assert!(probes[..i].iter().all(|q| q.at != p.at), "{} run twice", p.at[0]);
         }
     }
 
@@ -337,10 +352,11 @@ proptest::proptest! {
             }
             proptest::prop_assert!(probes.len() * 3 <= max_runs.max(9), "{} probes", probes.len());
         }
-        for p in &probes {
+        for (k, p) in probes.iter().enumerate() {
             for i in 0..2 {
                 proptest::prop_assert!((lo[i]..=hi[i]).contains(&p.at[i]), "{:?} outside", p.at);
             }
+            proptest::prop_assert!(probes[..k].iter().all(|q| q.at != p.at), "{:?} run twice", p.at);
         }
     }
 }

@@ -273,3 +273,30 @@ fn a_plate_wider_than_the_heaps_foot_is_the_base() {
     let profile = m.angle_profile_deg.unwrap();
     assert!((profile - 30.0).abs() < 0.5, "profile {profile}");
 }
+
+#[test]
+fn a_steep_heaps_own_foot_is_no_plate() {
+    // At 55 deg an edge moves in 0.7 px a row: over 2 rows it may stay within a pixel, over
+    // the plate's 4 it cannot. The foot stays the base.
+    for (k, angle) in [45.0, 52.0, 56.0].into_iter().enumerate() {
+        let path = dir().join(format!("steep-{k}.png"));
+        photo(angle, false, &[W as f64 / 2.0 + 0.37 * k as f64])
+            .save(&path)
+            .unwrap();
+        let mut o = opts();
+        o.pixel_m = None;
+        let got = repose::measure::measure_picture(&path, &o).unwrap();
+        assert_eq!(got.plate, None, "{angle} deg");
+        let m = &got.measurement;
+        assert!(
+            (m.pixel_m / PIXEL_M - 1.0).abs() < 0.01,
+            "{angle} deg: pixel {} m",
+            m.pixel_m
+        );
+        assert!(
+            (m.angle_deg - angle).abs() < 0.5,
+            "{angle} deg: {}",
+            m.angle_deg
+        );
+    }
+}

@@ -37,7 +37,7 @@ pub struct Target {
     /// A number of result.json (`angle_deg`, `angle_profile_deg`, `particles_final`, ...).
     pub field: String,
     pub value: f64,
-    /// The target's own variance (0 for a given number).
+    /// The target's own variance (`--target-sd` squared; 0 without it).
     pub var: f64,
     /// Where it came from (`given`, or the photo measured).
     pub from: String,
@@ -113,6 +113,14 @@ impl Calibration {
                 self.vary[0].path != self.vary[1].path,
                 "--vary {} given twice",
                 self.vary[0].path
+            );
+        }
+        if self.targets.len() == 2 && self.targets[0].field == self.targets[1].field {
+            bail!(
+                "two targets of one field ({}: {} and {}): give one, or two different fields",
+                self.targets[0].field,
+                self.targets[0].from,
+                self.targets[1].from
             );
         }
         for t in &self.targets {
@@ -295,7 +303,7 @@ fn read_probe(c: &Calibration, out: &Path, at: &[f64], runs: &[RunSpec]) -> anyh
     let mut values = vec![Vec::new(); c.targets.len()];
     for r in runs {
         let dir = out.join("runs").join(&r.key);
-        let failed = dir.join("failed.txt");
+        let failed = dir.join(sweep::FAILED);
         if failed.exists() {
             let why = std::fs::read_to_string(&failed).unwrap_or_default();
             bail!(
@@ -306,7 +314,7 @@ fn read_probe(c: &Calibration, out: &Path, at: &[f64], runs: &[RunSpec]) -> anyh
                 failed.display()
             );
         }
-        let path = dir.join("result.json");
+        let path = dir.join(sweep::RESULT);
         let v: serde_json::Value = serde_json::from_str(
             &std::fs::read_to_string(&path)
                 .with_context(|| format!("cannot read {}", path.display()))?,

@@ -2,13 +2,14 @@
 //! give a plane for each target, then each step goes where the planes through the latest
 //! probes meet the targets (Newton's step, held inside the ranges), until a probe meets both
 //! targets within the seed noise. The answer is that probe moved by one more Newton step,
-//! its uncertainty the seed noise carried through the planes' slopes
-//! (J^-1 diag(se^2) J^-T; the slopes' own uncertainty is left out, docs/calibrate.md).
+//! its uncertainty the seed noise carried through the planes' slopes (J^-1 S J^-T, S the
+//! pooled seed covariance of the two targets over the seeds; the slopes' own uncertainty is
+//! left out, docs/calibrate.md).
 
 use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
 
 use super::fit::t95;
-use super::probe::{pooled_var, Grid, Probe};
+use super::probe::{pooled_cov, pooled_var, Grid, Probe};
 use super::search::{Answer, Step, WITHIN_NOISE_SE};
 
 /// The planes are fitted through this many of the latest probes.
@@ -90,9 +91,7 @@ pub fn step(s: &Search2, probes: &[Probe]) -> Step {
         if let Some(m) = done.iter().rposition(|p| meets(s, p)) {
             // The probe that met the targets was picked for its noise; the answer is read
             // off a fresh probe at its Newton step instead.
-            let stop =
-                "a probe met both targets within the seed noise, and a fresh one at its step";
-            let Some((c, _)) = newton_at(done, m, s.target) else {
+            let Some((c, _)) = newton_at(s, done, m) else {
                 return answer(
                     s,
                     done,
@@ -102,12 +101,26 @@ pub fn step(s: &Search2, probes: &[Probe]) -> Step {
                 );
             };
             let c = on_grid(c);
-            if (k + 1) * s.seeds > s.max_runs || done.iter().any(|p| p.at == c) {
-                return answer(s, done, m, stop, true);
+            let met = "a probe met both targets within the seed noise";
+            if (k + 1) * s.seeds > s.max_runs {
+                let why = format!(
+                    "{met}; the run limit (--max-runs) left no room for a fresh probe at its step"
+                );
+                return answer(s, done, m, &why, false);
+            }
+            if done.iter().any(|p| p.at == c) {
+                let why = format!("{met}; its step lands on a probe already run (no fresh one)");
+                return answer(s, done, m, &why, false);
             }
             return match probes.get(k) {
                 None => Step::Probe(vec![c]),
-                Some(_) => answer(s, &probes[..=k], k, stop, true),
+                Some(_) => answer(
+                    s,
+                    &probes[..=k],
+                    k,
+                    &format!("{met}, and a fresh one at its step"),
+                    true,
+                ),
             };
         }
         let best = best(s, done);
@@ -175,12 +188,15 @@ fn best(s: &Search2, probes: &[Probe]) -> usize {
         .unwrap_or(0)
 }
 
-/// One Newton step from probe `m` on the planes through it and its nearest probes: where
-/// the planes meet the targets, and the planes' inverse slopes.
-fn newton_at(probes: &[Probe], m: usize, target: [f64; 2]) -> Option<(Vector2<f64>, Matrix2<f64>)> {
+/// One Newton step from probe `m` on the planes through it and its nearest probes (near in
+/// units of each range, so that neither field's unit decides): where the planes meet the
+/// targets, and the planes' inverse slopes.
+fn newton_at(s: &Search2, probes: &[Probe], m: usize) -> Option<(Vector2<f64>, Matrix2<f64>)> {
     let here = at(&probes[m]);
+    let scale = Vector2::new(s.hi[0] - s.lo[0], s.hi[1] - s.lo[1]);
+    let dist = |p: &Probe| (at(p) - here).component_div(&scale).norm();
     let mut near: Vec<&Probe> = probes.iter().filter(|p| p.at != probes[m].at).collect();
-    near.sort_by(|p, q| (at(p) - here).norm().total_cmp(&(at(q) - here).norm()));
+    near.sort_by(|p, q| dist(p).total_cmp(&dist(q)));
     let mut fit: Vec<Probe> = near
         .into_iter()
         .take(PLANE_PROBES - 1)
@@ -191,7 +207,7 @@ fn newton_at(probes: &[Probe], m: usize, target: [f64; 2]) -> Option<(Vector2<f6
     let inv = planes(&fit)?.j.try_inverse()?;
     let mean = Vector2::new(probes[m].mean(0), probes[m].mean(1));
     Some((
-        here + inv * (Vector2::new(target[0], target[1]) - mean),
+        here + inv * (Vector2::new(s.target[0], s.target[1]) - mean),
         inv,
     ))
 }
@@ -199,14 +215,18 @@ fn newton_at(probes: &[Probe], m: usize, target: [f64; 2]) -> Option<(Vector2<f6
 /// The answer at probe `m`: one Newton step from it ([`newton_at`]), and the seed noise
 /// carried through the planes' inverse slopes.
 fn answer(s: &Search2, probes: &[Probe], m: usize, stop: &str, met: bool) -> Step {
-    let Some((value, inv)) = newton_at(probes, m, s.target) else {
+    let Some((value, inv)) = newton_at(s, probes, m) else {
         return Step::Unreachable("the probes near the answer do not span a plane, or the targets do not depend on the parameters independently".into());
     };
     let seeds = s.seeds as f64;
-    let noise = Matrix2::from_diagonal(&Vector2::new(
+    // The two targets are read off the same runs: their seed noise is correlated.
+    let c01 = pooled_cov(probes, 0, 1) / seeds;
+    let noise = Matrix2::new(
         pooled_var(probes, 0) / seeds + s.target_var[0],
+        c01,
+        c01,
         pooled_var(probes, 1) / seeds + s.target_var[1],
-    ));
+    );
     let cov = inv * noise * inv.transpose();
     let dof = probes.len() * (s.seeds - 1);
     let t = t95(dof);

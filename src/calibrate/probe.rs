@@ -41,19 +41,28 @@ impl Probe {
 /// The pooled seed variance of target `t` over `probes` (each probe's sample variance
 /// weighted by its n - 1).
 pub fn pooled_var(probes: &[Probe], t: usize) -> f64 {
+    pooled_cov(probes, t, t)
+}
+
+/// The pooled seed covariance of targets `t` and `u` over `probes` (two targets read off
+/// the same runs share their noise).
+pub fn pooled_cov(probes: &[Probe], t: usize, u: usize) -> f64 {
     let (mut ss, mut dof) = (0.0, 0.0);
     for p in probes {
-        let n = p.values[t].len() as f64;
-        if n > 1.0 {
-            ss += p.var(t) * (n - 1.0);
-            dof += n - 1.0;
+        let n = p.values[t].len();
+        if n > 1 {
+            let (mt, mu) = (p.mean(t), p.mean(u));
+            ss += (0..n)
+                .map(|j| (p.values[t][j] - mt) * (p.values[u][j] - mu))
+                .sum::<f64>();
+            dof += (n - 1) as f64;
         }
     }
     ss / dof
 }
 
 /// The grid of a range: probe values are rounded to a thousandth of the range's decade
-/// (0.0001 for 0.1..1, 1e6 for 1e8..1e9), so that they print short and exactly.
+/// (0.0001 for 0.1..1, 1e5 for 1e8..1e9), so that they print short and exactly.
 #[derive(Clone, Copy, Debug)]
 pub struct Grid {
     decimals: i32,

@@ -27,6 +27,14 @@ const PAIR_WIDENING: f64 = 2.0;
 /// The probes the first pair's slope is taken from lie within this many standard errors
 /// of the seed mean of the target.
 const SLOPE_WINDOW_SE: f64 = 5.0;
+/// Probes that cross the target this many times (in the parameter's order) say the response
+/// is flat about it: the answer is not called converged. A monotonic response crosses once,
+/// and by the noise near the root 3 times in 4-8% of calibrations, 5 times or more in 0.3-2%
+/// (tests/calibrate.rs).
+const FLAT_CROSSINGS: usize = 5;
+/// A pair reaches at most this share of the range either side of the estimate: a line
+/// across more of a curved response would tell a slope that is not the local one.
+const PAIR_HALF_SPAN_RANGE: f64 = 0.25;
 /// Pairs at most.
 const MAX_PAIRS: usize = 3;
 /// False position is kept this fraction of the bracket away from its ends.
@@ -38,7 +46,7 @@ pub struct Search1 {
     pub lo: f64,
     pub hi: f64,
     pub target: f64,
-    /// The target's own variance (0 for a given number; a photo's measurement spread).
+    /// The target's own variance (`--target-sd` squared; 0 without it).
     pub target_var: f64,
     /// Runs per probe.
     pub seeds: usize,
@@ -209,39 +217,44 @@ fn finish(
         .max((xb - xa).abs() / 2.0)
         .max(grid.step());
     let mut pairs = 0;
+    // Why the confirmation stopped short, if it did (the answer is then not converged).
+    let mut short: Option<&str> = None;
     let (fitted, line) = loop {
-        let fitted: Vec<Probe> = nearest(search, estimate, 4 - 2 * pairs.min(1))
-            .into_iter()
-            .chain(probes[searched..searched + 2 * pairs].iter().cloned())
-            .collect();
+        // The searched probes nearest the estimate (four before any pair, two after), then
+        // the pairs; each probe once.
+        let mut fitted: Vec<Probe> = nearest(search, estimate, 4 - 2 * pairs.min(1));
+        for p in &probes[searched..searched + 2 * pairs] {
+            if !fitted.iter().any(|q| q.at == p.at) {
+                fitted.push(p.clone());
+            }
+        }
         let points: Vec<(f64, f64)> = fitted.iter().flat_map(|p| p.points(0, 0)).collect();
         let line = fit_line(&points);
         let told = line.is_some_and(|l| l.slope.abs() > PAIR_TOLD_SE * l.slope_se());
-        let room = (searched + 2 * pairs + 2) * s.seeds <= s.max_runs;
-        if (pairs > 0 && told) || !room || pairs == MAX_PAIRS {
-            match line {
-                Some(l) => break (fitted, l),
-                None => return Step::Unreachable("the last probes do not define a line".into()),
-            }
+        if (pairs > 0 && told) || pairs == MAX_PAIRS {
+            break (fitted, line);
         }
-        // A pair that would pass an end of the range is moved inside it; one wider than the
-        // range leaves the line as it is.
-        let wider = 2.0 * half > s.hi - s.lo;
-        if wider && pairs > 0 {
-            if let Some(l) = line {
-                break (fitted, l);
-            }
+        if (searched + 2 * pairs + 2) * s.seeds > s.max_runs {
+            short = Some("the run limit (--max-runs) left no room for a confirming pair");
+            break (fitted, line);
         }
+        if pairs > 0 && half > PAIR_HALF_SPAN_RANGE * (s.hi - s.lo) {
+            short = Some("no pair within a quarter of the range either side tells the slope");
+            break (fitted, line);
+        }
+        let Some(pair) = fresh_pair(estimate, half, s, grid, &probes[..searched + 2 * pairs])
+        else {
+            short = Some("no fresh confirming pair fits in the range");
+            break (fitted, line);
+        };
         if probes.len() < searched + 2 * pairs + 2 {
-            // At most the whole range.
-            let half = half.min((s.hi - s.lo) / 2.0);
-            // (max then min: the bounds may cross by a rounding when the pair spans the range)
-            let centre = estimate.max(s.lo + half).min(s.hi - half);
-            let pair = [centre - half, centre + half].map(|v| grid.round(v).clamp(s.lo, s.hi));
             return Step::Probe(pair.iter().map(|&v| vec![v]).collect());
         }
         pairs += 1;
         half *= PAIR_WIDENING;
+    };
+    let Some(line) = line else {
+        return Step::Unreachable("the last probes do not define a line".into());
     };
     let Some((value, u)) = line.inverse(s.target, s.target_var) else {
         return Step::Unreachable(
@@ -251,10 +264,21 @@ fn finish(
     let half = t95(line.dof()) * u;
     let told = line.slope.abs() > 2.0 * line.slope_se();
     let inside = (s.lo..=s.hi).contains(&value);
-    let converged = stop != "the run limit (--max-runs) was reached" && told && inside;
-    let stop = match (told, inside) {
-        (false, _) => format!("{stop}; the local slope is not told from 0 (a plateau?)"),
-        (_, false) => format!("{stop}; the answer lies outside the range"),
+    let crossed = crossings(probes, s.target);
+    let flat = crossed >= FLAT_CROSSINGS;
+    let converged = stop != "the run limit (--max-runs) was reached"
+        && short.is_none()
+        && told
+        && inside
+        && !flat;
+    let stop = match (short, told, inside, flat) {
+        (Some(why), ..) => format!("{stop}; {why}"),
+        (_, false, ..) => format!("{stop}; the local slope is not told from 0 (a plateau?)"),
+        (_, _, false, _) => format!("{stop}; the answer lies outside the range"),
+        (.., true) => format!(
+            "{stop}; the probes cross the target {crossed} times: about it the response is flat \
+             within the noise (a plateau?)"
+        ),
         _ => stop.to_string(),
     };
     Step::Done(Answer {
@@ -272,9 +296,43 @@ fn finish(
             bracket: [xa.min(xb), xa.max(xb)],
             seed_sd: sd,
             seed_sd_as_parameter: sd / line.slope.abs(),
-            crossings: crossings(probes, s.target),
+            crossings: crossed,
         }),
     })
+}
+
+/// The next confirming pair: `half` either side of `estimate` (at most a quarter of the
+/// range), moved
+/// inside the range, on the grid, each value new (one already probed is moved a grid step at
+/// a time, outward, or inward past the range's end); None when no such pair fits.
+fn fresh_pair(
+    estimate: f64,
+    half: f64,
+    s: &Search1,
+    grid: Grid,
+    done: &[Probe],
+) -> Option<[f64; 2]> {
+    let half = half.min(PAIR_HALF_SPAN_RANGE * (s.hi - s.lo));
+    // (max then min: the bounds may cross by a rounding when the pair spans the range)
+    let centre = estimate.max(s.lo + half).min(s.hi - half);
+    let taken = |v: f64| done.iter().any(|p| p.at[0] == v);
+    // A value already run moves a grid step at a time outward, or, past the range's end,
+    // inward from where it was.
+    let free = |v: f64, out: f64| -> Option<f64> {
+        for dir in [out, -out] {
+            let mut w = v;
+            while taken(w) {
+                w = grid.round(w + dir * grid.step());
+            }
+            if (s.lo..=s.hi).contains(&w) {
+                return Some(w);
+            }
+        }
+        None
+    };
+    let lo = free(grid.round(centre - half).clamp(s.lo, s.hi), -1.0)?;
+    let hi = free(grid.round(centre + half).clamp(s.lo, s.hi), 1.0)?;
+    (lo < hi).then_some([lo, hi])
 }
 
 /// The `k` probes nearest `x` (ties to the earlier).

@@ -108,6 +108,11 @@ fn targets(a: &CalibrateArgs, out: &std::path::Path) -> anyhow::Result<Vec<Targe
         "--target-sd {}: a standard uncertainty in deg, finite and >= 0",
         a.target_sd
     );
+    anyhow::ensure!(
+        a.target_sd == 0.0 || a.target_angle.is_some() || a.photo.is_some(),
+        "--target-sd is the uncertainty of --target-angle or --photo's angle; a --target \
+         FIELD=VALUE takes none"
+    );
     let mut t = Vec::new();
     if let Some(deg) = a.target_angle {
         t.push(Target {

@@ -1,13 +1,15 @@
 //! A photograph's base plate: the band at the bottom of the heap's body where every row has
 //! the same extent (a plate or disc seen edge-on, as dark or bright as the heap), so that
 //! the base is the plate's width, not the heap's foot (which may not cover it), and the heap
-//! is measured above it. A heap's own foot shrinks by 1/tan(angle) pixels a side a row, so
-//! at any angle below 60 deg it never holds its extent for [`PLATE_MIN_ROWS`] rows.
+//! is measured above it. A heap's own foot moves in by 1/tan(angle) pixels a side a row, so
+//! over the 4 rows above its bottom an edge moves at least 2 whole pixels (past
+//! [`PLATE_EDGE_PX`]) at any angle below 63 deg, whatever the edge's sub-pixel phase: it
+//! never holds its extent for [`PLATE_MIN_ROWS`] rows.
 
 use super::BinaryImage;
 
 /// Rows of the same extent (within [`PLATE_EDGE_PX`] a side) that make a plate.
-pub const PLATE_MIN_ROWS: usize = 3;
+pub const PLATE_MIN_ROWS: usize = 5;
 /// How far, pixels, a plate row's left or right edge may stray from the bottom row's.
 pub const PLATE_EDGE_PX: usize = 1;
 

@@ -1,17 +1,20 @@
-//! A batch: several runs taken through their stages together (`repose sweep --batch K`).
-//! Each stage is stepped by every run still going at once, each run's solver on a thread of
-//! its own with one solver thread (so no pass of any heap waits on another thread: the
-//! per-pass synchronisation a small heap loses half its time to is gone, not shared); a run
-//! that ends the stage first waits, not stepped, until every run has, so its state when the
-//! batch moves on is the one it had when its stage ended, as for the run alone. Each run's
-//! physics is its own solver's, so it has the same bits as the run alone (a run's bits do
-//! not depend on its thread count). Outputs, removal, measurement and result.json stay per
-//! run, in its own folder; result.json's `batch` says the run's share.
+//! A batch: several runs that share their stages, time step and backend, run as one unit
+//! (`repose sweep --batch K`). On the CPU each run goes through its stages on one solver
+//! thread, as many runs at once as there are cores (so no pass of any heap waits on another
+//! thread: the per-pass synchronisation a small heap loses half its time to is gone, not
+//! shared). A heap that has ended a stage would be frozen, not stepped, until every heap
+//! has: on the CPU that wait costs nothing and buys nothing, so none waits, and a heap's
+//! state at each stage's end is the one it had there either way. Each run's physics is its
+//! own solver's, so it has the same bits as the run alone (a run's bits do not depend on
+//! its thread count). Outputs, removal, measurement and result.json stay per run, in its own
+//! folder; result.json's `batch` says the run's share.
 //!
 //! On the GPU a batch would have to be one solver over one domain to pay (its dispatches,
 //! not its passes, are the fixed cost); that solver is not built, and a batch is refused
 //! there.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::bail;
@@ -63,7 +66,7 @@ pub fn run_batch(runs: Vec<BatchRun>) -> anyhow::Result<Vec<anyhow::Result<RunRe
     }
     let wall = Instant::now();
     let n = runs.len();
-    let mut going: Vec<anyhow::Result<Running>> = runs
+    let going: Vec<anyhow::Result<Running>> = runs
         .into_iter()
         .map(|r| Running::start(&r.scene, r.params, &r.opts))
         .collect();
@@ -71,41 +74,43 @@ pub fn run_batch(runs: Vec<BatchRun>) -> anyhow::Result<Vec<anyhow::Result<RunRe
         .iter()
         .find_map(|r| r.as_ref().ok().map(|r| r.stage_list.len()))
         .unwrap_or(0);
-    let mut stepping_s = 0.0;
-    for k in 0..stages {
-        let t0 = Instant::now();
-        let failed: Vec<(usize, anyhow::Error)> = std::thread::scope(|scope| {
-            let handles: Vec<_> = going
-                .iter_mut()
-                .enumerate()
-                .filter_map(|(i, slot)| slot.as_mut().ok().map(|r| (i, r)))
-                .filter(|(_, r)| !r.stopped())
-                .map(|(i, r)| (i, scope.spawn(move || one_thread(|| r.stage(k)))))
-                .collect();
-            handles
-                .into_iter()
-                .filter_map(|(i, h)| match h.join() {
-                    Ok(Ok(_)) => None,
-                    Ok(Err(e)) => Some((i, e)),
-                    Err(_) => Some((i, anyhow::anyhow!("stage {k} panicked"))),
-                })
-                .collect()
+    // Each run through its stages on one solver thread, as many at once as there are
+    // cores, the next run taken as a worker frees: on the CPU a heap that has ended a stage
+    // costs nothing while it waits, so none waits (a wait would only idle a core), and its
+    // state at each stage's end is the one it had there either way.
+    let t0 = Instant::now();
+    let slots: Vec<Mutex<anyhow::Result<Running>>> = going.into_iter().map(Mutex::new).collect();
+    in_workers(n, |i| {
+        let mut slot = slots[i].lock().unwrap();
+        let Ok(r) = &mut *slot else { return };
+        let stepped = one_thread(|| {
+            for k in 0..stages {
+                if !r.stage(k)? {
+                    break;
+                }
+            }
+            Ok(())
         });
-        stepping_s += t0.elapsed().as_secs_f64();
         // An output failure (a full disk) ends that run with it.
-        for (i, e) in failed {
-            going[i] = Err(e);
+        if let Err(e) = stepped {
+            *slot = Err(e);
         }
-    }
-    let total: f64 = going
-        .iter()
-        .filter_map(|r| r.as_ref().ok().map(|r| r.particle_steps()))
-        .sum();
+    });
+    let stepping_s = t0.elapsed().as_secs_f64();
     let batch_wall = wall.elapsed().as_secs_f64();
-    Ok(going
-        .into_iter()
-        .map(|r| {
-            let r = r?;
+    let total: f64 = slots
+        .iter()
+        .filter_map(|r| r.lock().unwrap().as_ref().ok().map(|r| r.particle_steps()))
+        .sum();
+    // The pictures, measurements and result.json of the runs, as many at once again.
+    let results: Vec<Mutex<Option<anyhow::Result<RunResult>>>> =
+        (0..n).map(|_| Mutex::new(None)).collect();
+    in_workers(n, |i| {
+        let taken = std::mem::replace(
+            &mut *slots[i].lock().unwrap(),
+            Err(anyhow::anyhow!("taken")),
+        );
+        let res = taken.and_then(|r| {
             let share = if total > 0.0 {
                 r.particle_steps() / total
             } else {
@@ -121,8 +126,35 @@ pub fn run_batch(runs: Vec<BatchRun>) -> anyhow::Result<Vec<anyhow::Result<RunRe
                     0.0
                 },
             }))
+        });
+        *results[i].lock().unwrap() = Some(res);
+    });
+    Ok(results
+        .into_iter()
+        .map(|r| {
+            r.into_inner()
+                .unwrap()
+                .unwrap_or_else(|| Err(anyhow::anyhow!("a run of the batch was not finished")))
         })
         .collect())
+}
+
+/// `f(0..n)` on as many threads as there are cores (at most `n`), each taking the next
+/// index as it frees.
+fn in_workers(n: usize, f: impl Fn(usize) + Sync) {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|scope| {
+        for _ in 0..cores.min(n) {
+            scope.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                if i >= n {
+                    return;
+                }
+                f(i);
+            });
+        }
+    });
 }
 
 /// `f` on a pool of one thread: the run's solver steps without handing work to another.

@@ -147,11 +147,6 @@ impl Running {
         Ok(true)
     }
 
-    /// The solver stopped in a stage (the run ends there).
-    pub(crate) fn stopped(&self) -> bool {
-        self.failed.is_some()
-    }
-
     /// Particles stepped so far, summed over the steps.
     pub(crate) fn particle_steps(&self) -> f64 {
         self.log.particle_steps
@@ -160,6 +155,7 @@ impl Running {
     /// The pictures, the measurement and result.json (with the batch's share when run in
     /// one); or the solver's stop, with the video and the state before it kept.
     pub(crate) fn finish(mut self, batch: Option<BatchShare>) -> anyhow::Result<RunResult> {
+        let finishing = Instant::now();
         let (s, log, out) = (self.s.as_ref(), &mut self.log, &self.out);
         log.pb.finish_and_clear();
         if let Some(t) = log.trace.take() {
@@ -186,7 +182,8 @@ impl Running {
             measured,
         )?;
         if let Some(b) = batch {
-            res.wall_s = b.batch_wall_s * b.share;
+            // Its share of the batch's stepping, and its own pictures and measurement.
+            res.wall_s = b.batch_wall_s * b.share + finishing.elapsed().as_secs_f64();
             res.particle_steps_per_s = b.particle_steps_per_s;
             res.threads = 1;
             res.batch = Some(b);

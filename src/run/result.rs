@@ -85,7 +85,8 @@ pub struct RunResult {
     /// Video frames written per view.
     pub video_frames: usize,
     /// Run in a batch (`repose sweep --batch`): then `wall_s` is this run's share of the
-    /// batch's wall time and `particle_steps_per_s` the batch's rate.
+    /// batch's wall time to the end of its stages plus its own pictures and measurement, and
+    /// `particle_steps_per_s` the batch's rate.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub batch: Option<BatchShare>,
     pub scene: Scene,
@@ -98,7 +99,7 @@ pub struct BatchShare {
     pub runs: usize,
     /// This run's share of the batch's particle-steps, by which its wall time is counted.
     pub share: f64,
-    /// The batch's wall time from its first start to its last result, s.
+    /// The batch's wall time from its first start to the end of its last run's stages, s.
     pub batch_wall_s: f64,
     /// The batch's particle-steps over its time stepping, 1/s.
     pub particle_steps_per_s: f64,

@@ -62,8 +62,10 @@ pub struct SweepSummary {
     pub held: Vec<String>,
 }
 
-const RESULT: &str = "result.json";
-const FAILED: &str = "failed.txt";
+/// A run is done when this file is in its folder (written last and whole).
+pub const RESULT: &str = "result.json";
+/// A failed run keeps its reason here.
+pub const FAILED: &str = "failed.txt";
 const LOCK: &str = "running.lock";
 
 /// How one run of this process went.
