@@ -187,7 +187,7 @@ fn a_target_on_a_plateau_is_not_called_converged() {
 
 /// Two fields against two targets: targets met by a known pair, both 95% intervals holding
 /// it in at least 340 of 400 calibrations (two independent 95% intervals hold together 90%
-/// of the time, 360 +- 6; this search gives 363), in at most 14 probes.
+/// of the time, 360 +- 6; this search gives 362), in at most 14 probes.
 #[test]
 fn two_fields_meet_two_targets() {
     let f = |a: f64, b: f64| [30.0 + 20.0 * a + 5.0 * b, 100.0 - 10.0 * a + 40.0 * b];

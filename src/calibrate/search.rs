@@ -213,45 +213,12 @@ fn finish(
     // Confirming pairs, each PAIR_WIDENING times wider than the last, until the line through
     // them (and the two nearest searched probes) tells its slope from the noise, or the runs
     // or MAX_PAIRS run out.
-    let mut half = (PAIR_HALF_SPAN_SE * sd / (s.seeds as f64).sqrt() / slope)
+    let half = (PAIR_HALF_SPAN_SE * sd / (s.seeds as f64).sqrt() / slope)
         .max((xb - xa).abs() / 2.0)
         .max(grid.step());
-    let mut pairs = 0;
-    // Why the confirmation stopped short, if it did (the answer is then not converged).
-    let mut short: Option<&str> = None;
-    let (fitted, line) = loop {
-        // The searched probes nearest the estimate (four before any pair, two after), then
-        // the pairs; each probe once.
-        let mut fitted: Vec<Probe> = nearest(search, estimate, 4 - 2 * pairs.min(1));
-        for p in &probes[searched..searched + 2 * pairs] {
-            if !fitted.iter().any(|q| q.at == p.at) {
-                fitted.push(p.clone());
-            }
-        }
-        let points: Vec<(f64, f64)> = fitted.iter().flat_map(|p| p.points(0, 0)).collect();
-        let line = fit_line(&points);
-        let told = line.is_some_and(|l| l.slope.abs() > PAIR_TOLD_SE * l.slope_se());
-        if (pairs > 0 && told) || pairs == MAX_PAIRS {
-            break (fitted, line);
-        }
-        if (searched + 2 * pairs + 2) * s.seeds > s.max_runs {
-            short = Some("the run limit (--max-runs) left no room for a confirming pair");
-            break (fitted, line);
-        }
-        if pairs > 0 && half > PAIR_HALF_SPAN_RANGE * (s.hi - s.lo) {
-            short = Some("no pair within a quarter of the range either side tells the slope");
-            break (fitted, line);
-        }
-        let Some(pair) = fresh_pair(estimate, half, s, grid, &probes[..searched + 2 * pairs])
-        else {
-            short = Some("no fresh confirming pair fits in the range");
-            break (fitted, line);
-        };
-        if probes.len() < searched + 2 * pairs + 2 {
-            return Step::Probe(pair.iter().map(|&v| vec![v]).collect());
-        }
-        pairs += 1;
-        half *= PAIR_WIDENING;
+    let (fitted, line, short) = match confirm(s, probes, searched, estimate, half, grid) {
+        Ok(c) => c,
+        Err(pair) => return Step::Probe(pair),
     };
     let Some(line) = line else {
         return Step::Unreachable("the last probes do not define a line".into());
@@ -299,6 +266,62 @@ fn finish(
             crossings: crossed,
         }),
     })
+}
+
+/// The confirming pairs after the search's first `searched` probes, each PAIR_WIDENING times
+/// wider than the last, until the line through them (and the two nearest searched probes)
+/// tells its slope from the noise: the probes fitted, their line, and why the confirmation
+/// stopped short if it did; or the pair to run next.
+type Confirmed<'a> = (Vec<Probe>, Option<Line>, Option<&'a str>);
+
+fn confirm(
+    s: &Search1,
+    probes: &[Probe],
+    searched: usize,
+    estimate: f64,
+    half: f64,
+    grid: Grid,
+) -> Result<Confirmed<'static>, Vec<Vec<f64>>> {
+    let search = &probes[..searched];
+    let mut half = half;
+    let mut pairs = 0;
+    // Why the confirmation stopped short, if it did (the answer is then not converged).
+    let mut short: Option<&str> = None;
+    let (fitted, line) = loop {
+        // The searched probes nearest the estimate (four before any pair, two after), then
+        // the pairs; each probe once.
+        let mut fitted: Vec<Probe> = nearest(search, estimate, 4 - 2 * pairs.min(1));
+        for p in &probes[searched..searched + 2 * pairs] {
+            if !fitted.iter().any(|q| q.at == p.at) {
+                fitted.push(p.clone());
+            }
+        }
+        let points: Vec<(f64, f64)> = fitted.iter().flat_map(|p| p.points(0, 0)).collect();
+        let line = fit_line(&points);
+        let told = line.is_some_and(|l| l.slope.abs() > PAIR_TOLD_SE * l.slope_se());
+        if (pairs > 0 && told) || pairs == MAX_PAIRS {
+            break (fitted, line);
+        }
+        if (searched + 2 * pairs + 2) * s.seeds > s.max_runs {
+            short = Some("the run limit (--max-runs) left no room for a confirming pair");
+            break (fitted, line);
+        }
+        if pairs > 0 && half > PAIR_HALF_SPAN_RANGE * (s.hi - s.lo) {
+            short = Some("no pair within a quarter of the range either side tells the slope");
+            break (fitted, line);
+        }
+        let Some(pair) = fresh_pair(estimate, half, s, grid, &probes[..searched + 2 * pairs])
+        else {
+            short = Some("no fresh confirming pair fits in the range");
+            break (fitted, line);
+        };
+        if probes.len() < searched + 2 * pairs + 2 {
+            return Err(pair.iter().map(|&v| vec![v]).collect());
+        }
+        pairs += 1;
+        half *= PAIR_WIDENING;
+    };
+    Ok((fitted, line, short))
 }
 
 /// The next confirming pair: `half` either side of `estimate` (at most a quarter of the

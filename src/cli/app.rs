@@ -239,16 +239,10 @@ fn tradeoff_cmd(a: TradeoffArgs) -> anyhow::Result<()> {
 fn sweep_cmd(a: SweepArgs) -> anyhow::Result<()> {
     let s = sweep::Sweep::load(&a.sweep)?;
     let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
-    anyhow::ensure!(
-        a.threads_per_job >= 1,
-        "--threads-per-job must be at least 1"
-    );
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let jobs = a.jobs.unwrap_or((cores / a.threads_per_job).max(1));
-    anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
+    let jobs = a.runs.jobs()?;
     anyhow::ensure!(a.batch >= 1, "--batch must be at least 1");
     anyhow::ensure!(
-        a.batch == 1 || a.backend == crate::cli::Backend::Cpu,
+        a.batch == 1 || a.runs.backend == crate::cli::Backend::Cpu,
         "--batch {} runs on the CPU backend only: the GPU's batch (one solver over one domain) is not built yet",
         a.batch
     );
@@ -262,19 +256,19 @@ fn sweep_cmd(a: SweepArgs) -> anyhow::Result<()> {
         n,
         shard.map_or(String::new(), |(k, m)| format!(", shard {k}/{m}")),
         out.display(),
-        a.threads_per_job
+        a.runs.threads_per_job
     );
     let sum = sweep::run_sweep(
         &s,
         &sweep::SweepOptions {
             out_dir: out.clone(),
-            backend: a.backend.into(),
+            backend: a.runs.backend.into(),
             jobs,
-            threads_per_job: a.threads_per_job,
+            threads_per_job: a.runs.threads_per_job,
             shard,
-            progress: !a.quiet,
+            progress: !a.runs.quiet,
             retry_failed: a.retry_failed,
-            no_cost_limit: a.no_cost_limit,
+            no_cost_limit: a.runs.no_cost_limit,
             batch: a.batch,
         },
     )?;

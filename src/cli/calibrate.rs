@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context as _};
 use clap::{Args, ValueEnum};
 
-use super::{Backend, PictureArgs, SceneArgs};
+use super::{PictureArgs, RunsArgs, SceneArgs};
 use crate::calibrate::{self, Calibration, Target, Varied};
 use crate::{measure, sweep};
 
@@ -73,23 +73,11 @@ pub struct CalibrateArgs {
     /// Output folder. Default: renders/calibrate-<scene stem>/
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Runs at once. Default: the cores divided by --threads-per-job.
-    #[arg(long)]
-    pub jobs: Option<usize>,
-    /// Solver threads of each run (results do not depend on it).
-    #[arg(long, default_value_t = 1)]
-    pub threads_per_job: usize,
-    #[arg(long, value_enum, default_value_t = Backend::Cpu)]
-    pub backend: Backend,
+    #[command(flatten)]
+    pub runs: RunsArgs,
     /// Keep the scene's stills and video (a calibration renders only its silhouettes).
     #[arg(long)]
     pub pictures: bool,
-    /// Start runs past the cost limits (`repose check` prints a scene's estimate).
-    #[arg(long)]
-    pub no_cost_limit: bool,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
 }
 
 /// `LO..HI`.
@@ -197,10 +185,6 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
         a.range.len()
     );
     anyhow::ensure!(
-        a.threads_per_job >= 1,
-        "--threads-per-job must be at least 1"
-    );
-    anyhow::ensure!(
         (2..=MAX_SEEDS).contains(&a.seeds),
         "--seeds {}: 2 to {MAX_SEEDS} (their spread is the noise the search stops at)",
         a.seeds
@@ -239,8 +223,7 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
         pictures: a.pictures,
     };
     c.check()?;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let jobs = a.jobs.unwrap_or((cores / a.threads_per_job).max(1)).max(1);
+    let jobs = a.runs.jobs()?;
     eprintln!(
         "repose calibrate: {} -> {}, {} seeds a probe, at most {} runs, {jobs} at once",
         c.scene.display(),
@@ -249,18 +232,18 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
         c.max_runs
     );
     let start = std::time::Instant::now();
-    let quiet = a.quiet;
+    let quiet = a.runs.quiet;
     let o = calibrate::calibrate(
         &c,
         &sweep::SweepOptions {
             out_dir: out.clone(),
-            backend: a.backend.into(),
+            backend: a.runs.backend.into(),
             jobs,
-            threads_per_job: a.threads_per_job,
+            threads_per_job: a.runs.threads_per_job,
             shard: None,
             progress: !quiet,
             retry_failed: false,
-            no_cost_limit: a.no_cost_limit,
+            no_cost_limit: a.runs.no_cost_limit,
             batch: 1,
         },
         &mut |line| eprintln!("{line}"),

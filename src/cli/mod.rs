@@ -151,26 +151,33 @@ pub struct SweepArgs {
     /// Output folder. Default: renders/<sweep name>/
     #[arg(long)]
     pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub runs: RunsArgs,
+    /// Run only shard K of N (every N-th run from the K-th, 1 <= K <= N), e.g. for a Slurm
+    /// array job: --shard $((SLURM_ARRAY_TASK_ID + 1))/$SLURM_ARRAY_TASK_COUNT
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Run again the runs that failed before (otherwise a failure is kept as a result).
+    #[arg(long)]
+    pub retry_failed: bool,
+    /// Run up to K runs together as one batch (CPU): runs that share their stages, time step
+    /// and backend, each heap's stages on one solver thread; the results are those of the
+    /// runs alone, bit for bit (docs/sweeps.md).
+    #[arg(long, default_value_t = 1)]
+    pub batch: usize,
+}
+
+/// How many runs at once and how: what `repose sweep` and `repose calibrate` share.
+#[derive(Args, Debug)]
+pub struct RunsArgs {
     /// Runs at once. Default: the cores divided by --threads-per-job.
     #[arg(long)]
     pub jobs: Option<usize>,
     /// Solver threads of each run (results do not depend on it).
     #[arg(long, default_value_t = 1)]
     pub threads_per_job: usize,
-    /// Run only shard K of N (every N-th run from the K-th, 1 <= K <= N), e.g. for a Slurm
-    /// array job: --shard $((SLURM_ARRAY_TASK_ID + 1))/$SLURM_ARRAY_TASK_COUNT
-    #[arg(long)]
-    pub shard: Option<String>,
     #[arg(long, value_enum, default_value_t = Backend::Cpu)]
     pub backend: Backend,
-    /// Run again the runs that failed before (otherwise a failure is kept as a result).
-    #[arg(long)]
-    pub retry_failed: bool,
-    /// Run up to K runs together as one batch (CPU): runs that share their stages, time step
-    /// and backend, each heap's solver on a thread of its own, stage by stage; the results
-    /// are those of the runs alone, bit for bit (docs/sweeps.md).
-    #[arg(long, default_value_t = 1)]
-    pub batch: usize,
     /// Start runs past the cost limits (an estimated 7 days or 64 GiB a run; `repose check`
     /// prints a scene's estimate).
     #[arg(long)]
@@ -178,6 +185,20 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+impl RunsArgs {
+    /// Runs at once: `--jobs`, or the cores over `--threads-per-job`; both at least 1.
+    pub fn jobs(&self) -> anyhow::Result<usize> {
+        anyhow::ensure!(
+            self.threads_per_job >= 1,
+            "--threads-per-job must be at least 1"
+        );
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        let jobs = self.jobs.unwrap_or((cores / self.threads_per_job).max(1));
+        anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
+        Ok(jobs)
+    }
 }
 
 #[derive(Args, Debug)]
