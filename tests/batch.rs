@@ -35,15 +35,7 @@ values = {caps:?}
 }
 
 fn sweep(file: &Path, out: &Path, extra: &[&str]) {
-    let mut args = vec![
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    args.extend_from_slice(extra);
-    let o = repose(&args);
+    let o = common::files::sweep_into(file, out, extra);
     assert!(o.status.success(), "{}", show(&o));
 }
 

@@ -12,17 +12,8 @@ use serde_json::Value;
 mod common;
 use common::files::{files_with_ext, repose, show, temp_dir};
 
-/// `repose sweep FILE --out OUT --quiet EXTRA...`.
 fn sweep(file: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
-    let mut args = vec![
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--quiet",
-    ];
-    args.extend_from_slice(extra);
-    repose(&args)
+    common::files::sweep_into(file, out, extra)
 }
 
 fn tiny_heap() -> PathBuf {

@@ -5,10 +5,8 @@
 
 use std::path::Path;
 
-use super::lock::RunLock;
-use super::{outcome, Outcome, RunOutcome, RunSpec, FAILED, RESULT};
-use crate::output;
-use crate::run::{self, batch::BatchRun, Backend, RunOptions};
+use super::{claim, outcome, run_options, RunOutcome, RunSpec};
+use crate::run::{self, batch::BatchRun, Backend};
 use crate::scene;
 
 /// `runs` in batches of at most `k` runs that share a key, each batch in the order of its
@@ -47,40 +45,30 @@ pub(super) fn one_batch(
     let mut locks = Vec::new();
     let mut members: Vec<(usize, BatchRun)> = Vec::new();
     for (i, r) in rs.iter().enumerate() {
-        let dir = out.join("runs").join(&r.key);
-        let ready = (|| -> anyhow::Result<Option<Outcome>> {
-            std::fs::create_dir_all(&dir)
-                .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", dir.display()))?;
-            match RunLock::claim(&dir)? {
-                Ok(l) => locks.push(l),
-                Err(holder) => return Ok(Some(Outcome::Held(holder))),
+        let dir = match claim(r, out) {
+            Err(e) => {
+                outcomes[i] = Some(Err(e));
+                continue;
             }
-            if dir.join(RESULT).exists() {
-                return Ok(Some(Outcome::DoneElsewhere));
+            Ok(Err(o)) => {
+                outcomes[i] = Some(Ok(Ok(o)));
+                continue;
             }
-            let _ = std::fs::remove_file(dir.join(FAILED));
-            output::write_json(&dir.join("run.json"), r)?;
-            Ok(None)
-        })();
-        match ready {
-            Err(e) => outcomes[i] = Some(Err(e)),
-            Ok(Some(o)) => outcomes[i] = Some(Ok(Ok(o))),
-            Ok(None) => match scene::load(scene, &r.sets) {
-                Ok((sc, params)) => members.push((
-                    i,
-                    BatchRun {
-                        scene: sc,
-                        params,
-                        opts: RunOptions {
-                            out_dir: dir,
-                            backend,
-                            progress: false,
-                            stage_lines: false,
-                        },
-                    },
-                )),
-                Err(e) => outcomes[i] = Some(outcome(r, &dir, Err(e.into()))),
-            },
+            Ok(Ok((dir, lock))) => {
+                locks.push(lock);
+                dir
+            }
+        };
+        match scene::load(scene, &r.sets) {
+            Ok((sc, params)) => members.push((
+                i,
+                BatchRun {
+                    scene: sc,
+                    params,
+                    opts: run_options(dir, backend),
+                },
+            )),
+            Err(e) => outcomes[i] = Some(outcome(r, &dir, Err(e.into()))),
         }
     }
     let (at, batch): (Vec<usize>, Vec<BatchRun>) = members.into_iter().unzip();

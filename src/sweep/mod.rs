@@ -278,33 +278,42 @@ fn check_plan(out: &Path, plan: &Plan) -> anyhow::Result<()> {
 /// One run into `runs/<key>/`, under its lock. Outer error: an output failure (stops the
 /// sweep); inner: the run failed (kept as `failed.txt`).
 fn one_run(scene: &Path, r: &RunSpec, out: &Path, backend: Backend) -> RunOutcome {
+    let (dir, _lock) = match claim(r, out)? {
+        Ok(claimed) => claimed,
+        Err(o) => return Ok(Ok(o)),
+    };
+    let res = scene::load(scene, &r.sets)
+        .map_err(anyhow::Error::from)
+        .and_then(|(sc, params)| run::run(&sc, params, &run_options(dir.clone(), backend)));
+    outcome(r, &dir, res.map(|res| res.angle_deg))
+}
+
+/// Take run `r`'s folder for this process: made, locked, its earlier failure cleared and
+/// its `run.json` written; or why it is not to be run here (held by another process, or
+/// finished by one between the plan and the lock). The error: an output failure.
+fn claim(r: &RunSpec, out: &Path) -> anyhow::Result<Result<(PathBuf, RunLock), Outcome>> {
     let dir = out.join("runs").join(&r.key);
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    let _lock = match RunLock::claim(&dir)? {
+    let lock = match RunLock::claim(&dir)? {
         Ok(l) => l,
-        Err(holder) => return Ok(Ok(Outcome::Held(holder))),
+        Err(holder) => return Ok(Err(Outcome::Held(holder))),
     };
-    // Finished by another process between the plan and the lock.
     if dir.join(RESULT).exists() {
-        return Ok(Ok(Outcome::DoneElsewhere));
+        return Ok(Err(Outcome::DoneElsewhere));
     }
     let _ = std::fs::remove_file(dir.join(FAILED));
     output::write_json(&dir.join("run.json"), r)?;
-    let res = scene::load(scene, &r.sets)
-        .map_err(anyhow::Error::from)
-        .and_then(|(sc, params)| {
-            run::run(
-                &sc,
-                params,
-                &run::RunOptions {
-                    out_dir: dir.clone(),
-                    backend,
-                    progress: false,
-                    stage_lines: false,
-                },
-            )
-        });
-    outcome(r, &dir, res.map(|res| res.angle_deg))
+    Ok(Ok((dir, lock)))
+}
+
+/// A sweep's run options: into its folder, no progress bar or stage lines.
+fn run_options(out_dir: PathBuf, backend: Backend) -> run::RunOptions {
+    run::RunOptions {
+        out_dir,
+        backend,
+        progress: false,
+        stage_lines: false,
+    }
 }
 
 /// How a run that ran went: done with its angle, failed (kept as `failed.txt`), or an

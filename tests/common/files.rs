@@ -31,6 +31,19 @@ pub fn repose(args: &[&str]) -> Output {
         .expect("cannot start the repose binary")
 }
 
+/// `repose sweep FILE --out OUT --quiet EXTRA...`.
+pub fn sweep_into(file: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "sweep",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ];
+    args.extend_from_slice(extra);
+    repose(&args)
+}
+
 pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
