@@ -25,7 +25,7 @@ fn main() -> anyhow::Result<()> {
         gt,
         ct,
         cpu.particles.len(),
-        g.active_count()
+        g.active_count(0)
     );
     for (a, b) in c.particles.iter().zip(&cpu.particles).take(3) {
         println!(
@@ -35,7 +35,7 @@ fn main() -> anyhow::Result<()> {
     }
     println!(
         "ke gpu {:e} cpu {:e}",
-        g.kinetic_energy(),
+        g.kinetic_energy(0),
         cpu.kinetic_energy()
     );
     Ok(())

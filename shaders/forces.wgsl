@@ -8,6 +8,8 @@
 // equal and opposite exactly), writes the new slot and accumulates force, torque and heat.
 // Then its walls (one slot per wall). Outputs: force (w: heat W), torque (w: largest overlap
 // ratio), slots_new, wall_slots, status (slot overflow, most contacts).
+// A frozen heap's particles keep their loads; their histories are copied to the new
+// parity. Each particle sees its own heap's walls (wall_base) and pairs (pair_base).
 // Workgroup: 64 threads.
 //
 // CPU twin: forces -> physics::Solver::pairs
@@ -139,7 +141,7 @@ fn particle_pair(ia: u32, ib: u32, prev_xi: vec3<f32>, prev_mk: vec3<f32>) -> Pa
     let m_star = pa.mass * pb.mass / (pa.mass + pb.mass);
     let iia = pa.inertia + pa.mass * pa.radius * pa.radius;
     let iib = pb.inertia + pb.mass * pb.radius * pb.radius;
-    let pp = pairs[pa.material * params.n_materials + pb.material];
+    let pp = pairs[heaps[pa.heap].pair_base + pa.material * params.n_materials + pb.material];
     var out: PairOut;
     out.m = mechanics(pp, n, delta, r_star, m_star, vel[ia].xyz, omega[ia].xyz, pa.radius,
                       vel[ib].xyz, omega[ib].xyz, pb.radius, iia * iib / (iia + iib), prev_xi, prev_mk);
@@ -227,6 +229,17 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let pi = props[i];
+    let hp = heaps[pi.heap];
+    if (hp.frozen != 0u) {
+        // Not stepped: its histories carried to the other parity unchanged, its loads kept.
+        for (var s = 0u; s < K_SLOTS; s++) {
+            slots_new[base + s] = slots_old[base + s];
+            if (slots_old[base + s].partner == EMPTY) {
+                break;
+            }
+        }
+        return;
+    }
     let p = pos[i].xyz;
     var f = pi.mass * params.gravity.xyz;
     var t = vec3<f32>(0.0);
@@ -277,19 +290,19 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
             sl.normal_n = out.m.normal_n;
             slots_new[base + count] = sl;
         } else {
-            atomicOr(&status[0], STATUS_OVERFLOW);
+            atomicOr(&status[heap_word(pi.heap, 0u)], STATUS_OVERFLOW);
         }
         count += 1u;
     }
     if (count < K_SLOTS) {
         slots_new[base + count].partner = EMPTY;
     }
-    atomicMax(&status[1], count);
+    atomicMax(&status[heap_word(pi.heap, 1u)], count);
 
     let v = vel[i].xyz;
     let w = omega[i].xyz;
     for (var wi = 0u; wi < params.n_walls; wi++) {
-        let wall = walls[wi];
+        let wall = walls[hp.wall_base + wi];
         let ws = i * params.n_walls + wi;
         if ((wall.flags & W_ACTIVE) == 0u) {
             wall_slots[ws].partner = EMPTY;
@@ -307,7 +320,7 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
             prev_xi = old.xi;
             prev_mk = old.mk;
         }
-        let pp = pairs[pi.material * params.n_materials + wall.material];
+        let pp = pairs[hp.pair_base + pi.material * params.n_materials + wall.material];
         let i_r = pi.inertia + pi.mass * pi.radius * pi.radius;
         let m = mechanics(pp, hit.n, hit.delta, pi.radius, pi.mass, v, w, pi.radius,
                           hit.wall_vel, vec3<f32>(0.0), 0.0, i_r, prev_xi, prev_mk);
@@ -326,7 +339,7 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
         wall_slots[ws] = sl;
     }
     if (!(all(abs(f) < vec3<f32>(3.0e38)) && all(abs(t) < vec3<f32>(3.0e38)))) {
-        atomicOr(&status[0], STATUS_NONFINITE);
+        atomicOr(&status[heap_word(pi.heap, 0u)], STATUS_NONFINITE);
     }
     force[i] = vec4<f32>(f, q);
     torque[i] = vec4<f32>(t, ratio);

@@ -126,6 +126,7 @@ fn build_list(@builtin(global_invocation_id) gid: vec3<u32>) {
     let p = pos[i].xyz;
     ref_pos[i] = vec4<i32>(p, 0);
     let ri = props[i].radius;
+    let heap = props[i].heap;
     let skin = f32(params.cell_and_removal.z) * params.unit_m;
     var count = 0u;
     let c = vec3<i32>(cell_coords(p));
@@ -147,7 +148,8 @@ fn build_list(@builtin(global_invocation_id) gid: vec3<u32>) {
             let e = cell_start[row + u32(x1) + 1u];
             for (var k = s; k < e; k++) {
                 let j = sorted[k];
-                if (j == i) {
+                // Heaps of a batch sit apart; one that blew up may not reach another.
+                if (j == i || props[j].heap != heap) {
                     continue;
                 }
                 let d = vec3<f32>(p - pos[j].xyz) * params.unit_m;
@@ -158,7 +160,7 @@ fn build_list(@builtin(global_invocation_id) gid: vec3<u32>) {
                 if (count < NB_SLOTS) {
                     nbr[base + count] = j;
                 } else {
-                    atomicOr(&status[0], STATUS_NB_OVERFLOW);
+                    atomicOr(&status[heap_word(heap, 0u)], STATUS_NB_OVERFLOW);
                 }
                 count += 1u;
             }

@@ -6,7 +6,9 @@
 //             half the skin since the neighbour list was built marks the list stale, and
 //             one that moved farther in one step than a contact can resolve sets
 //             STATUS_TOO_FAST.
-//             Thread w (< n_walls) raises a lifting cylinder by cylinder_lift_m(speed, dt).
+//             Thread w (< n_walls n_heaps) raises a lifting cylinder by
+//             cylinder_lift_m(speed, dt).
+//             A frozen heap's particles and walls are not moved.
 // kick_heat:  v += dt/2 F/m, w += dt/2 T/I; T += dt Q / C when heat is on.
 // Inputs: force, torque, props, pflags; outputs: pos, vel, omega, temp, pflags.
 // Workgroup: 64 threads, one per particle.
@@ -24,8 +26,10 @@ fn cylinder_lift_m(speed: f32, since_s: f32) -> f32 {
 @compute @workgroup_size(64)
 fn kick_drift(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    // A lifting cylinder rises by v dt a step (forces, the next pass, reads it).
-    if (i < params.n_walls && (walls[i].flags & W_LIFTING) != 0u) {
+    // A lifting cylinder rises by v dt a step (forces, the next pass, reads it), unless
+    // its heap is frozen.
+    if (i < params.n_walls * params.n_heaps && (walls[i].flags & W_LIFTING) != 0u
+        && heaps[i / params.n_walls].frozen == 0u) {
         walls[i].dims.w += cylinder_lift_m(walls[i].normal.w, params.dt);
     }
     if (i >= params.n) {
@@ -35,7 +39,7 @@ fn kick_drift(@builtin(global_invocation_id) gid: vec3<u32>) {
     if ((fl & P_ACTIVE) == 0u) {
         return;
     }
-    if ((fl & P_FIXED) != 0u) {
+    if ((fl & P_FIXED) != 0u || frozen(i)) {
         return;
     }
     let pr = props[i];
@@ -50,8 +54,8 @@ fn kick_drift(@builtin(global_invocation_id) gid: vec3<u32>) {
     // could fly through a wall and count as removed).
     let max_step = f32(params.cell_and_removal.w);
     if (dot(stepf, stepf) > max_step * max_step) {
-        atomicOr(&status[0], STATUS_TOO_FAST);
-        atomicMax(&status[3], bitcast<u32>(length(v)));
+        atomicOr(&status[heap_word(pr.heap, 0u)], STATUS_TOO_FAST);
+        atomicMax(&status[heap_word(pr.heap, 3u)], bitcast<u32>(length(v)));
     }
     pos_frac[i] = vec4<f32>(want - stepf, 0.0);
     let p = pos[i].xyz + vec3<i32>(stepf);
@@ -74,7 +78,7 @@ fn kick_heat(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let fl = pflags[i];
-    if ((fl & P_ACTIVE) == 0u) {
+    if ((fl & P_ACTIVE) == 0u || frozen(i)) {
         return;
     }
     let pr = props[i];

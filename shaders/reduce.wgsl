@@ -1,8 +1,9 @@
 // reduce.wgsl: the scalars read back after a batch of steps (the CPU keeps its largest
 // overlap ratio as a field, Solver::max_overlap_ratio, gathered in Solver::gather).
-// One workgroup of 256: thread t sums particles t, t + 256, ... in that order, then a fixed
-// tree combines the 256 partial sums, so the result does not depend on scheduling.
-// Outputs: scalars (kinetic energies, largest overlap ratio, active count, status).
+// One workgroup of 256 a heap: thread t of workgroup h sums heap h's particles among
+// t, t + 256, ... in that order, then a fixed tree combines the 256 partial sums, so the
+// result does not depend on scheduling.
+// Outputs: scalars[h] (kinetic energies, largest overlap ratio, active count, status).
 //
 // CPU twin: reduce -> physics::Solver::kinetic_energy
 // CPU twin: reduce -> physics::Solver::translational_kinetic_energy
@@ -13,14 +14,16 @@ var<workgroup> ov: array<f32, 256>;
 var<workgroup> act: array<u32, 256>;
 
 @compute @workgroup_size(256)
-fn reduce(@builtin(local_invocation_id) lid: vec3<u32>) {
+fn reduce(@builtin(local_invocation_id) lid: vec3<u32>,
+          @builtin(workgroup_id) wid: vec3<u32>) {
+    let h = wid.x;
     var a = 0.0;
     var b = 0.0;
     var m = 0.0;
     var k = 0u;
     for (var i = lid.x; i < params.n; i += 256u) {
-        if ((pflags[i] & P_ACTIVE) != 0u) {
-            let pr = props[i];
+        let pr = props[i];
+        if ((pflags[i] & P_ACTIVE) != 0u && pr.heap == h) {
             let v = vel[i].xyz;
             let w = omega[i].xyz;
             a += 0.5 * pr.mass * dot(v, v);
@@ -44,12 +47,12 @@ fn reduce(@builtin(local_invocation_id) lid: vec3<u32>) {
         workgroupBarrier();
     }
     if (lid.x == 0u) {
-        scalars.ke_trans = ke_t[0];
-        scalars.ke_rot = ke_r[0];
-        scalars.max_overlap_ratio = ov[0];
-        scalars.active_count = act[0];
-        scalars.status = atomicLoad(&status[0]);
-        scalars.max_contacts = atomicLoad(&status[1]);
-        scalars.too_fast_speed = bitcast<f32>(atomicLoad(&status[3]));
+        scalars[h].ke_trans = ke_t[0];
+        scalars[h].ke_rot = ke_r[0];
+        scalars[h].max_overlap_ratio = ov[0];
+        scalars[h].active_count = act[0];
+        scalars[h].status = atomicLoad(&status[heap_word(h, 0u)]);
+        scalars[h].max_contacts = atomicLoad(&status[heap_word(h, 1u)]);
+        scalars[h].too_fast_speed = bitcast<f32>(atomicLoad(&status[heap_word(h, 3u)]));
     }
 }

@@ -1,7 +1,7 @@
 //! `repose sweep --batch K` (run::batch): the runs of a batch, each heap stepped stage by
 //! stage beside the others, give the same bits as the runs alone (checkpoints, silhouettes
 //! and every result field but the timings), each result says its share of its batch, runs
-//! that cannot share stages go to different batches, and the GPU backend is refused.
+//! that cannot share stages go to different batches. The GPU's batch: tests/batch_gpu.rs.
 
 use std::path::{Path, PathBuf};
 
@@ -115,26 +115,4 @@ fn runs_with_other_stages_go_to_other_batches() {
         let r = result(&dir);
         assert_eq!(r["batch"]["runs"], 6, "{}", dir.display());
     }
-}
-
-#[test]
-fn a_batch_on_the_gpu_is_refused() {
-    let d = temp_dir("batch-gpu");
-    let file = sweep_file(&d, &[0.3]);
-    let o = repose(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        d.join("o").to_str().unwrap(),
-        "--batch",
-        "4",
-        "--backend",
-        "gpu",
-    ]);
-    assert!(!o.status.success());
-    assert!(
-        text(&o.stderr).contains("--batch 4 runs on the CPU backend only"),
-        "{}",
-        show(&o)
-    );
 }

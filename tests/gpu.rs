@@ -29,7 +29,7 @@ fn through_one_contact(g: &mut GpuSolver, max: u64) -> (Vec<Particle>, u64, f64)
     let (mut touched, mut steps, mut peak) = (false, 0, 0.0f64);
     for _ in 0..max {
         g.advance(1).unwrap();
-        let r = g.max_overlap_ratio();
+        let r = g.max_overlap_ratio(0);
         if r > 0.0 {
             touched = true;
             steps += 1;
@@ -51,7 +51,7 @@ fn gpu_hertz_normal_impact_matches_theory() {
     let mut touched = false;
     for _ in 0..2000 {
         g.advance(1).unwrap();
-        let r = g.max_overlap_ratio();
+        let r = g.max_overlap_ratio(0);
         if r > 0.0 {
             touched = true;
             steps += 1;
@@ -487,9 +487,9 @@ fn gpu_reorder_compacts_without_changing_state() {
     // A loose fill dropped on the base with no cylinder: some particles run off the edge.
     let sets = ["fill.count=300", "simulation.dt_s=9e-6"];
     let mut g = gpu("scenes/paper-default.toml", &sets);
-    g.release_cylinder();
+    g.release_cylinder(0);
     let mut guard = 0;
-    while g.removed() < 5 {
+    while g.removed(0) < 5 {
         g.advance(500).unwrap();
         guard += 1;
         assert!(guard < 200, "nothing ran off");
@@ -502,7 +502,7 @@ fn gpu_reorder_compacts_without_changing_state() {
         "reorder: {} -> {} particles in the buffers, {} removed",
         slots_before,
         g.slots_in_use(),
-        g.removed()
+        g.removed(0)
     );
     assert_eq!(g.slots_in_use(), before.particles.len());
     assert!(g.slots_in_use() < slots_before);
@@ -531,7 +531,7 @@ fn gpu_reorder_compacts_without_changing_state() {
     };
     assert!(bits(&before) == bits(&after), "reorder changed the state");
     g.advance(2000).unwrap();
-    assert!(g.active_count() > 0);
+    assert!(g.active_count(0) > 0);
 }
 
 /// Lifting the cylinder at a speed (instead of removing it): a sphere pressed against the
@@ -563,7 +563,7 @@ enabled = false
     let mut c = repose::physics::Solver::new(p.clone()).unwrap();
     let mut g = GpuSolver::new(GpuContext::new().unwrap_or_else(|e| panic!("{e:#}")), p).unwrap();
     c.release_cylinder();
-    g.release_cylinder();
+    g.release_cylinder(0);
     for _ in 0..10_000 {
         c.step().unwrap();
     }
@@ -614,6 +614,6 @@ fn gpu_sphere_thrown_through_the_base_stops_with_its_speed() {
     let mut g = GpuSolver::new(ctx, thrown(3.0, 0.01)).unwrap_or_else(|e| panic!("{e:#}"));
     g.advance(10_000)
         .unwrap_or_else(|e| panic!("3 m/s is resolved: {e:#}"));
-    assert_eq!(g.removed(), 0);
+    assert_eq!(g.removed(0), 0);
     assert!(particles(&g)[0].vel.z > 0.0, "it bounced");
 }

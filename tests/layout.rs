@@ -60,7 +60,11 @@ fn shared_structs_match_rust_layout() {
             gravity,
             grid_origin,
             grid_dims,
-            cell_and_removal
+            cell_and_removal,
+            n_heaps,
+            pad0,
+            pad1,
+            pad2
         ]
     );
     check!(
@@ -91,10 +95,11 @@ fn shared_structs_match_rust_layout() {
             material,
             heat_capacity,
             id,
-            pad0,
+            heap,
             pad1
         ]
     );
+    check!(&m, HeapGpu, [frozen, wall_base, pair_base, pad0]);
     check!(&m, Slot, [xi, partner, mk, normal_n]);
     check!(
         &m,
@@ -236,6 +241,7 @@ fn bind_slots_match_bindings_wgsl() {
         (Binding::PosFrac, "pos_frac"),
         (Binding::Nbr, "nbr"),
         (Binding::RefPos, "ref_pos"),
+        (Binding::Heaps, "heaps"),
     ];
     assert_eq!(names.len(), Binding::ALL.len());
     for (b, name) in names {

@@ -369,7 +369,7 @@ fn rendering_from_the_gpu_solvers_buffers() {
         .measure(State::Gpu(&g.ctx, g.render_source()), &p)
         .unwrap()
         .unwrap();
-    let (want, _, _) = repose::run::measure_spheres(&p, &g.spheres().unwrap())
+    let (want, _, _) = repose::run::measure_spheres(&p, &g.spheres(0).unwrap())
         .unwrap()
         .unwrap();
     eprintln!(

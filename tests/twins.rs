@@ -236,11 +236,11 @@ enabled = false
     let dt = p.dt_s;
     let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"));
     let mut g = GpuSolver::new(ctx, p).unwrap_or_else(|e| panic!("{e:#}"));
-    assert_eq!(g.cylinder_lift_m().unwrap(), Some(0.0), "not lifting yet");
-    g.release_cylinder();
+    assert_eq!(g.cylinder_lift_m(0).unwrap(), Some(0.0), "not lifting yet");
+    g.release_cylinder(0);
     let steps = 2_000;
     g.advance(steps).unwrap();
-    let gpu = g.cylinder_lift_m().unwrap().unwrap();
+    let gpu = g.cylinder_lift_m(0).unwrap().unwrap();
     let cpu = cylinder_lift_m(0.05, steps as f64 * dt);
     assert!(
         (gpu / cpu - 1.0).abs() < 1e-3,

@@ -22,11 +22,12 @@
 @group(0) @binding(14) var<storage, read_write> sorted: array<u32>;
 @group(0) @binding(15) var<storage, read_write> pairs: array<PairGpu>;
 @group(0) @binding(16) var<storage, read_write> walls: array<WallGpu>;
-@group(0) @binding(17) var<storage, read_write> scalars: Scalars;
-// [0]: STATUS_* bits, [1]: most contacts of one particle, [2]: neighbour list stale
-// (set by kick_drift, cleared by forces), [3]: the bits of the largest speed (f32) of a
-// particle that moved too far in one step (set by kick_drift).
-@group(0) @binding(18) var<storage, read_write> status: array<atomic<u32>, 4>;
+// One per heap (reduce.wgsl: workgroup h sums heap h).
+@group(0) @binding(17) var<storage, read_write> scalars: array<Scalars>;
+// [2]: neighbour list stale (set by kick_drift, cleared by forces); then four words a
+// heap (heap_word): STATUS_* bits, most contacts of one particle, unused, the bits of the
+// largest speed (f32) of a particle that moved too far in one step (set by kick_drift).
+@group(0) @binding(18) var<storage, read_write> status: array<atomic<u32>>;
 // The part of each particle's drift below one position unit, carried to the next step, so
 // that a constant slow velocity is integrated without a rounding bias.
 @group(0) @binding(19) var<storage, read_write> pos_frac: array<vec4<f32>>;
@@ -34,3 +35,15 @@
 // closer than the skin at the last build, and the positions of that build.
 @group(0) @binding(20) var<storage, read_write> nbr: array<u32>;
 @group(0) @binding(21) var<storage, read_write> ref_pos: array<vec4<i32>>;
+// The heaps of the domain (frozen or stepped, where their walls and pairs start).
+@group(0) @binding(22) var<storage, read_write> heaps: array<HeapGpu>;
+
+// Word k of heap h's status (see `status`).
+fn heap_word(h: u32, k: u32) -> u32 {
+    return 4u + 4u * h + k;
+}
+
+// Whether particle i's heap is frozen (it ended a stage before the rest of the batch).
+fn frozen(i: u32) -> bool {
+    return heaps[props[i].heap].frozen != 0u;
+}

@@ -34,6 +34,11 @@ struct Params {
     grid_dims: vec4<u32>,
     // cell edge, removal height, skin, the farthest move in one step (position units)
     cell_and_removal: vec4<i32>,
+    // heaps in the domain (a batch; 1 for a run alone)
+    n_heaps: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
 }
 
 struct PairGpu {
@@ -58,7 +63,8 @@ struct Props {
     material: u32,
     heat_capacity: f32,
     id: u32,
-    pad0: u32,
+    // which heap of the domain the particle belongs to
+    heap: u32,
     pad1: u32,
 }
 
@@ -88,6 +94,15 @@ struct Scalars {
     max_contacts: u32,
     too_fast_speed: f32,
     pad1: u32,
+}
+
+// One heap of the domain: frozen (not stepped) while nonzero; its walls and material
+// pairs start at these indices of the walls and pairs buffers.
+struct HeapGpu {
+    frozen: u32,
+    wall_base: u32,
+    pair_base: u32,
+    pad0: u32,
 }
 
 struct ReorderParams {

@@ -241,11 +241,6 @@ fn sweep_cmd(a: SweepArgs) -> anyhow::Result<()> {
     let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
     let jobs = a.runs.jobs()?;
     anyhow::ensure!(a.batch >= 1, "--batch must be at least 1");
-    anyhow::ensure!(
-        a.batch == 1 || a.runs.backend == crate::cli::Backend::Cpu,
-        "--batch {} runs on the CPU backend only: the GPU's batch (one solver over one domain) is not built yet",
-        a.batch
-    );
     let out = a
         .out
         .unwrap_or_else(|| PathBuf::from("renders").join(s.name()));

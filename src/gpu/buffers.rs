@@ -11,7 +11,8 @@ use super::layout::*;
 use super::packing::Packed;
 
 /// Bytes of each buffer, for `entries` particle entries, `wall_stride` wall slots an entry,
-/// `ncell` grid cells, `n_pairs` material pairs and `n_walls` walls.
+/// `ncell` grid cells, `n_pairs` material pairs, `n_walls` walls and `n_heaps` heaps (all
+/// heaps' pairs and walls).
 #[derive(Clone, Copy, Debug)]
 pub struct BufferSizes {
     /// Particle entries (the per-particle buffers keep this length through reorders).
@@ -28,8 +29,10 @@ pub struct BufferSizes {
     pub cell_start: u64,
     pub pairs: u64,
     pub walls: u64,
+    /// One `Scalars` a heap.
     pub scalars: u64,
     pub status: u64,
+    pub heaps: u64,
     pub nbr: u64,
     /// One per-particle buffer at a time passes through it (the largest: the slots).
     pub reorder_scratch: u64,
@@ -50,6 +53,7 @@ impl BufferSizes {
         ncell: u32,
         n_pairs: usize,
         n_walls: usize,
+        n_heaps: usize,
     ) -> Self {
         let n = entries as u64;
         let slot = size_of::<Slot>() as u64;
@@ -67,13 +71,19 @@ impl BufferSizes {
             cell_start: (ncell as u64 + 1) * size_of::<u32>() as u64,
             pairs: (n_pairs * size_of::<PairGpu>()) as u64,
             walls: (n_walls.max(1) * size_of::<WallGpu>()) as u64,
-            scalars: size_of::<Scalars>() as u64,
-            // STATUS_* bits, most contacts, list stale, bits of the largest too-fast speed.
-            status: 4 * size_of::<u32>() as u64,
+            scalars: (n_heaps * size_of::<Scalars>()) as u64,
+            // The head (word 2: list stale), then each heap's words.
+            status: ((STATUS_HEAD_WORDS + STATUS_HEAP_WORDS * n_heaps) * size_of::<u32>()) as u64,
+            heaps: (n_heaps * size_of::<HeapGpu>()) as u64,
             nbr: n * NB_SLOTS as u64 * size_of::<u32>() as u64,
             reorder_scratch: slots.max(wall_slots),
             reorder_params: size_of::<ReorderParams>() as u64,
         }
+    }
+
+    /// Byte offset of heap `h`'s entry in the heaps buffer.
+    pub fn heap_offset(&self, h: usize) -> u64 {
+        (h * size_of::<HeapGpu>()) as u64
     }
 
     /// Byte offset of wall `w` in the walls buffer.
@@ -115,6 +125,7 @@ pub struct Buffers {
     pub walls: wgpu::Buffer,
     pub scalars: wgpu::Buffer,
     pub status: wgpu::Buffer,
+    pub heaps: wgpu::Buffer,
     pub pos_frac: wgpu::Buffer,
     pub nbr: wgpu::Buffer,
     pub ref_pos: wgpu::Buffer,
@@ -128,6 +139,7 @@ pub struct Contents<'a> {
     pub torque: &'a [[f32; 4]],
     pub pairs: &'a [PairGpu],
     pub walls: &'a [WallGpu],
+    pub heaps: &'a [HeapGpu],
 }
 
 /// Storage buffers: bound by the kernels, read back, written between batches.
@@ -205,6 +217,7 @@ impl Buffers {
             walls,
             scalars: zeroed(dev, "scalars", s.scalars),
             status: zeroed(dev, "status", s.status),
+            heaps: init(dev, "heaps", c.heaps, s.heaps),
             pos_frac: zeroed(dev, "pos_frac", s.vec4s),
             nbr: zeroed(dev, "nbr", s.nbr),
             ref_pos: zeroed(dev, "ref_pos", s.vec4s),
@@ -242,6 +255,7 @@ impl Buffers {
             Binding::PosFrac => &self.pos_frac,
             Binding::Nbr => &self.nbr,
             Binding::RefPos => &self.ref_pos,
+            Binding::Heaps => &self.heaps,
         }
     }
 

@@ -30,9 +30,18 @@ pub struct Domain {
     pub skin_units: i32,
 }
 
-impl Domain {
-    /// The domain of `parts` among the walls of `params` (`parts` is not empty).
-    pub fn new(params: &SimParams, parts: &[Particle]) -> anyhow::Result<Self> {
+/// The box a heap's particles and walls may reach, m, and its largest diameter.
+#[derive(Clone, Copy, Debug)]
+pub struct Bounds {
+    pub lo: DVec3,
+    pub hi: DVec3,
+    pub d_max: f64,
+}
+
+impl Bounds {
+    /// The box of `parts` among the walls of `params` (`parts` is not empty): room around
+    /// the walls to run off, and down to the removal height.
+    pub fn of(params: &SimParams, parts: &[Particle]) -> Self {
         let d_max = parts.iter().map(|p| 2.0 * p.radius).fold(0.0, f64::max);
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
@@ -56,6 +65,19 @@ impl Domain {
         }
         lo -= DVec3::splat(2.0 * d_max);
         hi += DVec3::splat(2.0 * d_max);
+        Bounds { lo, hi, d_max }
+    }
+}
+
+impl Domain {
+    /// The domain of `parts` among the walls of `params` (`parts` is not empty).
+    pub fn new(params: &SimParams, parts: &[Particle]) -> anyhow::Result<Self> {
+        Self::of_bounds(params, Bounds::of(params, parts))
+    }
+
+    /// The domain over a box (the skin is `params`'s for the box's largest diameter).
+    pub fn of_bounds(params: &SimParams, b: Bounds) -> anyhow::Result<Self> {
+        let Bounds { lo, hi, d_max } = b;
         let centre = 0.5 * (lo + hi);
         let half = 0.5 * (hi - lo).max_element();
         // Room for particles that leave the grid box (they land in edge cells).
@@ -80,9 +102,9 @@ impl Domain {
         })
     }
 
-    /// The step's uniform for `n` particle entries, with moves beyond `max_step_m` in one
+    /// The step's uniform for `n` particle entries of `n_heaps` heaps, with moves beyond `max_step_m` in one
     /// step flagged (at least one unit: a step below a unit is no move at all).
-    pub fn uniform(&self, params: &SimParams, n: usize, max_step_m: f64) -> Params {
+    pub fn uniform(&self, params: &SimParams, n: usize, n_heaps: usize, max_step_m: f64) -> Params {
         let fixed = &self.fixed;
         let unit_m = fixed.unit_m;
         let max_step_units = (max_step_m / unit_m).floor().clamp(1.0, i32::MAX as f64) as i32;
@@ -118,6 +140,10 @@ impl Domain {
             grid_origin: fixed.to_units(self.lo),
             grid_dims: [self.dims[0], self.dims[1], self.dims[2], self.ncell],
             cell_and_removal: [self.cell_units, removal, self.skin_units, max_step_units],
+            n_heaps: n_heaps as u32,
+            pad0: 0,
+            pad1: 0,
+            pad2: 0,
         }
     }
 }

@@ -30,10 +30,11 @@ pub enum Binding {
     PosFrac = 19,
     Nbr = 20,
     RefPos = 21,
+    Heaps = 22,
 }
 
 impl Binding {
-    pub const ALL: [Binding; 22] = [
+    pub const ALL: [Binding; 23] = [
         Binding::Params,
         Binding::Pos,
         Binding::Vel,
@@ -56,6 +57,7 @@ impl Binding {
         Binding::PosFrac,
         Binding::Nbr,
         Binding::RefPos,
+        Binding::Heaps,
     ];
 }
 

@@ -91,6 +91,11 @@ pub struct Params {
     /// Cell edge (x), removal height (y; i32::MIN: none), neighbour skin (z) and the
     /// farthest move allowed in one step (w), all in position units.
     pub cell_and_removal: [i32; 4],
+    /// Heaps in the domain (a batch; 1 for a run alone).
+    pub n_heaps: u32,
+    pub pad0: u32,
+    pub pad1: u32,
+    pub pad2: u32,
 }
 
 /// Mechanical and thermal constants of a material pair. WGSL: `PairGpu`.
@@ -121,11 +126,30 @@ pub struct Props {
     pub material: u32,
     /// Heat capacity c_p m, J/K.
     pub heat_capacity: f32,
-    /// Stable id (creation order).
+    /// Stable id (creation order; a batch offsets each heap's ids past the last heap's).
     pub id: u32,
-    pub pad0: u32,
+    /// Which heap of the domain the particle belongs to.
+    pub heap: u32,
     pub pad1: u32,
 }
+
+/// One heap of the domain. WGSL: `HeapGpu`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct HeapGpu {
+    /// Nonzero: not stepped (it ended a stage before the rest of its batch).
+    pub frozen: u32,
+    /// Its first wall in the walls buffer (its walls are `n_walls` from there).
+    pub wall_base: u32,
+    /// Its first material pair in the pairs buffer (`n_materials`^2 from there).
+    pub pair_base: u32,
+    pub pad0: u32,
+}
+
+/// Words of the status buffer before the heaps' (word 2: the neighbour list is stale).
+pub const STATUS_HEAD_WORDS: usize = 4;
+/// Status words a heap: STATUS_* bits, most contacts, unused, the largest too-fast speed.
+pub const STATUS_HEAP_WORDS: usize = 4;
 
 /// One contact history slot. WGSL: `Slot`.
 #[repr(C)]

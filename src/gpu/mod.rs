@@ -6,11 +6,13 @@
 //! `packing` (host state in the GPU layout, shared with the renderer's upload), `buffers`
 //! (`BufferSizes`, the buffers), `pipelines`, `reorder`; its life in `solver` (state, stage
 //! changes), `step` (batches of steps) and `readback` (scalars, checks, checkpoints);
-//! `state_buffers` is what the renderer draws from.
+//! `heaps` (the heaps of one domain: a run alone is one, a batch many); `state_buffers` is
+//! what the renderer draws from.
 
 mod buffers;
 pub mod context;
 pub mod domain;
+pub mod heaps;
 pub mod kernels;
 pub mod layout;
 pub mod packing;

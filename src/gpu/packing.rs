@@ -67,7 +67,7 @@ pub fn props_of(p: &Particle, params: &SimParams) -> Props {
         material: p.material,
         heat_capacity: (cp * p.mass / params.heat_time_scale) as f32,
         id: p.id,
-        pad0: 0,
+        heap: 0,
         pad1: 0,
     }
 }
@@ -104,6 +104,37 @@ impl Packed {
             p.temp[i] = q.temp as f32;
         }
         p
+    }
+
+    /// Another state's entries after these (a batch's next heap; same wall stride).
+    pub fn append(&mut self, o: Packed) {
+        debug_assert_eq!(self.wall_stride, o.wall_stride);
+        self.pos.extend(o.pos);
+        self.vel.extend(o.vel);
+        self.omega.extend(o.omega);
+        self.props.extend(o.props);
+        self.flags.extend(o.flags);
+        self.temp.extend(o.temp);
+        self.slots.extend(o.slots);
+        self.wall_slots.extend(o.wall_slots);
+        self.particles += o.particles;
+    }
+
+    /// Put these entries into heap `h` of a domain: its positions shifted by `offset`
+    /// units, its ids by `id_base` (in their props and in the slots that name them).
+    pub fn into_heap(&mut self, h: u32, id_base: u32, offset: [i32; 3]) {
+        for p in &mut self.pos {
+            *p = super::heaps::shifted(*p, offset, 1);
+        }
+        for p in &mut self.props {
+            p.id += id_base;
+            p.heap = h;
+        }
+        for s in &mut self.slots {
+            if s.partner != u32::MAX {
+                s.partner += id_base;
+            }
+        }
     }
 
     /// The particle-particle histories (ids `a`, `b`), each in the slots of both: the

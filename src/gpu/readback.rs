@@ -74,20 +74,24 @@ impl GpuSolver {
         let bytes = self
             .ctx
             .read_buffer(&self.bufs.scalars, self.bufs.sizes.scalars)?;
-        self.last = *bytemuck::from_bytes(&bytes);
+        let all: &[Scalars] = bytemuck::cast_slice(&bytes);
+        for (heap, s) in self.heaps.iter_mut().zip(all) {
+            heap.last = *s;
+        }
         Ok(())
     }
 
-    pub(super) fn check(&self) -> anyhow::Result<()> {
-        if let Some(e) = self.ctx.take_error() {
-            bail!("the GPU reported an error at t = {:.6} s: {e}", self.time_s);
-        }
-        let s = &self.last;
+    /// Heap `h`'s stop, from its scalars: a list or slot overflow, a particle too fast, a
+    /// blow-up (the CPU solver's messages, at the heap's own time).
+    pub(super) fn check(&self, h: usize) -> anyhow::Result<()> {
+        let heap = &self.heaps[h];
+        let (params, time_s, steps) = (&heap.params, heap.time_s, heap.steps);
+        let s = &heap.last;
         if s.status & STATUS_NB_OVERFLOW != 0 {
             bail!(
                 "a particle had more than {NB_SLOTS} neighbours within the skin at t = {:.6} s: the GPU neighbour \
                  list overflowed; this happens with wide size distributions",
-                self.time_s
+                time_s
             );
         }
         if s.status & STATUS_OVERFLOW != 0 {
@@ -95,21 +99,13 @@ impl GpuSolver {
                 "a particle had more than {K_SLOTS} contacts (most: {}) at t = {:.6} s: the GPU contact slots overflowed; \
                  this happens with wide size distributions or large overlaps (check the time step)",
                 s.max_contacts,
-                self.time_s
+                time_s
             );
         }
         if s.status & STATUS_TOO_FAST != 0 {
             let limit = self.gp.cell_and_removal[3] as f64 * self.unit_m;
             let speed = s.too_fast_speed as f64;
-            return Err(StepError::too_fast(
-                &self.params,
-                self.time_s,
-                self.steps,
-                None,
-                speed,
-                limit,
-            )
-            .into());
+            return Err(StepError::too_fast(params, time_s, steps, None, speed, limit).into());
         }
         let bad =
             s.status & STATUS_NONFINITE != 0 || !s.ke_trans.is_finite() || !s.ke_rot.is_finite();
@@ -122,27 +118,22 @@ impl GpuSolver {
                     100.0 * s.max_overlap_ratio
                 )
             };
-            return Err(StepError::blow_up(
-                &self.params,
-                self.time_s,
-                self.steps,
-                what,
-                self.hertz_time_s(1.0),
-            )
-            .into());
+            return Err(
+                StepError::blow_up(params, time_s, steps, what, self.hertz_time_s(h, 1.0)).into(),
+            );
         }
         Ok(())
     }
 
     /// How far the GPU has raised the scene's lifting cylinder (the wall buffer's own
     /// value, which integrate.wgsl raises by `cylinder_lift_m(speed, dt)` each step), m;
-    /// None without a cylinder.
-    pub fn cylinder_lift_m(&self) -> anyhow::Result<Option<f64>> {
+    /// None without a cylinder; heap `h`'s.
+    pub fn cylinder_lift_m(&self, h: usize) -> anyhow::Result<Option<f64>> {
         let Some(c) = self.params.cylinder_wall else {
             return Ok(None);
         };
         let walls: Vec<WallGpu> = self.read(&self.bufs.walls, self.walls.len())?;
-        Ok(Some(walls[c].dims[3] as f64))
+        Ok(Some(walls[h * self.params.walls.len() + c].dims[3] as f64))
     }
 
     fn host_copy(&self) -> anyhow::Result<HostCopy> {
@@ -162,21 +153,24 @@ impl GpuSolver {
         })
     }
 
-    /// The active particles of a host copy in id order (the buffers are in cell order after
-    /// a reorder), with their loads and histories (overlaps and tangential forces not yet).
-    fn host_state(&self, h: &HostCopy) -> HostState {
+    /// Heap `heap`'s active particles of a host copy in id order (the buffers are in cell
+    /// order after a reorder), in its own frame and ids, with their loads and histories
+    /// (overlaps and tangential forces not yet).
+    fn host_state(&self, h: &HostCopy, heap: usize) -> HostState {
         let k = K_SLOTS as usize;
         let nw = self.params.walls.len().max(1);
+        let (base, offset) = (self.heaps[heap].id_base, self.heaps[heap].offset);
         let mut s = HostState::default();
         let mut order: Vec<usize> = (0..self.gp.n as usize)
-            .filter(|&i| h.flags[i] & P_ACTIVE != 0)
+            .filter(|&i| h.flags[i] & P_ACTIVE != 0 && self.props[i].heap as usize == heap)
             .collect();
         order.sort_by_key(|&i| self.props[i].id);
         for i in order {
             let pr = &self.props[i];
-            let p = h.pos[i];
+            let id = pr.id - base;
+            let p = super::heaps::shifted(h.pos[i], offset, -1);
             s.particles.push(Particle {
-                id: pr.id,
+                id,
                 material: pr.material,
                 fixed: h.flags[i] & P_FIXED != 0,
                 radius: pr.radius as f64,
@@ -200,8 +194,8 @@ impl GpuSolver {
                     break;
                 }
                 if pr.id < sl.partner {
-                    s.contacts
-                        .push((pr.id, sl.partner, contact(sl, sl.partner)));
+                    let partner = sl.partner - base;
+                    s.contacts.push((id, partner, contact(sl, partner)));
                 }
             }
             s.wall_contacts.push(
@@ -218,7 +212,7 @@ impl GpuSolver {
     /// The slots keep the springs and the normal force; the overlap comes from the
     /// positions and the tangential force from the spring, S_t |xi| (its damping part,
     /// which acts only while sticking, is not kept).
-    fn restore_overlaps(&self, s: &mut HostState) {
+    fn restore_overlaps(&self, s: &mut HostState, params: &crate::scene::SimParams) {
         let index: HashMap<u32, usize> = s
             .particles
             .iter()
@@ -226,7 +220,7 @@ impl GpuSolver {
             .map(|(k, p)| (p.id, k))
             .collect();
         let shear = |pa: &Particle, mat_b: usize, r_star: f64, delta: f64, xi: DVec3| {
-            let pp = self.params.pair(pa.material as usize, mat_b);
+            let pp = params.pair(pa.material as usize, mat_b);
             8.0 * pp.g_star * (r_star * delta.max(0.0)).sqrt() * xi.length()
         };
         let particles = &s.particles;
@@ -240,7 +234,7 @@ impl GpuSolver {
         }
         for (p, ws) in particles.iter().zip(s.wall_contacts.iter_mut()) {
             for c in ws.iter_mut() {
-                let w = &self.params.walls[c.partner as usize];
+                let w = &params.walls[c.partner as usize];
                 if let Some(hit) = wall_contact(&w.kind, p.pos, p.radius, None) {
                     c.overlap_m = hit.delta;
                     c.tangential_n = shear(p, w.material, p.radius, hit.delta, c.xi);
@@ -249,18 +243,25 @@ impl GpuSolver {
         }
     }
 
-    /// The state on the host (active particles, in id order), as a checkpoint.
+    /// The state on the host (active particles, in id order), as a checkpoint: a run
+    /// alone's (heap 0).
     pub fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint> {
-        let mut s = self.host_state(&self.host_copy()?);
-        self.restore_overlaps(&mut s);
+        self.heap_checkpoint(0, stage)
+    }
+
+    /// Heap `h`'s state on the host, in its own frame and ids, as a checkpoint.
+    pub fn heap_checkpoint(&self, h: usize, stage: &str) -> anyhow::Result<Checkpoint> {
+        let heap = &self.heaps[h];
+        let mut s = self.host_state(&self.host_copy()?, h);
+        self.restore_overlaps(&mut s, &heap.params);
         Ok(Checkpoint {
-            scene_name: self.params.name.clone(),
+            scene_name: heap.params.name.clone(),
             stage: stage.to_string(),
-            time_s: self.time_s,
-            steps: self.steps,
-            removed: self.removed(),
-            wall_active: self.wall_active(),
-            lift_start_s: self.lift_start_s,
+            time_s: heap.time_s,
+            steps: heap.steps,
+            removed: self.removed(h),
+            wall_active: self.wall_active(h),
+            lift_start_s: heap.lift_start_s,
             particles: s.particles,
             loads: s.loads,
             contacts: s.contacts,
@@ -270,10 +271,10 @@ impl GpuSolver {
         })
     }
 
-    /// Spheres [x, y, z, r] of the active particles (for the measurement).
-    pub fn spheres(&self) -> anyhow::Result<Vec<[f64; 4]>> {
+    /// Spheres [x, y, z, r] of heap `h`'s active particles (for the measurement).
+    pub fn spheres(&self, h: usize) -> anyhow::Result<Vec<[f64; 4]>> {
         let c = self
-            .checkpoint("measure")
+            .heap_checkpoint(h, "measure")
             .context("reading the state back")?;
         Ok(c.particles
             .iter()

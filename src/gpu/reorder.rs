@@ -134,7 +134,7 @@ impl GpuSolver {
     /// Whether a reorder is due (checked at a batch's end).
     pub(super) fn reorder_due(&self) -> bool {
         let n = self.gp.n as usize;
-        let gone = n - self.active_count();
+        let gone = n - self.active_total();
         gone > REORDER_GONE.max(n / REORDER_GONE_SHARE)
             || self.steps - self.last_reorder_step >= REORDER_STEPS
     }
@@ -144,7 +144,7 @@ impl GpuSolver {
     /// partners by id, so they move with their owners unchanged. Deterministic (the order
     /// is the grid's, sorted by index within a cell).
     pub fn reorder(&mut self) -> anyhow::Result<()> {
-        let active = self.last.active_count;
+        let active = self.active_total() as u32;
         if active == 0 {
             return Ok(());
         }

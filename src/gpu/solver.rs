@@ -23,7 +23,8 @@ use glam::DVec3;
 
 use super::buffers::{BufferSizes, Buffers, Contents, STALE_FLAG_OFFSET};
 use super::context::GpuContext;
-use super::domain::Domain;
+use super::domain::Bounds;
+use super::heaps::{self, Heap};
 use super::layout::*;
 use super::packing::{self, Packed};
 use super::pipelines::Pipelines;
@@ -35,6 +36,8 @@ use crate::scene::SimParams;
 
 pub struct GpuSolver {
     pub ctx: GpuContext,
+    /// The first heap's parameters: what every heap of the domain shares (the time step,
+    /// the physics switches, the stages).
     pub params: SimParams,
     pub(super) gp: Params,
     pub(super) origin: DVec3,
@@ -42,24 +45,18 @@ pub struct GpuSolver {
     pub(super) bufs: Buffers,
     pub(super) pipes: Pipelines,
     pub(super) parity: usize,
+    /// Every heap's walls, `params.walls.len()` a heap.
     pub(super) walls: Vec<WallGpu>,
     pub(super) props: Vec<Props>,
+    /// The domain's clock: steps taken (by whichever heaps were not frozen).
     pub time_s: f64,
     pub steps: u64,
-    pub last: Scalars,
-    /// Particles at the start.
-    pub(super) n0: usize,
-    /// One more than the largest particle id (compaction removes ids, never adds them).
-    pub(super) id_count: u32,
-    pub(super) removed_before: usize,
+    /// The heaps of the domain (one for a run alone).
+    pub heaps: Vec<Heap>,
     pub(super) reorder: Reorder,
     pub(super) last_reorder_step: u64,
-    /// When the cylinder started lifting.
-    pub(super) lift_start_s: Option<f64>,
     /// Reorders done (each drops the removed particles and sorts the rest by cell).
     pub reorders: u64,
-    /// The largest overlap ratio read back at a batch's end.
-    pub peak_overlap_ratio: f64,
 }
 
 /// The state's GPU objects: buffers, the step's pipelines, the reorder kernel.
@@ -92,6 +89,36 @@ fn objects(ctx: &GpuContext, sizes: BufferSizes, contents: &Contents) -> anyhow:
     Ok((bufs, pipes, reorder))
 }
 
+/// What every heap of one domain must share with the first.
+fn check_shared(first: &SimParams, p: &SimParams) -> anyhow::Result<()> {
+    if p.walls.len() != first.walls.len()
+        || p.materials.len() != first.materials.len()
+        || p.dt_s != first.dt_s
+        || p.removal_z_m != first.removal_z_m
+    {
+        bail!(
+            "{} cannot share a GPU domain with {}: the heaps of one domain need the same \
+             number of walls and materials, time step and removal height",
+            p.name,
+            first.name
+        );
+    }
+    Ok(())
+}
+
+/// A CPU state's particles, contact histories (in the canonical springs of each pair) and
+/// wall histories, positions in `fixed`.
+fn pack_heap(cpu: &Solver, fixed: &FixedPoint) -> Packed {
+    let parts = &cpu.particles;
+    let mut packed = Packed::particles(parts, fixed, &cpu.params, parts.len());
+    let contacts = cpu.nb.pairs(parts);
+    packed.add_contacts(contacts.iter().map(|(a, b, c)| (*a, *b, c)), |id| {
+        cpu.index_of(id)
+    });
+    packed.add_wall_contacts(&cpu.wall_contacts);
+    packed
+}
+
 impl GpuSolver {
     /// Build on `ctx` from a scene: the initial state is the CPU solver's (same fill).
     pub fn new(ctx: GpuContext, params: SimParams) -> anyhow::Result<Self> {
@@ -101,37 +128,90 @@ impl GpuSolver {
 
     /// Upload the state of a CPU solver (particles, clock, walls, contact histories).
     pub fn from_state(ctx: GpuContext, cpu: &Solver) -> anyhow::Result<Self> {
-        let params = cpu.params.clone();
-        let parts = &cpu.particles;
-        let n = parts.len();
-        if n == 0 {
-            bail!("no particles");
+        Self::from_states(ctx, &[cpu])
+    }
+
+    /// Upload several CPU states as the heaps of one domain (a batch), each in its own
+    /// place (`heaps::place`); they share the first's time step and physics switches.
+    pub fn from_states(ctx: GpuContext, cpus: &[&Solver]) -> anyhow::Result<Self> {
+        let Some(first) = cpus.first() else {
+            bail!("no heaps");
+        };
+        let params = first.params.clone();
+        for c in cpus {
+            if c.particles.is_empty() {
+                bail!("no particles");
+            }
+            check_shared(&params, &c.params)?;
         }
-        let domain = Domain::new(&params, parts)?;
+        let bounds: Vec<Bounds> = cpus
+            .iter()
+            .map(|c| Bounds::of(&c.params, &c.particles))
+            .collect();
+        let (domain, offsets) = heaps::place(&params, &bounds)?;
         let fixed = domain.fixed;
-        let gp = domain.uniform(&params, n, cpu.max_step_m());
-        let mut packed = Packed::particles(parts, &fixed, &params, n);
-        // Contact histories of the CPU state, in the canonical springs of each pair.
-        let contacts = cpu.nb.pairs(parts);
-        packed.add_contacts(contacts.iter().map(|(a, b, c)| (*a, *b, c)), |id| {
-            cpu.index_of(id)
-        });
-        packed.add_wall_contacts(&cpu.wall_contacts);
-        let (force, torque) = packing::loads(&cpu.loads);
-        let pairs = packing::pairs(&params);
-        let walls = packing::walls(
-            &params,
-            &cpu.wall_active,
-            cpu.lift_start_s,
-            cpu.time_s,
-            &fixed,
-        );
+        let n: usize = cpus.iter().map(|c| c.particles.len()).sum();
+        let max_step = cpus
+            .iter()
+            .map(|c| c.max_step_m())
+            .fold(f64::INFINITY, f64::min);
+        let gp = domain.uniform(&params, n, cpus.len(), max_step);
+        let mut all: Option<Packed> = None;
+        let (mut force, mut torque) = (Vec::new(), Vec::new());
+        let (mut pairs, mut walls, mut heap_list) = (Vec::new(), Vec::new(), Vec::new());
+        let mut id_base = 0;
+        for (h, (cpu, &offset)) in cpus.iter().zip(&offsets).enumerate() {
+            let mut packed = pack_heap(cpu, &fixed);
+            let id_count = cpu.particles.iter().map(|p| p.id + 1).max().unwrap_or(1);
+            packed.into_heap(h as u32, id_base, offset);
+            match all.as_mut() {
+                Some(a) => a.append(packed),
+                None => all = Some(packed),
+            }
+            let (f, t) = packing::loads(&cpu.loads);
+            force.extend(f);
+            torque.extend(t);
+            pairs.extend(packing::pairs(&cpu.params));
+            walls.extend(
+                packing::walls(
+                    &cpu.params,
+                    &cpu.wall_active,
+                    cpu.lift_start_s,
+                    cpu.time_s,
+                    &fixed,
+                )
+                .into_iter()
+                .map(|mut w| {
+                    w.point = heaps::shifted(w.point, offset, 1);
+                    w
+                }),
+            );
+            heap_list.push(Heap {
+                params: cpu.params.clone(),
+                offset,
+                id_base,
+                id_count,
+                n0: cpu.particles.len(),
+                removed_before: cpu.removed,
+                lift_start_s: cpu.lift_start_s,
+                time_s: cpu.time_s,
+                steps: cpu.steps,
+                last: Scalars::default(),
+                peak_overlap_ratio: 0.0,
+                frozen: false,
+                failed: false,
+            });
+            id_base += id_count;
+        }
+        let packed = all.expect("at least one heap");
+        let heap_gpu = heaps::heap_entries(&heap_list, params.walls.len(), params.pairs.len());
         let sizes = BufferSizes::new(
             n,
             packed.wall_stride,
             domain.ncell,
             pairs.len(),
             walls.len(),
+            heap_list.len(),
         );
         sizes.check(n, &ctx.limits)?;
         let contents = Contents {
@@ -141,6 +221,7 @@ impl GpuSolver {
             torque: &torque,
             pairs: &pairs,
             walls: &walls,
+            heaps: &heap_gpu,
         };
         let (bufs, pipes, reorder) = objects(&ctx, sizes, &contents)?;
         // cell_count starts zeroed (a new buffer); sort_cells zeroes it after every rebuild.
@@ -155,17 +236,12 @@ impl GpuSolver {
             parity: 0,
             walls,
             props: packed.props,
-            time_s: cpu.time_s,
-            steps: cpu.steps,
-            last: Scalars::default(),
-            n0: n,
-            id_count: parts.iter().map(|p| p.id + 1).max().unwrap_or(1),
-            removed_before: cpu.removed,
+            time_s: first.time_s,
+            steps: first.steps,
+            heaps: heap_list,
             reorder,
-            last_reorder_step: cpu.steps,
-            lift_start_s: cpu.lift_start_s,
+            last_reorder_step: first.steps,
             reorders: 0,
-            peak_overlap_ratio: 0.0,
         };
         s.read_scalars()?;
         Ok(s)
@@ -190,14 +266,15 @@ impl GpuSolver {
         self.write_params();
     }
 
-    /// Remove the cylinder, or start lifting it (a wall flag; the buffer is 64 bytes a wall;
-    /// while lifting, the GPU raises it each step).
-    pub fn release_cylinder(&mut self) {
+    /// Remove heap `h`'s cylinder, or start lifting it (a wall flag; the buffer is 64 bytes
+    /// a wall; while lifting, the GPU raises it each step the heap is not frozen).
+    pub fn release_cylinder(&mut self, h: usize) {
         if let Some(c) = self.params.cylinder_wall {
+            let c = h * self.params.walls.len() + c;
             let w = &mut self.walls[c];
             if w.normal[3] > 0.0 {
                 w.flags |= W_LIFTING;
-                self.lift_start_s = Some(self.time_s);
+                self.heaps[h].lift_start_s = Some(self.heaps[h].time_s);
             } else {
                 w.flags &= !W_ACTIVE;
             }
@@ -208,16 +285,40 @@ impl GpuSolver {
         }
     }
 
-    /// Hertz contact duration of two of the smallest particles at `v` m/s.
-    pub fn hertz_time_s(&self, v: f64) -> f64 {
+    /// Freeze heap `h` (not stepped) or thaw it, from the next step on.
+    pub fn set_frozen(&mut self, h: usize, frozen: bool) {
+        if self.heaps[h].frozen == frozen {
+            return;
+        }
+        self.heaps[h].frozen = frozen;
+        let entry = heaps::heap_entries(
+            &self.heaps,
+            self.params.walls.len(),
+            self.params.pairs.len(),
+        )[h];
+        self.ctx.queue.write_buffer(
+            &self.bufs.heaps,
+            self.bufs.sizes.heap_offset(h),
+            bytemuck::bytes_of(&entry),
+        );
+    }
+
+    /// The props of heap `h`'s entries.
+    fn heap_props(&self, h: usize) -> impl Iterator<Item = &Props> {
+        self.props.iter().filter(move |p| p.heap as usize == h)
+    }
+
+    /// Hertz contact duration of two of heap `h`'s smallest particles at `v` m/s.
+    pub fn hertz_time_s(&self, h: usize, v: f64) -> f64 {
         let Some(p) = self
-            .props
-            .iter()
+            .heap_props(h)
             .min_by(|a, b| a.radius.total_cmp(&b.radius))
         else {
             return f64::INFINITY;
         };
-        let pp = self.params.pair(p.material as usize, p.material as usize);
+        let pp = self.heaps[h]
+            .params
+            .pair(p.material as usize, p.material as usize);
         crate::physics::contact::hertz_impact(
             0.5 * p.mass as f64,
             0.5 * p.radius as f64,
@@ -227,17 +328,28 @@ impl GpuSolver {
         .2
     }
 
-    /// Mean mass over all particles created (the host keeps their constants), kg.
-    pub fn mean_particle_mass(&self) -> f64 {
-        self.props.iter().map(|p| p.mass as f64).sum::<f64>() / self.props.len().max(1) as f64
+    /// Mean mass over heap `h`'s particles in the buffers (the host keeps their
+    /// constants), kg.
+    pub fn mean_particle_mass(&self, h: usize) -> f64 {
+        let (sum, n) = self
+            .heap_props(h)
+            .fold((0.0, 0usize), |(s, n), p| (s + p.mass as f64, n + 1));
+        sum / n.max(1) as f64
     }
 
-    pub fn active_count(&self) -> usize {
-        self.last.active_count as usize
+    /// Heap `h`'s active particles at the last read-back.
+    pub fn active_count(&self, h: usize) -> usize {
+        self.heaps[h].last.active_count as usize
     }
 
-    pub fn removed(&self) -> usize {
-        self.removed_before + self.n0 - self.active_count()
+    /// Active particles of every heap.
+    pub fn active_total(&self) -> usize {
+        (0..self.heaps.len()).map(|h| self.active_count(h)).sum()
+    }
+
+    pub fn removed(&self, h: usize) -> usize {
+        let heap = &self.heaps[h];
+        heap.removed_before + heap.n0 - self.active_count(h)
     }
 
     /// Particles the buffers hold (active or flagged removed since the last reorder).
@@ -245,25 +357,36 @@ impl GpuSolver {
         self.gp.n as usize
     }
 
-    pub fn kinetic_energy(&self) -> f64 {
-        self.last.ke_trans as f64 + self.last.ke_rot as f64
+    pub fn kinetic_energy(&self, h: usize) -> f64 {
+        let l = &self.heaps[h].last;
+        l.ke_trans as f64 + l.ke_rot as f64
     }
 
-    pub fn translational_kinetic_energy(&self) -> f64 {
-        self.last.ke_trans as f64
+    pub fn translational_kinetic_energy(&self, h: usize) -> f64 {
+        self.heaps[h].last.ke_trans as f64
     }
 
-    pub fn max_overlap_ratio(&self) -> f64 {
-        self.last.max_overlap_ratio as f64
+    pub fn max_overlap_ratio(&self, h: usize) -> f64 {
+        self.heaps[h].last.max_overlap_ratio as f64
     }
 
-    /// Which walls act now.
-    pub(super) fn wall_active(&self) -> Vec<bool> {
-        self.walls.iter().map(|w| w.flags & W_ACTIVE != 0).collect()
+    /// Which of heap `h`'s walls act now.
+    pub(super) fn wall_active(&self, h: usize) -> Vec<bool> {
+        let nw = self.params.walls.len();
+        self.walls[h * nw..(h + 1) * nw]
+            .iter()
+            .map(|w| w.flags & W_ACTIVE != 0)
+            .collect()
     }
 
-    /// The solver's own buffers for the renderer (nothing is copied).
+    /// The origin of heap `h`'s own frame in the domain's encoding, m.
+    pub(super) fn heap_origin(&self, h: usize) -> DVec3 {
+        self.origin - heaps::shift_m(self.heaps[h].offset, self.unit_m)
+    }
+
+    /// The solver's own buffers for the renderer (nothing is copied), in heap 0's frame.
     pub fn render_source(&self) -> StateBuffers<'_> {
+        let heap = &self.heaps[0];
         StateBuffers {
             pos: &self.bufs.pos,
             vel: &self.bufs.vel,
@@ -273,13 +396,13 @@ impl GpuSolver {
             slots: &self.bufs.slots[self.parity],
             wall_slots: &self.bufs.wall_slots,
             n: self.gp.n,
-            id_count: self.id_count,
+            id_count: heap.id_count,
             unit_m: self.unit_m,
-            origin: self.origin,
+            origin: self.heap_origin(0),
             wall_slots_per_particle: self.params.walls.len().max(1) as u32,
-            time_s: self.time_s,
-            wall_active: self.wall_active(),
-            lift_m: scene_cylinder_lift_m(&self.params, self.lift_start_s, self.time_s),
+            time_s: heap.time_s,
+            wall_active: self.wall_active(0),
+            lift_m: scene_cylinder_lift_m(&heap.params, heap.lift_start_s, heap.time_s),
         }
     }
 }

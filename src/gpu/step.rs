@@ -16,7 +16,9 @@ impl GpuSolver {
     fn items(&self, k: Kernel) -> u32 {
         match k {
             Kernel::SortCells => self.gp.grid_dims[3],
-            Kernel::ScanCells | Kernel::Reduce => 1,
+            Kernel::ScanCells => 1,
+            // One workgroup a heap.
+            Kernel::Reduce => self.gp.n_heaps * k.workgroup_size(),
             _ => self.gp.n,
         }
     }
@@ -74,8 +76,18 @@ impl GpuSolver {
     }
 
     /// Advance `steps` steps; only the scalars come back. Stops with the blow-up message
-    /// (as the CPU solver's) or on a contact slot overflow.
+    /// (as the CPU solver's) or on a contact slot overflow: a run alone's, heap 0's.
     pub fn advance(&mut self, steps: u64) -> anyhow::Result<()> {
+        match self.advance_heaps(steps)?.into_iter().next() {
+            Some((_, e)) => Err(e),
+            None => Ok(()),
+        }
+    }
+
+    /// Advance every heap that is not frozen by `steps` steps, then read the scalars back.
+    /// The heaps that stopped in these steps (a blow-up, an overflow) are frozen for good
+    /// and come back with their reasons; the error is the device's (a batch cannot go on).
+    pub fn advance_heaps(&mut self, steps: u64) -> anyhow::Result<Vec<(usize, anyhow::Error)>> {
         let mut left = steps;
         while left > 0 {
             let count = left.min(BATCH);
@@ -89,17 +101,35 @@ impl GpuSolver {
             }
             self.ctx.queue.submit([enc.finish()]);
             left -= count;
-            self.steps += count;
-            self.time_s += count as f64 * self.params.dt_s;
+        }
+        self.steps += steps;
+        self.time_s += steps as f64 * self.params.dt_s;
+        for heap in self.heaps.iter_mut().filter(|h| !h.frozen) {
+            heap.steps += steps;
+            heap.time_s += steps as f64 * self.params.dt_s;
         }
         self.read_scalars()?;
-        self.peak_overlap_ratio = self
-            .peak_overlap_ratio
-            .max(self.last.max_overlap_ratio as f64);
-        self.check()?;
+        if let Some(e) = self.ctx.take_error() {
+            anyhow::bail!("the GPU reported an error at t = {:.6} s: {e}", self.time_s);
+        }
+        let mut stopped = Vec::new();
+        for h in 0..self.heaps.len() {
+            let heap = &mut self.heaps[h];
+            if heap.frozen {
+                continue;
+            }
+            heap.peak_overlap_ratio = heap
+                .peak_overlap_ratio
+                .max(heap.last.max_overlap_ratio as f64);
+            if let Err(e) = self.check(h) {
+                self.heaps[h].failed = true;
+                self.set_frozen(h, true);
+                stopped.push((h, e));
+            }
+        }
         if self.reorder_due() {
             self.reorder()?;
         }
-        Ok(())
+        Ok(stopped)
     }
 }

@@ -9,9 +9,12 @@
 //! its thread count). Outputs, removal, measurement and result.json stay per run, in its own
 //! folder; result.json's `batch` says the run's share.
 //!
-//! On the GPU a batch would have to be one solver over one domain to pay (its dispatches,
-//! not its passes, are the fixed cost); that solver is not built, and a batch is refused
-//! there.
+//! On the GPU a batch is one solver over one domain (its dispatches, not its passes, are
+//! the fixed cost): the runs' heaps side by side (`gpu::heaps`), stepped in lockstep, a heap
+//! that ends a stage frozen until every heap has (`lockstep.rs`). Each heap keeps its own
+//! frame, walls, materials, fill and clock; it shares the domain's position unit and grid,
+//! so its bits differ from the run alone's on the GPU (the guarantee there: the same
+//! seed-mean angle within the seed noise, tests/batch_gpu.rs).
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -19,7 +22,10 @@ use std::time::Instant;
 
 use anyhow::bail;
 
+use super::lockstep::Lockstep;
 use super::{Backend, BatchShare, RunOptions, RunResult, Running};
+use crate::gpu::{GpuContext, GpuSolver};
+use crate::physics::Solver;
 use crate::scene::{Scene, SimParams};
 
 /// One run of a batch.
@@ -29,13 +35,24 @@ pub struct BatchRun {
     pub opts: RunOptions,
 }
 
-/// What runs of one batch must share: the stage list (kinds, names, limits), the time step
-/// and the backend. Runs whose keys differ go to different batches.
+/// What runs of one batch must share: the stage list (kinds, names, limits), the time step,
+/// the physics switches, gravity, the removal height, the number of walls and materials
+/// (one GPU domain's kernels see them as one) and the backend. Runs whose keys differ go
+/// to different batches.
 pub fn batch_key(p: &SimParams, backend: Backend) -> String {
     format!(
-        "{:?}|dt={:e}|{}",
+        "{:?}|dt={:e}|rolling={} heat={} {:?} {:?} clamp={}|g={:?}|removal={:?}|walls={} materials={}|{}",
         p.stages,
         p.dt_s,
+        p.rolling,
+        p.heat,
+        p.heat_area,
+        p.heat_stages,
+        p.clamp_normal,
+        p.gravity,
+        p.removal_z_m,
+        p.walls.len(),
+        p.materials.len(),
         match backend {
             Backend::Cpu => "cpu",
             Backend::Gpu => "gpu",
@@ -56,46 +73,27 @@ pub fn run_batch(runs: Vec<BatchRun>) -> anyhow::Result<Vec<anyhow::Result<RunRe
         .find(|r| batch_key(&r.params, r.opts.backend) != key)
     {
         bail!(
-            "{} cannot share a batch with {}: their stages, time step or backend differ",
+            "{} cannot share a batch with {}: their stages, time step, physics switches, \
+             walls or backend differ",
             r.params.name,
             first.params.name
         );
     }
-    if first.opts.backend != Backend::Cpu {
-        bail!("a batch runs on the CPU backend only (the GPU's one-domain batch is not built yet)");
-    }
     let wall = Instant::now();
     let n = runs.len();
-    let going: Vec<anyhow::Result<Running>> = runs
-        .into_iter()
-        .map(|r| Running::start(&r.scene, r.params, &r.opts))
-        .collect();
-    let stages = going
-        .iter()
-        .find_map(|r| r.as_ref().ok().map(|r| r.stage_list.len()))
-        .unwrap_or(0);
-    // Each run through its stages on one solver thread, as many at once as there are
-    // cores, the next run taken as a worker frees: on the CPU a heap that has ended a stage
-    // costs nothing while it waits, so none waits (a wait would only idle a core), and its
-    // state at each stage's end is the one it had there either way.
+    let gpu = match first.opts.backend {
+        Backend::Cpu => None,
+        Backend::Gpu => Some(GpuContext::new()?),
+        Backend::Auto => GpuContext::new().ok(),
+    };
     let t0 = Instant::now();
-    let slots: Vec<Mutex<anyhow::Result<Running>>> = going.into_iter().map(Mutex::new).collect();
-    in_workers(n, |i| {
-        let mut slot = slots[i].lock().unwrap();
-        let Ok(r) = &mut *slot else { return };
-        let stepped = one_thread(|| {
-            for k in 0..stages {
-                if !r.stage(k)? {
-                    break;
-                }
-            }
-            Ok(())
-        });
-        // An output failure (a full disk) ends that run with it.
-        if let Err(e) = stepped {
-            *slot = Err(e);
-        }
-    });
+    let slots: Vec<Mutex<anyhow::Result<Running>>> = match gpu {
+        Some(ctx) => on_gpu(ctx, runs),
+        None => on_cpu(runs),
+    }
+    .into_iter()
+    .map(Mutex::new)
+    .collect();
     let stepping_s = t0.elapsed().as_secs_f64();
     let batch_wall = wall.elapsed().as_secs_f64();
     let total: f64 = slots
@@ -137,6 +135,116 @@ pub fn run_batch(runs: Vec<BatchRun>) -> anyhow::Result<Vec<anyhow::Result<RunRe
                 .unwrap_or_else(|| Err(anyhow::anyhow!("a run of the batch was not finished")))
         })
         .collect())
+}
+
+/// The runs through their stages on the CPU: each on one solver thread, as many at once as
+/// there are cores, the next run taken as a worker frees. A heap that has ended a stage
+/// costs nothing while it waits, so none waits (a wait would only idle a core), and its
+/// state at each stage's end is the one it had there either way.
+fn on_cpu(runs: Vec<BatchRun>) -> Vec<anyhow::Result<Running>> {
+    let n = runs.len();
+    let slots: Vec<Mutex<anyhow::Result<Running>>> = runs
+        .into_iter()
+        .map(|r| Mutex::new(Running::start(&r.scene, r.params, &r.opts)))
+        .collect();
+    in_workers(n, |i| {
+        let mut slot = slots[i].lock().unwrap();
+        let Ok(r) = &mut *slot else { return };
+        let stepped = one_thread(|| {
+            for k in 0..r.stage_list.len() {
+                if !r.stage(k)? {
+                    break;
+                }
+            }
+            Ok(())
+        });
+        // An output failure (a full disk) ends that run with it.
+        if let Err(e) = stepped {
+            *slot = Err(e);
+        }
+    });
+    slots.into_iter().map(|m| m.into_inner().unwrap()).collect()
+}
+
+/// The runs through their stages on the GPU: their fills made on the CPU, put side by side
+/// in one solver's domain, each run on a thread of its own stepping its heap in lockstep
+/// with the rest ([`Lockstep`]): a heap that ends a stage waits frozen for the others.
+fn on_gpu(ctx: GpuContext, runs: Vec<BatchRun>) -> Vec<anyhow::Result<Running>> {
+    let fills: Vec<anyhow::Result<Solver>> = runs
+        .iter()
+        .map(|r| Solver::new(r.params.clone()).map_err(|e| anyhow::anyhow!("fill: {e}")))
+        .collect();
+    let made: Vec<&Solver> = fills.iter().filter_map(|f| f.as_ref().ok()).collect();
+    let batch = match GpuSolver::from_states(ctx, &made) {
+        Ok(s) => Lockstep::new(s),
+        Err(e) => {
+            let why = format!("{e:#}");
+            return runs.iter().map(|_| Err(anyhow::anyhow!("{why}"))).collect();
+        }
+    };
+    // Heap h is the h-th run whose fill was made.
+    let mut heap_of = Vec::new();
+    let mut next = 0;
+    for f in &fills {
+        heap_of.push(f.as_ref().ok().map(|_| {
+            next += 1;
+            next - 1
+        }));
+    }
+    let mut fills = fills.into_iter();
+    let going: Vec<Mutex<anyhow::Result<Running>>> = runs
+        .iter()
+        .zip(&heap_of)
+        .map(|(r, heap)| {
+            let fill = fills.next().expect("a fill a run");
+            Mutex::new(match (fill, heap) {
+                (Err(e), _) => Err(e),
+                (Ok(_), Some(h)) => {
+                    let started = Running::start_with(&r.scene, r.params.clone(), &r.opts, |_| {
+                        Ok(Box::new(batch.heap(*h)) as Box<dyn super::Dem>)
+                    });
+                    if started.is_err() {
+                        batch.done(*h);
+                    }
+                    started
+                }
+                (Ok(_), None) => unreachable!("a made fill has a heap"),
+            })
+        })
+        .collect();
+    std::thread::scope(|scope| {
+        for (slot, heap) in going.iter().zip(&heap_of) {
+            let (Some(h), batch) = (*heap, &batch) else {
+                continue;
+            };
+            scope.spawn(move || {
+                // Whatever happens to this run, the batch does not wait for it again.
+                let _done = Done(batch, h);
+                let mut slot = slot.lock().unwrap();
+                let Ok(r) = &mut *slot else { return };
+                for k in 0..r.stage_list.len() {
+                    match r.stage(k) {
+                        Ok(true) => batch.stage_end(h),
+                        Ok(false) => break,
+                        Err(e) => {
+                            *slot = Err(e);
+                            break;
+                        }
+                    }
+                }
+            });
+        }
+    });
+    going.into_iter().map(|m| m.into_inner().unwrap()).collect()
+}
+
+/// Marks a heap's run ended when dropped (its thread's end, a panic included).
+struct Done<'a>(&'a Lockstep, usize);
+
+impl Drop for Done<'_> {
+    fn drop(&mut self) {
+        self.0.done(self.1);
+    }
 }
 
 /// `f(0..n)` on as many threads as there are cores (at most `n`), each taking the next

@@ -133,34 +133,34 @@ impl Dem for GpuSolver {
         GpuSolver::advance(self, steps)
     }
     fn time_s(&self) -> f64 {
-        self.time_s
+        self.heaps[0].time_s
     }
     fn steps(&self) -> u64 {
-        self.steps
+        self.heaps[0].steps
     }
     fn particle_count(&self) -> usize {
-        self.active_count()
+        self.active_count(0)
     }
     fn removed(&self) -> usize {
-        GpuSolver::removed(self)
+        GpuSolver::removed(self, 0)
     }
     fn kinetic_energy(&self) -> f64 {
-        GpuSolver::kinetic_energy(self)
+        GpuSolver::kinetic_energy(self, 0)
     }
     fn translational_kinetic_energy(&self) -> f64 {
-        GpuSolver::translational_kinetic_energy(self)
+        GpuSolver::translational_kinetic_energy(self, 0)
     }
     fn max_overlap_ratio(&self) -> f64 {
-        GpuSolver::max_overlap_ratio(self)
+        GpuSolver::max_overlap_ratio(self, 0)
     }
     fn peak_overlap_ratio(&self) -> f64 {
-        self.peak_overlap_ratio
+        self.heaps[0].peak_overlap_ratio
     }
     fn hertz_time_s(&self, v: f64) -> f64 {
-        GpuSolver::hertz_time_s(self, v)
+        GpuSolver::hertz_time_s(self, 0, v)
     }
     fn release_cylinder(&mut self) {
-        GpuSolver::release_cylinder(self)
+        GpuSolver::release_cylinder(self, 0)
     }
     fn set_heat(&mut self, on: bool) {
         GpuSolver::set_heat(self, on)
@@ -169,14 +169,14 @@ impl Dem for GpuSolver {
         GpuSolver::checkpoint(self, stage)
     }
     fn spheres(&self) -> anyhow::Result<Vec<[f64; 4]>> {
-        GpuSolver::spheres(self)
+        GpuSolver::spheres(self, 0)
     }
     fn mean_temperature_k(&self) -> anyhow::Result<f64> {
         let c = GpuSolver::checkpoint(self, "temperature")?;
         Ok(c.particles.iter().map(|q| q.temp).sum::<f64>() / c.particles.len().max(1) as f64)
     }
     fn mean_particle_mass(&self) -> f64 {
-        GpuSolver::mean_particle_mass(self)
+        GpuSolver::mean_particle_mass(self, 0)
     }
     fn render_state(&self) -> Option<(&GpuContext, StateBuffers<'_>)> {
         Some((&self.ctx, self.render_source()))

@@ -15,6 +15,7 @@ pub mod batch;
 mod check;
 mod dem;
 pub mod folder;
+mod lockstep;
 mod log;
 mod result;
 mod stages;
@@ -74,6 +75,17 @@ impl Running {
         params: SimParams,
         opts: &RunOptions,
     ) -> anyhow::Result<Running> {
+        Self::start_with(scene, params, opts, |p| make_solver(p, opts.backend))
+    }
+
+    /// As [`start`](Self::start), with the solver `make` makes of the parameters (a batch's
+    /// view of one heap of its solver).
+    pub(crate) fn start_with(
+        scene: &Scene,
+        params: SimParams,
+        opts: &RunOptions,
+        make: impl FnOnce(SimParams) -> anyhow::Result<Box<dyn Dem>>,
+    ) -> anyhow::Result<Running> {
         std::fs::create_dir_all(&opts.out_dir)
             .with_context(|| format!("cannot create {}", opts.out_dir.display()))?;
         if let Some(why) = check(&params, 1).refusal {
@@ -81,7 +93,7 @@ impl Running {
         }
         let wall = Instant::now();
         let identity = params.identity();
-        let s = make_solver(params, opts.backend)?;
+        let s = make(params)?;
         let n0 = s.particle_count();
         let out = opts.out_dir.clone();
         let moved = folder::set_aside(&out)?;

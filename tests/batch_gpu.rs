@@ -1,0 +1,180 @@
+//! A batch on the GPU (gpu::heaps, run::lockstep): heaps side by side in one domain. What
+//! is guaranteed and tested here: a heap's physics does not depend on its neighbours (two
+//! heaps alike step to the same bits, with a different heap between them); a frozen heap
+//! waits unchanged and, thawed, goes on as if it had never waited; each heap keeps its own
+//! walls (a cylinder released in one heap only); and `repose sweep --batch` on the GPU gives
+//! the seed-mean angle of the runs alone within the seed noise. Not guaranteed: the same
+//! bits as the run alone on the GPU (the domain's position unit and grid are the batch's).
+//! Runs on lavapipe where no GPU is (scripts/test installs it); never skipped.
+
+mod common;
+
+use common::files::{show, temp_dir};
+use common::*;
+use repose::gpu::{GpuContext, GpuSolver};
+use repose::output::Checkpoint;
+use serde_json::Value;
+use std::path::Path;
+
+const TINY: &str = "tests/data/tiny-heap.toml";
+
+fn ctx() -> GpuContext {
+    GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"))
+}
+
+/// Step every heap not frozen; no heap may stop.
+fn step(g: &mut GpuSolver, n: u64) {
+    let stopped = g.advance_heaps(n).unwrap_or_else(|e| panic!("{e:#}"));
+    assert!(
+        stopped.is_empty(),
+        "{:?}",
+        stopped
+            .iter()
+            .map(|s| format!("{:#}", s.1))
+            .collect::<Vec<_>>()
+    );
+}
+
+/// Heap `h`'s state, in its own frame.
+fn state(g: &GpuSolver, h: usize) -> Checkpoint {
+    g.heap_checkpoint(h, "test")
+        .unwrap_or_else(|e| panic!("{e:#}"))
+}
+
+/// The two states' particles (positions, velocities, spins, temperatures) and contact
+/// histories are the same bits.
+fn assert_same_bits(a: &Checkpoint, b: &Checkpoint, what: &str) {
+    assert_eq!(a.particles.len(), b.particles.len(), "{what}: particles");
+    for (p, q) in a.particles.iter().zip(&b.particles) {
+        assert_eq!(p.id, q.id, "{what}");
+        assert_eq!(p.pos, q.pos, "{what}: particle {} position", p.id);
+        assert_eq!(p.vel, q.vel, "{what}: particle {} velocity", p.id);
+        assert_eq!(p.omega, q.omega, "{what}: particle {} spin", p.id);
+    }
+    assert_eq!(a.contacts.len(), b.contacts.len(), "{what}: contacts");
+    for (c, d) in a.contacts.iter().zip(&b.contacts) {
+        assert_eq!(
+            (c.0, c.1, c.2.xi, c.2.mk),
+            (d.0, d.1, d.2.xi, d.2.mk),
+            "{what}: a contact"
+        );
+    }
+    assert_eq!(a.wall_active, b.wall_active, "{what}: walls");
+}
+
+#[test]
+fn heaps_alike_step_alike_beside_another_and_a_frozen_heap_waits_unchanged() {
+    let alike = cpu(TINY, &[]);
+    let other = cpu(
+        TINY,
+        &[
+            "materials.particle.sliding_friction=0.9",
+            "simulation.seed=8",
+        ],
+    );
+    let mut g = GpuSolver::from_states(ctx(), &[&alike, &other, &alike]).unwrap();
+    step(&mut g, 3000);
+    let (a, b) = (state(&g, 0), state(&g, 2));
+    assert_same_bits(&a, &b, "heaps 0 and 2 after 3000 steps");
+    // Each heap in its own frame: inside its own cylinder (12 mm) about the axis.
+    for p in a.particles.iter().chain(&state(&g, 1).particles) {
+        assert!(
+            p.pos.truncate().length() < 0.012,
+            "particle {} at {}",
+            p.id,
+            p.pos
+        );
+    }
+    // Heap 2 frozen for 2000 steps: unchanged to the bit, its clock stopped.
+    g.set_frozen(2, true);
+    step(&mut g, 2000);
+    let frozen = state(&g, 2);
+    assert_same_bits(&frozen, &b, "heap 2 frozen");
+    assert_eq!(frozen.steps, 3000);
+    assert_eq!(state(&g, 0).steps, 5000);
+    assert_ne!(
+        state(&g, 0).particles[0].pos,
+        a.particles[0].pos,
+        "heap 0 moved on"
+    );
+    // Thawed, with heap 0 frozen in turn: heap 2 catches up to heap 0's bits.
+    g.set_frozen(2, false);
+    g.set_frozen(0, true);
+    step(&mut g, 2000);
+    assert_same_bits(&state(&g, 0), &state(&g, 2), "heap 2 caught up");
+    // Heap 0's cylinder lifted alone: its heap spreads over the base, heap 2's stays held.
+    g.set_frozen(0, false);
+    g.release_cylinder(0);
+    step(&mut g, 15000);
+    let reach = |c: &Checkpoint| {
+        c.particles
+            .iter()
+            .map(|p| p.pos.truncate().length())
+            .fold(0.0, f64::max)
+    };
+    let (spread, held) = (reach(&state(&g, 0)), reach(&state(&g, 2)));
+    assert!(held < 0.012, "heap 2 still in its cylinder: {held}");
+    assert!(
+        spread > 0.012 || g.removed(0) > 0,
+        "heap 0 ran off its base: reach {spread} m, removed {}",
+        g.removed(0)
+    );
+    assert_eq!(g.removed(2), 0);
+}
+
+/// The angles of a sweep's runs (seeds 1-8 of the tiny heap).
+fn angles(out: &Path, extra: &[&str]) -> Vec<f64> {
+    let d = out.parent().unwrap();
+    let file = d.join("seeds.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "scene = \"{}\"\nset = [\"render.stills=[]\", \"render.video=[]\"]\nseeds = [1, 2, 3, 4, 5, 6, 7, 8]\n\
+             [[parameters]]\npath = \"materials.particle.sliding_friction\"\nvalues = [0.5]\n",
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(TINY).display()
+        ),
+    )
+    .unwrap();
+    let o = common::files::sweep_into(&file, out, extra);
+    assert!(o.status.success(), "{}", show(&o));
+    let mut v = Vec::new();
+    for e in std::fs::read_dir(out.join("runs")).unwrap() {
+        let r: Value = serde_json::from_str(
+            &std::fs::read_to_string(e.unwrap().path().join("result.json")).unwrap(),
+        )
+        .unwrap();
+        if extra.contains(&"gpu") {
+            assert_eq!(r["batch"]["runs"], 8);
+            assert!(r["backend"].as_str().unwrap().starts_with("gpu"));
+        }
+        v.push(r["angle_deg"].as_f64().unwrap());
+    }
+    v
+}
+
+fn mean_and_se(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let var = v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+/// Eight seeds of the tiny heap in one GPU batch against the same eight runs alone on the
+/// CPU: the seed means agree within three standard errors of their difference (the two
+/// backends' rounding differs, so each seed's heap differs; the means may not). A batch
+/// whose heaps touched, or saw each other's walls or materials, would be far off (an angle
+/// of the wrong heap, particles lost through another heap's base).
+#[test]
+fn a_gpu_batch_gives_the_seed_mean_angle_of_the_runs_alone() {
+    let d = temp_dir("batch-gpu-seeds");
+    let gpu = angles(&d.join("gpu"), &["--batch", "8", "--backend", "gpu"]);
+    let alone = angles(&d.join("cpu"), &["--backend", "cpu"]);
+    let (mg, sg) = mean_and_se(&gpu);
+    let (mc, sc) = mean_and_se(&alone);
+    let se = (sg * sg + sc * sc).sqrt();
+    assert!(
+        (mg - mc).abs() <= 3.0 * se,
+        "GPU batch {mg:.2} +- {sg:.2} deg against alone {mc:.2} +- {sc:.2} deg ({gpu:?} / {alone:?})"
+    );
+    assert!(sg < 2.0 && sc < 2.0, "seed noise: {sg} / {sc}");
+}
