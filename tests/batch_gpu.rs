@@ -178,3 +178,39 @@ fn a_gpu_batch_gives_the_seed_mean_angle_of_the_runs_alone() {
     );
     assert!(sg < 2.0 && sc < 2.0, "seed noise: {sg} / {sc}");
 }
+
+/// The renderer draws one heap of a batch from the solver's own buffers: the prepare pass
+/// counts that heap's particles only, and its silhouette is the one of the same state
+/// uploaded alone (within 1% of its covered pixels: the upload re-encodes the positions);
+/// the other heap's picture is another.
+#[test]
+fn the_renderer_draws_one_heap_of_a_batch_from_the_shared_buffers() {
+    use repose::render::{Renderer, Uploaded};
+    let a = cpu(TINY, &[]);
+    let b = cpu(TINY, &["simulation.seed=8", "fill.count=30"]);
+    let mut g = GpuSolver::from_states(ctx(), &[&a, &b]).unwrap();
+    step(&mut g, 3000);
+    let r = Renderer::new(&g.ctx).unwrap();
+    let px = 0.2e-3;
+    let covered = |src, params| {
+        let prep = r.prepare(&g.ctx, src, params).unwrap();
+        let sil = r.silhouette(&g.ctx, &prep, 0.0, px).unwrap();
+        (prep.stats.active as usize, sil.image.count())
+    };
+    let (active, drawn) = covered(g.heap_render_source(1), &b.params);
+    assert_eq!(active, 30);
+    let cp = g.heap_checkpoint(1, "upload").unwrap();
+    let up = Uploaded::new(&g.ctx, &cp, &b.params).unwrap();
+    let (_, alone) = covered(up.source(), &b.params);
+    assert!(drawn > 0, "an empty silhouette");
+    assert!(
+        (drawn as f64 - alone as f64).abs() <= 0.01 * alone as f64,
+        "heap 1 from the batch: {drawn} px, uploaded alone: {alone} px"
+    );
+    let (active0, other) = covered(g.heap_render_source(0), &a.params);
+    assert_eq!(active0, 60);
+    assert!(
+        (other as f64 - drawn as f64).abs() > 0.1 * drawn as f64,
+        "heap 0 drew {other} px, heap 1 {drawn} px"
+    );
+}

@@ -282,7 +282,8 @@ fn render_view_matches_rust_layout() {
             counts,
             sil,
             cylinder,
-            content
+            content,
+            heap
         ]
     );
 }

@@ -18,8 +18,9 @@ fn centre_m(i: u32) -> vec3<f32> {
     return vec3<f32>(pos[i].xyz - view.anchor.xyz) * view.anchor_frac.w - view.anchor_frac.xyz;
 }
 
+// Active, and of the heap drawn.
 fn is_active(i: u32) -> bool {
-    return (pflags[i] & P_ACTIVE) != 0u;
+    return (pflags[i] & P_ACTIVE) != 0u && props[i].heap == view.heap.x;
 }
 
 // A colour-map colour (linear light) of a value in the view's range.

@@ -45,7 +45,7 @@ fn centre_m(i: u32) -> vec3<f32> {
 @compute @workgroup_size(64)
 fn prepare(@builtin(global_invocation_id) gid: vec3<u32>) {
     let i = gid.x;
-    if (i >= view.counts.x || (pflags[i] & P_ACTIVE) == 0u) {
+    if (i >= view.counts.x || (pflags[i] & P_ACTIVE) == 0u || props[i].heap != view.heap.x) {
         return;
     }
     let pr = props[i];

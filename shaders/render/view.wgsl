@@ -34,6 +34,8 @@ struct View {
     cylinder: vec4<f32>,
     // The picture's area clear of the labels: centre x, y and width, height (px).
     content: vec4<f32>,
+    // x: the heap drawn (a batch's solver holds several; 0 alone); yzw: unused.
+    heap: vec4<u32>,
 }
 
 const MODE_MATERIAL: u32 = 0u;

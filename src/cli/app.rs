@@ -178,6 +178,7 @@ fn tradeoff_cmd(a: TradeoffArgs) -> anyhow::Result<()> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = a.jobs.unwrap_or(cores);
     anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
+    anyhow::ensure!(a.batch >= 1, "--batch must be at least 1");
     let plan = tradeoff::plan(&a.scene.scene, &a.scene.sets, a.seeds, &knobs)?;
     let stem = a
         .scene
@@ -203,6 +204,7 @@ fn tradeoff_cmd(a: TradeoffArgs) -> anyhow::Result<()> {
             jobs,
             shard,
             progress: !a.quiet,
+            batch: a.batch,
         },
     )?;
     for (name, s) in &sums {
@@ -428,17 +430,28 @@ fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
         "--threads must be at least 1"
     );
     let mut cases = Vec::new();
-    for name in &a.cases {
+    for name in a.cases.iter().filter(|n| !n.is_empty()) {
         cases.push(bench::Case::named(name, &root, a.steps)?);
     }
     for &n in &a.sizes {
         cases.push(bench::Case::box_of(n, &root, a.steps));
     }
+    anyhow::ensure!(
+        a.batch.iter().all(|&k| k >= 1),
+        "--batch must be at least 1"
+    );
+    for &k in &a.batch {
+        cases.push(bench::Case::batch_of(k, &root, a.steps));
+    }
     let mut results = Vec::new();
     for gpu in backends {
         for case in &cases {
-            // The GPU solver's host side is not threaded: one row.
-            let counts = if gpu {
+            // The GPU solver's host side is not threaded, and a batch's CPU copies take a
+            // thread each: one row.
+            let batch_threads = [cores.min(case.heaps.unwrap_or(1))];
+            let counts = if case.heaps.is_some() {
+                &batch_threads[..]
+            } else if gpu {
                 &thread_counts[..1]
             } else {
                 &thread_counts[..]

@@ -40,7 +40,8 @@ pub struct BenchCase {
     pub parallel_efficiency: Option<f64>,
 }
 
-/// A benchmark case: a scene, its overrides, a start state, and how many steps.
+/// A benchmark case: a scene, its overrides, a start state, and how many steps; with
+/// `heaps`, that many copies of it as one batch (`repose sweep --batch`).
 pub struct Case {
     pub name: String,
     scene: PathBuf,
@@ -48,6 +49,7 @@ pub struct Case {
     start: Option<PathBuf>,
     warmup: u64,
     steps: u64,
+    pub heaps: Option<usize>,
 }
 
 impl Case {
@@ -61,6 +63,7 @@ impl Case {
                 start: Some(root.join("scenes/bench/paper-default-settled.json")),
                 warmup: 200,
                 steps,
+                heaps: None,
             }),
             "box-20k" => Ok(Case {
                 name: "box-20k (20,000, settling)".into(),
@@ -69,6 +72,7 @@ impl Case {
                 start: None,
                 warmup: 50,
                 steps: (steps / 10).max(20),
+                heaps: None,
             }),
             "box-200k" => Ok(Case::box_of(200_000, root, steps)),
             _ => anyhow::bail!("--cases {name}: expected column, box-20k or box-200k"),
@@ -85,6 +89,18 @@ impl Case {
             start: None,
             warmup: 10,
             steps: (2e7 as u64 / n.max(1) as u64).clamp(10, steps),
+            heaps: None,
+        }
+    }
+
+    /// `k` copies of the settled column as one batch: on the GPU one solver over one
+    /// domain, on the CPU each copy on one thread, as many at once as there are cores.
+    pub fn batch_of(k: usize, root: &Path, steps: u64) -> Case {
+        let column = Case::named("column", root, steps).expect("the column case");
+        Case {
+            name: format!("paper-default settled column, batch of {k}"),
+            heaps: Some(k.max(1)),
+            ..column
         }
     }
 }
@@ -115,13 +131,22 @@ pub struct Repeat {
     pub backend: String,
 }
 
-/// One repeat of a case on the current rayon pool, from fresh: `warmup` untimed steps,
-/// then `steps` timed.
-pub fn repeat(case: &Case, loaded: &Loaded, gpu: bool) -> anyhow::Result<Repeat> {
+/// The case's start state on the CPU.
+fn start(loaded: &Loaded) -> anyhow::Result<Solver> {
     let mut s = Solver::new(loaded.params.clone()).map_err(|e| anyhow::anyhow!(e))?;
     if let Some(c) = &loaded.start {
         c.restore_into(&mut s)?;
     }
+    Ok(s)
+}
+
+/// One repeat of a case on the current rayon pool, from fresh: `warmup` untimed steps,
+/// then `steps` timed.
+pub fn repeat(case: &Case, loaded: &Loaded, gpu: bool) -> anyhow::Result<Repeat> {
+    if let Some(k) = case.heaps {
+        return repeat_batch(case, loaded, gpu, k);
+    }
+    let s = start(loaded)?;
     let mut sim: Box<dyn Dem> = if gpu {
         Box::new(GpuSolver::from_state(GpuContext::new()?, &s)?)
     } else {
@@ -138,6 +163,58 @@ pub fn repeat(case: &Case, loaded: &Loaded, gpu: bool) -> anyhow::Result<Repeat>
         particles: n,
         contacts_per_particle: 2.0 * c.contacts.len() as f64 / n as f64,
         backend: sim.backend(),
+    })
+}
+
+/// One repeat of a batch of `k` copies: the GPU steps them as the heaps of one solver
+/// (`advance_heaps`, a readback a call, as a sweep's batch); the CPU steps each on a pool
+/// of one thread, as many at once as there are cores.
+fn repeat_batch(case: &Case, loaded: &Loaded, gpu: bool, k: usize) -> anyhow::Result<Repeat> {
+    let one = start(loaded)?;
+    let n = one.particles.len() * k;
+    let contacts = 2.0 * one.nb.pairs(&one.particles).len() as f64 / one.particles.len() as f64;
+    let (el, backend) = if gpu {
+        let copies: Vec<&Solver> = (0..k).map(|_| &one).collect();
+        let mut g = GpuSolver::from_states(GpuContext::new()?, &copies)?;
+        let stopped = |v: Vec<(usize, anyhow::Error)>| match v.into_iter().next() {
+            Some((h, e)) => Err(e.context(format!("heap {h}"))),
+            None => Ok(()),
+        };
+        stopped(g.advance_heaps(case.warmup)?)?;
+        let t = Instant::now();
+        stopped(g.advance_heaps(case.steps)?)?;
+        (
+            t.elapsed().as_secs_f64(),
+            format!("gpu ({})", g.ctx.info.name),
+        )
+    } else {
+        let mut copies = (0..k)
+            .map(|_| start(loaded).map(std::sync::Mutex::new))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        let step = |copies: &[std::sync::Mutex<Solver>], steps: u64| {
+            crate::run::batch::in_workers(copies.len(), |i| {
+                let mut guard = copies[i].lock().unwrap();
+                let s: &mut Solver = &mut guard;
+                let _ = crate::run::batch::one_thread(|| Ok(s.advance(steps)?));
+            })
+        };
+        step(&copies, case.warmup);
+        let t = Instant::now();
+        step(&copies, case.steps);
+        let el = t.elapsed().as_secs_f64();
+        for c in copies.iter_mut() {
+            anyhow::ensure!(
+                c.get_mut().unwrap().steps == case.warmup + case.steps + one.steps,
+                "a copy stopped"
+            );
+        }
+        (el, "cpu".to_string())
+    };
+    Ok(Repeat {
+        particle_steps_per_s: n as f64 * case.steps as f64 / el,
+        particles: n,
+        contacts_per_particle: contacts,
+        backend,
     })
 }
 

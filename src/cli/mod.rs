@@ -125,6 +125,10 @@ pub struct TradeoffArgs {
     /// is written from the runs finished so far.
     #[arg(long)]
     pub shard: Option<String>,
+    /// Up to K runs of a variant set as one batch (as `repose sweep --batch`): their speed
+    /// is then each run's share of its batch.
+    #[arg(long, default_value_t = 1)]
+    pub batch: usize,
     #[arg(long, value_enum, default_value_t = Backend::Cpu)]
     pub backend: Backend,
     /// No progress bar.
@@ -318,12 +322,16 @@ pub struct BenchArgs {
     #[arg(long, value_enum, default_value_t = Backend::Cpu)]
     pub backend: Backend,
     /// Cases: `column` (the paper-default heap's settled column, 1,500), `box-20k`,
-    /// `box-200k` (packings settling in a box).
+    /// `box-200k` (packings settling in a box); `--cases ""` for none (with `--batch`).
     #[arg(long, value_delimiter = ',', default_value = "column,box-20k,box-200k")]
     pub cases: Vec<String>,
     /// Box packings of these sizes besides the cases, e.g. 2000,1000000.
     #[arg(long, value_delimiter = ',')]
     pub sizes: Vec<usize>,
+    /// Batches of this many copies of the settled column besides the cases, e.g.
+    /// 1,4,16,64: on the GPU one solver over one domain, on the CPU one thread a copy.
+    #[arg(long, value_delimiter = ',')]
+    pub batch: Vec<usize>,
     /// Repeats per case and thread count, in rounds that run every thread count once (the
     /// median is reported; the parallel efficiency is the median of the rounds' ratios).
     #[arg(long, default_value_t = 5)]

@@ -384,9 +384,16 @@ impl GpuSolver {
         self.origin - heaps::shift_m(self.heaps[h].offset, self.unit_m)
     }
 
-    /// The solver's own buffers for the renderer (nothing is copied), in heap 0's frame.
+    /// The solver's own buffers for the renderer (nothing is copied): a run alone's.
     pub fn render_source(&self) -> StateBuffers<'_> {
-        let heap = &self.heaps[0];
+        self.heap_render_source(0)
+    }
+
+    /// The solver's own buffers for the renderer to draw heap `h` from, in its own frame
+    /// (the id map spans the whole domain's ids: slots name partners by them).
+    pub fn heap_render_source(&self, h: usize) -> StateBuffers<'_> {
+        let heap = &self.heaps[h];
+        let id_count = self.heaps.last().map_or(1, |l| l.id_base + l.id_count);
         StateBuffers {
             pos: &self.bufs.pos,
             vel: &self.bufs.vel,
@@ -396,12 +403,13 @@ impl GpuSolver {
             slots: &self.bufs.slots[self.parity],
             wall_slots: &self.bufs.wall_slots,
             n: self.gp.n,
-            id_count: heap.id_count,
+            heap: h as u32,
+            id_count,
             unit_m: self.unit_m,
-            origin: self.heap_origin(0),
+            origin: self.heap_origin(h),
             wall_slots_per_particle: self.params.walls.len().max(1) as u32,
             time_s: heap.time_s,
-            wall_active: self.wall_active(0),
+            wall_active: self.wall_active(h),
             lift_m: scene_cylinder_lift_m(&heap.params, heap.lift_start_s, heap.time_s),
         }
     }

@@ -20,6 +20,8 @@ pub struct StateBuffers<'a> {
     pub wall_slots: &'a wgpu::Buffer,
     /// Entries in the buffers (active or not).
     pub n: u32,
+    /// The heap drawn (`Props::heap`; a batch's solver holds several, a state alone one).
+    pub heap: u32,
     /// One more than the largest particle id.
     pub id_count: u32,
     /// Position unit (m) and the world point of position 0.

@@ -8,8 +8,8 @@ use glam::{DVec3, Vec3};
 use super::renderer::{Renderer, READ_SLOTS};
 use super::source::Source;
 use super::view::{
-    self, slot, Anchor, AnchorFrac, BaseDisk, Counts, Cylinder, Light, Stats, View, Viewport,
-    STAT_COUNT,
+    self, slot, Anchor, AnchorFrac, BaseDisk, Counts, Cylinder, HeapOf, Light, Stats, View,
+    Viewport, STAT_COUNT,
 };
 use crate::gpu::context::GpuContext;
 use crate::scene::{SimParams, WallKind};
@@ -83,6 +83,10 @@ fn anchor_view(src: &Source, anchor: DVec3) -> View {
         anchor_frac: AnchorFrac {
             rem_m: [rem.x as f32, rem.y as f32, rem.z as f32],
             unit_m: src.unit_m as f32,
+        },
+        heap: HeapOf {
+            heap: src.heap,
+            unused: [0; 3],
         },
         ..View::default()
     }

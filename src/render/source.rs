@@ -105,6 +105,7 @@ impl Uploaded {
             slots: &self.slots,
             wall_slots: &self.wall_slots,
             n: self.n,
+            heap: 0,
             id_count: self.id_count,
             unit_m: self.fixed.unit_m,
             origin: self.fixed.origin,

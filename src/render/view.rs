@@ -29,6 +29,7 @@ pub struct View {
     pub sil: SilhouetteAxis,
     pub cylinder: Cylinder,
     pub content: Content,
+    pub heap: HeapOf,
 }
 
 /// `View.eye`: the camera position and its projection.
@@ -189,6 +190,14 @@ pub struct Cylinder {
     pub top_m: f32,
     /// 1 when drawn.
     pub drawn: f32,
+}
+
+/// `View.heap`: which heap of the buffers is drawn (a batch's solver holds several).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct HeapOf {
+    pub heap: u32,
+    pub unused: [u32; 3],
 }
 
 /// `View.content`: the picture's area clear of the labels.

@@ -235,6 +235,8 @@ fn on_gpu(ctx: GpuContext, runs: Vec<BatchRun>) -> Vec<anyhow::Result<Running>> 
             });
         }
     });
+    // The pictures and measurements draw each heap from the solver's buffers.
+    batch.end_stepping();
     going.into_iter().map(|m| m.into_inner().unwrap()).collect()
 }
 
@@ -249,7 +251,7 @@ impl Drop for Done<'_> {
 
 /// `f(0..n)` on as many threads as there are cores (at most `n`), each taking the next
 /// index as it frees.
-fn in_workers(n: usize, f: impl Fn(usize) + Sync) {
+pub(crate) fn in_workers(n: usize, f: impl Fn(usize) + Sync) {
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     let next = AtomicUsize::new(0);
     std::thread::scope(|scope| {
@@ -266,7 +268,9 @@ fn in_workers(n: usize, f: impl Fn(usize) + Sync) {
 }
 
 /// `f` on a pool of one thread: the run's solver steps without handing work to another.
-fn one_thread<R: Send>(f: impl FnOnce() -> anyhow::Result<R> + Send) -> anyhow::Result<R> {
+pub(crate) fn one_thread<R: Send>(
+    f: impl FnOnce() -> anyhow::Result<R> + Send,
+) -> anyhow::Result<R> {
     rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()?

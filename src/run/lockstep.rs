@@ -6,9 +6,11 @@
 //! that has ended a stage waits frozen at [`Lockstep::stage_end`] until every heap has
 //! ended it, so its state when the batch moves on is the one it had when it ended the
 //! stage, and its clock and result record that time. A heap that stops (a blow-up) is
-//! frozen for good and its run fails alone; a device error stops every run.
+//! frozen for good and its run fails alone; a device error stops every run. Once every
+//! run has ended its stages ([`Lockstep::end_stepping`]) the solver is read-only, and each
+//! run's pictures and measurement are drawn from its heap in the shared buffers.
 
-use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, OnceLock};
 
 use crate::gpu::{GpuContext, GpuSolver, StateBuffers};
 use crate::output::Checkpoint;
@@ -30,7 +32,8 @@ enum Phase {
 }
 
 struct Shared {
-    solver: GpuSolver,
+    /// None once stepping has ended (the solver is then `Lockstep::ended`'s).
+    solver: Option<GpuSolver>,
     phase: Vec<Phase>,
     /// Why a heap's last `advance` stopped it, until that call takes it.
     stopped: Vec<Option<anyhow::Error>>,
@@ -41,6 +44,8 @@ struct Shared {
 /// The heaps of one GPU solver and where each heap's thread is.
 pub struct Lockstep {
     shared: Mutex<Shared>,
+    /// The solver after the last step: read without a lock, drawn from by the renderer.
+    ended: OnceLock<GpuSolver>,
     cv: Condvar,
     backend: String,
 }
@@ -50,8 +55,9 @@ impl Lockstep {
         let k = solver.heaps.len();
         Arc::new(Lockstep {
             backend: format!("gpu ({})", solver.ctx.info.name),
+            ended: OnceLock::new(),
             shared: Mutex::new(Shared {
-                solver,
+                solver: Some(solver),
                 phase: vec![Phase::Busy; k],
                 stopped: (0..k).map(|_| None).collect(),
                 device: None,
@@ -64,9 +70,24 @@ impl Lockstep {
         self.shared.lock().unwrap_or_else(|e| e.into_inner())
     }
 
+    /// `f` of the solver: under the lock while stepping, without one after.
+    fn with<R>(&self, f: impl FnOnce(&GpuSolver) -> R) -> R {
+        match self.ended.get() {
+            Some(s) => f(s),
+            None => f(self.lock().solver.as_ref().expect("stepping")),
+        }
+    }
+
+    /// Every run has ended its stages: the solver becomes read-only (no more steps).
+    pub fn end_stepping(&self) {
+        if let Some(s) = self.lock().solver.take() {
+            let _ = self.ended.set(s);
+        }
+    }
+
     /// Heap `h`'s view, a solver for its run.
     pub fn heap(self: &Arc<Self>, h: usize) -> HeapDem {
-        let params = self.lock().solver.heaps[h].params.clone();
+        let params = self.with(|s| s.heaps[h].params.clone());
         HeapDem {
             h,
             params,
@@ -85,7 +106,9 @@ impl Lockstep {
     pub fn done(&self, h: usize) {
         let mut g = self.lock();
         g.phase[h] = Phase::Done;
-        g.solver.set_frozen(h, true);
+        if let Some(s) = g.solver.as_mut() {
+            s.set_frozen(h, true);
+        }
         Self::progress(&mut g);
         self.cv.notify_all();
     }
@@ -96,6 +119,7 @@ impl Lockstep {
         if let Some(e) = &g.device {
             anyhow::bail!("{e}");
         }
+        anyhow::ensure!(g.solver.is_some(), "the batch has ended its steps");
         g.phase[h] = Phase::Wants(steps);
         let mut g = self.wait_until(g, h, |p| p == Phase::Busy);
         if let Some(e) = g.stopped[h].take() {
@@ -140,31 +164,25 @@ impl Lockstep {
         if g.phase.contains(&Phase::Busy) {
             return false;
         }
-        let Some(m) = g
-            .phase
-            .iter()
-            .filter_map(|p| match p {
-                Phase::Wants(n) => Some(*n),
-                _ => None,
-            })
-            .min()
+        let wanted = |p: &Phase| match p {
+            Phase::Wants(n) => Some(*n),
+            _ => None,
+        };
+        let (Some(m), Some(solver)) = (g.phase.iter().filter_map(wanted).min(), g.solver.as_mut())
         else {
             return false;
         };
-        for h in 0..g.phase.len() {
-            let wants = matches!(g.phase[h], Phase::Wants(_));
-            g.solver.set_frozen(h, !wants);
+        for (h, p) in g.phase.iter().enumerate() {
+            solver.set_frozen(h, wanted(p).is_none());
         }
-        let stopped = match g.solver.advance_heaps(m) {
-            Ok(s) => s,
-            Err(e) => {
-                g.device = Some(format!("{e:#}"));
-                Vec::new()
+        match solver.advance_heaps(m) {
+            Ok(stopped) => {
+                for (h, e) in stopped {
+                    g.stopped[h] = Some(e);
+                    g.phase[h] = Phase::Busy;
+                }
             }
-        };
-        for (h, e) in stopped {
-            g.stopped[h] = Some(e);
-            g.phase[h] = Phase::Busy;
+            Err(e) => g.device = Some(format!("{e:#}")),
         }
         let device = g.device.is_some();
         for p in g.phase.iter_mut() {
@@ -189,7 +207,14 @@ pub struct HeapDem {
 
 impl HeapDem {
     fn with<R>(&self, f: impl FnOnce(&GpuSolver, usize) -> R) -> R {
-        f(&self.batch.lock().solver, self.h)
+        self.batch.with(|s| f(s, self.h))
+    }
+
+    /// `f` of the solver while stepping (stage changes).
+    fn stepping(&self, f: impl FnOnce(&mut GpuSolver, usize)) {
+        if let Some(s) = self.batch.lock().solver.as_mut() {
+            f(s, self.h)
+        }
     }
 }
 
@@ -231,12 +256,12 @@ impl Dem for HeapDem {
         self.with(|s, h| s.hertz_time_s(h, v))
     }
     fn release_cylinder(&mut self) {
-        self.batch.lock().solver.release_cylinder(self.h)
+        self.stepping(|s, h| s.release_cylinder(h))
     }
     /// Heat is the batch's switch: every heap is at the same stage when it changes.
     fn set_heat(&mut self, on: bool) {
         self.params.heat = on;
-        self.batch.lock().solver.set_heat(on)
+        self.stepping(|s, _| s.set_heat(on))
     }
     fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint> {
         self.with(|s, h| s.heap_checkpoint(h, stage))
@@ -251,9 +276,10 @@ impl Dem for HeapDem {
     fn mean_particle_mass(&self) -> f64 {
         self.with(|s, h| s.mean_particle_mass(h))
     }
-    /// The renderer draws a heap of a batch from its checkpoint (the shared buffers hold
-    /// every heap).
+    /// Once the batch has ended its steps, the renderer draws this heap from the shared
+    /// buffers (before, a picture is drawn from the heap's checkpoint).
     fn render_state(&self) -> Option<(&GpuContext, StateBuffers<'_>)> {
-        None
+        let s = self.batch.ended.get()?;
+        Some((&s.ctx, s.heap_render_source(self.h)))
     }
 }

@@ -276,6 +276,8 @@ pub struct Options {
     pub jobs: usize,
     pub shard: Option<(usize, usize)>,
     pub progress: bool,
+    /// Runs per batch (`repose sweep --batch`; 1: each run alone).
+    pub batch: usize,
 }
 
 /// Run (or resume) every sweep of the plan; returns each one's summary.
@@ -324,7 +326,7 @@ pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::Sweep
             progress: o.progress,
             retry_failed: false,
             no_cost_limit: false,
-            batch: 1,
+            batch: o.batch,
         };
         if o.progress {
             eprintln!("tradeoff {name}: {} runs", s.expand().len());
