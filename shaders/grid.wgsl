@@ -4,9 +4,11 @@
 // count_cells: each active particle counts its cell.
 // scan_cells:  one workgroup: exclusive prefix sum of the counts into cell_start, and the
 //              counts become write cursors.  scatter: each particle takes a place in its cell.
-// sort_cells:  each cell's few ids sorted by index, so the order the contact kernel visits
-//              partners in does not depend on the atomics' order (determinism); then the
-//              cell's counter is zeroed for the next step's count.
+// sort_cells:  each particle takes its place in its cell by index (its rank among the few
+//              the scatter put there), so the order the contact kernel visits partners in
+//              does not depend on the atomics' order (determinism), and zeroes its cell's
+//              counter for the next step's count. One thread a particle, not a cell: a
+//              batch's domain has many empty cells, and a step pays nothing for them.
 // Workgroups: 64 threads (scan: 256 in one workgroup).
 //
 // CPU twin: count_cells -> physics::grid::Grid::build
@@ -71,7 +73,8 @@ fn scan_cells(@builtin(local_invocation_id) lid: vec3<u32>) {
     for (var c = start; c < end; c++) {
         let k = atomicLoad(&cell_count[c]);
         cell_start[c] = run;
-        atomicStore(&cell_count[c], run);
+        // An empty cell's counter stays zero (sort_cells zeroes only the cells it visits).
+        atomicStore(&cell_count[c], select(run, 0u, k == 0u));
         run += k;
     }
     if (lid.x == 255u) {
@@ -86,27 +89,26 @@ fn scatter(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let slot = atomicAdd(&cell_count[cell_index(cell_coords(pos[i].xyz))], 1u);
-    sorted[slot] = i;
+    scattered[slot] = i;
 }
 
 @compute @workgroup_size(64)
 fn sort_cells(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let c = gid.x;
-    if (!stale() || c >= params.grid_dims.w) {
+    let i = gid.x;
+    if (!stale() || i >= params.n || (pflags[i] & P_ACTIVE) == 0u) {
         return;
     }
-    atomicStore(&cell_count[c], 0u);
+    let c = cell_index(cell_coords(pos[i].xyz));
     let s = cell_start[c];
     let e = cell_start[c + 1u];
-    for (var k = s + 1u; k < e; k++) {
-        let v = sorted[k];
-        var m = k;
-        while (m > s && sorted[m - 1u] > v) {
-            sorted[m] = sorted[m - 1u];
-            m -= 1u;
+    var rank = 0u;
+    for (var k = s; k < e; k++) {
+        if (scattered[k] < i) {
+            rank += 1u;
         }
-        sorted[m] = v;
     }
+    sorted[s + rank] = i;
+    atomicStore(&cell_count[c], 0u);
 }
 
 // build_list: each active particle lists the partners closer than the skin, walking the 27

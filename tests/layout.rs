@@ -242,6 +242,7 @@ fn bind_slots_match_bindings_wgsl() {
         (Binding::Nbr, "nbr"),
         (Binding::RefPos, "ref_pos"),
         (Binding::Heaps, "heaps"),
+        (Binding::Scattered, "scattered"),
     ];
     assert_eq!(names.len(), Binding::ALL.len());
     for (b, name) in names {

@@ -35,6 +35,9 @@
 // closer than the skin at the last build, and the positions of that build.
 @group(0) @binding(20) var<storage, read_write> nbr: array<u32>;
 @group(0) @binding(21) var<storage, read_write> ref_pos: array<vec4<i32>>;
+// The scatter's cell order (within a cell, as the atomics fell); sort_cells writes
+// `sorted` from it.
+@group(0) @binding(23) var<storage, read_write> scattered: array<u32>;
 // The heaps of the domain (frozen or stepped, where their walls and pairs start).
 @group(0) @binding(22) var<storage, read_write> heaps: array<HeapGpu>;
 

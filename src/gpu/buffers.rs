@@ -21,7 +21,7 @@ pub struct BufferSizes {
     /// One vec4 an entry: pos, vel, omega, force, torque, pos_frac, ref_pos.
     pub vec4s: u64,
     pub props: u64,
-    /// One 32-bit word an entry: flags, temp, sorted.
+    /// One 32-bit word an entry: flags, temp, sorted, scattered.
     pub words: u64,
     pub slots: u64,
     pub wall_slots: u64,
@@ -121,6 +121,7 @@ pub struct Buffers {
     pub cell_count: wgpu::Buffer,
     pub cell_start: wgpu::Buffer,
     pub sorted: wgpu::Buffer,
+    pub scattered: wgpu::Buffer,
     pub pairs: wgpu::Buffer,
     pub walls: wgpu::Buffer,
     pub scalars: wgpu::Buffer,
@@ -213,6 +214,7 @@ impl Buffers {
             cell_count: zeroed(dev, "cell_count", s.cell_count),
             cell_start: zeroed(dev, "cell_start", s.cell_start),
             sorted: zeroed(dev, "sorted", s.words),
+            scattered: zeroed(dev, "scattered", s.words),
             pairs: init(dev, "pairs", c.pairs, s.pairs),
             walls,
             scalars: zeroed(dev, "scalars", s.scalars),
@@ -256,6 +258,7 @@ impl Buffers {
             Binding::Nbr => &self.nbr,
             Binding::RefPos => &self.ref_pos,
             Binding::Heaps => &self.heaps,
+            Binding::Scattered => &self.scattered,
         }
     }
 

@@ -31,10 +31,11 @@ pub enum Binding {
     Nbr = 20,
     RefPos = 21,
     Heaps = 22,
+    Scattered = 23,
 }
 
 impl Binding {
-    pub const ALL: [Binding; 23] = [
+    pub const ALL: [Binding; 24] = [
         Binding::Params,
         Binding::Pos,
         Binding::Vel,
@@ -58,6 +59,7 @@ impl Binding {
         Binding::Nbr,
         Binding::RefPos,
         Binding::Heaps,
+        Binding::Scattered,
     ];
 }
 

@@ -12,10 +12,9 @@ use super::solver::GpuSolver;
 const BATCH: u64 = 200;
 
 impl GpuSolver {
-    /// Work items of a kernel: particles, cells, or one workgroup.
+    /// Work items of a kernel: particles, one workgroup (the scan), or one a heap (reduce).
     fn items(&self, k: Kernel) -> u32 {
         match k {
-            Kernel::SortCells => self.gp.grid_dims[3],
             Kernel::ScanCells => 1,
             // One workgroup a heap.
             Kernel::Reduce => self.gp.n_heaps * k.workgroup_size(),
