@@ -214,3 +214,29 @@ fn the_renderer_draws_one_heap_of_a_batch_from_the_shared_buffers() {
         "heap 0 drew {other} px, heap 1 {drawn} px"
     );
 }
+
+/// The device figure the issue asks for, K = 600 copies of the default heap (about 900,000
+/// particles), fits one domain's grid (`domain::MAX_CELLS`), with every heap's box apart
+/// from the next in its row (CPU only: the layout, not a run).
+#[test]
+fn six_hundred_default_heaps_fit_one_domain() {
+    use repose::gpu::domain::{Bounds, MAX_CELLS};
+    use repose::gpu::heaps::{place, BATCH_ROOM_DIAMETERS};
+    let s = cpu("scenes/paper-default.toml", &[]);
+    let b = Bounds::with_room(&s.params, &s.particles, BATCH_ROOM_DIAMETERS);
+    let (domain, offsets) = place(&s.params, &vec![b; 600]).unwrap_or_else(|e| panic!("{e:#}"));
+    assert!(u64::from(domain.ncell) <= MAX_CELLS);
+    let width = ((b.hi - b.lo).x / domain.fixed.unit_m) as i64;
+    let mut xs: Vec<(i32, i32)> = offsets.iter().map(|o| (o[1], o[0])).collect();
+    xs.sort();
+    for w in xs.windows(2).filter(|w| w[0].0 == w[1].0) {
+        assert!(
+            i64::from(w[1].1 - w[0].1) > width,
+            "two heaps' boxes overlap: {w:?}"
+        );
+    }
+    eprintln!(
+        "600 heaps: {} cells, {:.2e} m a unit",
+        domain.ncell, domain.fixed.unit_m
+    );
+}

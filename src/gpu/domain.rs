@@ -38,10 +38,20 @@ pub struct Bounds {
     pub d_max: f64,
 }
 
+/// Room left around a run's walls for particles running off, in the largest diameter.
+pub const RUN_OFF_ROOM_DIAMETERS: f64 = 10.0;
+
 impl Bounds {
     /// The box of `parts` among the walls of `params` (`parts` is not empty): room around
     /// the walls to run off, and down to the removal height.
     pub fn of(params: &SimParams, parts: &[Particle]) -> Self {
+        Self::with_room(params, parts, RUN_OFF_ROOM_DIAMETERS)
+    }
+
+    /// As [`of`](Self::of) with `room` diameters around the walls (a batch's heaps leave
+    /// less: a particle that runs past its box lands in cells another heap's list never
+    /// reads, `gpu::heaps`).
+    pub fn with_room(params: &SimParams, parts: &[Particle], room: f64) -> Self {
         let d_max = parts.iter().map(|p| 2.0 * p.radius).fold(0.0, f64::max);
         let mut lo = DVec3::splat(f64::INFINITY);
         let mut hi = DVec3::splat(f64::NEG_INFINITY);
@@ -53,7 +63,7 @@ impl Bounds {
             match w.kind {
                 WallKind::Disk { centre, radius } | WallKind::Cylinder { centre, radius, .. } => {
                     let c = DVec3::from(centre);
-                    let r = radius + 10.0 * d_max;
+                    let r = radius + room * d_max;
                     lo = lo.min(c - DVec3::new(r, r, 0.0));
                     hi = hi.max(c + DVec3::new(r, r, 0.0));
                 }

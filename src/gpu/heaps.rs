@@ -46,9 +46,14 @@ pub struct Heap {
     pub failed: bool,
 }
 
-/// The gap left between two heaps' boxes, in their largest diameter (the boxes already
-/// leave ten diameters of run-off around the walls).
+/// The gap left between two heaps' boxes, in their largest diameter.
 const GAP_DIAMETERS: f64 = 4.0;
+
+/// The room a batch's heap leaves around its walls, in its largest diameter: less than a
+/// run alone's (`domain::RUN_OFF_ROOM_DIAMETERS`), so that 600 heaps of the default scene
+/// fit one grid; what runs farther off lands in cells of the gap or of another heap, whose
+/// neighbour lists never take it (build_list pairs a heap's particles only).
+pub const BATCH_ROOM_DIAMETERS: f64 = 2.0;
 
 /// Where the heaps of a domain sit: heap h's box in row h / cols, column h % cols of a
 /// grid of equal places (the largest box, and the gap), shifted by whole grid cells, heap 0

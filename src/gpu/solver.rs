@@ -23,7 +23,7 @@ use glam::DVec3;
 
 use super::buffers::{BufferSizes, Buffers, Contents, STALE_FLAG_OFFSET};
 use super::context::GpuContext;
-use super::domain::Bounds;
+use super::domain::{self, Bounds};
 use super::heaps::{self, Heap};
 use super::layout::*;
 use super::packing::{self, Packed};
@@ -144,9 +144,15 @@ impl GpuSolver {
             }
             check_shared(&params, &c.params)?;
         }
+        // One heap has its own box, as before batches; a batch's heaps less room each.
+        let room = if cpus.len() == 1 {
+            domain::RUN_OFF_ROOM_DIAMETERS
+        } else {
+            heaps::BATCH_ROOM_DIAMETERS
+        };
         let bounds: Vec<Bounds> = cpus
             .iter()
-            .map(|c| Bounds::of(&c.params, &c.particles))
+            .map(|c| Bounds::with_room(&c.params, &c.particles, room))
             .collect();
         let (domain, offsets) = heaps::place(&params, &bounds)?;
         let fixed = domain.fixed;
