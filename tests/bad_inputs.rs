@@ -33,6 +33,7 @@ const SET: &str = "`--set`";
 const VIEWS: &str = "measurement and pictures";
 const FILES: &str = "files: missing, large, foreign, broken";
 const CALIBRATE: &str = "calibration questions";
+const RUNS: &str = "how runs are run: batches";
 
 #[rustfmt::skip]
 const CASES: &[Case] = &[
@@ -84,6 +85,9 @@ const CASES: &[Case] = &[
     case(COST, &["run", "--quiet", "--out", "{d}/cost", "--set", "simulation.dt_s=1e-12"], "years on the CPU"),
     case(COST, &["run", "--quiet", "--out", "{d}/cost", "--set", "stages.0.max_time_s=1e7"], "on the CPU"),
     case(COST, &["sweep", "{d}/endless.toml", "--quiet", "--out", "{d}/endless"], "the run could take up to"),
+    case(RUNS, &["sweep", "{d}/endless.toml", "--quiet", "--out", "{d}/endless", "--batch", "0"], "--batch must be at least 1"),
+    case(RUNS, &["tradeoff", "scenes/paper-default.toml", "--out", "{d}/tradeoff", "--batch", "0"], "--batch must be at least 1"),
+    case(RUNS, &["bench", "--cases", "", "--batch", "0", "--out", "{d}/bench.json"], "--batch must be at least 1"),
     case(COST, &["check", "--set", "simulation.dt_s=1e-3"], "simulation.dt_s"),
     // --set.
     case(SET, &["check", "--set", "fill.count"], "expected path=value"),
