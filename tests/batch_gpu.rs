@@ -240,3 +240,39 @@ fn six_hundred_default_heaps_fit_one_domain() {
         domain.ncell, domain.fixed.unit_m
     );
 }
+
+/// A heap of a GPU batch that blows up (a modulus 10^5 times its neighbour's at the same
+/// step, far past its Verlet limit) fails alone, with the CPU solver's message and the state
+/// before it kept; its neighbour in the batch finishes and is measured.
+#[test]
+fn a_heap_that_blows_up_fails_alone() {
+    let d = temp_dir("batch-gpu-blow-up");
+    let file = d.join("blow.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "scene = \"{}\"\nset = [\"render.stills=[]\", \"render.video=[]\", \"simulation.dt_s=7.303e-6\", \
+             \"simulation.dt_past_rayleigh=true\"]\nseeds = [1]\n[[parameters]]\n\
+             path = \"materials.particle.youngs_modulus_pa\"\nvalues = [1e7, 1e12]\n",
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(TINY).display()
+        ),
+    )
+    .unwrap();
+    let out = d.join("out");
+    let o = common::files::sweep_into(&file, &out, &["--batch", "2", "--backend", "gpu"]);
+    assert!(!o.status.success(), "{}", show(&o));
+    assert!(
+        common::files::text(&o.stdout).contains("2 run now, 1 failed"),
+        "{}",
+        show(&o)
+    );
+    let bad = out.join("runs/youngs_modulus_pa=1000000000000_seed=1");
+    let why = std::fs::read_to_string(bad.join("failed.txt")).unwrap();
+    assert!(why.contains("in one step"), "{why}");
+    assert!(bad.join("checkpoint_failed.json").is_file());
+    let good = out.join("runs/youngs_modulus_pa=10000000_seed=1/result.json");
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(good).unwrap()).unwrap();
+    assert_eq!(r["batch"]["runs"], 2);
+    let angle = r["angle_deg"].as_f64().unwrap();
+    assert!((30.0..60.0).contains(&angle), "{angle}");
+}
