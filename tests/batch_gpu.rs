@@ -65,26 +65,31 @@ fn assert_same_bits(a: &Checkpoint, b: &Checkpoint, what: &str) {
 #[test]
 fn heaps_alike_step_alike_beside_another_and_a_frozen_heap_waits_unchanged() {
     let alike = cpu(TINY, &[]);
+    // Another material, fill and geometry: a cylinder and base of 20 mm, not 12.
     let other = cpu(
         TINY,
         &[
             "materials.particle.sliding_friction=0.9",
             "simulation.seed=8",
+            "cylinder.radius_m=0.02",
+            "base.radius_m=0.02",
         ],
     );
     let mut g = GpuSolver::from_states(ctx(), &[&alike, &other, &alike]).unwrap();
     step(&mut g, 3000);
     let (a, b) = (state(&g, 0), state(&g, 2));
     assert_same_bits(&a, &b, "heaps 0 and 2 after 3000 steps");
-    // Each heap in its own frame: inside its own cylinder (12 mm) about the axis.
-    for p in a.particles.iter().chain(&state(&g, 1).particles) {
-        assert!(
-            p.pos.truncate().length() < 0.012,
-            "particle {} at {}",
-            p.id,
-            p.pos
-        );
-    }
+    // Each heap in its own frame, inside its own cylinder about the axis: 12 mm for heaps 0
+    // and 2; heap 1's fill reaches past 12 mm in its 20 mm one.
+    let rho = |c: &Checkpoint| {
+        c.particles
+            .iter()
+            .map(|p| p.pos.truncate().length())
+            .fold(0.0, f64::max)
+    };
+    assert!(rho(&a) < 0.012, "heap 0 reaches {} m", rho(&a));
+    let wide = rho(&state(&g, 1));
+    assert!((0.012..0.02).contains(&wide), "heap 1 reaches {wide} m");
     // Heap 2 frozen for 2000 steps: unchanged to the bit, its clock stopped.
     g.set_frozen(2, true);
     step(&mut g, 2000);
@@ -106,13 +111,7 @@ fn heaps_alike_step_alike_beside_another_and_a_frozen_heap_waits_unchanged() {
     g.set_frozen(0, false);
     g.release_cylinder(0);
     step(&mut g, 15000);
-    let reach = |c: &Checkpoint| {
-        c.particles
-            .iter()
-            .map(|p| p.pos.truncate().length())
-            .fold(0.0, f64::max)
-    };
-    let (spread, held) = (reach(&state(&g, 0)), reach(&state(&g, 2)));
+    let (spread, held) = (rho(&state(&g, 0)), rho(&state(&g, 2)));
     assert!(held < 0.012, "heap 2 still in its cylinder: {held}");
     assert!(
         spread > 0.012 || g.removed(0) > 0,

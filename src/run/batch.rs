@@ -170,8 +170,10 @@ fn on_cpu(runs: Vec<BatchRun>) -> Vec<anyhow::Result<Running>> {
 /// in one solver's domain, each run on a thread of its own stepping its heap in lockstep
 /// with the rest ([`Lockstep`]): a heap that ends a stage waits frozen for the others.
 fn on_gpu(ctx: GpuContext, runs: Vec<BatchRun>) -> Vec<anyhow::Result<Running>> {
+    use rayon::prelude::*;
+    // The fills at once (each its own seed's: the same whatever the order).
     let fills: Vec<anyhow::Result<Solver>> = runs
-        .iter()
+        .par_iter()
         .map(|r| Solver::new(r.params.clone()).map_err(|e| anyhow::anyhow!("fill: {e}")))
         .collect();
     let made: Vec<&Solver> = fills.iter().filter_map(|f| f.as_ref().ok()).collect();
