@@ -242,7 +242,9 @@ fn six_hundred_default_heaps_fit_one_domain() {
 
 /// A heap of a GPU batch that blows up (a modulus 10^5 times its neighbour's at the same
 /// step, far past its Verlet limit) fails alone, with the CPU solver's message and the state
-/// before it kept; its neighbour in the batch finishes and is measured.
+/// before it kept; its neighbour in the batch finishes, with its stills and videos (drawn on
+/// the batch's device, from its checkpoints while the batch steps and from the shared
+/// buffers after) and its angle from the GPU's silhouettes.
 #[test]
 fn a_heap_that_blows_up_fails_alone() {
     let d = temp_dir("batch-gpu-blow-up");
@@ -250,7 +252,7 @@ fn a_heap_that_blows_up_fails_alone() {
     std::fs::write(
         &file,
         format!(
-            "scene = \"{}\"\nset = [\"render.stills=[]\", \"render.video=[]\", \"simulation.dt_s=7.303e-6\", \
+            "scene = \"{}\"\nset = [\"simulation.dt_s=7.303e-6\", \
              \"simulation.dt_past_rayleigh=true\"]\nseeds = [1]\n[[parameters]]\n\
              path = \"materials.particle.youngs_modulus_pa\"\nvalues = [1e7, 1e12]\n",
             Path::new(env!("CARGO_MANIFEST_DIR")).join(TINY).display()
@@ -269,9 +271,14 @@ fn a_heap_that_blows_up_fails_alone() {
     let why = std::fs::read_to_string(bad.join("failed.txt")).unwrap();
     assert!(why.contains("in one step"), "{why}");
     assert!(bad.join("checkpoint_failed.json").is_file());
-    let good = out.join("runs/youngs_modulus_pa=10000000_seed=1/result.json");
-    let r: Value = serde_json::from_str(&std::fs::read_to_string(good).unwrap()).unwrap();
+    let good = out.join("runs/youngs_modulus_pa=10000000_seed=1");
+    let r: Value =
+        serde_json::from_str(&std::fs::read_to_string(good.join("result.json")).unwrap()).unwrap();
     assert_eq!(r["batch"]["runs"], 2);
+    assert_eq!(r["silhouettes_from"], "gpu");
+    for f in ["shaded.png", "force_chains.png", "shaded_animation.png"] {
+        assert!(good.join(f).is_file(), "{f}");
+    }
     let angle = r["angle_deg"].as_f64().unwrap();
     assert!((30.0..60.0).contains(&angle), "{angle}");
 }

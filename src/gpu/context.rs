@@ -6,7 +6,8 @@
 
 use anyhow::{anyhow, Context as _};
 
-/// A device and its queue, with what we know of the adapter.
+/// A device and its queue, with what we know of the adapter (a clone is the same device).
+#[derive(Clone)]
 pub struct GpuContext {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,

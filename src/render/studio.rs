@@ -29,8 +29,9 @@ struct Track {
 
 /// A renderer with the scene's picture settings and the videos being recorded.
 pub struct Studio {
-    /// The device of the renderer when the solver has none (CPU backend, checkpoints).
-    own: Option<GpuContext>,
+    /// The renderer's device: the GPU solver's (a clone, the same device), or one of its
+    /// own (CPU backend, checkpoints); host states are uploaded to it.
+    ctx: GpuContext,
     renderer: Renderer,
     tracks: Vec<Track>,
     title: String,
@@ -39,12 +40,9 @@ pub struct Studio {
 impl Studio {
     /// A studio on `ctx` (the GPU solver's device) or, with `None`, on a device of its own.
     pub fn new(ctx: Option<&GpuContext>, params: &SimParams) -> anyhow::Result<Studio> {
-        let (own, renderer) = match ctx {
-            Some(c) => (None, Renderer::new(c)?),
-            None => {
-                let (c, r) = renderer::open()?;
-                (Some(c), r)
-            }
+        let (ctx, renderer) = match ctx {
+            Some(c) => (c.clone(), Renderer::new(c)?),
+            None => renderer::open()?,
         };
         let tracks = params
             .render
@@ -57,7 +55,7 @@ impl Studio {
             })
             .collect();
         Ok(Studio {
-            own,
+            ctx,
             renderer,
             tracks,
             title: params.name.clone(),
@@ -77,10 +75,7 @@ impl Studio {
                 f(ctx, &self.renderer, &p)
             }
             State::Host(c) => {
-                let ctx = self
-                    .own
-                    .as_ref()
-                    .context("a studio on the solver's device got a host state")?;
+                let ctx = &self.ctx;
                 let up = Uploaded::new(ctx, c, params)?;
                 let p = self.renderer.prepare(ctx, up.source(), params)?;
                 f(ctx, &self.renderer, &p)

@@ -53,6 +53,11 @@ pub trait Dem: Send {
     fn render_state(&self) -> Option<(&GpuContext, StateBuffers<'_>)> {
         None
     }
+    /// The device the state lives on (GPU solvers only), which the run's renderer must use
+    /// too, even while `render_state` has nothing to hand out (a batch's heap while it steps).
+    fn gpu_context(&self) -> Option<&GpuContext> {
+        self.render_state().map(|(c, _)| c)
+    }
 }
 
 impl Dem for Solver {

@@ -43,6 +43,8 @@ struct Shared {
 
 /// The heaps of one GPU solver and where each heap's thread is.
 pub struct Lockstep {
+    /// The solver's device (a clone: the same device), for each run's renderer.
+    ctx: GpuContext,
     shared: Mutex<Shared>,
     /// The solver after the last step: read without a lock, drawn from by the renderer.
     ended: OnceLock<GpuSolver>,
@@ -55,6 +57,7 @@ impl Lockstep {
         let k = solver.heaps.len();
         Arc::new(Lockstep {
             backend: format!("gpu ({})", solver.ctx.info.name),
+            ctx: solver.ctx.clone(),
             ended: OnceLock::new(),
             shared: Mutex::new(Shared {
                 solver: Some(solver),
@@ -281,5 +284,8 @@ impl Dem for HeapDem {
     fn render_state(&self) -> Option<(&GpuContext, StateBuffers<'_>)> {
         let s = self.batch.ended.get()?;
         Some((&s.ctx, s.heap_render_source(self.h)))
+    }
+    fn gpu_context(&self) -> Option<&GpuContext> {
+        Some(&self.batch.ctx)
     }
 }

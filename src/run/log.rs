@@ -60,9 +60,9 @@ impl Log {
     pub fn open(s: &dyn Dem, out: &Path, progress: bool) -> anyhow::Result<Log> {
         let p = s.params();
         let rc = &p.render;
-        let gpu_measure = s.render_state().is_some() && p.heap_setup().is_some();
+        let gpu_measure = s.gpu_context().is_some() && p.heap_setup().is_some();
         let studio = if !rc.stills.is_empty() || !rc.video.is_empty() || gpu_measure {
-            Some(Studio::new(s.render_state().map(|(c, _)| c), p)?)
+            Some(Studio::new(s.gpu_context(), p)?)
         } else {
             None
         };
