@@ -129,8 +129,9 @@ struct PairOut {
     overlap_ratio: f32,
 }
 
-// A particle pair in canonical orientation (props[ia].id < props[ib].id).
-fn particle_pair(ia: u32, ib: u32, prev_xi: vec3<f32>, prev_mk: vec3<f32>) -> PairOut {
+// A particle pair in canonical orientation (props[ia].id < props[ib].id), of the heap whose
+// material pairs start at `pair_base` (both particles are of one heap).
+fn particle_pair(ia: u32, ib: u32, pair_base: u32, prev_xi: vec3<f32>, prev_mk: vec3<f32>) -> PairOut {
     let pa = props[ia];
     let pb = props[ib];
     let d = vec3<f32>(pos[ia].xyz - pos[ib].xyz) * params.unit_m;
@@ -141,7 +142,7 @@ fn particle_pair(ia: u32, ib: u32, prev_xi: vec3<f32>, prev_mk: vec3<f32>) -> Pa
     let m_star = pa.mass * pb.mass / (pa.mass + pb.mass);
     let iia = pa.inertia + pa.mass * pa.radius * pa.radius;
     let iib = pb.inertia + pb.mass * pb.radius * pb.radius;
-    let pp = pairs[heaps[pa.heap].pair_base + pa.material * params.n_materials + pb.material];
+    let pp = pairs[pair_base + pa.material * params.n_materials + pb.material];
     var out: PairOut;
     out.m = mechanics(pp, n, delta, r_star, m_star, vel[ia].xyz, omega[ia].xyz, pa.radius,
                       vel[ib].xyz, omega[ib].xyz, pb.radius, iia * iib / (iia + iib), prev_xi, prev_mk);
@@ -276,7 +277,8 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
         // One evaluation in canonical orientation (no divergent branches around it).
         let i_is_a = pi.id < id_j;
-        let out = particle_pair(select(j, i, i_is_a), select(i, j, i_is_a), prev_xi, prev_mk);
+        let out = particle_pair(select(j, i, i_is_a), select(i, j, i_is_a), hp.pair_base,
+                                prev_xi, prev_mk);
         let sign = select(-1.0, 1.0, i_is_a);
         f += sign * out.m.force_a;
         t += select(out.m.torque_b, out.m.torque_a, i_is_a);

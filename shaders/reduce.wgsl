@@ -22,8 +22,11 @@ fn reduce(@builtin(local_invocation_id) lid: vec3<u32>,
     var m = 0.0;
     var k = 0u;
     for (var i = lid.x; i < params.n; i += 256u) {
+        if ((pflags[i] & P_ACTIVE) == 0u) {
+            continue;
+        }
         let pr = props[i];
-        if ((pflags[i] & P_ACTIVE) != 0u && pr.heap == h) {
+        if (pr.heap == h) {
             let v = vel[i].xyz;
             let w = omega[i].xyz;
             a += 0.5 * pr.mass * dot(v, v);
