@@ -179,7 +179,7 @@ fn gpu_rolling_sphere_stops_at_theory() {
         &mut |n| {
             g.advance(n).unwrap();
             let p = particles(&g);
-            (g.time_s, p[0].pos.x, p[0].vel.x)
+            (g.heaps[0].time_s, p[0].pos.x, p[0].vel.x)
         },
         20,
         80_000,
@@ -215,9 +215,9 @@ fn gpu_incline_rest_below_and_roll_above_mu_r() {
         let th = theta.to_radians();
         let down = DVec3::new(-th.cos(), 0.0, -th.sin());
         g.advance(4_000).unwrap();
-        let (t1, v1) = (g.time_s, particles(&g)[0].vel.dot(down));
+        let (t1, v1) = (g.heaps[0].time_s, particles(&g)[0].vel.dot(down));
         g.advance(16_000).unwrap();
-        let (t2, v2) = (g.time_s, particles(&g)[0].vel.dot(down));
+        let (t2, v2) = (g.heaps[0].time_s, particles(&g)[0].vel.dot(down));
         let a = (v2 - v1) / (t2 - t1);
         let a_want = 5.0 / 7.0 * 9.81 * (th.sin() - 0.1 * th.cos());
         eprintln!("gpu {theta} deg: a {a:.5} vs {a_want:.5}");
@@ -254,7 +254,7 @@ fn gpu_heat_pair_relaxes_with_closed_form_time_constant() {
         g.advance(8_000).unwrap();
         let p = particles(&g);
         let got = p[0].temp - p[1].temp;
-        let want = 100.0 * (-rate * g.time_s).exp();
+        let want = 100.0 * (-rate * g.heaps[0].time_s).exp();
         eprintln!("gpu {area} (corrected {correction}): dT {got:.5} vs {want:.5}");
         assert!(rel_err(got, want) < 0.01);
         assert!((0.5 * (p[0].temp + p[1].temp) - 350.0).abs() < 1e-3);

@@ -188,27 +188,28 @@ fn repeat_batch(case: &Case, loaded: &Loaded, gpu: bool, k: usize) -> anyhow::Re
             format!("gpu ({})", g.ctx.info.name),
         )
     } else {
-        let mut copies = (0..k)
-            .map(|_| start(loaded).map(std::sync::Mutex::new))
+        use std::sync::Mutex;
+        let copies = (0..k)
+            .map(|_| start(loaded).map(Mutex::new))
             .collect::<anyhow::Result<Vec<_>>>()?;
-        let step = |copies: &[std::sync::Mutex<Solver>], steps: u64| {
+        // Each copy on a pool of one thread; the first copy's stop, if any, is the error.
+        let step = |steps: u64| -> anyhow::Result<()> {
+            let stop: Mutex<Option<anyhow::Error>> = Mutex::new(None);
             crate::run::batch::in_workers(copies.len(), |i| {
                 let mut guard = copies[i].lock().unwrap();
                 let s: &mut Solver = &mut guard;
-                let _ = crate::run::batch::one_thread(|| Ok(s.advance(steps)?));
-            })
+                if let Err(e) = crate::run::batch::one_thread(|| Ok(s.advance(steps)?)) {
+                    stop.lock()
+                        .unwrap()
+                        .get_or_insert(e.context(format!("copy {i}")));
+                }
+            });
+            stop.into_inner().unwrap().map_or(Ok(()), Err)
         };
-        step(&copies, case.warmup);
+        step(case.warmup)?;
         let t = Instant::now();
-        step(&copies, case.steps);
-        let el = t.elapsed().as_secs_f64();
-        for c in copies.iter_mut() {
-            anyhow::ensure!(
-                c.get_mut().unwrap().steps == case.warmup + case.steps + one.steps,
-                "a copy stopped"
-            );
-        }
-        (el, "cpu".to_string())
+        step(case.steps)?;
+        (t.elapsed().as_secs_f64(), "cpu".to_string())
     };
     Ok(Repeat {
         particle_steps_per_s: n as f64 * case.steps as f64 / el,

@@ -164,9 +164,11 @@ pub struct SweepArgs {
     /// Run again the runs that failed before (otherwise a failure is kept as a result).
     #[arg(long)]
     pub retry_failed: bool,
-    /// Run up to K runs together as one batch (CPU): runs that share their stages, time step
-    /// and backend, each heap's stages on one solver thread; the results are those of the
-    /// runs alone, bit for bit (docs/sweeps.md).
+    /// Run up to K runs together as one batch: runs that share their stages, time step,
+    /// physics switches, walls and backend. On the CPU each heap's stages on one solver
+    /// thread, the results those of the runs alone bit for bit; on the GPU the heaps side
+    /// by side in one solver's domain, the seed-mean angle that of the runs alone within
+    /// the seed noise (docs/sweeps.md).
     #[arg(long, default_value_t = 1)]
     pub batch: usize,
 }

@@ -42,15 +42,9 @@ pub struct Bounds {
 pub const RUN_OFF_ROOM_DIAMETERS: f64 = 10.0;
 
 impl Bounds {
-    /// The box of `parts` among the walls of `params` (`parts` is not empty): room around
-    /// the walls to run off, and down to the removal height.
-    pub fn of(params: &SimParams, parts: &[Particle]) -> Self {
-        Self::with_room(params, parts, RUN_OFF_ROOM_DIAMETERS)
-    }
-
-    /// As [`of`](Self::of) with `room` diameters around the walls (a batch's heaps leave
-    /// less: a particle that runs past its box lands in cells another heap's list never
-    /// reads, `gpu::heaps`).
+    /// The box of `parts` among the walls of `params` (`parts` is not empty), down to the
+    /// removal height, with `room` diameters around the walls to run off: a run's
+    /// `RUN_OFF_ROOM_DIAMETERS`, a batch's heap less (`gpu::heaps`).
     pub fn with_room(params: &SimParams, parts: &[Particle], room: f64) -> Self {
         let d_max = parts.iter().map(|p| 2.0 * p.radius).fold(0.0, f64::max);
         let mut lo = DVec3::splat(f64::INFINITY);
@@ -80,11 +74,6 @@ impl Bounds {
 }
 
 impl Domain {
-    /// The domain of `parts` among the walls of `params` (`parts` is not empty).
-    pub fn new(params: &SimParams, parts: &[Particle]) -> anyhow::Result<Self> {
-        Self::of_bounds(params, Bounds::of(params, parts))
-    }
-
     /// The domain over a box (the skin is `params`'s for the box's largest diameter).
     pub fn of_bounds(params: &SimParams, b: Bounds) -> anyhow::Result<Self> {
         let Bounds { lo, hi, d_max } = b;

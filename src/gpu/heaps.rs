@@ -11,10 +11,12 @@
 //! (those of the whole domain, coarser than the run alone's), so its bits differ from the
 //! run alone's on the GPU; its laws do not, and nothing of a neighbour enters its sums.
 
+use anyhow::Context as _;
 use glam::DVec3;
 
-use super::domain::{Bounds, Domain};
+use super::domain::{Bounds, Domain, RUN_OFF_ROOM_DIAMETERS};
 use super::layout::{HeapGpu, Scalars};
+use crate::physics::Solver;
 use crate::scene::SimParams;
 
 /// One heap's place and bookkeeping on the host.
@@ -40,10 +42,18 @@ pub struct Heap {
     pub last: Scalars,
     /// The largest overlap ratio read back at a batch's end.
     pub peak_overlap_ratio: f64,
-    /// Not stepped while set.
+    /// Not stepped while set (it waits for the rest of its batch).
     pub frozen: bool,
-    /// It stopped (a blow-up): frozen for good, its error reported once.
+    /// It stopped (a blow-up): not stepped again, whatever `frozen` says, and its stop
+    /// reported once.
     pub failed: bool,
+}
+
+impl Heap {
+    /// Whether the next steps step it (neither waiting nor failed).
+    pub fn stepped(&self) -> bool {
+        !self.frozen && !self.failed
+    }
 }
 
 /// The gap left between two heaps' boxes, in their largest diameter.
@@ -55,16 +65,44 @@ const GAP_DIAMETERS: f64 = 4.0;
 /// neighbour lists never take it (build_list pairs a heap's particles only).
 pub const BATCH_ROOM_DIAMETERS: f64 = 2.0;
 
-/// Where the heaps of a domain sit: heap h's box in row h / cols, column h % cols of a
-/// grid of equal places (the largest box, and the gap), shifted by whole grid cells, heap 0
-/// where it is alone; one heap
-/// alone has its own box, as before batches. Returns the domain and each heap's shift in
-/// position units.
-pub fn place(params: &SimParams, bounds: &[Bounds]) -> anyhow::Result<(Domain, Vec<[i32; 3]>)> {
-    let k = bounds.len();
-    if k == 1 {
-        return Ok((Domain::of_bounds(params, bounds[0])?, vec![[0; 3]]));
+/// What the heaps of one domain must share: what the step's uniform and the kernels hold
+/// once for all of them (the time step, gravity, the physics switches, the removal height,
+/// the number of walls and materials and which walls the base and cylinder are). Runs
+/// whose keys differ cannot share a domain (`run::batch::batch_key` starts from this).
+pub fn shared_key(p: &SimParams) -> String {
+    format!(
+        "dt={:e}|g={:?}|rolling={} heat={} {:?} clamp={}|removal={:?}|walls={} base={:?} \
+         cylinder={:?}|materials={}",
+        p.dt_s,
+        p.gravity,
+        p.rolling,
+        p.heat,
+        p.heat_area,
+        p.clamp_normal,
+        p.removal_z_m,
+        p.walls.len(),
+        p.base_wall,
+        p.cylinder_wall,
+        p.materials.len()
+    )
+}
+
+/// Where the heaps of a domain sit: one heap alone has its own box with a run's room
+/// around its walls, as before batches; a batch's heaps, `BATCH_ROOM_DIAMETERS` each, go in
+/// row h / cols, column h % cols of a grid of equal places (the largest box, and the gap),
+/// shifted by whole grid cells, heap 0 where it is. Returns the domain and each heap's
+/// shift in position units.
+pub fn place(cpus: &[&Solver]) -> anyhow::Result<(Domain, Vec<[i32; 3]>)> {
+    let params = &cpus.first().context("no heaps")?.params;
+    if let [one] = cpus {
+        let b = Bounds::with_room(params, &one.particles, RUN_OFF_ROOM_DIAMETERS);
+        return Ok((Domain::of_bounds(params, b)?, vec![[0; 3]]));
     }
+    let bounds: Vec<Bounds> = cpus
+        .iter()
+        .map(|c| Bounds::with_room(&c.params, &c.particles, BATCH_ROOM_DIAMETERS))
+        .collect();
+    let k = bounds.len();
     let d_max = bounds.iter().map(|b| b.d_max).fold(0.0, f64::max);
     let size = bounds
         .iter()
@@ -123,16 +161,13 @@ pub fn shifted(p: [i32; 4], offset: [i32; 3], sign: i32) -> [i32; 4] {
     ]
 }
 
-/// The heaps' entries of the heaps buffer: walls and pairs `n_walls` and `n_pairs` a heap.
-pub fn heap_entries(heaps: &[Heap], n_walls: usize, n_pairs: usize) -> Vec<HeapGpu> {
-    heaps
-        .iter()
-        .enumerate()
-        .map(|(h, heap)| HeapGpu {
-            frozen: heap.frozen as u32,
-            wall_base: (h * n_walls) as u32,
-            pair_base: (h * n_pairs) as u32,
-            pad0: 0,
-        })
-        .collect()
+/// Heap `h`'s entry of the heaps buffer: its walls and pairs `n_walls` and `n_pairs` a
+/// heap; frozen while it waits or once it has failed.
+pub fn entry(h: usize, heap: &Heap, n_walls: usize, n_pairs: usize) -> HeapGpu {
+    HeapGpu {
+        frozen: (heap.frozen || heap.failed) as u32,
+        wall_base: (h * n_walls) as u32,
+        pair_base: (h * n_pairs) as u32,
+        pad0: 0,
+    }
 }

@@ -23,7 +23,6 @@ use glam::DVec3;
 
 use super::buffers::{BufferSizes, Buffers, Contents, STALE_FLAG_OFFSET};
 use super::context::GpuContext;
-use super::domain::{self, Bounds};
 use super::heaps::{self, Heap};
 use super::layout::*;
 use super::packing::{self, Packed};
@@ -48,8 +47,8 @@ pub struct GpuSolver {
     /// Every heap's walls, `params.walls.len()` a heap.
     pub(super) walls: Vec<WallGpu>,
     pub(super) props: Vec<Props>,
-    /// The domain's clock: steps taken (by whichever heaps were not frozen).
-    pub time_s: f64,
+    /// Steps the domain has taken (by whichever heaps were stepped; each heap's own clock
+    /// is its `Heap`'s). The reorder's cadence.
     pub steps: u64,
     /// The heaps of the domain (one for a run alone).
     pub heaps: Vec<Heap>,
@@ -89,16 +88,13 @@ fn objects(ctx: &GpuContext, sizes: BufferSizes, contents: &Contents) -> anyhow:
     Ok((bufs, pipes, reorder))
 }
 
-/// What every heap of one domain must share with the first.
+/// What every heap of one domain must share with the first (`heaps::shared_key`).
 fn check_shared(first: &SimParams, p: &SimParams) -> anyhow::Result<()> {
-    if p.walls.len() != first.walls.len()
-        || p.materials.len() != first.materials.len()
-        || p.dt_s != first.dt_s
-        || p.removal_z_m != first.removal_z_m
-    {
+    let (a, b) = (heaps::shared_key(first), heaps::shared_key(p));
+    if a != b {
         bail!(
             "{} cannot share a GPU domain with {}: the heaps of one domain need the same \
-             number of walls and materials, time step and removal height",
+             time step, gravity, physics switches, removal height and walls ({b} against {a})",
             p.name,
             first.name
         );
@@ -144,17 +140,7 @@ impl GpuSolver {
             }
             check_shared(&params, &c.params)?;
         }
-        // One heap has its own box, as before batches; a batch's heaps less room each.
-        let room = if cpus.len() == 1 {
-            domain::RUN_OFF_ROOM_DIAMETERS
-        } else {
-            heaps::BATCH_ROOM_DIAMETERS
-        };
-        let bounds: Vec<Bounds> = cpus
-            .iter()
-            .map(|c| Bounds::with_room(&c.params, &c.particles, room))
-            .collect();
-        let (domain, offsets) = heaps::place(&params, &bounds)?;
+        let (domain, offsets) = heaps::place(cpus)?;
         let fixed = domain.fixed;
         let n: usize = cpus.iter().map(|c| c.particles.len()).sum();
         let max_step = cpus
@@ -210,7 +196,11 @@ impl GpuSolver {
             id_base += id_count;
         }
         let packed = all.expect("at least one heap");
-        let heap_gpu = heaps::heap_entries(&heap_list, params.walls.len(), params.pairs.len());
+        let heap_gpu: Vec<HeapGpu> = heap_list
+            .iter()
+            .enumerate()
+            .map(|(h, heap)| heaps::entry(h, heap, params.walls.len(), params.pairs.len()))
+            .collect();
         let sizes = BufferSizes::new(
             n,
             packed.wall_stride,
@@ -242,7 +232,6 @@ impl GpuSolver {
             parity: 0,
             walls,
             props: packed.props,
-            time_s: first.time_s,
             steps: first.steps,
             heaps: heap_list,
             reorder,
@@ -291,17 +280,20 @@ impl GpuSolver {
         }
     }
 
-    /// Freeze heap `h` (not stepped) or thaw it, from the next step on.
+    /// Freeze heap `h` (not stepped) or thaw it, from the next step on (a failed heap stays
+    /// frozen).
     pub fn set_frozen(&mut self, h: usize, frozen: bool) {
         if self.heaps[h].frozen == frozen {
             return;
         }
         self.heaps[h].frozen = frozen;
-        let entry = heaps::heap_entries(
-            &self.heaps,
-            self.params.walls.len(),
-            self.params.pairs.len(),
-        )[h];
+        self.write_heap(h);
+    }
+
+    /// Heap `h`'s entry of the heaps buffer, written from its host state.
+    pub(super) fn write_heap(&self, h: usize) {
+        let (nw, np) = (self.params.walls.len(), self.params.pairs.len());
+        let entry = heaps::entry(h, &self.heaps[h], nw, np);
         self.ctx.queue.write_buffer(
             &self.bufs.heaps,
             self.bufs.sizes.heap_offset(h),

@@ -83,9 +83,10 @@ impl GpuSolver {
         }
     }
 
-    /// Advance every heap that is not frozen by `steps` steps, then read the scalars back.
-    /// The heaps that stopped in these steps (a blow-up, an overflow) are frozen for good
-    /// and come back with their reasons; the error is the device's (a batch cannot go on).
+    /// Advance every heap that is stepped (`Heap::stepped`) by `steps` steps, then read the
+    /// scalars back. The heaps that stopped in these steps (a blow-up, an overflow) are
+    /// failed, not stepped again, and come back with their reasons; the error is the
+    /// device's (a batch cannot go on).
     pub fn advance_heaps(&mut self, steps: u64) -> anyhow::Result<Vec<(usize, anyhow::Error)>> {
         let mut left = steps;
         while left > 0 {
@@ -102,19 +103,22 @@ impl GpuSolver {
             left -= count;
         }
         self.steps += steps;
-        self.time_s += steps as f64 * self.params.dt_s;
-        for heap in self.heaps.iter_mut().filter(|h| !h.frozen) {
+        let dt = self.params.dt_s;
+        for heap in self.heaps.iter_mut().filter(|h| h.stepped()) {
             heap.steps += steps;
-            heap.time_s += steps as f64 * self.params.dt_s;
+            heap.time_s += steps as f64 * dt;
         }
         self.read_scalars()?;
         if let Some(e) = self.ctx.take_error() {
-            anyhow::bail!("the GPU reported an error at t = {:.6} s: {e}", self.time_s);
+            anyhow::bail!(
+                "the GPU reported an error after {} steps of the domain: {e}",
+                self.steps
+            );
         }
         let mut stopped = Vec::new();
         for h in 0..self.heaps.len() {
             let heap = &mut self.heaps[h];
-            if heap.frozen {
+            if !heap.stepped() {
                 continue;
             }
             heap.peak_overlap_ratio = heap
@@ -122,7 +126,7 @@ impl GpuSolver {
                 .max(heap.last.max_overlap_ratio as f64);
             if let Err(e) = self.check(h) {
                 self.heaps[h].failed = true;
-                self.set_frozen(h, true);
+                self.write_heap(h);
                 stopped.push((h, e));
             }
         }

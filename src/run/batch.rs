@@ -35,24 +35,16 @@ pub struct BatchRun {
     pub opts: RunOptions,
 }
 
-/// What runs of one batch must share: the stage list (kinds, names, limits), the time step,
-/// the physics switches, gravity, the removal height, the number of walls and materials
-/// (one GPU domain's kernels see them as one) and the backend. Runs whose keys differ go
-/// to different batches.
+/// What runs of one batch must share: the stage list (kinds, names, limits) and heat's
+/// stages, what one GPU domain's heaps share (`gpu::heaps::shared_key`: the time step,
+/// gravity, physics switches, removal height, walls and materials), and the backend. Runs
+/// whose keys differ go to different batches.
 pub fn batch_key(p: &SimParams, backend: Backend) -> String {
     format!(
-        "{:?}|dt={:e}|rolling={} heat={} {:?} {:?} clamp={}|g={:?}|removal={:?}|walls={} materials={}|{}",
+        "{:?}|{:?}|{}|{}",
         p.stages,
-        p.dt_s,
-        p.rolling,
-        p.heat,
-        p.heat_area,
         p.heat_stages,
-        p.clamp_normal,
-        p.gravity,
-        p.removal_z_m,
-        p.walls.len(),
-        p.materials.len(),
+        crate::gpu::heaps::shared_key(p),
         match backend {
             Backend::Cpu => "cpu",
             Backend::Gpu => "gpu",
@@ -184,36 +176,26 @@ fn on_gpu(ctx: GpuContext, runs: Vec<BatchRun>) -> Vec<anyhow::Result<Running>> 
             return runs.iter().map(|_| Err(anyhow::anyhow!("{why}"))).collect();
         }
     };
-    // Heap h is the h-th run whose fill was made.
-    let mut heap_of = Vec::new();
+    // Heap h is the h-th run whose fill was made (its CPU state, now on the GPU, dropped).
     let mut next = 0;
-    for f in &fills {
-        heap_of.push(f.as_ref().ok().map(|_| {
-            next += 1;
-            next - 1
-        }));
-    }
-    let mut fills = fills.into_iter();
-    let going: Vec<Mutex<anyhow::Result<Running>>> = runs
+    let (heap_of, going): (Vec<Option<usize>>, Vec<Mutex<anyhow::Result<Running>>>) = runs
         .iter()
-        .zip(&heap_of)
-        .map(|(r, heap)| {
-            let fill = fills.next().expect("a fill a run");
-            Mutex::new(match (fill, heap) {
-                (Err(e), _) => Err(e),
-                (Ok(_), Some(h)) => {
-                    let started = Running::start_with(&r.scene, r.params.clone(), &r.opts, |_| {
-                        Ok(Box::new(batch.heap(*h)) as Box<dyn super::Dem>)
-                    });
-                    if started.is_err() {
-                        batch.done(*h);
-                    }
-                    started
+        .zip(fills)
+        .map(|(r, fill)| match fill {
+            Err(e) => (None, Mutex::new(Err(e))),
+            Ok(_) => {
+                let h = next;
+                next += 1;
+                let started = Running::start_with(&r.scene, r.params.clone(), &r.opts, |_| {
+                    Ok(Box::new(batch.heap(h)) as Box<dyn super::Dem>)
+                });
+                if started.is_err() {
+                    batch.done(h);
                 }
-                (Ok(_), None) => unreachable!("a made fill has a heap"),
-            })
+                (Some(h), Mutex::new(started))
+            }
         })
-        .collect();
+        .unzip();
     std::thread::scope(|scope| {
         for (slot, heap) in going.iter().zip(&heap_of) {
             let (Some(h), batch) = (*heap, &batch) else {
