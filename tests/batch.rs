@@ -5,10 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use serde_json::Value;
-
 mod common;
-use common::files::{repose, show, temp_dir, text};
+use common::files::{result_json as result, show, sweep_into, temp_dir, text};
 
 /// A sweep of the tiny heap (settle stages: each heap ends them at its own step) over
 /// sliding friction and `max_s` (the run-off stage's cap, part of the stage list), seeds
@@ -37,10 +35,6 @@ values = {caps:?}
 fn sweep(file: &Path, out: &Path, extra: &[&str]) {
     let o = common::files::sweep_into(file, out, extra);
     assert!(o.status.success(), "{}", show(&o));
-}
-
-fn result(dir: &Path) -> Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("result.json")).unwrap()).unwrap()
 }
 
 #[test]
@@ -87,15 +81,7 @@ fn a_batch_gives_the_bits_of_its_runs_alone() {
     assert_eq!(sizes, [2, 2, 4, 4, 4, 4]);
     assert!((shares - 2.0).abs() < 1e-9, "shares {shares}");
     // Again: nothing runs.
-    let o = repose(&[
-        "sweep",
-        file.to_str().unwrap(),
-        "--out",
-        batched.to_str().unwrap(),
-        "--quiet",
-        "--batch",
-        "4",
-    ]);
+    let o = sweep_into(&file, &batched, &["--batch", "4"]);
     assert!(
         text(&o.stdout).contains("6 done before, 0 run now"),
         "{}",

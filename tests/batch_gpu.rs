@@ -9,12 +9,11 @@
 
 mod common;
 
-use common::files::{show, temp_dir};
+use common::files::{result_json, show, sweep_into, temp_dir, text};
 use common::*;
 use repose::gpu::{GpuContext, GpuSolver};
 use repose::output::Checkpoint;
-use serde_json::Value;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 const TINY: &str = "tests/data/tiny-heap.toml";
 
@@ -121,27 +120,33 @@ fn heaps_alike_step_alike_beside_another_and_a_frozen_heap_waits_unchanged() {
     assert_eq!(g.removed(2), 0);
 }
 
+/// A sweep file in `dir` of the tiny heap with `sets`, over `path`'s `values` and `seeds`
+/// (TOML arrays).
+fn tiny_sweep(dir: &Path, sets: &[&str], path: &str, values: &str, seeds: &str) -> PathBuf {
+    let file = dir.join("tiny-sweep.toml");
+    let text = format!(
+        "scene = \"{}\"\nset = {sets:?}\nseeds = {seeds}\n[[parameters]]\npath = \"{path}\"\n\
+         values = {values}\n",
+        Path::new(env!("CARGO_MANIFEST_DIR")).join(TINY).display()
+    );
+    std::fs::write(&file, text).unwrap();
+    file
+}
+
 /// The angles of a sweep's runs (seeds 1-8 of the tiny heap).
 fn angles(out: &Path, extra: &[&str]) -> Vec<f64> {
-    let d = out.parent().unwrap();
-    let file = d.join("seeds.toml");
-    std::fs::write(
-        &file,
-        format!(
-            "scene = \"{}\"\nset = [\"render.stills=[]\", \"render.video=[]\"]\nseeds = [1, 2, 3, 4, 5, 6, 7, 8]\n\
-             [[parameters]]\npath = \"materials.particle.sliding_friction\"\nvalues = [0.5]\n",
-            Path::new(env!("CARGO_MANIFEST_DIR")).join(TINY).display()
-        ),
-    )
-    .unwrap();
-    let o = common::files::sweep_into(&file, out, extra);
+    let file = tiny_sweep(
+        out.parent().unwrap(),
+        &["render.stills=[]", "render.video=[]"],
+        "materials.particle.sliding_friction",
+        "[0.5]",
+        "[1, 2, 3, 4, 5, 6, 7, 8]",
+    );
+    let o = sweep_into(&file, out, extra);
     assert!(o.status.success(), "{}", show(&o));
     let mut v = Vec::new();
     for e in std::fs::read_dir(out.join("runs")).unwrap() {
-        let r: Value = serde_json::from_str(
-            &std::fs::read_to_string(e.unwrap().path().join("result.json")).unwrap(),
-        )
-        .unwrap();
+        let r = result_json(&e.unwrap().path());
         if extra.contains(&"gpu") {
             assert_eq!(r["batch"]["runs"], 8);
             assert!(r["backend"].as_str().unwrap().starts_with("gpu"));
@@ -223,7 +228,8 @@ fn six_hundred_default_heaps_fit_one_domain() {
     use repose::gpu::heaps::{place, BATCH_ROOM_DIAMETERS};
     let s = cpu("scenes/paper-default.toml", &[]);
     let b = Bounds::with_room(&s.params, &s.particles, BATCH_ROOM_DIAMETERS);
-    let (domain, offsets) = place(&s.params, &vec![b; 600]).unwrap_or_else(|e| panic!("{e:#}"));
+    let copies: Vec<&repose::physics::Solver> = (0..600).map(|_| &s).collect();
+    let (domain, offsets) = place(&copies).unwrap_or_else(|e| panic!("{e:#}"));
     assert!(u64::from(domain.ncell) <= MAX_CELLS);
     let width = ((b.hi - b.lo).x / domain.fixed.unit_m) as i64;
     let mut xs: Vec<(i32, i32)> = offsets.iter().map(|o| (o[1], o[0])).collect();
@@ -248,22 +254,21 @@ fn six_hundred_default_heaps_fit_one_domain() {
 #[test]
 fn a_heap_that_blows_up_fails_alone() {
     let d = temp_dir("batch-gpu-blow-up");
-    let file = d.join("blow.toml");
-    std::fs::write(
-        &file,
-        format!(
-            "scene = \"{}\"\nset = [\"simulation.dt_s=7.303e-6\", \
-             \"simulation.dt_past_rayleigh=true\"]\nseeds = [1]\n[[parameters]]\n\
-             path = \"materials.particle.youngs_modulus_pa\"\nvalues = [1e7, 1e12]\n",
-            Path::new(env!("CARGO_MANIFEST_DIR")).join(TINY).display()
-        ),
-    )
-    .unwrap();
+    let file = tiny_sweep(
+        &d,
+        &[
+            "simulation.dt_s=7.303e-6",
+            "simulation.dt_past_rayleigh=true",
+        ],
+        "materials.particle.youngs_modulus_pa",
+        "[1e7, 1e12]",
+        "[1]",
+    );
     let out = d.join("out");
-    let o = common::files::sweep_into(&file, &out, &["--batch", "2", "--backend", "gpu"]);
+    let o = sweep_into(&file, &out, &["--batch", "2", "--backend", "gpu"]);
     assert!(!o.status.success(), "{}", show(&o));
     assert!(
-        common::files::text(&o.stdout).contains("2 run now, 1 failed"),
+        text(&o.stdout).contains("2 run now, 1 failed"),
         "{}",
         show(&o)
     );
@@ -272,8 +277,7 @@ fn a_heap_that_blows_up_fails_alone() {
     assert!(why.contains("in one step"), "{why}");
     assert!(bad.join("checkpoint_failed.json").is_file());
     let good = out.join("runs/youngs_modulus_pa=10000000_seed=1");
-    let r: Value =
-        serde_json::from_str(&std::fs::read_to_string(good.join("result.json")).unwrap()).unwrap();
+    let r = result_json(&good);
     assert_eq!(r["batch"]["runs"], 2);
     assert_eq!(r["silhouettes_from"], "gpu");
     for f in ["shaded.png", "force_chains.png", "shaded_animation.png"] {

@@ -44,6 +44,13 @@ pub fn sweep_into(file: &Path, out: &Path, extra: &[&str]) -> Output {
     repose(&args)
 }
 
+/// The `result.json` of the run folder `dir`.
+pub fn result_json(dir: &Path) -> serde_json::Value {
+    let path = dir.join("result.json");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
 pub fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
