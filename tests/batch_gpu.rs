@@ -286,3 +286,51 @@ fn a_heap_that_blows_up_fails_alone() {
     let angle = r["angle_deg"].as_f64().unwrap();
     assert!((30.0..60.0).contains(&angle), "{angle}");
 }
+
+/// A heap that has failed is not stepped again, even when thawed: its clock and state stay
+/// those of its stop, while its neighbour steps on.
+#[test]
+fn a_failed_heap_is_not_stepped_again() {
+    let at = |e: &str| {
+        cpu(
+            TINY,
+            &[
+                "simulation.dt_s=7.303e-6",
+                "simulation.dt_past_rayleigh=true",
+                &format!("materials.particle.youngs_modulus_pa={e}"),
+            ],
+        )
+    };
+    let (soft, stiff) = (at("1e7"), at("1e12"));
+    let mut g = GpuSolver::from_states(ctx(), &[&soft, &stiff]).unwrap();
+    let mut stopped = Vec::new();
+    for _ in 0..20 {
+        stopped = g.advance_heaps(500).unwrap_or_else(|e| panic!("{e:#}"));
+        if !stopped.is_empty() {
+            break;
+        }
+    }
+    let failed: Vec<usize> = stopped.iter().map(|s| s.0).collect();
+    assert_eq!(
+        failed,
+        [1],
+        "{:?}",
+        stopped
+            .iter()
+            .map(|s| format!("{:#}", s.1))
+            .collect::<Vec<_>>()
+    );
+    let (steps, before) = (g.heaps[1].steps, state(&g, 1));
+    g.set_frozen(1, false);
+    step(&mut g, 1000);
+    assert_eq!(g.heaps[1].steps, steps);
+    assert_eq!(g.heaps[0].steps, steps + 1000);
+    let after = state(&g, 1);
+    for (p, q) in before.particles.iter().zip(&after.particles) {
+        assert!(
+            p.pos == q.pos || !p.pos.is_finite(),
+            "particle {} moved after its heap failed",
+            p.id
+        );
+    }
+}
