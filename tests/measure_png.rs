@@ -14,6 +14,7 @@ fn opts(p: f64, d: f64) -> PngOptions {
         threshold: Some(127),
         base_row: None,
         centre_col: None,
+        ..Default::default()
     }
 }
 

@@ -71,6 +71,7 @@ fn opts() -> PngOptions {
         threshold: None,
         base_row: None,
         centre_col: None,
+        ..Default::default()
     }
 }
 

@@ -7,7 +7,7 @@ use clap::{Args, ValueEnum};
 
 use super::{PictureArgs, RunsArgs, SceneArgs};
 use crate::calibrate::{self, Calibration, Target, Varied};
-use crate::{measure, sweep};
+use crate::sweep;
 
 /// Seeds a probe at most.
 const MAX_SEEDS: u64 = 1000;
@@ -146,9 +146,12 @@ fn photo_target(
     let base = a
         .base_mm
         .context("--photo needs --base-mm (the base diameter in the photo)")?;
-    let measured = super::measure::measure_picture(photo, &a.picture, base, None, None)
+    let measured = super::measure::measure_picture(photo, &a.picture, base)
         .with_context(|| format!("measuring {}", photo.display()))?;
-    let m = &measured.measurement;
+    let m = measured
+        .measurement
+        .as_ref()
+        .context("the photo gave no measurement")?;
     let value = match a.estimate {
         Estimate::EqualArea => m.angle_deg,
         Estimate::Profile => m.angle_profile_deg.unwrap_or(f64::NAN),
@@ -162,7 +165,7 @@ fn photo_target(
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let stem = photo.file_stem().unwrap_or_default().to_string_lossy();
     let overlay = out.join(format!("{stem}.measured.png"));
-    let img = measure::overlay::overlay(&measured.picture, &measured.silhouette, m)?;
+    let img = super::measure::overlay(&measured)?;
     crate::image::write_png(&overlay, &img)?;
     eprintln!(
         "photo            {}: {value:.3} deg (overlay {})",

@@ -1,47 +1,109 @@
-//! `repose measure`: a picture of a heap measured, its overlay written; and the measuring
-//! `repose calibrate --photo` shares.
+//! `repose measure`: a picture of a heap measured and checked, its overlay written; and the
+//! measuring `repose calibrate --photo` shares.
 
 use std::path::Path;
 
+use serde::Serialize;
+
 use super::{MeasureArgs, PictureArgs};
+use crate::render::labels;
 use crate::{measure, scene};
 
-/// Measure the picture at `path`, the measurement's own refusals named by the flags they
-/// came from (`--pixel-mm`, `--base-mm`).
-pub fn measure_picture(
-    path: &Path,
-    p: &PictureArgs,
-    base_mm: f64,
-    base_row: Option<usize>,
-    centre_col: Option<f64>,
-) -> anyhow::Result<measure::MeasuredPicture> {
-    measure::measure_picture(
-        path,
-        &measure::PngOptions {
-            pixel_m: p.pixel_mm.map(scene::mm_to_m),
-            base_diameter_m: scene::mm_to_m(base_mm),
-            invert: p.invert,
-            threshold: p.threshold,
-            base_row,
-            centre_col,
-        },
-    )
-    .map_err(|e| match e {
+/// The measurement options of the picture flags, the base `base_mm` (mm).
+fn options(p: &PictureArgs, base_mm: f64) -> measure::PngOptions {
+    measure::PngOptions {
+        pixel_m: p.pixel_mm.map(scene::mm_to_m),
+        base_diameter_m: scene::mm_to_m(base_mm),
+        invert: p.invert,
+        threshold: p.threshold,
+        base_row: p.base_row,
+        centre_col: p.centre_col,
+        roi: p.roi.as_deref().map(|r| [r[0], r[1], r[2], r[3]]),
+        heap_point: p.heap_point.as_deref().map(|q| (q[0], q[1])),
+    }
+}
+
+/// Look at the picture at `path`, the measurement's own refusals of its options named by
+/// the flags they came from (`--pixel-mm`, `--base-mm`).
+pub fn inspect(path: &Path, p: &PictureArgs, base_mm: f64) -> anyhow::Result<measure::Inspection> {
+    let max_px_mm = measure::picture::MAX_PIXEL_M * 1e3;
+    let max_base_mm = measure::picture::MAX_BASE_M * 1e3;
+    measure::inspect_picture(path, &options(p, base_mm)).map_err(|e| match e {
         measure::MeasureError::BadPixelSize(_) => anyhow::anyhow!(
-            "--pixel-mm {}: must be a length in mm, finite and > 0",
+            "--pixel-mm {}: must be a length in mm, finite, > 0 and at most {max_px_mm}",
             p.pixel_mm.unwrap_or(f64::NAN)
         ),
-        measure::MeasureError::BadBaseDiameter(_) => {
-            anyhow::anyhow!("--base-mm {base_mm}: must be a length in mm, finite and > 0")
-        }
+        measure::MeasureError::BadBaseDiameter(_) => anyhow::anyhow!(
+            "--base-mm {base_mm}: must be a length in mm, finite, > 0 and at most {max_base_mm}"
+        ),
         e => e.into(),
     })
 }
 
+/// The picture measured, or its refusal as the error (for `calibrate --photo`).
+pub fn measure_picture(
+    path: &Path,
+    p: &PictureArgs,
+    base_mm: f64,
+) -> anyhow::Result<measure::Inspection> {
+    let i = inspect(path, p, base_mm)?;
+    if let Some(why) = &i.verdict.reason {
+        anyhow::bail!("{}: not a heap to measure: {why}", path.display());
+    }
+    for w in &i.verdict.warnings {
+        eprintln!("warning: {}: {w}", path.display());
+    }
+    Ok(i)
+}
+
+/// The overlay of an inspection, the verdict written on it.
+pub fn overlay(i: &measure::Inspection) -> anyhow::Result<crate::image::Rgba> {
+    let mut img = measure::overlay::overlay(
+        &i.picture,
+        i.silhouette.as_ref(),
+        i.measurement.as_ref(),
+        i.foot,
+    )?;
+    let v = &i.verdict;
+    let mut lines = vec![match (&i.measurement, v.reason.as_deref()) {
+        (_, Some(why)) => format!("refused: {why}"),
+        (Some(m), None) => format!(
+            "{}: equal-area {:.2} deg, profile {}",
+            v.status,
+            m.angle_deg,
+            m.angle_profile_deg
+                .map_or("none".into(), |p| format!("{p:.2} deg"))
+        ),
+        (None, None) => v.status.to_string(),
+    }];
+    lines.extend(v.checks.iter().map(|c| c.line()));
+    let px = labels::label_px(img.height).min(16.0);
+    let step = (px * 1.25).ceil() as i32;
+    for (k, l) in lines.iter().enumerate() {
+        let ink = if k == 0 && v.reason.is_some() {
+            [255, 80, 80, 255]
+        } else {
+            [255, 255, 255, 255]
+        };
+        labels::draw_text(&mut img, 4, 2 + k as i32 * step, px, ink, l);
+    }
+    Ok(img)
+}
+
+/// What `repose measure` prints: the measurement (when there is one) and its verdict.
+#[derive(Serialize)]
+struct Printed<'a> {
+    #[serde(flatten)]
+    measurement: Option<&'a measure::HeapMeasurement>,
+    #[serde(flatten)]
+    verdict: &'a measure::Verdict,
+}
+
 pub fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
-    let measured = measure_picture(&a.image, &a.picture, a.base_mm, a.base_row, a.centre_col)?;
-    let m = &measured.measurement;
-    if let Some(p) = measured.plate {
+    let overlay_path = measure::picture::overlay_path(&a.image, a.overlay.as_deref())
+        .map_err(anyhow::Error::msg)?;
+    let i = inspect(&a.image, &a.picture, a.base_mm)?;
+    if let Some(p) = i.plate {
         eprintln!(
             "base             the plate under the heap: rows {} to {}, {} px wide (D across it)",
             p.top_row,
@@ -49,18 +111,30 @@ pub fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
             p.right + 1 - p.left
         );
     }
-    let overlay = a.overlay.clone().unwrap_or_else(|| {
-        let stem = a.image.file_stem().unwrap_or_default().to_string_lossy();
-        a.image.with_file_name(format!("{stem}.measured.png"))
-    });
-    let img = measure::overlay::overlay(&measured.picture, &measured.silhouette, m)?;
-    match crate::image::write_png(&overlay, &img) {
-        Ok(()) => eprintln!("overlay          {}", overlay.display()),
+    if let Some(t) = i.verdict.camera_tilt_deg {
+        eprintln!("camera           {t:.2} deg above the base plane (the angles are corrected)");
+    }
+    let img = overlay(&i)?;
+    match crate::image::write_png(&overlay_path, &img) {
+        Ok(()) => eprintln!("overlay          {}", overlay_path.display()),
         // Asked for by name, it must be written; beside the image, a read-only folder only
         // costs the picture, not the measurement.
         Err(e) if a.overlay.is_none() => eprintln!("warning: no overlay: {e:#}"),
         Err(e) => return Err(e),
     }
-    println!("{}", serde_json::to_string_pretty(m)?);
+    for w in &i.verdict.warnings {
+        eprintln!("warning: {w}");
+    }
+    let printed = Printed {
+        measurement: i
+            .measurement
+            .as_ref()
+            .filter(|_| i.verdict.reason.is_none()),
+        verdict: &i.verdict,
+    };
+    println!("{}", serde_json::to_string_pretty(&printed)?);
+    if let Some(why) = &i.verdict.reason {
+        anyhow::bail!("{}: not a heap to measure: {why}", a.image.display());
+    }
     Ok(())
 }

@@ -279,43 +279,71 @@ pub struct RunArgs {
 }
 
 #[derive(Args, Debug)]
+#[command(after_long_help = MEASURE_HELP)]
 pub struct MeasureArgs {
-    /// A picture (PNG, JPEG, TIFF, WebP, BMP) of a heap on its base, the base at the bottom
-    /// of the heap; a bright heap on a dark ground or a dark one on a bright ground.
+    /// A picture (PNG, JPEG, TIFF, WebP, BMP) of a heap on its base, seen from the side: a
+    /// photograph, or a two-valued silhouette.
     pub image: PathBuf,
-    /// Base diameter, mm.
+    /// Base diameter, mm (at most 100 m).
     #[arg(long)]
     pub base_mm: f64,
     #[command(flatten)]
     pub picture: PictureArgs,
-    /// Row of the base surface (pixels below it are ignored). Default: under the lowest heap
-    /// row, or the top of the plate under it.
-    #[arg(long)]
-    pub base_row: Option<usize>,
-    /// Column of the base centre. Default: the middle of the heap's foot (or its plate).
-    #[arg(long)]
-    pub centre_col: Option<f64>,
-    /// The picture with what was measured drawn on it (the heap's outline, the base, the
-    /// equal-area triangle). Default: <image stem>.measured.png beside the image.
+    /// The picture with what was measured drawn on it (the heap's outline, the base line,
+    /// the foot, the equal-area triangle, the profile fits, the checks). Default:
+    /// <image stem>.measured.png beside the image; never the input itself.
     #[arg(long)]
     pub overlay: Option<PathBuf>,
 }
+
+/// What `repose measure --help` says of a good photograph and of the checks.
+const MEASURE_HELP: &str = "\
+A good photograph: the heap seen from the side, the camera at the base's height (a camera
+looking down shows the base as an ellipse; up to 12 deg it is measured and corrected, under
+a named warning past 3 deg), the whole heap in the frame with ground on both sides and
+above it, a ground that contrasts with the heap (a plain wall, a table band below is fine),
+sharp focus. The heap is found as a region against the ground modelled from the frame's
+border, its outline placed between the local heap and ground levels.
+
+The checks (in the JSON on stdout, each with its value and limits, and on the overlay):
+the body rests on the base line, its foot spans the base (with --pixel-mm or a plate), its
+top is over the base's middle, its flanks fall monotonically and alike, the equal-area and
+profile angles agree as a heap's do, the camera is near level, the contrast is enough.
+Refused (exit 1, the reason on stderr and in the JSON, the overlay written): no heap, a body
+cut by the top or a side edge, two large bodies, a speck, a failed hard check. A soft check
+that fails gives the angle with status \"measured with warnings\" and confidence \"low\".
+For a hard picture: --roi x0,y0,x1,y1 (look only there), --heap-point x,y (a pixel inside
+the heap), --base-row (the base line).";
 
 /// How a picture is read and scaled: what `repose measure` and `repose calibrate --photo`
 /// share.
 #[derive(Args, Debug, Clone)]
 pub struct PictureArgs {
-    /// Pixel edge, mm. Default: the base diameter over the width of the base found in the
-    /// picture (the plate under the heap, else the heap's foot).
+    /// Pixel edge, mm (at most 1000). Default: the base diameter over the width of the base
+    /// found in the picture (the plate under the heap, else the heap's foot).
     #[arg(long)]
     pub pixel_mm: Option<f64>,
-    /// The heap is dark on a bright background (default: found from the picture's edges).
+    /// The heap is dark on a bright background (default: found from the picture).
     #[arg(long)]
     pub invert: bool,
-    /// Luminance threshold (0-255) between background and heap. Default: 127 for a
-    /// two-valued picture, Otsu's threshold for a photograph.
+    /// Luminance threshold (0-255) between background and heap: a global split instead of
+    /// the segmentation. Default: 127 for a two-valued picture, a segmentation for a
+    /// photograph.
     #[arg(long)]
     pub threshold: Option<u8>,
+    /// Row of the base surface (pixels below it are ignored). Default: found (the heap's
+    /// bottom, the plate under it, or the base ellipse's centre line).
+    #[arg(long)]
+    pub base_row: Option<usize>,
+    /// Column of the base centre. Default: the middle of the heap's foot (or its plate).
+    #[arg(long)]
+    pub centre_col: Option<f64>,
+    /// Look only at this rectangle, pixels: x0,y0,x1,y1 (x1 and y1 excluded).
+    #[arg(long, value_delimiter = ',', num_args = 4)]
+    pub roi: Option<Vec<usize>>,
+    /// A pixel inside the heap, x,y: the body under it is the heap.
+    #[arg(long, value_delimiter = ',', num_args = 2)]
+    pub heap_point: Option<Vec<usize>>,
 }
 
 #[derive(Args, Debug)]

@@ -102,6 +102,12 @@ fn checked(sil: &Silhouette, base_diameter_m: f64) -> Result<f64, MeasureError> 
     if !sil.centre_col.is_finite() {
         return Err(MeasureError::BadCentre(sil.centre_col));
     }
+    if sil.centre_col < 0.0 || sil.centre_col > img.width as f64 {
+        return Err(MeasureError::CentreOutside {
+            centre_col: sil.centre_col,
+            width: img.width,
+        });
+    }
     let r_px = 0.5 * base_diameter_m / sil.pixel_m;
     if sil.centre_col - r_px < -1e-6 || sil.centre_col + r_px > img.width as f64 + 1e-6 {
         return Err(MeasureError::BaseWiderThanImage {

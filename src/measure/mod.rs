@@ -23,11 +23,16 @@
 //!   never on `u = 0`.
 
 mod angle;
+pub mod body;
+pub mod checks;
 pub mod overlay;
 pub mod photo;
+pub mod picture;
 pub mod plate;
 mod png_io;
 mod raster;
+pub mod segment;
+pub mod tilt;
 
 use std::path::PathBuf;
 
@@ -35,7 +40,10 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 pub use angle::{flank_lines, measure_silhouette, FlankLine};
-pub use png_io::{measure_picture, measure_png, write_png, MeasuredPicture, PngOptions};
+pub use picture::{
+    inspect_picture, measure_picture, measure_png, Inspection, MeasuredPicture, PngOptions, Verdict,
+};
+pub use png_io::write_png;
 pub use raster::{frame, rasterise, try_rasterise, Frame, MAX_PIXELS};
 
 /// A binary image, row-major, row 0 at the top; `true` = covered by a particle.
@@ -217,6 +225,14 @@ pub enum MeasureError {
         base_row: usize,
         /// Image height, pixels.
         height: usize,
+    },
+    /// The base centre lies outside the image.
+    #[error("base centre at column {centre_col} lies outside the image (columns 0 to {width})")]
+    CentreOutside {
+        /// Base centre, pixel units.
+        centre_col: f64,
+        /// Image width, pixels.
+        width: usize,
     },
     /// `centre_col` not finite.
     #[error("base centre column must be finite, got {0}")]

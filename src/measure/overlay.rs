@@ -1,7 +1,8 @@
 //! What a measured picture was measured on, drawn over it: the heap's outline (red), the
-//! base surface across the base diameter (green), the equal-area triangle on it (blue) and
-//! the two flanks' profile fits over their windows (yellow), so a person sees at a glance
-//! what the angles are of.
+//! base surface across the base diameter (green), the foot's ends (magenta ticks), the
+//! equal-area triangle on it (blue) and the two flanks' profile fits over their windows
+//! (yellow), so a person sees at a glance what the angles are of. Every line is clipped to
+//! the picture (a base of a kilometre draws the picture's width, not a loop of 2^64).
 
 use super::photo::Grey;
 use super::{HeapMeasurement, Silhouette};
@@ -11,9 +12,18 @@ const OUTLINE: [u8; 4] = [230, 40, 40, 255];
 const BASE: [u8; 4] = [40, 200, 60, 255];
 const TRIANGLE: [u8; 4] = [50, 110, 255, 255];
 const PROFILE: [u8; 4] = [250, 210, 30, 255];
+const FOOT: [u8; 4] = [230, 40, 230, 255];
+/// The most steps one drawn line takes (a line longer than this is drawn coarser).
+const MAX_LINE_STEPS: usize = 1 << 16;
 
-/// The picture in grey with the outline, the base line and the equal-area triangle.
-pub fn overlay(picture: &Grey, sil: &Silhouette, m: &HeapMeasurement) -> anyhow::Result<Rgba> {
+/// The picture in grey with the outline, the base line, the foot and the equal-area
+/// triangle; a refused picture (no silhouette) is the picture alone.
+pub fn overlay(
+    picture: &Grey,
+    sil: Option<&Silhouette>,
+    m: Option<&HeapMeasurement>,
+    foot: Option<(usize, usize)>,
+) -> anyhow::Result<Rgba> {
     let (w, h) = (picture.width, picture.height);
     let mut data = Vec::with_capacity(w * h * 4);
     for &v in &picture.luma {
@@ -25,6 +35,9 @@ pub fn overlay(picture: &Grey, sil: &Silhouette, m: &HeapMeasurement) -> anyhow:
             let i = 4 * (y as usize * w + x as usize);
             data[i..i + 4].copy_from_slice(&c);
         }
+    };
+    let (Some(sil), Some(m)) = (sil, m) else {
+        return Rgba::from_raw(w as u32, h as u32, data);
     };
     let img = &sil.image;
     let fg = |x: usize, y: usize| img.pixels[y * w + x];
@@ -48,9 +61,18 @@ pub fn overlay(picture: &Grey, sil: &Silhouette, m: &HeapMeasurement) -> anyhow:
     let r = 0.5 * m.base_diameter_m / m.pixel_m;
     let (left, right) = (sil.centre_col - r, sil.centre_col + r);
     let base_y = sil.base_row as f64;
-    for x in left.floor() as i64..=right.ceil() as i64 {
+    let clip = |x: f64| x.clamp(-1.0, w as f64) as i64;
+    for x in clip(left.floor())..=clip(right.ceil()) {
         put(x, sil.base_row as i64 - 1, BASE);
         put(x, sil.base_row as i64, BASE);
+    }
+    if let Some((l, r)) = foot {
+        let tick = (h / 40).max(4) as i64;
+        for x in [l as i64 - 1, l as i64, r as i64, r as i64 + 1] {
+            for y in sil.base_row as i64 - tick..sil.base_row as i64 + tick {
+                put(x, y, FOOT);
+            }
+        }
     }
     if let Some(a) = m.azimuths.first() {
         let apex = (sil.centre_col, base_y - a.height_m / m.pixel_m);
@@ -74,9 +96,13 @@ pub fn overlay(picture: &Grey, sil: &Silhouette, m: &HeapMeasurement) -> anyhow:
     Rgba::from_raw(w as u32, h as u32, data)
 }
 
-/// A 2 px line from `a` to `b` (pixel coordinates, y down).
+/// A 2 px line from `a` to `b` (pixel coordinates, y down), at most [`MAX_LINE_STEPS`]
+/// steps; nothing for an end that is not finite.
 fn line(put: &mut impl FnMut(i64, i64, [u8; 4]), a: (f64, f64), b: (f64, f64), c: [u8; 4]) {
-    let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).max(1);
+    if ![a.0, a.1, b.0, b.1].iter().all(|v| v.is_finite()) {
+        return;
+    }
+    let n = ((b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil() as usize).clamp(1, MAX_LINE_STEPS);
     for k in 0..=n {
         let t = k as f64 / n as f64;
         let (x, y) = (a.0 + t * (b.0 - a.0), a.1 + t * (b.1 - a.1));

@@ -21,8 +21,6 @@ const DECODE_LIMIT_BYTES: u64 = 1 << 30;
 pub const BINARY_THRESHOLD: u8 = 127;
 /// A heap covers at most this share of the frame (a blank or inverted picture covers it all).
 pub const MAX_COVER: f64 = 0.9;
-/// A second body of at least this share of the heap's area makes the picture ambiguous.
-pub const SECOND_BODY: f64 = 0.25;
 /// The frame's edge, as a share of its smaller side (at least one pixel), that tells the
 /// ground's brightness.
 const EDGE_SHARE: f64 = 0.02;
@@ -37,11 +35,14 @@ pub struct Grey {
 /// How a picture was binarised.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Binarised {
-    pub threshold: u8,
+    /// The threshold of a global split (`None`: the photograph was segmented).
+    pub threshold: Option<u8>,
     /// The heap is darker than its ground.
     pub dark_heap: bool,
-    /// A photograph (cleaned), not a two-valued picture.
+    /// A photograph, not a two-valued picture.
     pub photo: bool,
+    /// A segmented photograph's heap contrast over its ground's noise, sds.
+    pub contrast_sds: Option<f64>,
 }
 
 /// Read any common image format as luminance: grey as it is, colour as the Rec. 601 luma
@@ -95,34 +96,6 @@ pub fn read_grey(path: &Path) -> Result<Grey, MeasureError> {
     })
 }
 
-/// Otsu's threshold: the level that best separates the histogram into two classes (the
-/// largest between-class variance), on 256 bins; foreground is then above it (or at and
-/// below it for a dark heap).
-pub fn otsu(g: &Grey) -> u8 {
-    let mut hist = [0f64; 256];
-    for &v in &g.luma {
-        hist[(v.clamp(0.0, 255.0)) as usize] += 1.0;
-    }
-    let total: f64 = hist.iter().sum();
-    let sum: f64 = hist.iter().enumerate().map(|(i, n)| i as f64 * n).sum();
-    let (mut w0, mut sum0, mut best, mut level) = (0.0, 0.0, -1.0, 0u8);
-    for (t, &n) in hist.iter().enumerate() {
-        w0 += n;
-        sum0 += t as f64 * n;
-        let w1 = total - w0;
-        if w0 == 0.0 || w1 == 0.0 {
-            continue;
-        }
-        let (m0, m1) = (sum0 / w0, (sum - sum0) / w1);
-        let between = w0 * w1 * (m0 - m1).powi(2);
-        if between > best {
-            best = between;
-            level = t as u8;
-        }
-    }
-    level
-}
-
 /// Whether the picture holds at most two values (a rendered silhouette, a drawn mask).
 fn two_valued(g: &Grey) -> bool {
     let first = g.luma.first().copied().unwrap_or(0.0);
@@ -146,28 +119,35 @@ fn ground_is_bright(g: &Grey, threshold: u8) -> bool {
     n > 0.0 && sum / n > threshold as f64
 }
 
-/// Binarise: the threshold (`threshold`, else 127 for a two-valued picture, else Otsu's), the
-/// heap's side (`dark_heap`, else from the frame's edges); a photograph is then cleaned to
-/// its heap. Refused: a heap that covers most of the frame; for a photograph also one that
-/// touches the top edge, or a second body a quarter of its size.
+/// Binarise: a two-valued picture, or any at a given `threshold`, split at it (127 for a
+/// two-valued one) with the heap's side `dark_heap` or found from the frame's edges; a
+/// photograph segmented against its ground (`segment::segment`, `point` inside the heap).
+/// Refused: a split whose heap would cover most of the frame, a photograph in which
+/// nothing stands out.
 pub fn binarise(
     g: &Grey,
     threshold: Option<u8>,
     dark_heap: Option<bool>,
+    point: Option<(usize, usize)>,
 ) -> Result<(BinaryImage, Binarised), String> {
     let photo = !two_valued(g);
-    let t = threshold.unwrap_or(if photo { otsu(g) } else { BINARY_THRESHOLD });
+    if photo && threshold.is_none() {
+        let s = super::segment::segment(g, point, dark_heap)?;
+        let how = Binarised {
+            threshold: None,
+            dark_heap: s.dark_heap,
+            photo,
+            contrast_sds: Some(s.contrast / s.noise),
+        };
+        return Ok((s.mask, how));
+    }
+    let t = threshold.unwrap_or(BINARY_THRESHOLD);
     let dark = dark_heap.unwrap_or_else(|| ground_is_bright(g, t));
     let mut img = BinaryImage::new(g.width, g.height);
     for (px, &v) in img.pixels.iter_mut().zip(&g.luma) {
         *px = if dark { v <= t as f32 } else { v > t as f32 };
     }
-    let how = Binarised {
-        threshold: t,
-        dark_heap: dark,
-        photo,
-    };
-    let cover = img.pixels.iter().filter(|&&v| v).count() as f64 / img.pixels.len().max(1) as f64;
+    let cover = img.count() as f64 / img.pixels.len().max(1) as f64;
     if cover > MAX_COVER {
         return Err(format!(
             "the heap would cover {:.0}% of the frame (threshold {t}, {} heap): a blank \
@@ -177,89 +157,11 @@ pub fn binarise(
             100.0 * MAX_COVER
         ));
     }
-    if photo {
-        clean(&mut img)?;
-    }
-    Ok((img, how))
-}
-
-/// Keep the largest 4-connected body, fill its holes; refuse a body at the top edge and a
-/// second large one.
-fn clean(img: &mut BinaryImage) -> Result<(), String> {
-    let (labels, areas) = components(img, true);
-    let mut order: Vec<usize> = (0..areas.len()).collect();
-    order.sort_by(|&a, &b| areas[b].cmp(&areas[a]));
-    let Some(&heap) = order.first() else {
-        return Ok(());
+    let how = Binarised {
+        threshold: Some(t),
+        dark_heap: dark,
+        photo,
+        contrast_sds: None,
     };
-    if let Some(&second) = order.get(1) {
-        if areas[second] as f64 >= SECOND_BODY * areas[heap] as f64 {
-            return Err(format!(
-                "two large bodies ({} and {} pixels): which is the heap? Crop the picture to one",
-                areas[heap], areas[second]
-            ));
-        }
-    }
-    let w = img.width;
-    if (0..w).any(|c| labels[c] == Some(heap)) {
-        return Err("the heap touches the top edge of the picture: its top is cut off".into());
-    }
-    for (px, l) in img.pixels.iter_mut().zip(&labels) {
-        *px = *l == Some(heap);
-    }
-    // Holes: background bodies that do not reach the frame's edge.
-    let (bg, _) = components(img, false);
-    let mut open = vec![false; bg.len()];
-    for r in 0..img.height {
-        for c in 0..w {
-            if r == 0 || c == 0 || r + 1 == img.height || c + 1 == w {
-                if let Some(l) = bg[r * w + c] {
-                    open[l] = true;
-                }
-            }
-        }
-    }
-    for (px, l) in img.pixels.iter_mut().zip(&bg) {
-        if let Some(l) = l {
-            if !open[*l] {
-                *px = true;
-            }
-        }
-    }
-    Ok(())
-}
-
-/// The 4-connected bodies of the pixels equal to `value`: each pixel's body, and their areas.
-fn components(img: &BinaryImage, value: bool) -> (Vec<Option<usize>>, Vec<usize>) {
-    let (w, h) = (img.width, img.height);
-    let mut labels = vec![None; w * h];
-    let mut areas = Vec::new();
-    let mut stack = Vec::new();
-    for start in 0..w * h {
-        if img.pixels[start] != value || labels[start].is_some() {
-            continue;
-        }
-        let id = areas.len();
-        let mut area = 0;
-        labels[start] = Some(id);
-        stack.push(start);
-        while let Some(i) = stack.pop() {
-            area += 1;
-            let (r, c) = (i / w, i % w);
-            let near = [
-                (r > 0).then(|| i - w),
-                (r + 1 < h).then(|| i + w),
-                (c > 0).then(|| i - 1),
-                (c + 1 < w).then(|| i + 1),
-            ];
-            for j in near.into_iter().flatten() {
-                if img.pixels[j] == value && labels[j].is_none() {
-                    labels[j] = Some(id);
-                    stack.push(j);
-                }
-            }
-        }
-        areas.push(area);
-    }
-    (labels, areas)
+    Ok((img, how))
 }

@@ -1,0 +1,254 @@
+//! The self-checks a picture's measurement passes before its angle is given (issue 24): the
+//! body rests on the base line, its foot spans the base, its top is over the base's middle,
+//! its flanks fall monotonically and alike, the two estimates agree as a heap's do, and the
+//! camera is near the base's height. Each check has a value, a soft limit (past it the angle
+//! is given with a named warning) and a hard one (past it the picture is refused).
+
+use serde::Serialize;
+
+use super::{AzimuthMeasurement, Silhouette};
+
+/// One check of a measured picture.
+#[derive(Clone, Debug, Serialize)]
+pub struct Check {
+    /// Its name, as in the JSON and the overlay.
+    pub name: &'static str,
+    /// What it measures, with the unit.
+    pub what: &'static str,
+    /// The measured value.
+    pub value: f64,
+    /// The soft and hard limits: `[lo, hi]` of the allowed range, either end open as null.
+    pub warn_outside: [Option<f64>; 2],
+    pub refuse_outside: [Option<f64>; 2],
+    /// "pass", "warn" or "refuse".
+    pub verdict: &'static str,
+}
+
+fn outside(v: f64, [lo, hi]: [Option<f64>; 2]) -> bool {
+    !v.is_finite() || lo.is_some_and(|l| v < l) || hi.is_some_and(|h| v > h)
+}
+
+impl Check {
+    fn new(
+        name: &'static str,
+        what: &'static str,
+        value: f64,
+        warn_outside: [Option<f64>; 2],
+        refuse_outside: [Option<f64>; 2],
+    ) -> Check {
+        let verdict = if outside(value, refuse_outside) {
+            "refuse"
+        } else if outside(value, warn_outside) {
+            "warn"
+        } else {
+            "pass"
+        };
+        Check {
+            name,
+            what,
+            value,
+            warn_outside,
+            refuse_outside,
+            verdict,
+        }
+    }
+
+    /// One line for a person: the name, the value and the limit it passed or failed.
+    pub fn line(&self) -> String {
+        let lim = |[lo, hi]: [Option<f64>; 2]| match (lo, hi) {
+            (Some(l), Some(h)) => format!("{l}..{h}"),
+            (Some(l), None) => format!(">= {l}"),
+            (None, Some(h)) => format!("<= {h}"),
+            (None, None) => "any".into(),
+        };
+        let limit = match self.verdict {
+            "refuse" => lim(self.refuse_outside),
+            _ => lim(self.warn_outside),
+        };
+        format!(
+            "{} {}: {:.3} ({}, allowed {limit})",
+            self.verdict, self.name, self.value, self.what
+        )
+    }
+}
+
+/// The soft and hard limits, in one place.
+pub mod limits {
+    /// The body's lowest row above the base line, pixels.
+    pub const GAP_WARN_PX: f64 = 2.0;
+    pub const GAP_REFUSE_PX: f64 = 6.0;
+    /// The foot's width over the base's.
+    pub const FOOT_WARN: [f64; 2] = [0.9, 1.1];
+    pub const FOOT_REFUSE: [f64; 2] = [0.7, 1.25];
+    /// The top's offset from the base centre, base radii.
+    pub const APEX_WARN: f64 = 0.15;
+    pub const APEX_REFUSE: f64 = 0.5;
+    /// The largest rise along a flank going outward, over the heap's height.
+    pub const DIP_WARN: f64 = 0.05;
+    pub const DIP_REFUSE: f64 = 0.2;
+    /// The flanks' profile angles apart, degrees.
+    pub const SYMMETRY_WARN_DEG: f64 = 5.0;
+    pub const SYMMETRY_REFUSE_DEG: f64 = 20.0;
+    /// The equal-area and profile angles apart, degrees (a rounded top or a concave flank
+    /// part them by a few degrees; a wrong body by more).
+    pub const AGREE_WARN_DEG: f64 = 4.0;
+    pub const AGREE_REFUSE_DEG: f64 = 12.0;
+    /// The camera's tilt over the base plane, degrees (corrected up to the hard limit).
+    pub const TILT_WARN_DEG: f64 = 3.0;
+    pub const TILT_REFUSE_DEG: f64 = 12.0;
+    /// The heap's contrast against its ground, in noise sds.
+    pub const CONTRAST_WARN: f64 = 8.0;
+}
+
+/// What the checks are computed from, besides the silhouette and its measurement.
+pub struct Facts {
+    /// The foot's first and last columns, and whether the base was given apart from the
+    /// foot (`--pixel-mm`, a plate).
+    pub foot: (usize, usize),
+    pub base_apart: bool,
+    /// The camera's tilt, degrees, and where the flanks meet the base ellipse (base radii).
+    pub tilt_deg: f64,
+    pub meets_ellipse: f64,
+    /// The heap's contrast over the noise (photographs).
+    pub contrast_sds: Option<f64>,
+    /// A photograph: its shape checks can refuse. A two-valued picture (a run's own
+    /// silhouette, a drawn mask) has no segmentation that could have taken a wrong body: its
+    /// shape is what it is, and past a hard limit it is measured with the warning.
+    pub photo: bool,
+}
+
+/// The checks of one measured picture.
+pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts) -> Vec<Check> {
+    use limits::*;
+    let img = &sil.image;
+    let w = img.width;
+    let r_px = 0.5 * base_px;
+    // Column tops over the base (rows above the base line), as heights in pixels.
+    let height = |c: usize| -> f64 {
+        (0..sil.base_row)
+            .find(|&r| img.pixels[r * w + c])
+            .map_or(0.0, |r| (sil.base_row - r) as f64)
+    };
+    let c_lo = (sil.centre_col - r_px).floor().max(0.0) as usize;
+    let c_hi = ((sil.centre_col + r_px).ceil() as usize).min(w);
+    let heights: Vec<f64> = (c_lo..c_hi).map(height).collect();
+    let lowest = (0..img.height)
+        .rev()
+        .find(|&r| img.pixels[r * w..(r + 1) * w].iter().any(|&v| v));
+    let gap = lowest.map_or(f64::INFINITY, |l| sil.base_row as f64 - (l + 1) as f64);
+    let (apex_i, apex_h) =
+        heights
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |b, (i, &v)| if v > b.1 { (i, v) } else { b });
+    // The top: the middle of the columns within 5% of the highest (a flat top's middle).
+    let top: Vec<f64> = (0..heights.len())
+        .filter(|&i| heights[i] >= 0.95 * apex_h)
+        .map(|i| i as f64)
+        .collect();
+    let top_i = top.iter().sum::<f64>() / top.len().max(1) as f64;
+    let apex_u = (c_lo as f64 + top_i + 0.5 - sil.centre_col) / r_px;
+    // The largest rise going outward from the top, on either side.
+    let mut dip: f64 = 0.0;
+    for side in [-1i64, 1] {
+        let mut low = apex_h;
+        let mut i = apex_i as i64;
+        while i >= 0 && (i as usize) < heights.len() {
+            low = low.min(heights[i as usize]);
+            dip = dip.max(heights[i as usize] - low);
+            i += side;
+        }
+    }
+    let foot_share = (f.foot.1 + 1 - f.foot.0) as f64 / base_px;
+    let mut out = vec![
+        Check::new(
+            "rests_on_base",
+            "the heap's lowest row above the base line, px",
+            gap,
+            [None, Some(GAP_WARN_PX)],
+            [None, Some(GAP_REFUSE_PX)],
+        ),
+        Check::new(
+            "apex_over_base",
+            "the top's offset from the base centre, base radii",
+            apex_u.abs(),
+            [None, Some(APEX_WARN)],
+            [None, Some(APEX_REFUSE)],
+        ),
+        Check::new(
+            "flanks_monotone",
+            "the largest rise along a flank going outward, share of the height",
+            if apex_h > 0.0 { dip / apex_h } else { f64::NAN },
+            [None, Some(DIP_WARN)],
+            [None, Some(DIP_REFUSE)],
+        ),
+    ];
+    if f.base_apart {
+        out.push(Check::new(
+            "foot_spans_base",
+            "the heap's foot over the base's width",
+            foot_share,
+            [Some(FOOT_WARN[0]), Some(FOOT_WARN[1])],
+            [Some(FOOT_REFUSE[0]), Some(FOOT_REFUSE[1])],
+        ));
+    }
+    if let (Some(l), Some(r)) = (m.profile_left_deg, m.profile_right_deg) {
+        out.push(Check::new(
+            "flanks_alike",
+            "the two flanks' profile angles apart, deg",
+            (l - r).abs(),
+            [None, Some(SYMMETRY_WARN_DEG)],
+            [None, Some(SYMMETRY_REFUSE_DEG)],
+        ));
+    }
+    out.push(Check::new(
+        "estimates_agree",
+        "the equal-area and profile angles apart, deg",
+        m.profile_angle_deg
+            .map_or(f64::NAN, |p| (p - m.angle_deg).abs()),
+        [None, Some(AGREE_WARN_DEG)],
+        [None, Some(AGREE_REFUSE_DEG)],
+    ));
+    out.push(Check::new(
+        "camera_level",
+        "the camera's tilt over the base plane, deg (corrected)",
+        f.tilt_deg,
+        [None, Some(TILT_WARN_DEG)],
+        [None, Some(TILT_REFUSE_DEG)],
+    ));
+    if f.tilt_deg > 0.0 {
+        out.push(Check::new(
+            "flank_clear_of_base",
+            "where the seen flank meets the base ellipse, base radii (the fit window ends at 0.8)",
+            f.meets_ellipse,
+            [Some(0.8), None],
+            [Some(0.8), None],
+        ));
+    }
+    if let Some(c) = f.contrast_sds {
+        out.push(Check::new(
+            "contrast",
+            "the heap's contrast against its ground, noise sds",
+            c,
+            [Some(CONTRAST_WARN), None],
+            [None, None],
+        ));
+    }
+    if !f.photo {
+        for c in out.iter_mut().filter(|c| c.verdict == "refuse") {
+            c.verdict = "warn";
+        }
+    }
+    out
+}
+
+/// The first refusing check's reason, if any.
+pub fn refusal(checks: &[Check]) -> Option<String> {
+    checks.iter().find(|c| c.verdict == "refuse").map(|c| {
+        format!(
+            "the measurement fails its check {} (a wrong body or base, or not a heap; \
+             --roi x0,y0,x1,y1, --heap-point x,y or --base-row can help a hard picture)",
+            c.line()
+        )
+    })
+}

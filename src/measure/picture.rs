@@ -1,0 +1,451 @@
+//! A picture of a heap measured (a photograph or a two-valued silhouette): read, binarised
+//! (`photo`, `segment`), its body picked (`body`), its base line found (the body's bottom,
+//! a plate under it, or the centre line of the base ellipse a tilted camera sees: `plate`,
+//! `tilt`), measured (`angle`), corrected for the camera's tilt, and checked (`checks`).
+//! A picture that fails a hard check is refused with the reason; one that fails a soft one
+//! is measured with the check named.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use super::checks::{self, Check, Facts};
+use super::photo::Grey;
+use super::plate::Plate;
+use super::tilt::{self, Ellipse};
+use super::{
+    aggregate, check_diameter, check_pixel, measure_silhouette, AzimuthMeasurement, BinaryImage,
+    HeapMeasurement, MeasureError, Silhouette,
+};
+
+/// Fraction of the foreground rows (the lowest ones) whose horizontal extent gives the
+/// auto-detected base centre.
+const CENTRE_ROWS_FRACTION: f64 = 0.05;
+/// The largest pixel a picture may be given, m (a metre a pixel is no photograph of a heap).
+pub const MAX_PIXEL_M: f64 = 1.0;
+/// The largest base a picture may be given, m.
+pub const MAX_BASE_M: f64 = 100.0;
+
+/// Options for measuring a picture (a photograph of a real heap included).
+#[derive(Clone, Debug, Default)]
+pub struct PngOptions {
+    /// Pixel edge length in the object plane, m (finite, > 0). None: the base diameter over
+    /// the width of the heap's foot (or its plate).
+    pub pixel_m: Option<f64>,
+    /// Base diameter D, m (finite, > 0).
+    pub base_diameter_m: f64,
+    /// `true`: the heap is dark on a bright ground; `false`: its side is found.
+    pub invert: bool,
+    /// Luminance threshold on the 0-255 scale (16-bit samples are divided by 257). None:
+    /// 127 for a two-valued picture, a segmentation for a photograph.
+    pub threshold: Option<u8>,
+    /// Base surface = bottom edge of row `base_row - 1`; `None`: found.
+    pub base_row: Option<usize>,
+    /// Base centre, pixel units from the left edge of column 0; `None`: the foot's middle.
+    pub centre_col: Option<f64>,
+    /// Only this rectangle `[x0, y0, x1, y1]` (pixels, x1 and y1 excluded) is looked at.
+    pub roi: Option<[usize; 4]>,
+    /// A pixel `(column, row)` inside the heap.
+    pub heap_point: Option<(usize, usize)>,
+}
+
+/// What a picture's measurement says of itself.
+#[derive(Clone, Debug, Serialize)]
+pub struct Verdict {
+    /// "measured", "measured with warnings" or "refused".
+    pub status: &'static str,
+    /// "high" when every check passed, "low" when a soft one failed, "none" when refused.
+    pub confidence: &'static str,
+    /// The reason of a refusal.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// The checks that warned, one line each.
+    pub warnings: Vec<String>,
+    /// Every check with its value and limits.
+    pub checks: Vec<Check>,
+    /// The camera's tilt over the base plane, degrees, when the base was seen as an
+    /// ellipse (the angles are corrected for it).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub camera_tilt_deg: Option<f64>,
+}
+
+/// A picture looked at: what was found, measured and checked, refused or not.
+pub struct Inspection {
+    pub picture: Grey,
+    pub silhouette: Option<Silhouette>,
+    pub measurement: Option<HeapMeasurement>,
+    /// The plate under the heap, when the base was found as one.
+    pub plate: Option<Plate>,
+    /// The foot's first and last columns.
+    pub foot: Option<(usize, usize)>,
+    pub verdict: Verdict,
+}
+
+/// A picture measured: the measurement, the silhouette it was taken on and the picture.
+pub struct MeasuredPicture {
+    pub measurement: HeapMeasurement,
+    pub silhouette: Silhouette,
+    pub picture: Grey,
+    pub plate: Option<Plate>,
+    pub verdict: Verdict,
+}
+
+/// Measure one picture (see [`inspect_picture`]); a refused picture is an error
+/// ([`MeasureError::NotAHeap`], with the reason).
+pub fn measure_png(path: &Path, opts: &PngOptions) -> Result<HeapMeasurement, MeasureError> {
+    Ok(measure_picture(path, opts)?.measurement)
+}
+
+/// As [`measure_png`], keeping the silhouette, the picture and the checks.
+pub fn measure_picture(path: &Path, opts: &PngOptions) -> Result<MeasuredPicture, MeasureError> {
+    let i = inspect_picture(path, opts)?;
+    match (i.verdict.reason.clone(), i.measurement, i.silhouette) {
+        (None, Some(measurement), Some(silhouette)) => Ok(MeasuredPicture {
+            measurement,
+            silhouette,
+            picture: i.picture,
+            plate: i.plate,
+            verdict: i.verdict,
+        }),
+        (why, _, _) => Err(MeasureError::NotAHeap {
+            path: path.to_path_buf(),
+            why: why.unwrap_or_else(|| "no measurement".into()),
+        }),
+    }
+}
+
+/// Check the options that need no picture: the pixel and the base, bounded.
+fn check_options(opts: &PngOptions) -> Result<(), MeasureError> {
+    if let Some(p) = opts.pixel_m {
+        check_pixel(p)?;
+        if p > MAX_PIXEL_M {
+            return Err(MeasureError::BadPixelSize(p));
+        }
+    }
+    check_diameter(opts.base_diameter_m)?;
+    if opts.base_diameter_m > MAX_BASE_M {
+        return Err(MeasureError::BadBaseDiameter(opts.base_diameter_m));
+    }
+    Ok(())
+}
+
+/// Check the options that name pixels against the picture's size.
+fn check_pixels(opts: &PngOptions, w: usize, h: usize) -> Result<(), String> {
+    if let Some([x0, y0, x1, y1]) = opts.roi {
+        if !(x0 < x1 && y0 < y1 && x1 <= w && y1 <= h) {
+            return Err(format!(
+                "--roi {x0},{y0},{x1},{y1}: must be x0 < x1 <= {w} and y0 < y1 <= {h} (the \
+                 picture is {w} x {h})"
+            ));
+        }
+    }
+    if let Some((x, y)) = opts.heap_point {
+        let [x0, y0, x1, y1] = opts.roi.unwrap_or([0, 0, w, h]);
+        if !(x0..x1).contains(&x) || !(y0..y1).contains(&y) {
+            return Err(format!(
+                "--heap-point {x},{y}: outside the picture (or --roi) {x0}..{x1} x {y0}..{y1}"
+            ));
+        }
+    }
+    if let Some(c) = opts.centre_col {
+        if !(c.is_finite() && (0.0..=w as f64).contains(&c)) {
+            return Err(format!(
+                "--centre-col {c}: outside the picture (columns 0 to {w})"
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Look at a picture: binarise it, pick the heap's body, find its base, measure and check.
+/// A refusal (no heap, a body cut by the frame, a failed hard check) is in the verdict,
+/// with what was found so far; errors are for files and options.
+pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, MeasureError> {
+    check_options(opts)?;
+    let grey = super::photo::read_grey(path)?;
+    let not_a_heap = |why: String| MeasureError::NotAHeap {
+        path: path.to_path_buf(),
+        why,
+    };
+    check_pixels(opts, grey.width, grey.height).map_err(not_a_heap)?;
+    if let Some(p) = opts.pixel_m {
+        let base_px = opts.base_diameter_m / p;
+        if base_px > grey.width as f64 + 1e-6 {
+            return Err(MeasureError::InFile {
+                path: path.to_path_buf(),
+                cause: Box::new(MeasureError::BaseWiderThanImage {
+                    base_diameter_m: opts.base_diameter_m,
+                    base_px,
+                    centre_col: opts.centre_col.unwrap_or(0.5 * grey.width as f64),
+                    width: grey.width,
+                }),
+            });
+        }
+    }
+    let refused = |picture: Grey, why: String| Inspection {
+        picture,
+        silhouette: None,
+        measurement: None,
+        plate: None,
+        foot: None,
+        verdict: refused_verdict(why, Vec::new()),
+    };
+    let [x0, y0, x1, y1] = opts.roi.unwrap_or([0, 0, grey.width, grey.height]);
+    let crop = crop(&grey, [x0, y0, x1, y1]);
+    let point = opts.heap_point.map(|(x, y)| (x - x0, y - y0));
+    let (fg, how) =
+        match super::photo::binarise(&crop, opts.threshold, opts.invert.then_some(true), point) {
+            Ok(b) => b,
+            Err(why) => return Ok(refused(grey, why)),
+        };
+    if fg.count() == 0 {
+        return Err(MeasureError::NoForeground {
+            path: path.to_path_buf(),
+            threshold: how.threshold.unwrap_or(super::photo::BINARY_THRESHOLD),
+            invert: how.dark_heap,
+        });
+    }
+    let body = match super::body::pick(&fg, point, !how.photo) {
+        Ok(b) => b,
+        Err(why) => return Ok(refused(grey, why)),
+    };
+    let img = uncrop(&body.mask, grey.width, grey.height, x0, y0);
+    let in_file = |e: MeasureError| MeasureError::InFile {
+        path: path.to_path_buf(),
+        cause: Box::new(e),
+    };
+    let base = base_line(&img, opts, how.photo).map_err(in_file)?;
+    let (sil, foot) = silhouette(img, opts, &base).map_err(in_file)?;
+    let raw = measure_silhouette(&sil, opts.base_diameter_m, 0.0).map_err(in_file)?;
+    let tilt_rad = base.ellipse.map_or(0.0, |e| e.tilt_deg().to_radians());
+    let m = corrected(raw, tilt_rad);
+    let base_px = opts.base_diameter_m / sil.pixel_m;
+    let facts = Facts {
+        foot,
+        base_apart: opts.pixel_m.is_some() || base.plate.is_some(),
+        tilt_deg: tilt_rad.to_degrees(),
+        meets_ellipse: tilt::meets_ellipse(m.angle_deg.to_radians().tan(), tilt_rad),
+        contrast_sds: how.contrast_sds,
+        photo: how.photo,
+    };
+    let checks = checks::checks(&sil, &m, base_px, &facts);
+    let measurement = aggregate(vec![m], sil.pixel_m, opts.base_diameter_m);
+    let verdict = match checks::refusal(&checks) {
+        Some(why) => refused_verdict(why, checks),
+        None => measured_verdict(checks, base.ellipse),
+    };
+    Ok(Inspection {
+        picture: grey,
+        silhouette: Some(sil),
+        measurement: Some(measurement),
+        plate: base.plate,
+        foot: Some(foot),
+        verdict,
+    })
+}
+
+fn refused_verdict(why: String, checks: Vec<Check>) -> Verdict {
+    Verdict {
+        status: "refused",
+        confidence: "none",
+        reason: Some(why),
+        warnings: Vec::new(),
+        checks,
+        camera_tilt_deg: None,
+    }
+}
+
+fn measured_verdict(checks: Vec<Check>, ellipse: Option<Ellipse>) -> Verdict {
+    let warnings: Vec<String> = checks
+        .iter()
+        .filter(|c| c.verdict == "warn")
+        .map(Check::line)
+        .collect();
+    Verdict {
+        status: if warnings.is_empty() {
+            "measured"
+        } else {
+            "measured with warnings"
+        },
+        confidence: if warnings.is_empty() { "high" } else { "low" },
+        reason: None,
+        warnings,
+        checks,
+        camera_tilt_deg: ellipse.map(|e| e.tilt_deg()),
+    }
+}
+
+/// The picture's rectangle `[x0, y0, x1, y1]` (x1, y1 excluded).
+fn crop(g: &Grey, [x0, y0, x1, y1]: [usize; 4]) -> Grey {
+    if (x0, y0, x1, y1) == (0, 0, g.width, g.height) {
+        return Grey {
+            width: g.width,
+            height: g.height,
+            luma: g.luma.clone(),
+        };
+    }
+    let luma = (y0..y1)
+        .flat_map(|r| g.luma[r * g.width + x0..r * g.width + x1].iter().copied())
+        .collect();
+    Grey {
+        width: x1 - x0,
+        height: y1 - y0,
+        luma,
+    }
+}
+
+/// A cropped mask put back in a `w` x `h` frame at `(x0, y0)`.
+fn uncrop(m: &BinaryImage, w: usize, h: usize, x0: usize, y0: usize) -> BinaryImage {
+    if (m.width, m.height) == (w, h) {
+        return m.clone();
+    }
+    let mut out = BinaryImage::new(w, h);
+    for r in 0..m.height {
+        let src = &m.pixels[r * m.width..(r + 1) * m.width];
+        out.pixels[(r + y0) * w + x0..(r + y0) * w + x0 + m.width].copy_from_slice(src);
+    }
+    out
+}
+
+/// Where the base line is, and what it was found as.
+struct Base {
+    /// The base surface is the bottom edge of row `row - 1`.
+    row: usize,
+    plate: Option<Plate>,
+    ellipse: Option<Ellipse>,
+}
+
+/// The base line: `--base-row`; else, for a photograph, the top of a plate under the heap,
+/// or the centre line of the base ellipse when the foot sinks below its ends (a camera
+/// above the base); else the bottom edge of the lowest row that holds the heap.
+fn base_line(img: &BinaryImage, opts: &PngOptions, photo: bool) -> Result<Base, MeasureError> {
+    let w = img.width;
+    let lowest = (0..img.height)
+        .rev()
+        .find(|&r| img.pixels[r * w..(r + 1) * w].iter().any(|&v| v))
+        .unwrap_or(0);
+    let (mut plate, mut ellipse) = (None, None);
+    let row = match opts.base_row {
+        Some(b) => b,
+        None if photo => {
+            plate = super::plate::find_plate(img, lowest);
+            ellipse = tilt::fit_foot(img).filter(|e| {
+                plate.is_none() && e.depth_px >= tilt::TILT_MIN_PX && e.rms_px <= tilt::FIT_RMS_PX
+            });
+            match (plate, ellipse) {
+                (Some(p), _) => p.top_row,
+                (None, Some(e)) => e.centre_y.round().max(1.0) as usize,
+                (None, None) => lowest + 1,
+            }
+        }
+        None => lowest + 1,
+    };
+    if row == 0 || row > img.height {
+        return Err(MeasureError::BadBaseRow {
+            base_row: row,
+            height: img.height,
+        });
+    }
+    Ok(Base {
+        row,
+        plate,
+        ellipse,
+    })
+}
+
+/// The silhouette to measure (its base, centre and pixel) and the foot's columns.
+fn silhouette(
+    img: BinaryImage,
+    opts: &PngOptions,
+    base: &Base,
+) -> Result<(Silhouette, (usize, usize)), MeasureError> {
+    let w = img.width;
+    let row_has_fg = |row: usize| img.pixels[row * w..(row + 1) * w].iter().any(|&v| v);
+    let fg_rows: Vec<usize> = (0..base.row).rev().filter(|&r| row_has_fg(r)).collect();
+    if fg_rows.is_empty() {
+        return Err(MeasureError::BadBaseRow {
+            base_row: base.row,
+            height: img.height,
+        });
+    }
+    // The heap's foot: the combined extent of its lowest rows; or the plate.
+    let foot = match base.plate {
+        Some(p) => (p.left, p.right),
+        None => {
+            let k = ((CENTRE_ROWS_FRACTION * fg_rows.len() as f64).ceil() as usize).max(1);
+            let (mut left, mut right) = (usize::MAX, 0usize);
+            for &r in &fg_rows[..k] {
+                let line = &img.pixels[r * w..(r + 1) * w];
+                if let Some(l) = line.iter().position(|&v| v) {
+                    left = left.min(l);
+                }
+                if let Some(rt) = line.iter().rposition(|&v| v) {
+                    right = right.max(rt);
+                }
+            }
+            (left, right)
+        }
+    };
+    let centre_col = opts
+        .centre_col
+        .unwrap_or((foot.0 + foot.1 + 1) as f64 / 2.0);
+    // Without a pixel size, the heap's foot (or plate) is the base: D across its width.
+    let pixel_m = opts
+        .pixel_m
+        .unwrap_or(opts.base_diameter_m / (foot.1 + 1 - foot.0) as f64);
+    Ok((
+        Silhouette {
+            image: img,
+            pixel_m,
+            base_row: base.row,
+            centre_col,
+        },
+        foot,
+    ))
+}
+
+/// The angles corrected for a camera tilted by `t` (radians) over the base plane
+/// (`tilt`'s cone model): unchanged at `t = 0`.
+fn corrected(m: AzimuthMeasurement, t: f64) -> AzimuthMeasurement {
+    if t == 0.0 || m.angle_deg <= 0.0 {
+        return m;
+    }
+    let deg = |s: f64| s.atan().to_degrees();
+    let tan = |a: f64| a.to_radians().tan();
+    let flank = |a: Option<f64>| a.map(|a| deg(tilt::true_slope(tan(a), t)));
+    let (l, r) = (flank(m.profile_left_deg), flank(m.profile_right_deg));
+    let s = tilt::true_area_slope(tan(m.angle_deg), t);
+    let d = 2.0 * m.height_m / tan(m.angle_deg);
+    AzimuthMeasurement {
+        azimuth_deg: m.azimuth_deg,
+        area_m2: 0.25 * s * d * d,
+        height_m: 0.5 * s * d,
+        angle_deg: deg(s),
+        profile_angle_deg: match (l, r) {
+            (Some(l), Some(r)) => Some(0.5 * (l + r)),
+            (x, None) | (None, x) => x,
+        },
+        profile_left_deg: l,
+        profile_right_deg: r,
+    }
+}
+
+/// The overlay's default path beside `image`, and the refusal of one that would overwrite
+/// the input.
+pub fn overlay_path(image: &Path, asked: Option<&Path>) -> Result<PathBuf, String> {
+    let path = asked.map(Path::to_path_buf).unwrap_or_else(|| {
+        let stem = image.file_stem().unwrap_or_default().to_string_lossy();
+        image.with_file_name(format!("{stem}.measured.png"))
+    });
+    let same = match (std::fs::canonicalize(image), std::fs::canonicalize(&path)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => path == image,
+    };
+    if same {
+        return Err(format!(
+            "--overlay {}: that is the input picture; the overlay never overwrites it",
+            path.display()
+        ));
+    }
+    Ok(path)
+}

@@ -1,0 +1,408 @@
+//! A photograph's heap as a region, not one global threshold (issue 24).
+//!
+//! 1. The picture is smoothed lightly (Gaussian, [`SMOOTH_SIGMA`]) against sensor noise and
+//!    JPEG blocks.
+//! 2. The background is modelled from the frame's border, where no heap is: each row's level
+//!    from its left and right strips (a median, then a median along the rows, so a table
+//!    band's edge stays a step), plus the top band's bulge across the columns (vignetting).
+//!    A table band (the rows from a step in that model down to the bottom) is background
+//!    like the wall: a table is ground, never the heap.
+//! 3. What stands out from the background by more than [`K_NOISE`] times the border's noise
+//!    is a candidate; the heap is the largest candidate body above the table (or the one under
+//!    `--heap-point`), of one polarity against the wall and of its own against the table.
+//! 4. The heap's level is read off its body; where the body holds two tones (a shadow beside
+//!    a dark heap), the one farther from the ground is the heap. The coarse region is what
+//!    lies beyond half the heap's contrast, closed against grain texture
+//!    ([`CLOSE_RADIUS_PX`]) with its holes filled.
+//! 5. Its outline is then placed where each pixel is nearer the local heap level than the
+//!    local ground level (both from the sure parts of a window around it), so blur, a
+//!    shadow or a table beside the heap move the edge to its true place.
+//!
+//! The body rules (one heap, not cut by the frame) are `body::pick`'s.
+
+use imageproc::distance_transform::Norm;
+use imageproc::filter::gaussian_blur_f32;
+use imageproc::integral_image::{integral_image, sum_image_pixels};
+use imageproc::morphology::{close_mut, dilate, erode};
+use imageproc::region_labelling::{connected_components, Connectivity};
+
+use ::image::{GrayImage, ImageBuffer, Luma};
+
+use super::photo::Grey;
+use super::BinaryImage;
+
+/// Gaussian smoothing before anything is decided, pixels (sd).
+pub const SMOOTH_SIGMA: f32 = 1.0;
+/// The border strips that model the background, as a share of the frame's side.
+const STRIP_SHARE: f64 = 0.03;
+/// Rows of the running median along the side strips' levels.
+const ROW_MEDIAN: usize = 9;
+/// Columns of the running median along the top band's levels.
+const COL_MEDIAN: usize = 31;
+/// A candidate stands out from the background by this many noise sds...
+pub const K_NOISE: f64 = 4.0;
+/// ... and by at least this many levels (0-255).
+pub const MIN_CONTRAST: f64 = 8.0;
+/// A table band: a step in the background's row levels of at least this many noise sds.
+const TABLE_STEP_NOISE: f32 = 4.0;
+/// Rows averaged either side of a row to find the table's step.
+const STEP_ROWS: usize = 6;
+/// Closing radius against grain texture and notches, pixels.
+pub const CLOSE_RADIUS_PX: u8 = 4;
+/// How far either side of the coarse outline the edge is placed again, pixels.
+const BAND_PX: u8 = 6;
+/// Half the window whose sure heap and sure ground give the local levels, pixels.
+const WINDOW_PX: u32 = 20;
+/// Two tones in the heap's body (Otsu's effectiveness, between-class over total variance)
+/// above this are a heap and something beside it (a unimodal body with blurred edges stays
+/// under 0.7).
+const TWO_TONES: f64 = 0.8;
+
+/// What the segmentation found.
+pub struct Segmented {
+    /// The candidate foreground of the heap's polarity (the body rules pick from it).
+    pub mask: BinaryImage,
+    /// The heap is darker than the wall.
+    pub dark_heap: bool,
+    /// The heap's contrast against the ground, levels, and the border's noise sd, levels.
+    pub contrast: f64,
+    pub noise: f64,
+    /// The first row of a table band, if one was found.
+    pub table_row: Option<usize>,
+}
+
+/// The background model: each row's level at the left and right edges, and the columns'
+/// bulge (row-independent).
+struct Background {
+    left: Vec<f32>,
+    right: Vec<f32>,
+    bulge: Vec<f32>,
+    width: usize,
+}
+
+impl Background {
+    fn at(&self, r: usize, c: usize) -> f32 {
+        let t = (c as f32 + 0.5) / self.width as f32;
+        self.left[r] * (1.0 - t) + self.right[r] * t + self.bulge[c]
+    }
+}
+
+/// Segment a photograph: the heap's candidate pixels, its polarity and contrast. `point` is
+/// a pixel inside the heap (`--heap-point`), `dark` a polarity the user gave (`--invert`).
+pub fn segment(
+    g: &Grey,
+    point: Option<(usize, usize)>,
+    dark: Option<bool>,
+) -> Result<Segmented, String> {
+    let (w, h) = (g.width, g.height);
+    let s = smooth(g);
+    let bg = background(&s, w, h);
+    let d: Vec<f32> = (0..w * h).map(|i| s[i] - bg.at(i / w, i % w)).collect();
+    let noise = border_noise(&d, w, h).max(1.0);
+    let rows: Vec<f32> = (0..h).map(|r| 0.5 * (bg.left[r] + bg.right[r])).collect();
+    let table_row = table_step(&rows, noise);
+    let wall_rows = table_row.unwrap_or(h);
+    let thr = (K_NOISE * noise as f64).max(MIN_CONTRAST) as f32;
+    // The heap against the wall: the largest body standing out, of either polarity.
+    let (sign, seed) = wall_body(&d, w, wall_rows, thr, point, dark)?;
+    let level = heap_level(&d, &seed, sign, noise);
+    // Against the table the heap has its own polarity: its level there against the table's.
+    let heap_luma = median(seed.iter().map(|&i| s[i]).collect());
+    let cut = 0.5 * level as f32;
+    let table_sign = table_row.and_then(|t| {
+        let table = median(rows[t..].to_vec());
+        let diff = heap_luma - table;
+        (diff.abs() > thr).then_some(diff.signum())
+    });
+    let mut coarse = BinaryImage::new(w, h);
+    for (i, px) in coarse.pixels.iter_mut().enumerate() {
+        let sg = if i / w < wall_rows {
+            Some(sign)
+        } else {
+            table_sign
+        };
+        *px = sg.is_some_and(|sg| sg * d[i] > cut);
+    }
+    let coarse = closed(&coarse);
+    let mask = refine(&s, &coarse);
+    Ok(Segmented {
+        mask: closed(&mask),
+        dark_heap: sign < 0.0,
+        contrast: level,
+        noise: noise as f64,
+        table_row,
+    })
+}
+
+/// The picture smoothed by a Gaussian of [`SMOOTH_SIGMA`].
+fn smooth(g: &Grey) -> Vec<f32> {
+    let img: ImageBuffer<Luma<f32>, Vec<f32>> =
+        ImageBuffer::from_raw(g.width as u32, g.height as u32, g.luma.clone())
+            .expect("a grey picture's buffer is its size");
+    gaussian_blur_f32(&img, SMOOTH_SIGMA).into_raw()
+}
+
+fn median(mut v: Vec<f32>) -> f32 {
+    if v.is_empty() {
+        return 0.0;
+    }
+    let k = v.len() / 2;
+    *v.select_nth_unstable_by(k, f32::total_cmp).1
+}
+
+/// A running median of `n` (odd) values along `v`, the window shrunk at the ends.
+fn running_median(v: &[f32], n: usize) -> Vec<f32> {
+    let half = n / 2;
+    (0..v.len())
+        .map(|i| median(v[i.saturating_sub(half)..(i + half + 1).min(v.len())].to_vec()))
+        .collect()
+}
+
+/// The strip width for a side of `n` pixels.
+fn strip(n: usize) -> usize {
+    ((STRIP_SHARE * n as f64).round() as usize).clamp(1, n.div_ceil(3))
+}
+
+fn background(s: &[f32], w: usize, h: usize) -> Background {
+    let (e, et) = (strip(w), strip(h));
+    let side = |cols: std::ops::Range<usize>| -> Vec<f32> {
+        let raw: Vec<f32> = (0..h)
+            .map(|r| median(cols.clone().map(|c| s[r * w + c]).collect()))
+            .collect();
+        running_median(&raw, ROW_MEDIAN)
+    };
+    let left = side(0..e);
+    let right = side(w - e..w);
+    let top: Vec<f32> = (0..w)
+        .map(|c| median((0..et).map(|r| s[r * w + c]).collect()))
+        .collect();
+    let top = running_median(&top, COL_MEDIAN);
+    let (tl, tr) = (
+        left[..et].iter().sum::<f32>() / et as f32,
+        right[..et].iter().sum::<f32>() / et as f32,
+    );
+    let bulge = (0..w)
+        .map(|c| {
+            let t = (c as f32 + 0.5) / w as f32;
+            top[c] - (tl * (1.0 - t) + tr * t)
+        })
+        .collect();
+    Background {
+        left,
+        right,
+        bulge,
+        width: w,
+    }
+}
+
+/// The noise sd of the background's residual on the border strips (1.4826 MAD).
+fn border_noise(d: &[f32], w: usize, h: usize) -> f32 {
+    let (e, et) = (strip(w), strip(h));
+    let mut v = Vec::new();
+    for r in 0..h {
+        for c in 0..w {
+            if c < e || c + e >= w || r < et {
+                v.push(d[r * w + c]);
+            }
+        }
+    }
+    let m = median(v.clone());
+    1.4826 * median(v.into_iter().map(|x| (x - m).abs()).collect())
+}
+
+/// The first row of a table band: the largest step in the background's row levels that
+/// exceeds [`TABLE_STEP_NOISE`] noise sds, in the lower three quarters of the frame.
+fn table_step(rows: &[f32], noise: f32) -> Option<usize> {
+    let h = rows.len();
+    let k = STEP_ROWS;
+    if h < 4 * k {
+        return None;
+    }
+    let mean = |a: usize, b: usize| rows[a..b].iter().sum::<f32>() / (b - a) as f32;
+    let (mut best, mut at) = (0.0f32, None);
+    for r in (h / 4).max(k)..=h - k {
+        let step = (mean(r, r + k) - mean(r - k, r)).abs();
+        if step > best {
+            best = step;
+            at = Some(r);
+        }
+    }
+    let r = at?;
+    if best < TABLE_STEP_NOISE * noise {
+        return None;
+    }
+    // The step's own row: where the levels cross the middle of the two sides.
+    let mid = 0.5 * (mean(r, r + k) + mean(r - k, r));
+    let above = rows[r - k] < mid;
+    (r - k..r + k).find(|&i| (rows[i] < mid) != above)
+}
+
+/// The heap's body against the wall: the largest 8-connected body of either polarity that
+/// stands out by `thr` in the rows above `rows` (or the one under `point`), as its sign and
+/// its pixels.
+fn wall_body(
+    d: &[f32],
+    w: usize,
+    rows: usize,
+    thr: f32,
+    point: Option<(usize, usize)>,
+    dark: Option<bool>,
+) -> Result<(f32, Vec<usize>), String> {
+    let mut best: Option<(f32, Vec<usize>)> = None;
+    let signs: &[f32] = match dark {
+        Some(true) => &[-1.0],
+        Some(false) => &[1.0],
+        None => &[1.0, -1.0],
+    };
+    for &sign in signs {
+        let img = GrayImage::from_fn(w as u32, rows as u32, |c, r| {
+            Luma([u8::from(sign * d[r as usize * w + c as usize] > thr) * 255])
+        });
+        let labels = connected_components(&img, Connectivity::Eight, Luma([0u8]));
+        let n = labels.iter().copied().max().unwrap_or(0) as usize;
+        let mut bodies: Vec<Vec<usize>> = vec![Vec::new(); n + 1];
+        for (i, &l) in labels.iter().enumerate() {
+            if l > 0 {
+                bodies[l as usize].push(i);
+            }
+        }
+        let pick = match point {
+            Some((x, y)) if y < rows => {
+                let l = labels.as_raw()[y * w + x] as usize;
+                (l > 0).then(|| std::mem::take(&mut bodies[l]))
+            }
+            Some(_) => None,
+            None => bodies.into_iter().max_by_key(|b| b.len()),
+        };
+        if let Some(b) = pick.filter(|b| !b.is_empty()) {
+            if best.as_ref().is_none_or(|(_, o)| b.len() > o.len()) {
+                best = Some((sign, b));
+            }
+        }
+    }
+    best.ok_or_else(|| match point {
+        Some((x, y)) => format!(
+            "nothing at --heap-point {x},{y} stands out from the ground (by {thr:.0} levels)"
+        ),
+        None => format!(
+            "nothing stands out from the ground by {thr:.0} levels (4 noise sds): a blank \
+             picture, or too little contrast between the heap and its ground"
+        ),
+    })
+}
+
+/// The heap's contrast against the ground, levels: the median of its body's residuals, or,
+/// where the body holds two tones (Otsu's effectiveness over [`TWO_TONES`], the tones apart
+/// by over [`K_NOISE`] noise sds), the median of the tone farther from the ground.
+fn heap_level(d: &[f32], body: &[usize], sign: f32, noise: f32) -> f64 {
+    let v: Vec<f64> = body.iter().map(|&i| (sign * d[i]) as f64).collect();
+    let whole = median(v.iter().map(|&x| x as f32).collect()) as f64;
+    let n = v.len() as f64;
+    let mean = v.iter().sum::<f64>() / n;
+    let total = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
+    let mut sorted = v.clone();
+    sorted.sort_by(f64::total_cmp);
+    let (mut best, mut cut) = (0.0, 0);
+    let mut sum0 = 0.0;
+    for k in 1..sorted.len() {
+        sum0 += sorted[k - 1];
+        if sorted[k] == sorted[k - 1] {
+            continue;
+        }
+        let (w0, w1) = (k as f64 / n, 1.0 - k as f64 / n);
+        let (m0, m1) = (sum0 / k as f64, (mean * n - sum0) / (n - k as f64));
+        let between = w0 * w1 * (m1 - m0).powi(2);
+        if between > best {
+            best = between;
+            cut = k;
+        }
+    }
+    if total <= 0.0 || cut == 0 || best / total < TWO_TONES {
+        return whole;
+    }
+    let (lo, hi) = (&sorted[..cut], &sorted[cut..]);
+    if median_f64(hi) - median_f64(lo) < K_NOISE * noise as f64 {
+        return whole;
+    }
+    median_f64(hi)
+}
+
+fn median_f64(v: &[f64]) -> f64 {
+    v[v.len() / 2]
+}
+
+fn to_gray(m: &BinaryImage) -> GrayImage {
+    GrayImage::from_fn(m.width as u32, m.height as u32, |c, r| {
+        Luma([u8::from(m.pixels[r as usize * m.width + c as usize]) * 255])
+    })
+}
+
+fn from_gray(g: &GrayImage) -> BinaryImage {
+    BinaryImage {
+        width: g.width() as usize,
+        height: g.height() as usize,
+        pixels: g.as_raw().iter().map(|&v| v > 0).collect(),
+    }
+}
+
+/// Closed by a disc of [`CLOSE_RADIUS_PX`].
+fn closed(m: &BinaryImage) -> BinaryImage {
+    let mut g = to_gray(m);
+    close_mut(&mut g, Norm::L2, CLOSE_RADIUS_PX);
+    from_gray(&g)
+}
+
+/// The outline placed again: each pixel within [`BAND_PX`] of the coarse outline is heap
+/// where it lies nearer the local heap level than the local ground level, both the means of
+/// the sure heap (the coarse region eroded by the band) and the sure ground (its complement
+/// dilated by it) in a window of [`WINDOW_PX`] around it. Pixels whose window holds no sure
+/// heap or no sure ground keep their coarse side.
+fn refine(s: &[f32], coarse: &BinaryImage) -> BinaryImage {
+    let (w, h) = (coarse.width, coarse.height);
+    let g = to_gray(coarse);
+    let sure_heap = erode(&g, Norm::L2, BAND_PX);
+    let sure_ground = dilate(&g, Norm::L2, BAND_PX);
+    let luma = |i: usize| s[i].round().clamp(0.0, 255.0) as u8;
+    let part = |keep: &dyn Fn(usize) -> bool| {
+        let value = GrayImage::from_fn(w as u32, h as u32, |c, r| {
+            let i = r as usize * w + c as usize;
+            Luma([if keep(i) { luma(i) } else { 0 }])
+        });
+        let count = GrayImage::from_fn(w as u32, h as u32, |c, r| {
+            Luma([u8::from(keep(r as usize * w + c as usize))])
+        });
+        (
+            integral_image::<_, u64>(&value),
+            integral_image::<_, u64>(&count),
+        )
+    };
+    let (heap_sum, heap_n) = part(&|i| sure_heap.as_raw()[i] > 0);
+    let (ground_sum, ground_n) = part(&|i| sure_ground.as_raw()[i] == 0);
+    let mut out = coarse.clone();
+    for r in 0..h {
+        for c in 0..w {
+            let i = r * w + c;
+            let band = sure_ground.as_raw()[i] > 0 && sure_heap.as_raw()[i] == 0;
+            if !band {
+                continue;
+            }
+            let (x0, y0) = (
+                (c as u32).saturating_sub(WINDOW_PX),
+                (r as u32).saturating_sub(WINDOW_PX),
+            );
+            let (x1, y1) = (
+                (c as u32 + WINDOW_PX).min(w as u32 - 1),
+                (r as u32 + WINDOW_PX).min(h as u32 - 1),
+            );
+            let mean = |sum: &ImageBuffer<Luma<u64>, Vec<u64>>,
+                        n: &ImageBuffer<Luma<u64>, Vec<u64>>| {
+                let k = sum_image_pixels(n, x0, y0, x1, y1)[0];
+                (k > 0).then(|| sum_image_pixels(sum, x0, y0, x1, y1)[0] as f32 / k as f32)
+            };
+            if let (Some(mh), Some(mg)) = (mean(&heap_sum, &heap_n), mean(&ground_sum, &ground_n)) {
+                out.pixels[i] = (s[i] - mh).abs() < (s[i] - mg).abs();
+            }
+        }
+    }
+    out
+}
