@@ -548,7 +548,7 @@ fn fuzz_png_reader() {
             threshold: Some(128),
             base_row: None,
             centre_col: None,
-        ..Default::default()
+            ..Default::default()
         };
         let measured = repose::measure::measure_png(&path, &opts);
         Ok(if read.is_ok() || measured.is_ok() {

@@ -196,7 +196,12 @@ fn holes(mask: &BinaryImage, labels: &[u32], heap: u32) -> Holes {
                 hole[e] = false;
                 continue;
             }
-            for j in [r * w + c - 1, r * w + c + 1, (r - 1) * w + c, (r + 1) * w + c] {
+            for j in [
+                r * w + c - 1,
+                r * w + c + 1,
+                (r - 1) * w + c,
+                (r + 1) * w + c,
+            ] {
                 if empty[j] == 0 && labels[j] != heap {
                     hole[e] = false;
                 }

@@ -12,7 +12,7 @@
 //!    `--heap-point`), of one polarity against the wall and of its own against the table.
 //! 4. The heap's level is read off its body; where the body holds two tones (a shadow beside
 //!    a dark heap), the one farther from the ground is the heap. The coarse region is what
-//!    lies beyond half the heap's contrast, closed against grain texture
+//!    lies beyond three quarters of the heap's contrast, closed against grain texture
 //!    ([`CLOSE_RADIUS_PX`]) with its holes filled.
 //! 5. Its outline is then placed where each pixel is nearer the local heap level than the
 //!    local ground level (both from the sure parts of a window around it), so blur, a
@@ -33,12 +33,16 @@ use super::BinaryImage;
 
 /// Gaussian smoothing before anything is decided, pixels (sd).
 pub const SMOOTH_SIGMA: f32 = 1.0;
+/// The lighter smoothing on which the outline is placed, pixels (sd): enough against single
+/// noisy pixels, little enough that a foot's acute corner keeps its width (at 1 px it lost
+/// 1.3% of a 32 deg foot).
+pub const EDGE_SIGMA: f32 = 0.5;
 /// The border strips that model the background, as a share of the frame's side.
 const STRIP_SHARE: f64 = 0.03;
 /// Rows of the running median along the side strips' levels.
 const ROW_MEDIAN: usize = 9;
-/// Columns of the running median along the top band's levels.
-const COL_MEDIAN: usize = 31;
+/// A top-band column this many MADs off the first parabola is left out of the second.
+const BULGE_OUTLIER: f32 = 3.0;
 /// A candidate stands out from the background by this many noise sds...
 pub const K_NOISE: f64 = 4.0;
 /// ... and by at least this many levels (0-255).
@@ -47,12 +51,16 @@ pub const MIN_CONTRAST: f64 = 8.0;
 const TABLE_STEP_NOISE: f32 = 4.0;
 /// Rows averaged either side of a row to find the table's step.
 const STEP_ROWS: usize = 6;
+/// The coarse region is what lies beyond this share of the heap's contrast: past a shadow
+/// beside it (the ground darkened by up to half the way to a dark heap), its outline within
+/// the refinement's band even at a blur of 3 px.
+const COARSE_SHARE: f64 = 0.75;
 /// Closing radius against grain texture and notches, pixels.
 pub const CLOSE_RADIUS_PX: u8 = 4;
 /// How far either side of the coarse outline the edge is placed again, pixels.
-const BAND_PX: u8 = 6;
+const BAND_PX: u8 = 10;
 /// Half the window whose sure heap and sure ground give the local levels, pixels.
-const WINDOW_PX: u32 = 20;
+const WINDOW_PX: u32 = 24;
 /// Two tones in the heap's body (Otsu's effectiveness, between-class over total variance)
 /// above this are a heap and something beside it (a unimodal body with blurred edges stays
 /// under 0.7).
@@ -95,7 +103,7 @@ pub fn segment(
     dark: Option<bool>,
 ) -> Result<Segmented, String> {
     let (w, h) = (g.width, g.height);
-    let s = smooth(g);
+    let s = smooth(g, SMOOTH_SIGMA);
     let bg = background(&s, w, h);
     let d: Vec<f32> = (0..w * h).map(|i| s[i] - bg.at(i / w, i % w)).collect();
     let noise = border_noise(&d, w, h).max(1.0);
@@ -108,7 +116,7 @@ pub fn segment(
     let level = heap_level(&d, &seed, sign, noise);
     // Against the table the heap has its own polarity: its level there against the table's.
     let heap_luma = median(seed.iter().map(|&i| s[i]).collect());
-    let cut = 0.5 * level as f32;
+    let cut = (COARSE_SHARE * level) as f32;
     let table_sign = table_row.and_then(|t| {
         let table = median(rows[t..].to_vec());
         let diff = heap_luma - table;
@@ -124,7 +132,8 @@ pub fn segment(
         *px = sg.is_some_and(|sg| sg * d[i] > cut);
     }
     let coarse = closed(&coarse);
-    let mask = refine(&s, &coarse);
+    let fine = smooth(g, EDGE_SIGMA);
+    let mask = refine(&s, &fine, &d, sign * level as f32, &coarse);
     Ok(Segmented {
         mask: closed(&mask),
         dark_heap: sign < 0.0,
@@ -134,12 +143,12 @@ pub fn segment(
     })
 }
 
-/// The picture smoothed by a Gaussian of [`SMOOTH_SIGMA`].
-fn smooth(g: &Grey) -> Vec<f32> {
+/// The picture smoothed by a Gaussian of `sigma` pixels.
+fn smooth(g: &Grey, sigma: f32) -> Vec<f32> {
     let img: ImageBuffer<Luma<f32>, Vec<f32>> =
         ImageBuffer::from_raw(g.width as u32, g.height as u32, g.luma.clone())
             .expect("a grey picture's buffer is its size");
-    gaussian_blur_f32(&img, SMOOTH_SIGMA).into_raw()
+    gaussian_blur_f32(&img, sigma).into_raw()
 }
 
 fn median(mut v: Vec<f32>) -> f32 {
@@ -176,15 +185,21 @@ fn background(s: &[f32], w: usize, h: usize) -> Background {
     let top: Vec<f32> = (0..w)
         .map(|c| median((0..et).map(|r| s[r * w + c]).collect()))
         .collect();
-    let top = running_median(&top, COL_MEDIAN);
     let (tl, tr) = (
         left[..et].iter().sum::<f32>() / et as f32,
         right[..et].iter().sum::<f32>() / et as f32,
     );
-    let bulge = (0..w)
+    let dev: Vec<f64> = (0..w)
         .map(|c| {
             let t = (c as f32 + 0.5) / w as f32;
-            top[c] - (tl * (1.0 - t) + tr * t)
+            (top[c] - (tl * (1.0 - t) + tr * t)) as f64
+        })
+        .collect();
+    let q = bulge_fit(&dev);
+    let bulge = (0..w)
+        .map(|c| {
+            let x = (c as f64 + 0.5) / w as f64 - 0.5;
+            (q[0] + q[1] * x + q[2] * x * x) as f32
         })
         .collect();
     Background {
@@ -193,6 +208,33 @@ fn background(s: &[f32], w: usize, h: usize) -> Background {
         bulge,
         width: w,
     }
+}
+
+/// The top band's bulge across the columns (vignetting, a light's fall-off) as a parabola
+/// in `x = (c + 0.5) / w - 0.5`, fitted by least squares twice, the second time without the
+/// columns that lie over [`BULGE_OUTLIER`] MADs off the first (a heap or an object reaching
+/// the top edge is no bulge: it then stands out, and the body rules refuse it).
+fn bulge_fit(dev: &[f64]) -> [f64; 3] {
+    let w = dev.len();
+    let x = |c: usize| (c as f64 + 0.5) / w as f64 - 0.5;
+    let fit = |keep: &dyn Fn(usize) -> bool| -> [f64; 3] {
+        let (mut a, mut b) = (
+            nalgebra::Matrix3::<f64>::zeros(),
+            nalgebra::Vector3::zeros(),
+        );
+        for c in (0..w).filter(|&c| keep(c)) {
+            let v = nalgebra::Vector3::new(1.0, x(c), x(c) * x(c));
+            a += v * v.transpose();
+            b += v * dev[c];
+        }
+        a.lu().solve(&b).map_or([0.0; 3], |q| [q[0], q[1], q[2]])
+    };
+    let first = fit(&|_| true);
+    let resid: Vec<f32> = (0..w)
+        .map(|c| (dev[c] - first[0] - first[1] * x(c) - first[2] * x(c) * x(c)).abs() as f32)
+        .collect();
+    let mad = median(resid.clone()).max(0.5);
+    fit(&|c| resid[c] <= BULGE_OUTLIER * mad)
 }
 
 /// The noise sd of the background's residual on the border strips (1.4826 MAD).
@@ -355,9 +397,10 @@ fn closed(m: &BinaryImage) -> BinaryImage {
 /// The outline placed again: each pixel within [`BAND_PX`] of the coarse outline is heap
 /// where it lies nearer the local heap level than the local ground level, both the means of
 /// the sure heap (the coarse region eroded by the band) and the sure ground (its complement
-/// dilated by it) in a window of [`WINDOW_PX`] around it. Pixels whose window holds no sure
-/// heap or no sure ground keep their coarse side.
-fn refine(s: &[f32], coarse: &BinaryImage) -> BinaryImage {
+/// dilated by it) in a window of [`WINDOW_PX`] around it. Where a window holds no sure heap
+/// (a thin part, a plate's end) or no sure ground, the modelled ground and the heap's
+/// contrast `contrast` (signed) over it stand in.
+fn refine(s: &[f32], raw: &[f32], d: &[f32], contrast: f32, coarse: &BinaryImage) -> BinaryImage {
     let (w, h) = (coarse.width, coarse.height);
     let g = to_gray(coarse);
     let sure_heap = erode(&g, Norm::L2, BAND_PX);
@@ -399,9 +442,10 @@ fn refine(s: &[f32], coarse: &BinaryImage) -> BinaryImage {
                 let k = sum_image_pixels(n, x0, y0, x1, y1)[0];
                 (k > 0).then(|| sum_image_pixels(sum, x0, y0, x1, y1)[0] as f32 / k as f32)
             };
-            if let (Some(mh), Some(mg)) = (mean(&heap_sum, &heap_n), mean(&ground_sum, &ground_n)) {
-                out.pixels[i] = (s[i] - mh).abs() < (s[i] - mg).abs();
-            }
+            let model = s[i] - d[i];
+            let mh = mean(&heap_sum, &heap_n).unwrap_or(model + contrast);
+            let mg = mean(&ground_sum, &ground_n).unwrap_or(model);
+            out.pixels[i] = (raw[i] - mh).abs() < (raw[i] - mg).abs();
         }
     }
     out
