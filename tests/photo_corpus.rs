@@ -105,6 +105,28 @@ fn row(case: &Case, outcome: &Outcome, v: Verdict, dir: &Path) -> String {
     )
 }
 
+/// One row of docs/photos.md's table.
+fn doc_row(case: &Case, outcome: &Outcome, v: Verdict, dir: &Path) -> String {
+    let p = &case.photo;
+    let got = match outcome {
+        Outcome::Measured {
+            equal_area_deg,
+            profile_deg,
+        } => format!(
+            "{equal_area_deg:.2} / {}",
+            profile_deg.map_or("none".into(), |p| format!("{p:.2}"))
+        ),
+        Outcome::Refused(why) => why.replace(&format!("{}/", dir.display()), ""),
+    };
+    format!(
+        "| `{}` | {:.2} / {:.2} | {got} | {} |\n",
+        case.file_name(),
+        p.true_equal_area_deg(),
+        p.true_profile_deg(),
+        format!("{v:?}").to_lowercase(),
+    )
+}
+
 #[test]
 fn every_picture_of_the_corpus_is_measured_right_or_refused() {
     let cases = corpus();
@@ -154,6 +176,19 @@ fn every_picture_of_the_corpus_is_measured_right_or_refused() {
     if let Some(out) = &out {
         std::fs::write(out.join("outcomes.txt"), format!("{table}{summary}\n")).unwrap();
     }
+    let mut doc = format!(
+        "| picture | true equal-area / profile, deg | measured equal-area / profile, deg | outcome |\n\
+         |---|---:|---:|---|\n"
+    );
+    for (case, (outcome, v)) in cases.iter().zip(&results) {
+        doc += &doc_row(case, outcome, *v, &dir);
+    }
+    doc += &format!(
+        "\n**{}** pictures: **{right}** measured right, **{wrong}** measured wrong, \
+         **{refused}** refused.\n",
+        cases.len()
+    );
+    common::files::check_generated("docs/photos.md", "photo_corpus", &doc);
     let wrong_names: Vec<&str> = cases
         .iter()
         .zip(&results)

@@ -79,6 +79,17 @@ pub fn overlay(i: &measure::Inspection) -> anyhow::Result<crate::image::Rgba> {
     lines.extend(v.checks.iter().map(|c| c.line()));
     let px = labels::label_px(img.height).min(16.0);
     let step = (px * 1.25).ceil() as i32;
+    // A dark band behind the text, so it reads on a light ground too.
+    let wide = lines
+        .iter()
+        .map(|l| labels::text_size(l, px).0)
+        .max()
+        .unwrap_or(0);
+    for y in 0..(2 + lines.len() as i32 * step).min(img.height as i32) {
+        for x in 0..(wide as i32 + 8).min(img.width as i32) {
+            img.blend(x, y, [0, 0, 0, 255], 0.55);
+        }
+    }
     for (k, l) in lines.iter().enumerate() {
         let ink = if k == 0 && v.reason.is_some() {
             [255, 80, 80, 255]

@@ -1,11 +1,11 @@
 //! Pictures of heaps, photographs included: any common format (PNG, JPEG, TIFF, WebP, BMP;
 //! 8 or 16 bits, grey or colour) read through the `image` crate, its size bounded from the
 //! header before decoding; then binarised. A two-valued picture (a run's own silhouette) is
-//! split at 127 as it always was; any other (a photograph) at Otsu's threshold, and then
-//! cleaned: the heap is its largest connected body (4-connected), every other speck is
-//! dropped and the holes inside the heap are filled. The heap's side is found from the
-//! frame: the heap is what the top and side edges are not (a dark heap on a light ground
-//! needs no `--invert`). What is no heap is refused with the reason.
+//! split at 127 as it always was, and so is any picture at a `--threshold` the user gives,
+//! the heap's side found from the frame (the heap is what the top and side edges are not,
+//! so a dark heap on a light ground needs no `--invert`); any other picture (a photograph)
+//! is segmented as a region against its modelled ground (`segment`). What is no heap is
+//! refused with the reason.
 
 use std::path::Path;
 

@@ -20,6 +20,7 @@
 //!
 //! The body rules (one heap, not cut by the frame) are `body::pick`'s.
 
+use imageproc::contrast::otsu_level;
 use imageproc::distance_transform::Norm;
 use imageproc::filter::gaussian_blur_f32;
 use imageproc::integral_image::{integral_image, sum_image_pixels};
@@ -337,40 +338,39 @@ fn wall_body(
 /// where the body holds two tones (Otsu's effectiveness over [`TWO_TONES`], the tones apart
 /// by over [`K_NOISE`] noise sds), the median of the tone farther from the ground.
 fn heap_level(d: &[f32], body: &[usize], sign: f32, noise: f32) -> f64 {
-    let v: Vec<f64> = body.iter().map(|&i| (sign * d[i]) as f64).collect();
+    // The body's contrasts on the 0-255 scale (a contrast is at most 255), for Otsu.
+    let v: Vec<u8> = body
+        .iter()
+        .map(|&i| (sign * d[i]).round().clamp(0.0, 255.0) as u8)
+        .collect();
+    let img = GrayImage::from_raw(v.len() as u32, 1, v.clone()).expect("one row of the body");
+    let cut = otsu_level(&img);
+    let (lo, hi): (Vec<f32>, Vec<f32>) = {
+        let (l, h): (Vec<u8>, Vec<u8>) = v.iter().partition(|&&x| x <= cut);
+        (
+            l.into_iter().map(f32::from).collect(),
+            h.into_iter().map(f32::from).collect(),
+        )
+    };
     let whole = median(v.iter().map(|&x| x as f32).collect()) as f64;
+    if lo.is_empty() || hi.is_empty() {
+        return whole;
+    }
     let n = v.len() as f64;
-    let mean = v.iter().sum::<f64>() / n;
-    let total = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / n;
-    let mut sorted = v.clone();
-    sorted.sort_by(f64::total_cmp);
-    let (mut best, mut cut) = (0.0, 0);
-    let mut sum0 = 0.0;
-    for k in 1..sorted.len() {
-        sum0 += sorted[k - 1];
-        if sorted[k] == sorted[k - 1] {
-            continue;
-        }
-        let (w0, w1) = (k as f64 / n, 1.0 - k as f64 / n);
-        let (m0, m1) = (sum0 / k as f64, (mean * n - sum0) / (n - k as f64));
-        let between = w0 * w1 * (m1 - m0).powi(2);
-        if between > best {
-            best = between;
-            cut = k;
-        }
-    }
-    if total <= 0.0 || cut == 0 || best / total < TWO_TONES {
+    let mean_of = |x: &[f32]| x.iter().map(|&a| a as f64).sum::<f64>() / x.len() as f64;
+    let (m0, m1, m) = (
+        mean_of(&lo),
+        mean_of(&hi),
+        v.iter().map(|&a| a as f64).sum::<f64>() / n,
+    );
+    let total = v.iter().map(|&a| (a as f64 - m).powi(2)).sum::<f64>() / n;
+    let (w0, w1) = (lo.len() as f64 / n, hi.len() as f64 / n);
+    let effectiveness = w0 * w1 * (m1 - m0).powi(2) / total.max(f64::MIN_POSITIVE);
+    let (med_lo, med_hi) = (median(lo) as f64, median(hi) as f64);
+    if effectiveness < TWO_TONES || med_hi - med_lo < K_NOISE * noise as f64 {
         return whole;
     }
-    let (lo, hi) = (&sorted[..cut], &sorted[cut..]);
-    if median_f64(hi) - median_f64(lo) < K_NOISE * noise as f64 {
-        return whole;
-    }
-    median_f64(hi)
-}
-
-fn median_f64(v: &[f64]) -> f64 {
-    v[v.len() / 2]
+    med_hi
 }
 
 fn to_gray(m: &BinaryImage) -> GrayImage {
