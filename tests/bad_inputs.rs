@@ -111,11 +111,21 @@ const CASES: &[Case] = &[
     case(VIEWS, &["render", "{d}/run/checkpoint_run.json", "--out", "{d}/x.png", "--size", "9x9"], "[16, 8192]"),
     case(VIEWS, &["render", "{d}/run/checkpoint_run.json", "--out", "{d}/x.png", "--view", "xray"], "--view xray: not one of"),
     case(VIEWS, &["render", "{d}/run/checkpoint_run.json", "--out", "{d}/x.png", "--azimuth", "nan"], "--azimuth NaN: must be finite"),
-    case(VIEWS, &["measure", "{d}/blank.png", "--pixel-mm", "0.1", "--base-mm", "10"], "no heap pixel"),
-    case(VIEWS, &["measure", "{d}/white.png", "--pixel-mm", "0.1", "--base-mm", "10"], "no heap pixel (threshold 127, the heap taken as the dark side)"),
-    case(VIEWS, &["measure", "{d}/black.png", "--invert", "--pixel-mm", "0.1", "--base-mm", "10"], "not a heap to measure: the heap would cover 100% of the frame"),
+    case(VIEWS, &["measure", "{d}/blank.png", "--pixel-mm", "0.1", "--base-mm", "5"], "no heap pixel"),
+    case(VIEWS, &["measure", "{d}/white.png", "--pixel-mm", "0.1", "--base-mm", "5"], "no heap pixel (threshold 127, the heap taken as the dark side)"),
+    case(VIEWS, &["measure", "{d}/black.png", "--invert", "--pixel-mm", "0.1", "--base-mm", "5"], "not a heap to measure: the heap would cover 100% of the frame"),
     case(VIEWS, &["measure", "{d}/blank.png", "--pixel-mm=-1", "--base-mm", "10"], "--pixel-mm -1: must be a length in mm"),
     case(VIEWS, &["measure", "{d}/blank.png", "--pixel-mm", "0.1", "--base-mm", "0"], "--base-mm 0: must be a length in mm"),
+    case(VIEWS, &["measure", "{d}/cone.png", "--base-mm", "1e308"], "--base-mm 1e308: must be a length in mm, finite, > 0 and at most 100000"),
+    case(VIEWS, &["measure", "{d}/cone.png", "--base-mm", "nan"], "--base-mm NaN: must be a length in mm"),
+    case(VIEWS, &["measure", "{d}/cone.png", "--base-mm", "20", "--pixel-mm", "1e200"], "--pixel-mm 1e200: must be a length in mm, finite, > 0 and at most 1000"),
+    case(VIEWS, &["measure", "{d}/cone.png", "--base-mm", "20", "--overlay", "{d}/cone.png"], "that is the input picture; the overlay never overwrites it"),
+    case(VIEWS, &["measure", "{d}/cone.png", "--base-mm", "20", "--overlay", "{d}/./cone.png"], "that is the input picture; the overlay never overwrites it"),
+    case(VIEWS, &["measure", "{d}/cone.png", "--base-mm", "20", "--pixel-mm", "0.1", "--centre-col", "5000"], "--centre-col 5000: outside the picture"),
+    case(VIEWS, &["measure", "{d}/cone.png", "--base-mm", "20", "--centre-col=-3"], "--centre-col -3: outside the picture"),
+    case(VIEWS, &["measure", "{d}/cone.png", "--base-mm", "20", "--roi", "10,10,5,5"], "--roi 10,10,5,5: must be x0 < x1"),
+    case(VIEWS, &["measure", "{d}/cone.png", "--base-mm", "20", "--roi", "0,0,99999,10"], "--roi 0,0,99999,10: must be x0 < x1 <= 400"),
+    case(VIEWS, &["measure", "{d}/cone.png", "--base-mm", "20", "--heap-point", "99999,1"], "--heap-point 99999,1: outside the picture"),
     // Files.
     case(FILES, &["check", "{d}/missing.toml"], "missing.toml: (file): cannot read: No such file"),
     case(FILES, &["check", "{d}/folder.toml"], "folder.toml: (file): cannot read"),
@@ -210,6 +220,19 @@ fn prepare(d: &Path) {
     std::fs::write(d.join("cut.png"), &blank[..blank.len() / 2]).unwrap();
     let huge = common::pixels::png_with_size(&blank, 20000, 20000);
     std::fs::write(d.join("huge.png"), &huge).unwrap();
+    // A two-valued 35 deg cone, 200 px across, in a 400 x 300 frame.
+    let mut cone = repose::measure::BinaryImage::new(400, 300);
+    for r in 0..250 {
+        for c in 0..400 {
+            let (u, up) = ((c as f64 + 0.5 - 200.0).abs(), 250.0 - (r as f64 + 0.5));
+            cone.set(
+                c,
+                r,
+                u <= 100.0 && up <= (100.0 - u) * 35f64.to_radians().tan(),
+            );
+        }
+    }
+    repose::measure::write_png(&cone, &d.join("cone.png")).unwrap();
 }
 
 fn root() -> PathBuf {

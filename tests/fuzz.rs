@@ -551,7 +551,16 @@ fn fuzz_png_reader() {
             ..Default::default()
         };
         let measured = repose::measure::measure_png(&path, &opts);
-        Ok(if read.is_ok() || measured.is_ok() {
+        // And segmented, as a photograph is (no threshold, no pixel: the foot is the base).
+        let segmented = repose::measure::measure_png(
+            &path,
+            &repose::measure::PngOptions {
+                pixel_m: None,
+                threshold: None,
+                ..opts
+            },
+        );
+        Ok(if read.is_ok() || measured.is_ok() || segmented.is_ok() {
             Seen::Read
         } else {
             Seen::Refused

@@ -18,8 +18,18 @@ fn options(p: &PictureArgs, base_mm: f64) -> measure::PngOptions {
         threshold: p.threshold,
         base_row: p.base_row,
         centre_col: p.centre_col,
-        roi: p.roi.as_deref().map(|r| [r[0], r[1], r[2], r[3]]),
-        heap_point: p.heap_point.as_deref().map(|q| (q[0], q[1])),
+        roi: p.roi,
+        heap_point: p.heap_point.map(|[x, y]| (x, y)),
+    }
+}
+
+/// A value as the user may have written it: plain, or in exponent form past 1e9 (not the
+/// 309 digits of 1e308).
+fn shown(v: f64) -> String {
+    if v.is_finite() && v.abs() >= 1e9 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
     }
 }
 
@@ -31,10 +41,11 @@ pub fn inspect(path: &Path, p: &PictureArgs, base_mm: f64) -> anyhow::Result<mea
     measure::inspect_picture(path, &options(p, base_mm)).map_err(|e| match e {
         measure::MeasureError::BadPixelSize(_) => anyhow::anyhow!(
             "--pixel-mm {}: must be a length in mm, finite, > 0 and at most {max_px_mm}",
-            p.pixel_mm.unwrap_or(f64::NAN)
+            shown(p.pixel_mm.unwrap_or(f64::NAN))
         ),
         measure::MeasureError::BadBaseDiameter(_) => anyhow::anyhow!(
-            "--base-mm {base_mm}: must be a length in mm, finite, > 0 and at most {max_base_mm}"
+            "--base-mm {}: must be a length in mm, finite, > 0 and at most {max_base_mm}",
+            shown(base_mm)
         ),
         e => e.into(),
     })

@@ -285,7 +285,7 @@ pub struct MeasureArgs {
     /// photograph, or a two-valued silhouette.
     pub image: PathBuf,
     /// Base diameter, mm (at most 100 m).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub base_mm: f64,
     #[command(flatten)]
     pub picture: PictureArgs,
@@ -321,7 +321,7 @@ the heap), --base-row (the base line).";
 pub struct PictureArgs {
     /// Pixel edge, mm (at most 1000). Default: the base diameter over the width of the base
     /// found in the picture (the plate under the heap, else the heap's foot).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub pixel_mm: Option<f64>,
     /// The heap is dark on a bright background (default: found from the picture).
     #[arg(long)]
@@ -336,14 +336,29 @@ pub struct PictureArgs {
     #[arg(long)]
     pub base_row: Option<usize>,
     /// Column of the base centre. Default: the middle of the heap's foot (or its plate).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub centre_col: Option<f64>,
     /// Look only at this rectangle, pixels: x0,y0,x1,y1 (x1 and y1 excluded).
-    #[arg(long, value_delimiter = ',', num_args = 4)]
-    pub roi: Option<Vec<usize>>,
-    /// A pixel inside the heap, x,y: the body under it is the heap.
-    #[arg(long, value_delimiter = ',', num_args = 2)]
-    pub heap_point: Option<Vec<usize>>,
+    #[arg(long, value_parser = pixels::<4>)]
+    pub roi: Option<[usize; 4]>,
+    /// A pixel inside the heap, x,y: the body under it is the heap (even beside a second
+    /// body of its size).
+    #[arg(long, value_parser = pixels::<2>)]
+    pub heap_point: Option<[usize; 2]>,
+}
+
+/// `N` pixel coordinates written `a,b,...` (whole numbers >= 0).
+fn pixels<const N: usize>(s: &str) -> Result<[usize; N], String> {
+    let v: Vec<&str> = s.split(',').map(str::trim).collect();
+    let bad = || format!("{s:?}: want {N} whole pixel numbers >= 0 separated by commas");
+    if v.len() != N {
+        return Err(bad());
+    }
+    let mut out = [0; N];
+    for (o, x) in out.iter_mut().zip(v) {
+        *o = x.parse().map_err(|_| bad())?;
+    }
+    Ok(out)
 }
 
 #[derive(Args, Debug)]

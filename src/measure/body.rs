@@ -45,11 +45,14 @@ fn refuse(why: String) -> String {
 }
 
 /// Pick the heap's body from `fg`; `keep_rest` keeps the other covered pixels (two-valued
-/// pictures), `point` (column, row) picks the body under it.
+/// pictures), `point` (column, row) picks the body under it (then no second body makes the
+/// picture ambiguous). `border` is the frame's edge the body must stay off, pixels (top,
+/// left, right): 0 for a two-valued picture, the strips a photograph's ground is read from.
 pub fn pick(
     fg: &BinaryImage,
     point: Option<(usize, usize)>,
     keep_rest: bool,
+    border: [usize; 3],
 ) -> Result<Body, String> {
     let w = fg.width;
     let labels = label(fg, true);
@@ -83,28 +86,39 @@ pub fn pick(
     for (i, &l) in labels.iter().enumerate() {
         if l as usize == heap {
             let (r, c) = (i / w, i % w);
-            top |= r == 0;
-            left |= c == 0;
-            right |= c + 1 == w;
+            top |= r <= border[0];
+            left |= c <= border[1];
+            right |= c + 1 + border[2] >= w;
             (c0, c1, r0, r1) = (c0.min(c), c1.max(c), r0.min(r), r1.max(r));
         }
     }
-    if second_area as f64 >= SECOND_BODY * areas[heap] as f64 {
+    if point.is_none() && second_area as f64 >= SECOND_BODY * areas[heap] as f64 {
         return Err(refuse(format!(
             "two large bodies ({} and {second_area} pixels): which is the heap? Crop the \
              picture to one",
             areas[heap]
         )));
     }
+    let within = |b: usize| match b {
+        0 => String::new(),
+        b => format!(" (or comes within the {b} px of it its ground is read from)"),
+    };
     if top {
-        return Err(refuse(
-            "the heap touches the top edge of the picture: its top is cut off".into(),
-        ));
+        return Err(refuse(format!(
+            "the heap touches the top edge of the picture{}: its top is cut off",
+            within(border[0])
+        )));
     }
     if left || right {
+        let (side, b) = if left {
+            ("left", border[1])
+        } else {
+            ("right", border[2])
+        };
         return Err(refuse(format!(
-            "the heap touches the {} edge of the picture: a flank is cut off",
-            if left { "left" } else { "right" }
+            "the heap touches the {side} edge of the picture{}: a flank is cut off, or no \
+             ground shows beside it",
+            within(b)
         )));
     }
     if c1 + 1 - c0 < MIN_BODY_PX || r1 + 1 - r0 < MIN_BODY_ROWS {

@@ -117,12 +117,18 @@ pub struct Facts {
     pub photo: bool,
 }
 
-/// The checks of one measured picture.
-pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts) -> Vec<Check> {
-    use limits::*;
+/// The body's shape over the base: its lowest row's gap above the base line (px), its top's
+/// offset from the base centre (base radii) and the largest rise along a flank going
+/// outward (share of the height).
+struct Shape {
+    gap_px: f64,
+    apex_u: f64,
+    dip: f64,
+}
+
+fn shape(sil: &Silhouette, r_px: f64) -> Shape {
     let img = &sil.image;
     let w = img.width;
-    let r_px = 0.5 * base_px;
     // Column tops over the base (rows above the base line), as heights in pixels.
     let height = |c: usize| -> f64 {
         (0..sil.base_row)
@@ -135,7 +141,7 @@ pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts)
     let lowest = (0..img.height)
         .rev()
         .find(|&r| img.pixels[r * w..(r + 1) * w].iter().any(|&v| v));
-    let gap = lowest.map_or(f64::INFINITY, |l| sil.base_row as f64 - (l + 1) as f64);
+    let gap_px = lowest.map_or(f64::INFINITY, |l| sil.base_row as f64 - (l + 1) as f64);
     let (apex_i, apex_h) =
         heights
             .iter()
@@ -159,12 +165,27 @@ pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts)
             i += side;
         }
     }
+    Shape {
+        gap_px,
+        apex_u,
+        dip: if apex_h > 0.0 { dip / apex_h } else { f64::NAN },
+    }
+}
+
+/// The checks of one measured picture.
+pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts) -> Vec<Check> {
+    use limits::*;
+    let Shape {
+        gap_px,
+        apex_u,
+        dip,
+    } = shape(sil, 0.5 * base_px);
     let foot_share = (f.foot.1 + 1 - f.foot.0) as f64 / base_px;
     let mut out = vec![
         Check::new(
             "rests_on_base",
             "the heap's lowest row above the base line, px",
-            gap,
+            gap_px,
             [None, Some(GAP_WARN_PX)],
             [None, Some(GAP_REFUSE_PX)],
         ),
@@ -178,7 +199,7 @@ pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts)
         Check::new(
             "flanks_monotone",
             "the largest rise along a flank going outward, share of the height",
-            if apex_h > 0.0 { dip / apex_h } else { f64::NAN },
+            dip,
             [None, Some(DIP_WARN)],
             [None, Some(DIP_REFUSE)],
         ),

@@ -226,6 +226,15 @@ pub enum MeasureError {
         /// Image height, pixels.
         height: usize,
     },
+    /// A flag that names pixels the picture does not have (`--roi`, `--heap-point`,
+    /// `--centre-col`, `--base-row`): the message names the flag, its value and the range.
+    #[error("{path}: {why}")]
+    BadFlag {
+        /// The picture.
+        path: PathBuf,
+        /// The flag, its value and what is allowed.
+        why: String,
+    },
     /// The base centre lies outside the image.
     #[error("base centre at column {centre_col} lies outside the image (columns 0 to {width})")]
     CentreOutside {

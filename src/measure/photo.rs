@@ -43,6 +43,9 @@ pub struct Binarised {
     pub photo: bool,
     /// A segmented photograph's heap contrast over its ground's noise, sds.
     pub contrast_sds: Option<f64>,
+    /// The frame's border the heap must stay off, pixels (top, left, right): the strips a
+    /// segmented photograph's ground is read from, else 0.
+    pub border: [usize; 3],
 }
 
 /// Read any common image format as luminance: grey as it is, colour as the Rec. 601 luma
@@ -138,6 +141,7 @@ pub fn binarise(
             dark_heap: s.dark_heap,
             photo,
             contrast_sds: Some(s.contrast / s.noise),
+            border: s.border,
         };
         return Ok((s.mask, how));
     }
@@ -162,6 +166,7 @@ pub fn binarise(
         dark_heap: dark,
         photo,
         contrast_sds: None,
+        border: [0; 3],
     };
     Ok((img, how))
 }

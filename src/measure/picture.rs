@@ -147,6 +147,14 @@ fn check_pixels(opts: &PngOptions, w: usize, h: usize) -> Result<(), String> {
             ));
         }
     }
+    if let Some(b) = opts.base_row {
+        if b == 0 || b > h {
+            return Err(format!(
+                "--base-row {b}: outside the picture (the base surface is the bottom edge of \
+                 row base-row - 1: 1 to {h})"
+            ));
+        }
+    }
     if let Some(c) = opts.centre_col {
         if !(c.is_finite() && (0.0..=w as f64).contains(&c)) {
             return Err(format!(
@@ -163,11 +171,11 @@ fn check_pixels(opts: &PngOptions, w: usize, h: usize) -> Result<(), String> {
 pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, MeasureError> {
     check_options(opts)?;
     let grey = super::photo::read_grey(path)?;
-    let not_a_heap = |why: String| MeasureError::NotAHeap {
+    let bad_flag = |why: String| MeasureError::BadFlag {
         path: path.to_path_buf(),
         why,
     };
-    check_pixels(opts, grey.width, grey.height).map_err(not_a_heap)?;
+    check_pixels(opts, grey.width, grey.height).map_err(bad_flag)?;
     if let Some(p) = opts.pixel_m {
         let base_px = opts.base_diameter_m / p;
         if base_px > grey.width as f64 + 1e-6 {
@@ -205,7 +213,7 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
             invert: how.dark_heap,
         });
     }
-    let body = match super::body::pick(&fg, point, !how.photo) {
+    let body = match super::body::pick(&fg, point, !how.photo, how.border) {
         Ok(b) => b,
         Err(why) => return Ok(refused(grey, why)),
     };
@@ -215,7 +223,12 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         cause: Box::new(e),
     };
     let base = base_line(&img, opts, how.photo).map_err(in_file)?;
-    let (sil, foot) = silhouette(img, opts, &base).map_err(in_file)?;
+    let (sil, foot) = silhouette(img, opts, &base).map_err(|e| match (e, opts.base_row) {
+        (MeasureError::BadBaseRow { .. }, Some(b)) => {
+            bad_flag(format!("--base-row {b}: no heap above it"))
+        }
+        (e, _) => in_file(e),
+    })?;
     let raw = measure_silhouette(&sil, opts.base_diameter_m, 0.0).map_err(in_file)?;
     let tilt_rad = base.ellipse.map_or(0.0, |e| e.tilt_deg().to_radians());
     let m = corrected(raw, tilt_rad);

@@ -8,7 +8,7 @@
 //!    A table band (the rows from a step in that model down to the bottom) is background
 //!    like the wall: a table is ground, never the heap.
 //! 3. What stands out from the background by more than [`K_NOISE`] times the border's noise
-//!    is a candidate; the heap is the largest candidate body above the table (or the one under
+//!    is a candidate; the heap is the candidate body above the table of the largest summed contrast (or the one under
 //!    `--heap-point`), of one polarity against the wall and of its own against the table.
 //! 4. The heap's level is read off its body; where the body holds two tones (a shadow beside
 //!    a dark heap), the one farther from the ground is the heap. The coarse region is what
@@ -34,6 +34,8 @@ use super::BinaryImage;
 
 /// Gaussian smoothing before anything is decided, pixels (sd).
 pub const SMOOTH_SIGMA: f32 = 1.0;
+/// How near the top edge a photograph's heap may come, pixels.
+pub const TOP_BORDER_PX: usize = 2;
 /// The lighter smoothing on which the outline is placed, pixels (sd): enough against single
 /// noisy pixels, little enough that a foot's acute corner keeps its width (at 1 px it lost
 /// 1.3% of a 32 deg foot).
@@ -78,6 +80,11 @@ pub struct Segmented {
     pub noise: f64,
     /// The first row of a table band, if one was found.
     pub table_row: Option<usize>,
+    /// The frame's border the heap must stay off, pixels (top, left, right): the side strips
+    /// the rows' ground is read from (a heap in them has no ground beside it, and its flank
+    /// may be cut), [`TOP_BORDER_PX`] at the top (the top band's bulge is fitted robustly,
+    /// so a top that nears the edge still stands out).
+    pub border: [usize; 3],
 }
 
 /// The background model: each row's level at the left and right edges, and the columns'
@@ -141,6 +148,7 @@ pub fn segment(
         contrast: level,
         noise: noise as f64,
         table_row,
+        border: [TOP_BORDER_PX, strip(w), strip(w)],
     })
 }
 
@@ -280,9 +288,9 @@ fn table_step(rows: &[f32], noise: f32) -> Option<usize> {
     (r - k..r + k).find(|&i| (rows[i] < mid) != above)
 }
 
-/// The heap's body against the wall: the largest 8-connected body of either polarity that
-/// stands out by `thr` in the rows above `rows` (or the one under `point`), as its sign and
-/// its pixels.
+/// The heap's body against the wall: the 8-connected body of either polarity that stands
+/// out by `thr` in the rows above `rows` with the largest summed contrast (or the one under
+/// `point`), as its sign and its pixels.
 fn wall_body(
     d: &[f32],
     w: usize,
@@ -291,7 +299,7 @@ fn wall_body(
     point: Option<(usize, usize)>,
     dark: Option<bool>,
 ) -> Result<(f32, Vec<usize>), String> {
-    let mut best: Option<(f32, Vec<usize>)> = None;
+    let mut best: Option<(f32, f64, Vec<usize>)> = None;
     let signs: &[f32] = match dark {
         Some(true) => &[-1.0],
         Some(false) => &[1.0],
@@ -309,29 +317,38 @@ fn wall_body(
                 bodies[l as usize].push(i);
             }
         }
+        // A body's weight: its summed contrast (a faint texture spread wide weighs less
+        // than the heap).
+        let weight = |b: &[usize]| b.iter().map(|&i| (sign * d[i]) as f64).sum::<f64>();
         let pick = match point {
             Some((x, y)) if y < rows => {
                 let l = labels.as_raw()[y * w + x] as usize;
                 (l > 0).then(|| std::mem::take(&mut bodies[l]))
             }
             Some(_) => None,
-            None => bodies.into_iter().max_by_key(|b| b.len()),
+            None => bodies
+                .into_iter()
+                .map(|b| (weight(&b), b))
+                .max_by(|a, b| a.0.total_cmp(&b.0))
+                .map(|(_, b)| b),
         };
         if let Some(b) = pick.filter(|b| !b.is_empty()) {
-            if best.as_ref().is_none_or(|(_, o)| b.len() > o.len()) {
-                best = Some((sign, b));
+            let wb = weight(&b);
+            if best.as_ref().is_none_or(|(_, wo, _)| wb > *wo) {
+                best = Some((sign, wb, b));
             }
         }
     }
-    best.ok_or_else(|| match point {
-        Some((x, y)) => format!(
-            "nothing at --heap-point {x},{y} stands out from the ground (by {thr:.0} levels)"
-        ),
-        None => format!(
-            "nothing stands out from the ground by {thr:.0} levels (4 noise sds): a blank \
+    best.map(|(sign, _, b)| (sign, b))
+        .ok_or_else(|| match point {
+            Some((x, y)) => format!(
+                "nothing at --heap-point {x},{y} stands out from the ground (by {thr:.0} levels)"
+            ),
+            None => format!(
+                "nothing stands out from the ground by {thr:.0} levels (4 noise sds): a blank \
              picture, or too little contrast between the heap and its ground"
-        ),
-    })
+            ),
+        })
 }
 
 /// The heap's contrast against the ground, levels: the median of its body's residuals, or,
