@@ -14,7 +14,8 @@ use repose::measure::{measure_picture, PngOptions};
 
 mod common;
 use common::files::temp_dir;
-use common::heap_photo::{corpus, light, Case, HeapPhoto, Plate, PIXEL_M};
+use common::heap_corpus::{corpus, light, Case};
+use common::heap_photo::{HeapPhoto, Plate, PIXEL_M};
 
 /// Tolerances of a right measurement, degrees.
 const EQUAL_AREA_TOL_DEG: f64 = 0.5;
