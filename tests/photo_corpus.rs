@@ -177,9 +177,9 @@ fn every_picture_of_the_corpus_is_measured_right_or_refused() {
     if let Some(out) = &out {
         std::fs::write(out.join("outcomes.txt"), format!("{table}{summary}\n")).unwrap();
     }
-    let mut doc = format!(
+    let mut doc = String::from(
         "| picture | true equal-area / profile, deg | measured equal-area / profile, deg | outcome |\n\
-         |---|---:|---:|---|\n"
+         |---|---:|---:|---|\n",
     );
     for (case, (outcome, v)) in cases.iter().zip(&results) {
         doc += &doc_row(case, outcome, *v, &dir);

@@ -34,7 +34,7 @@ pub fn main(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Sweep(a)) => sweep_cmd(a),
         Some(Command::Tradeoff(a)) => tradeoff_cmd(a),
         Some(Command::Envelope(a)) => envelope_cmd(a),
-        Some(Command::Calibrate(a)) => super::calibrate::calibrate_cmd(a),
+        Some(Command::Calibrate(a)) => super::calibrate::calibrate_cmd(*a),
         Some(Command::Merge(a)) => merge_cmd(a),
         Some(Command::Report(a)) => {
             let index = crate::study::report::report(&a.inputs, &a.out)?;

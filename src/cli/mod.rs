@@ -45,7 +45,7 @@ pub enum Command {
     Envelope(EnvelopeArgs),
     /// Find the value of a scene field (or two) whose seed-mean angle (or any result) meets a
     /// target: a given angle, or a photo's measured one.
-    Calibrate(calibrate::CalibrateArgs),
+    Calibrate(Box<calibrate::CalibrateArgs>),
     /// Join the output folders of sweep shards into one.
     Merge(MergeArgs),
     /// The study reproduced: tables, charts and findings from sweep and run folders.
