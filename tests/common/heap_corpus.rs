@@ -343,5 +343,28 @@ pub fn corpus() -> Vec<Case> {
         plate(table(light(28.0), 40.0), 320.0),
         Some(90),
     );
+
+    // The five pictures issue 24 found measured wrong with exit 0, as near as they were
+    // told: a light heap on a mid-grey textured wall over a dark table band (profile 0.01
+    // deg), a steep light heap on a darker table band (0.0 deg, the band taken as a plate),
+    // grains over the heap (25.4 for 32.5), a dark heap with a shadow beside it (33.2 / 22.8
+    // for 29.5 / 30), heavy blur (22.3 for 21.1).
+    add(
+        "issue-light-grey-wall-dark-table",
+        HeapPhoto {
+            wall_level: 120.0,
+            wall_texture: 25.0,
+            ..table(light(30.5), 40.0)
+        },
+        Some(85),
+    );
+    add("issue-steep-light-dark-table", table(light(50.0), 60.0), Some(85));
+    add("issue-grains", grains(light(32.5), 1.0), Some(85));
+    add(
+        "issue-dark-shadow",
+        shadow(table(dark(30.0), 210.0), Side::Left),
+        Some(85),
+    );
+    add("issue-blur3", blur(light(21.0), 3.0), Some(85));
     cases
 }
