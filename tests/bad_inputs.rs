@@ -84,10 +84,15 @@ const CASES: &[Case] = &[
     case(COST, &["sweep", "{d}/endless.toml", "--quiet", "--out", "{d}/endless"], "the run could take up to"),
     case(RUNS, &["sweep", "{d}/endless.toml", "--quiet", "--out", "{d}/endless", "--batch", "0"], "--batch must be at least 1"),
     case(RUNS, &["tradeoff", "scenes/paper-default.toml", "--out", "{d}/tradeoff", "--batch", "0"], "--batch must be at least 1"),
+    // Issue 25: a knob named twice ran and reported its rows twice; 100000 seeds were taken.
+    case(RUNS, &["tradeoff", "scenes/paper-default.toml", "--out", "{d}/tradeoff", "--knobs", "dt,dt"], "--knobs dt,dt: dt is named twice"),
+    case(RUNS, &["tradeoff", "scenes/paper-default.toml", "--out", "{d}/tradeoff", "--seeds", "100000"], "--seeds 100000: 2 to 1000"),
     case(RUNS, &["bench", "--cases", "", "--batch", "0", "--out", "{d}/bench.json"], "--batch must be at least 1"),
     case(COST, &["check", "--set", "simulation.dt_s=1e-3"], "simulation.dt_s"),
     // --set.
     case(SET, &["check", "--set", "fill.count"], "expected path=value"),
+    case(SET, &["check", "--set", "materials.partcle.sliding_friction=0.9"], "materials.partcle: no wall, particle or fill uses the material `partcle` (in use: particle, wall)"),
+    case(SET, &["check", "--set", "materials.partícula.rolling_friction=0.2"], "no wall, particle or fill uses the material `partícula`"),
     case(SET, &["check", "--set", "=1"], "bad path"),
     case(SET, &["check", "--set", "fill..count=1"], "bad path"),
     case(SET, &["check", "--set", "fill.count=-5"], "fill.count: --set fill.count=-5: invalid value: integer `-5`, expected usize"),
@@ -145,6 +150,11 @@ const CASES: &[Case] = &[
     case(CALIBRATE, &["calibrate", "--target-angle", "35", "--target", "particles_final=140", "--vary", "materials.particle.sliding_friction", "--range", "0.1..1", "--out", "{d}/cal"], "met together only by chance"),
     case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "1..0.1"], "LO < HI"),
     case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1-1"], "expected LO..HI"),
+    // Issue 25: refused only after 6 runs, or (a negative end) not parsed.
+    case(CALIBRATE, &["calibrate", "--target-angle", "95", "--vary", "materials.particle.sliding_friction", "--range", "0.1..1", "--out", "{d}/cal"], "target angle_deg = 95 deg (given): an angle of repose lies between 0 and 90 deg"),
+    case(CALIBRATE, &["calibrate", "--target-angle=-5", "--vary", "materials.particle.sliding_friction", "--range", "0.1..1", "--out", "{d}/cal"], "target angle_deg = -5 deg (given): an angle of repose lies between 0 and 90 deg"),
+    case(CALIBRATE, &["calibrate", "--target", "angle_dg=35", "--vary", "materials.particle.sliding_friction", "--range", "0.1..1", "--out", "{d}/cal"], "target angle_dg (given): not a number of result.json a calibration can aim at"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--range", "-0.5..0.5", "--out", "{d}/cal"], "materials.particle.sliding_friction: -0.5 must be >= 0"),
     case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1", "--range", "0.2..0.3"], "one range for each varied field"),
     case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1", "--seeds", "1"], "--seeds 1: 2 to 1000"),
     case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1", "--seeds", "10000000000"], "--seeds 10000000000: 2 to 1000"),

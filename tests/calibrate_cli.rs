@@ -117,6 +117,80 @@ fn a_known_friction_is_found_again_from_the_angle_it_gives() {
         "{}",
         show(&o)
     );
+    // Another field, or another target of the same field, into the same folder: refused
+    // before any run, the first answer kept (issue 25: both ran and replaced it).
+    let rolling = [
+        "--target-angle",
+        &t,
+        "--vary",
+        "materials.particle.rolling_friction",
+        "--range",
+        "0.01..0.3",
+    ];
+    let other_target = format!("{}", target + 2.0);
+    let retarget = [
+        "--target-angle",
+        &other_target,
+        "--vary",
+        FRICTION,
+        "--range",
+        "0.05..0.5",
+    ];
+    for question in [&rolling, &retarget] {
+        let o = calibrate(&out, question);
+        assert_eq!(o.status.code(), Some(1), "{}", show(&o));
+        assert!(
+            text(&o.stderr).contains("holds another calibration"),
+            "{}",
+            show(&o)
+        );
+        assert!(!text(&o.stderr).contains("probe"), "{}", show(&o));
+        assert_eq!(record(&out)["answer"], rec["answer"]);
+    }
+}
+
+#[test]
+fn an_impossible_question_is_refused_before_anything_is_written() {
+    // Issue 25: a target of 95 or -5 deg and an unknown --target field were refused only
+    // after 6 runs, a negative --range end did not parse, and a refusal left an empty folder.
+    let dir = temp_dir("calibrate-impossible");
+    let out = dir.join("cal");
+    let friction = ["--vary", FRICTION, "--range", "0.1..1"];
+    let cases: &[(&[&str], &str)] = &[
+        (
+            &["--target-angle", "95"],
+            "an angle of repose lies between 0 and 90 deg",
+        ),
+        (
+            &["--target-angle=-5"],
+            "an angle of repose lies between 0 and 90 deg",
+        ),
+        (
+            &["--target", "angle_dg=35"],
+            "angle_dg (given): not a number of result.json",
+        ),
+        (
+            &[
+                "--target-angle",
+                "35",
+                "--vary",
+                FRICTION,
+                "--range",
+                "-0.5..0.5",
+            ],
+            "sliding_friction: -0.5 must be >= 0",
+        ),
+    ];
+    for (args, want) in cases {
+        let mut all = args.to_vec();
+        if !args.contains(&"--vary") {
+            all.extend(friction);
+        }
+        let o = calibrate(&out, &all);
+        assert_eq!(o.status.code(), Some(1), "{args:?}: {}", show(&o));
+        assert!(text(&o.stderr).contains(want), "{args:?}: {}", show(&o));
+        assert!(!out.exists(), "{args:?}: {} was made", out.display());
+    }
 }
 
 #[test]

@@ -120,6 +120,14 @@ fn run_tiny_heap_writes_a_complete_result() {
     assert!(!stderr.contains("panicked"), "{stderr}");
 
     let r = read_json(&h.dir.join("result.json"));
+    // The fields a calibration may aim at are result.json's numbers (null where the run
+    // has none, as a mean temperature without heat).
+    for key in repose::run::TARGETS {
+        assert!(
+            r[key].is_number() || r.get(key).is_some_and(|v| v.is_null()),
+            "calibration target {key} is no field of result.json"
+        );
+    }
     for key in [
         "angle_deg",
         "angle_spread_deg",

@@ -341,6 +341,42 @@ fn sharded_runs_merge_to_the_whole_sweep() {
         "{stdout}"
     );
     assert_eq!(results(&whole).len(), 6);
+    // Issue 25: a sweep of fewer values into the folder dropped the others from its
+    // listing; now they stay listed, and nothing runs.
+    let fewer = sweep_file(&dir, &[0.3], &[1, 2], 0.002);
+    let o = sweep(&fewer, &whole, &[]);
+    assert!(o.status.success(), "{}", show(&o));
+    assert_eq!(results(&whole).len(), 6);
+    let csv = std::fs::read_to_string(whole.join("results.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 6, "{csv}");
+    // ... and another sweep (another field, or another name) into it was accepted and
+    // listed its own runs beside the folder's: refused before any run.
+    let text = std::fs::read_to_string(&fewer).unwrap();
+    for (what, other) in [
+        (
+            "swept fields",
+            text.replace(
+                "materials.particle.sliding_friction",
+                "materials.particle.rolling_friction",
+            ),
+        ),
+        (
+            "name",
+            text.replace("name = \"friction\"", "name = \"other\""),
+        ),
+    ] {
+        let g = dir.join("different.toml");
+        std::fs::write(&g, other).unwrap();
+        let o = sweep(&g, &whole, &[]);
+        assert_eq!(o.status.code(), Some(1), "{what}: {}", show(&o));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("holds another sweep") && err.contains(what),
+            "{what}: {}",
+            show(&o)
+        );
+        assert_eq!(results(&whole).len(), 6, "{what}");
+    }
 }
 
 #[test]

@@ -18,6 +18,7 @@ use anyhow::{bail, ensure, Context as _};
 use serde::Serialize;
 
 use crate::output;
+use crate::run::{ANGLE_TARGETS, TARGETS};
 use crate::sweep::{self, RunSpec, SweepOptions};
 pub use probe::Probe;
 pub use search::{Answer, Step};
@@ -130,6 +131,28 @@ impl Calibration {
                 t.field,
                 t.value
             );
+            ensure!(
+                TARGETS.contains(&t.field.as_str()),
+                "target {} ({}): not a number of result.json a calibration can aim at; those \
+                 are {}",
+                t.field,
+                t.from,
+                TARGETS.join(", ")
+            );
+            ensure!(
+                !ANGLE_TARGETS.contains(&t.field.as_str()) || (t.value > 0.0 && t.value < 90.0),
+                "target {} = {} deg ({}): an angle of repose lies between 0 and 90 deg",
+                t.field,
+                t.value,
+                t.from
+            );
+            ensure!(
+                ANGLE_TARGETS.contains(&t.field.as_str()) || t.value >= 0.0,
+                "target {} = {} ({}): must be >= 0",
+                t.field,
+                t.value,
+                t.from
+            );
         }
         let mut s = self.seeds.clone();
         s.sort();
@@ -217,9 +240,8 @@ pub fn calibrate(
     opts: &SweepOptions,
     say: &mut dyn FnMut(String),
 ) -> anyhow::Result<Outcome> {
-    c.check()?;
+    prepare(c, opts)?;
     let out = &opts.out_dir;
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     output::remove_stale_temporaries(out)
         .with_context(|| format!("cannot read {}", out.display()))?;
     let mut probes: Vec<Probe> = Vec::new();
@@ -279,6 +301,79 @@ pub fn calibrate(
 /// A folder's runs must be this calibration's: a run already there under a key must have
 /// been made with the same overrides (another scene's --set, another seed list is another
 /// calibration: refused, not mixed).
+/// Before any run: the question checked, every corner of the ranges a scene that loads and
+/// may run, the folder free of another question's work; then the folder made with the
+/// question written in it. [`calibrate`] begins with it; a caller that writes into the
+/// folder first (a photo's overlay) calls it before.
+pub fn prepare(c: &Calibration, opts: &SweepOptions) -> anyhow::Result<()> {
+    c.check()?;
+    for corner in corners(&c.vary) {
+        sweep::check_runs(&c.scene, &c.runs_at(&corner, 0), opts)?;
+    }
+    let out = &opts.out_dir;
+    check_question(out, c)?;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_question(out, c)
+}
+
+/// The corners of the varied ranges (two values for one field, four for two).
+fn corners(vary: &[Varied]) -> Vec<Vec<f64>> {
+    vary.iter().fold(vec![Vec::new()], |acc, v| {
+        acc.iter()
+            .flat_map(|c| {
+                [v.lo, v.hi].map(|x| {
+                    let mut c = c.clone();
+                    c.push(x);
+                    c
+                })
+            })
+            .collect()
+    })
+}
+
+/// `question.json`: what a calibration folder answers (the scene, its overrides, the varied
+/// fields and ranges, the targets and the seeds; not the run limit, which a resumed
+/// calibration may raise).
+const QUESTION: &str = "question.json";
+
+fn question(c: &Calibration) -> serde_json::Value {
+    serde_json::json!({
+        "scene": c.scene,
+        "sets": c.sets,
+        "vary": c.vary,
+        "targets": c.targets.iter().map(|t| serde_json::json!({"field": t.field, "value": t.value})).collect::<Vec<_>>(),
+        "seeds": c.seeds,
+    })
+}
+
+/// A folder that holds another question's calibration is refused (its answer would be
+/// replaced and its runs mixed with this one's).
+fn check_question(out: &Path, c: &Calibration) -> anyhow::Result<()> {
+    let path = out.join(QUESTION);
+    let old = match std::fs::read_to_string(&path) {
+        Ok(text) => serde_json::from_str::<serde_json::Value>(&text)
+            .with_context(|| format!("{}: not a calibration's question", path.display()))?,
+        Err(_) if out.join("calibration.json").exists() || out.join("runs").exists() => bail!(
+            "{} holds runs or a calibration of no recorded question: give this one another \
+             --out",
+            out.display()
+        ),
+        Err(_) => return Ok(()),
+    };
+    ensure!(
+        old == question(c),
+        "{} holds another calibration ({}): its answer would be lost; give this one another \
+         --out (or delete that folder)",
+        out.display(),
+        old
+    );
+    Ok(())
+}
+
+fn write_question(out: &Path, c: &Calibration) -> anyhow::Result<()> {
+    output::write_json(&out.join(QUESTION), &question(c))
+}
+
 fn check_folder(out: &Path, specs: &[RunSpec]) -> anyhow::Result<()> {
     for r in specs {
         let path = out.join("runs").join(&r.key).join("run.json");

@@ -10,7 +10,7 @@ use crate::calibrate::{self, Calibration, Target, Varied};
 use crate::sweep;
 
 /// Seeds a probe at most.
-const MAX_SEEDS: u64 = 1000;
+use crate::sweep::MAX_SEEDS;
 
 /// Which angle of a run a target angle is compared with.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
@@ -61,8 +61,8 @@ pub struct CalibrateArgs {
     /// The scene field to vary (as for --set); twice for two fields against two targets.
     #[arg(long, required = true)]
     pub vary: Vec<String>,
-    /// LO..HI for each --vary, in order.
-    #[arg(long, required = true)]
+    /// LO..HI for each --vary, in order (negative ends too: --range -0.5..0.5).
+    #[arg(long, required = true, allow_hyphen_values = true)]
     pub range: Vec<String>,
     /// Fill seeds per probe (1..=N).
     #[arg(long, default_value_t = 3)]
@@ -90,7 +90,16 @@ fn parse_range(s: &str) -> anyhow::Result<(f64, f64)> {
     ))
 }
 
-fn targets(a: &CalibrateArgs, out: &std::path::Path) -> anyhow::Result<Vec<Target>> {
+/// A photo's overlay, written once the calibration is found sound.
+struct Overlay {
+    path: PathBuf,
+    img: crate::image::Rgba,
+}
+
+fn targets(
+    a: &CalibrateArgs,
+    out: &std::path::Path,
+) -> anyhow::Result<(Vec<Target>, Option<Overlay>)> {
     anyhow::ensure!(
         a.target_sd.is_finite() && a.target_sd >= 0.0,
         "--target-sd {}: a standard uncertainty in deg, finite and >= 0",
@@ -110,8 +119,11 @@ fn targets(a: &CalibrateArgs, out: &std::path::Path) -> anyhow::Result<Vec<Targe
             from: "given".into(),
         });
     }
+    let mut overlay = None;
     if let Some(photo) = &a.photo {
-        t.push(photo_target(a, photo, out)?);
+        let (target, o) = photo_target(a, photo, out)?;
+        t.push(target);
+        overlay = Some(o);
     } else if a.base_mm.is_some()
         || a.picture.pixel_mm.is_some()
         || a.picture.invert
@@ -134,7 +146,7 @@ fn targets(a: &CalibrateArgs, out: &std::path::Path) -> anyhow::Result<Vec<Targe
             from: "given".into(),
         });
     }
-    Ok(t)
+    Ok((t, overlay))
 }
 
 /// The photo's measured angle; its overlay goes to `<out>/<photo stem>.measured.png`.
@@ -142,7 +154,7 @@ fn photo_target(
     a: &CalibrateArgs,
     photo: &std::path::Path,
     out: &std::path::Path,
-) -> anyhow::Result<Target> {
+) -> anyhow::Result<(Target, Overlay)> {
     let base = a
         .base_mm
         .context("--photo needs --base-mm (the base diameter in the photo)")?;
@@ -162,22 +174,19 @@ fn photo_target(
         photo.display(),
         a.estimate.field()
     );
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
     let stem = photo.file_stem().unwrap_or_default().to_string_lossy();
-    let overlay = out.join(format!("{stem}.measured.png"));
+    let path = out.join(format!("{stem}.measured.png"));
     let img = super::measure::overlay(&measured)?;
-    crate::image::write_png(&overlay, &img)?;
-    eprintln!(
-        "photo            {}: {value:.3} deg (overlay {})",
-        photo.display(),
-        overlay.display()
-    );
-    Ok(Target {
-        field: a.estimate.field().into(),
-        value,
-        var: a.target_sd.powi(2),
-        from: format!("photo {}", photo.display()),
-    })
+    eprintln!("photo            {}: {value:.3} deg", photo.display());
+    Ok((
+        Target {
+            field: a.estimate.field().into(),
+            value,
+            var: a.target_sd.powi(2),
+            from: format!("photo {}", photo.display()),
+        },
+        Overlay { path, img },
+    ))
 }
 
 pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
@@ -220,13 +229,31 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
         scene: a.scene.scene.clone(),
         sets: a.scene.sets.clone(),
         vary,
-        targets: targets(&a, &out)?,
+        targets: Vec::new(),
         seeds: (1..=a.seeds).collect(),
         max_runs: a.max_runs,
         pictures: a.pictures,
     };
-    c.check()?;
+    let (targets, overlay) = targets(&a, &out)?;
+    let c = Calibration { targets, ..c };
     let jobs = a.runs.jobs()?;
+    let opts = sweep::SweepOptions {
+        out_dir: out.clone(),
+        backend: a.runs.backend.into(),
+        jobs,
+        threads_per_job: a.runs.threads_per_job,
+        shard: None,
+        progress: !a.runs.quiet,
+        retry_failed: false,
+        no_cost_limit: a.runs.no_cost_limit,
+        batch: 1,
+    };
+    // Nothing is written before the question is found sound (and the folder free).
+    calibrate::prepare(&c, &opts)?;
+    if let Some(o) = overlay {
+        crate::image::write_png(&o.path, &o.img)?;
+        eprintln!("overlay          {}", o.path.display());
+    }
     eprintln!(
         "repose calibrate: {} -> {}, {} seeds a probe, at most {} runs, {jobs} at once",
         c.scene.display(),
@@ -235,22 +262,7 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
         c.max_runs
     );
     let start = std::time::Instant::now();
-    let quiet = a.runs.quiet;
-    let o = calibrate::calibrate(
-        &c,
-        &sweep::SweepOptions {
-            out_dir: out.clone(),
-            backend: a.runs.backend.into(),
-            jobs,
-            threads_per_job: a.runs.threads_per_job,
-            shard: None,
-            progress: !quiet,
-            retry_failed: false,
-            no_cost_limit: a.runs.no_cost_limit,
-            batch: 1,
-        },
-        &mut |line| eprintln!("{line}"),
-    )?;
+    let o = calibrate::calibrate(&c, &opts, &mut |line| eprintln!("{line}"))?;
     let ans = &o.answer;
     for (i, v) in c.vary.iter().enumerate() {
         let [lo, hi] = ans.interval_95[i];

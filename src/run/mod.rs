@@ -23,7 +23,7 @@ pub use check::{check, Check};
 pub use dem::Dem;
 pub use dem::{make_solver, Backend};
 use result::MeasuredFrom;
-pub use result::{BatchShare, RunResult, StageSummary};
+pub use result::{BatchShare, RunResult, StageSummary, ANGLE_TARGETS, TARGETS};
 
 use log::{with_state, Log};
 

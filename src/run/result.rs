@@ -108,6 +108,25 @@ pub struct BatchShare {
 /// The measurement and where its silhouettes came from (`gpu` or `cpu`).
 pub(super) type MeasuredFrom = Option<(measure::MeasuredTwice, &'static str)>;
 
+/// The numbers of result.json a calibration may aim at (`repose calibrate --target
+/// FIELD=VALUE`); tests/cli.rs holds them to a run's result.json.
+pub const TARGETS: &[&str] = &[
+    "angle_deg",
+    "angle_spread_deg",
+    "angle_profile_deg",
+    "angle_profile_spread_deg",
+    "angle_pixel_sensitivity_deg",
+    "particles_final",
+    "particles_removed",
+    "kinetic_energy_j",
+    "max_overlap_ratio",
+    "peak_overlap_ratio",
+    "mean_temperature_k",
+];
+
+/// The fields of [`TARGETS`] that are angles, degrees: a target of one lies in (0, 90).
+pub const ANGLE_TARGETS: &[&str] = &["angle_deg", "angle_profile_deg"];
+
 impl RunResult {
     /// The result of a run that has ended: the solver's final state, the stepping loop's
     /// tallies, the stages, the pictures and the measurement.

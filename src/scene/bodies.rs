@@ -130,6 +130,40 @@ pub(super) fn find(materials: &[MaterialParams], field: &str, name: &str) -> Res
         })
 }
 
+/// Every material is used by a wall, a particle or the fill: one that nothing uses is a
+/// misspelt name (`--set materials.partcle.sliding_friction=0.9` would make it, and the run
+/// would be the run without the change), refused naming the materials in use.
+pub(super) fn check_used(
+    materials: &[MaterialParams],
+    walls: &[WallParams],
+    explicit: &[ParticleInit],
+    fill: Option<&FillParams>,
+) -> Res<()> {
+    let mut used = vec![false; materials.len()];
+    let picks = walls.iter().map(|w| w.material);
+    let picks = picks.chain(explicit.iter().map(|p| p.material));
+    for m in picks.chain(fill.map(|f| f.material)) {
+        used[m] = true;
+    }
+    let names = |want: bool| -> Vec<&str> {
+        (0..materials.len())
+            .filter(|&i| used[i] == want)
+            .map(|i| materials[i].name.as_str())
+            .collect()
+    };
+    match names(false).first() {
+        None => Ok(()),
+        Some(unused) => Err((
+            format!("materials.{unused}"),
+            format!(
+                "no wall, particle or fill uses the material `{unused}` (in use: {}): a \
+                 misspelt name? Name it where it is meant, or remove it",
+                names(true).join(", ")
+            ),
+        )),
+    }
+}
+
 /// A wall's material: the one named, else `wall`, else `particle`, else the first.
 fn wall_material(materials: &[MaterialParams], field: &str, m: &Option<String>) -> Res<usize> {
     match m {

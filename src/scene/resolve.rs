@@ -37,6 +37,7 @@ impl SimParams {
                 walls.cylinder_region,
             )?),
         };
+        bodies::check_used(&materials, &walls.list, &explicit, fill.as_ref())?;
         if explicit.is_empty() && fill.is_none() {
             return bad(
                 "particles",

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use anyhow::{bail, Context as _};
+use anyhow::{bail, ensure, Context as _};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde::Serialize;
 
@@ -21,7 +21,7 @@ mod results;
 
 pub use plan::{
     parse_shard, run_key, shard, short_names, toml_number, Parameter, Plan, RunSpec, StudyTrend,
-    Sweep, Tied, Trend,
+    Sweep, Tied, Trend, MAX_SEEDS,
 };
 pub use results::{collect, merge, write_results, MergeSummary};
 
@@ -92,7 +92,7 @@ pub fn run_sweep(s: &Sweep, opts: &SweepOptions) -> anyhow::Result<SweepSummary>
         sweep: s.clone(),
         runs: all.clone(),
     };
-    check_plan(out, &plan)?;
+    let plan = check_plan(out, plan)?;
     output::write_json(&out.join("sweep.json"), &plan)?;
     check_runs(&s.scene, &all, opts)?;
     let mine = shard(&all, opts.shard);
@@ -251,16 +251,46 @@ pub fn check_runs(scene: &Path, all: &[RunSpec], opts: &SweepOptions) -> anyhow:
     Ok(())
 }
 
-/// A folder may take a sweep whose runs agree with the ones it holds: the same key must
-/// have the same overrides (so values or seeds can be added to a sweep and only the new
-/// runs run), otherwise the folder holds another sweep and is refused.
-fn check_plan(out: &Path, plan: &Plan) -> anyhow::Result<()> {
+/// A folder may take the sweep it holds again, with values or seeds added or left out: the
+/// same name, scene, overrides and swept fields, and each key's overrides the same (so only
+/// the new runs run). The plan it keeps lists every run of both (a sweep of fewer values
+/// leaves the others in the listing). Any other sweep is refused: its runs would be listed
+/// with another sweep's folders.
+fn check_plan(out: &Path, plan: Plan) -> anyhow::Result<Plan> {
     let path = out.join("sweep.json");
     if !path.exists() {
-        return Ok(());
+        return Ok(plan);
     }
     let old: Plan = serde_json::from_str(&std::fs::read_to_string(&path)?)
         .with_context(|| format!("{}: not a sweep plan", path.display()))?;
+    let fields = |s: &Sweep| -> Vec<(String, Vec<String>)> {
+        s.parameters
+            .iter()
+            .map(|p| (p.path.clone(), p.also.clone()))
+            .collect()
+    };
+    let (a, b) = (&old.sweep, &plan.sweep);
+    let differs = [
+        (a.name != b.name).then_some("name"),
+        (a.scene != b.scene).then_some("scene"),
+        (a.set != b.set).then_some("overrides (set)"),
+        (fields(a) != fields(b)).then_some("swept fields"),
+    ];
+    let differs: Vec<&str> = differs.into_iter().flatten().collect();
+    ensure!(
+        differs.is_empty(),
+        "{} holds another sweep (its {} differ: {} of {} sweeping {}); give this one another \
+         --out or name",
+        out.display(),
+        differs.join(", "),
+        a.name.as_deref().unwrap_or("(unnamed)"),
+        a.scene.display(),
+        a.parameters
+            .iter()
+            .map(|p| p.path.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     for r in &plan.runs {
         if let Some(o) = old.runs.iter().find(|o| o.key == r.key) {
             if o.sets != r.sets {
@@ -272,7 +302,17 @@ fn check_plan(out: &Path, plan: &Plan) -> anyhow::Result<()> {
             }
         }
     }
-    Ok(())
+    let mut runs = plan.runs;
+    let extra: Vec<RunSpec> = old
+        .runs
+        .into_iter()
+        .filter(|o| !runs.iter().any(|r| r.key == o.key))
+        .collect();
+    runs.extend(extra);
+    Ok(Plan {
+        sweep: plan.sweep,
+        runs,
+    })
 }
 
 /// One run into `runs/<key>/`, under its lock. Outer error: an output failure (stops the

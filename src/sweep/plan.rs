@@ -99,6 +99,10 @@ pub struct Sweep {
     pub study: StudyTrend,
 }
 
+/// The most seeds a `--seeds N` may ask for (`repose calibrate`, `repose tradeoff`): a
+/// thousand seeds a probe or a variant is already days of runs of the smallest heap.
+pub const MAX_SEEDS: u64 = 1000;
+
 fn d_seeds() -> Vec<u64> {
     vec![1, 2, 3]
 }

@@ -136,7 +136,7 @@ pub fn merge(sources: &[PathBuf], out: &Path) -> anyhow::Result<MergeSummary> {
     let (plan, _) = plan.unwrap();
     std::fs::create_dir_all(out.join("runs"))
         .with_context(|| format!("cannot create {}", out.display()))?;
-    check_plan(out, &plan)?;
+    let plan = check_plan(out, plan)?;
     output::write_json(&out.join("sweep.json"), &plan)?;
     // Where each run's result is.
     let mut found: BTreeMap<String, PathBuf> = BTreeMap::new();

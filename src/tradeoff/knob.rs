@@ -123,7 +123,8 @@ impl Knob {
 
     /// `dt,modulus` as given to `--knobs`.
     pub fn parse_list(s: &str) -> anyhow::Result<Vec<Knob>> {
-        s.split(',')
+        let knobs = s
+            .split(',')
             .map(str::trim)
             .filter(|k| !k.is_empty())
             .map(|k| {
@@ -134,6 +135,15 @@ impl Knob {
                     )
                 })
             })
-            .collect()
+            .collect::<anyhow::Result<Vec<Knob>>>()?;
+        // A knob twice would run and report each of its rows twice.
+        for (i, k) in knobs.iter().enumerate() {
+            anyhow::ensure!(
+                !knobs[..i].contains(k),
+                "--knobs {s}: {} is named twice",
+                k.name()
+            );
+        }
+        Ok(knobs)
     }
 }

@@ -129,8 +129,9 @@ pub fn plan(
     knobs: &[Knob],
 ) -> anyhow::Result<Plan> {
     anyhow::ensure!(
-        seeds >= 2,
-        "--seeds {seeds}: at least 2 (a spread needs two)"
+        (2..=crate::sweep::MAX_SEEDS).contains(&seeds),
+        "--seeds {seeds}: 2 to {} (a spread needs two)",
+        crate::sweep::MAX_SEEDS
     );
     let (sc, p) = scene::load(scene_path, sets)?;
     let mut base: Vec<String> = sets.to_vec();

@@ -358,7 +358,11 @@ pub fn corpus() -> Vec<Case> {
         },
         Some(85),
     );
-    add("issue-steep-light-dark-table", table(light(50.0), 60.0), Some(85));
+    add(
+        "issue-steep-light-dark-table",
+        table(light(50.0), 60.0),
+        Some(85),
+    );
     add("issue-grains", grains(light(32.5), 1.0), Some(85));
     add(
         "issue-dark-shadow",
