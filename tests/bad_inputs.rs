@@ -141,6 +141,14 @@ const CASES: &[Case] = &[
     case(FILES, &["render", "{d}/run/checkpoint_run.json", "--out", "{d}/x.png", "--scene", "scenes/verify/wall-impact.toml"], "was not made from this scene"),
     case(FILES, &["render", "{d}/run/checkpoint_run.json", "--out", "{d}/x.png", "--set", "materials.particle.youngs_modulus_pa=2e8"], "materials.0.youngs_modulus_pa: 100000000.0 against 200000000.0"),
     case(FILES, &["render", "{d}/run/checkpoint_run.json", "--out", "{d}/no-such-folder/x.png"], "cannot write"),
+    // Issue 25: checkpoints that contradict themselves were exported as if whole, and an
+    // export into a run's own vtk/ replaced its frames.
+    case(FILES, &["export", "{d}/ghost/checkpoint_run.json", "--vtk", "{d}/vtk-ghost"], "a contact between particles 0 and 9, which are not both in it"),
+    case(FILES, &["export", "{d}/more/checkpoint_run.json", "--vtk", "{d}/vtk-more"], "3 particles, but the scene makes 2"),
+    case(FILES, &["export", "{d}/radius/checkpoint_run.json", "--vtk", "{d}/vtk-radius"], "particle 0 has radius 1e300 m"),
+    case(FILES, &["export", "{d}/loads/checkpoint_run.json", "--vtk", "{d}/vtk-loads"], "1 loads for 2 particles"),
+    case(FILES, &["render", "{d}/ghost/checkpoint_run.json", "--out", "{d}/x.png"], "a contact between particles 0 and 9"),
+    case(FILES, &["export", "{d}/run/checkpoint_run.json", "--vtk", "{d}/series"], "series: holds a ParaView series already"),
     case(FILES, &["measure", "{d}/huge.png", "--pixel-mm", "0.1", "--base-mm", "10"], "20000 x 20000 pixels is over the 67108864 pixels"),
     case(FILES, &["measure", "{d}/cut.png", "--pixel-mm", "0.1", "--base-mm", "10"], "cut.png"),
     case(FILES, &["measure", "{d}/syntax.toml", "--pixel-mm", "0.1", "--base-mm", "10"], "syntax.toml"),
@@ -218,6 +226,44 @@ fn prepare(d: &Path) {
             std::fs::copy(run.join("scene.toml"), d.join(dir).join("scene.toml")).unwrap();
         }
     }
+    // Checkpoints that contradict themselves (issue 25: each was exported as if whole).
+    let json: serde_json::Value = serde_json::from_slice(&cp).unwrap();
+    let forged = |dir: &str, edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut v = json.clone();
+        edit(&mut v);
+        std::fs::create_dir_all(d.join(dir)).unwrap();
+        std::fs::write(
+            d.join(dir).join("checkpoint_run.json"),
+            serde_json::to_vec(&v).unwrap(),
+        )
+        .unwrap();
+        std::fs::copy(run.join("scene.toml"), d.join(dir).join("scene.toml")).unwrap();
+    };
+    forged("ghost", &|v| {
+        v["contacts"] = serde_json::json!([[0, 9, {"partner": 9, "xi": [0.0, 0.0, 0.0],
+            "mk": [0.0, 0.0, 0.0], "overlap_m": 1e-6, "normal_n": 1.0, "tangential_n": 0.0}]]);
+    });
+    forged("more", &|v| {
+        let mut p = v["particles"][1].clone();
+        p["id"] = serde_json::json!(2);
+        v["particles"].as_array_mut().unwrap().push(p);
+    });
+    forged("radius", &|v| {
+        v["particles"][0]["radius"] = serde_json::json!(1e300)
+    });
+    // A series already in a folder (as a run's own vtk/ holds).
+    let cp_path = run.join("checkpoint_run.json");
+    let series = d.join("series");
+    let o = repose(&[
+        "export",
+        cp_path.to_str().unwrap(),
+        "--vtk",
+        series.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{o:?}");
+    forged("loads", &|v| {
+        v["loads"].as_array_mut().unwrap().truncate(1);
+    });
     // PNGs: blank, cut short, and one whose header claims 20000 x 20000 pixels.
     let blank = repose::image::png_io::encode_grey(64, 32, &[0u8; 64 * 32]).unwrap();
     std::fs::write(d.join("blank.png"), &blank).unwrap();

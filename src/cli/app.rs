@@ -116,6 +116,15 @@ fn export_cmd(a: ExportArgs) -> anyhow::Result<()> {
     check_checkpoint_scene(&a.checkpoint, a.other_scene, &cp, &params)?;
     cp.check_fits(&params)
         .map_err(|e| anyhow::anyhow!("checkpoint does not fit the scene: {e}"))?;
+    // A folder that holds a series (a run's own vtk/) would lose its frames to this one.
+    let pvd = a.vtk.join("run.pvd");
+    anyhow::ensure!(
+        !pvd.exists(),
+        "--vtk {}: holds a ParaView series already ({}), whose frames this export would \
+         replace; export into another folder",
+        a.vtk.display(),
+        pvd.display()
+    );
     let mut series = output::vtk::VtkSeries::create(&a.vtk)?;
     series.frame(&cp, &params)?;
     println!(

@@ -138,6 +138,7 @@ impl Checkpoint {
                 return Err(format!("particle {} has {f}", p.id));
             }
         }
+        self.check_counts(params)?;
         let bad_wall = self
             .wall_contacts
             .iter()
@@ -147,6 +148,74 @@ impl Checkpoint {
             return Err(format!(
                 "a wall contact names wall {} (the scene has {walls})",
                 c.partner
+            ));
+        }
+        Ok(())
+    }
+
+    /// The checkpoint agrees with itself and its scene's counts and sizes: no more particles
+    /// than the scene makes (they are only ever removed) and ids below that count, each
+    /// radius one the scene's materials or particles allow, one load and one wall-contact
+    /// list a particle (or none), and every contact between two particles it holds (a
+    /// contact whose partner is gone, or loads for some particles only, were written as if
+    /// whole).
+    fn check_counts(&self, params: &SimParams) -> Result<(), String> {
+        let made = params.explicit.len() + params.fill.as_ref().map_or(0, |f| f.count);
+        let n = self.particles.len();
+        if n > made {
+            return Err(format!(
+                "{n} particles, but the scene makes {made} (particles are only ever removed)"
+            ));
+        }
+        if let Some(p) = self.particles.iter().find(|p| p.id as usize >= made) {
+            return Err(format!(
+                "particle id {} (the scene's ids are 0 to {})",
+                p.id,
+                made.saturating_sub(1)
+            ));
+        }
+        // The radii the scene allows: its materials' diameter ranges and its particles' own.
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for m in &params.materials {
+            lo = lo.min(0.5 * m.diameter_m[0]);
+            hi = hi.max(0.5 * m.diameter_m[1]);
+        }
+        for p in &params.explicit {
+            lo = lo.min(p.radius);
+            hi = hi.max(p.radius);
+        }
+        let tol = 1e-9 * hi;
+        if let Some(p) = self
+            .particles
+            .iter()
+            .find(|p| p.radius < lo - tol || p.radius > hi + tol)
+        {
+            return Err(format!(
+                "particle {} has radius {:e} m; the scene's radii are {lo} to {hi} m",
+                p.id, p.radius
+            ));
+        }
+        for (what, len) in [
+            ("loads", self.loads.len()),
+            ("wall-contact lists", self.wall_contacts.len()),
+        ] {
+            if len != 0 && len != n {
+                return Err(format!("{len} {what} for {n} particles"));
+            }
+        }
+        let has = |id: u32| self.particles.binary_search_by_key(&id, |p| p.id).is_ok();
+        if let Some((a, b, _)) = self
+            .contacts
+            .iter()
+            .find(|(a, b, _)| a >= b || !has(*a) || !has(*b))
+        {
+            return Err(format!(
+                "a contact between particles {a} and {b}, which {}",
+                if a >= b {
+                    "is not written a < b".to_string()
+                } else {
+                    "are not both in it".to_string()
+                }
             ));
         }
         Ok(())
