@@ -468,6 +468,53 @@ fn envelope_report_on_the_tiny_heap() {
         softer < stiff && stiff > 0.3 && stiff < 2.0,
         "{stiff} {softer}"
     );
+    // Issue 25: a reference that is not one setting of the sweep's scene made every cell
+    // "biased"; now refused by name: the sweep itself, a sweep of several values, another
+    // scene's reference (its sweep.json naming another scene).
+    let other = dir.join("other-reference");
+    std::fs::create_dir_all(&other).unwrap();
+    let plan = std::fs::read_to_string(reference.join("sweep.json")).unwrap();
+    let elsewhere = scene
+        .to_str()
+        .unwrap()
+        .replace("tiny-heap.toml", "elsewhere.toml");
+    std::fs::write(
+        other.join("sweep.json"),
+        plan.replace(scene.to_str().unwrap(), &elsewhere),
+    )
+    .unwrap();
+    for (r, want) in [
+        (&grid, "that is the envelope sweep itself"),
+        (&other, "a reference of"),
+    ] {
+        let o = common::files::repose(&[
+            "envelope",
+            grid.to_str().unwrap(),
+            "--reference",
+            r.to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{}", common::files::show(&o));
+        assert!(
+            common::files::text(&o.stderr).contains(want),
+            "{want}: {}",
+            common::files::show(&o)
+        );
+    }
+    let wide = dir.join("wide");
+    std::fs::create_dir_all(&wide).unwrap();
+    std::fs::copy(grid.join("sweep.json"), wide.join("sweep.json")).unwrap();
+    let o = common::files::repose(&[
+        "envelope",
+        grid.to_str().unwrap(),
+        "--reference",
+        wide.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", common::files::show(&o));
+    assert!(
+        common::files::text(&o.stderr).contains("sweeps simulation.dt_rayleigh over 2 values"),
+        "{}",
+        common::files::show(&o)
+    );
     for f in ["index.md", "envelope.csv", "envelope.png"] {
         assert!(grid.join(f).exists(), "{f}");
     }

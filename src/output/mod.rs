@@ -184,7 +184,8 @@ impl Checkpoint {
             lo = lo.min(p.radius);
             hi = hi.max(p.radius);
         }
-        let tol = 1e-9 * hi;
+        // A GPU state's radius is an f32 (2.0000001e-3 for 2e-3): a millionth of slack.
+        let tol = 1e-6 * hi;
         if let Some(p) = self
             .particles
             .iter()

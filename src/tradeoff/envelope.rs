@@ -54,6 +54,51 @@ pub const STIFFER: [f64; 2] = [3.1623, 10.0];
 
 /// The cells of the sweep in `sweep_dir` against the reference runs in `reference_dir`,
 /// and the predicted limit as (E factor, dt / T_R) at the swept moduli and [`STIFFER`].
+/// The reference is one setting of the envelope sweep's own scene over seeds, and not the
+/// sweep itself: another scene's reference, a sweep of several values (a friction sweep) or
+/// the envelope sweep made every cell "biased" by 6.5-7.8 deg (issue 25).
+fn check_reference(
+    sweep_dir: &Path,
+    reference_dir: &Path,
+    plan: &sweep::Plan,
+) -> anyhow::Result<()> {
+    let same = |a: &Path, b: &Path| match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    };
+    anyhow::ensure!(
+        !same(sweep_dir, reference_dir),
+        "--reference {}: that is the envelope sweep itself; give the reference's folder (one \
+         setting of its scene over seeds)",
+        reference_dir.display()
+    );
+    let path = reference_dir.join("sweep.json");
+    let r: sweep::Plan =
+        serde_json::from_str(&std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "--reference {}: not a sweep folder",
+                reference_dir.display()
+            )
+        })?)
+        .with_context(|| format!("{}: not a sweep plan", path.display()))?;
+    anyhow::ensure!(
+        same(&r.sweep.scene, &plan.sweep.scene),
+        "--reference {}: a reference of {}, not of the envelope sweep's scene {}",
+        reference_dir.display(),
+        r.sweep.scene.display(),
+        plan.sweep.scene.display()
+    );
+    if let Some(p) = r.sweep.parameters.iter().find(|p| p.values.len() > 1) {
+        anyhow::bail!(
+            "--reference {}: sweeps {} over {} values; a reference is one setting over seeds",
+            reference_dir.display(),
+            p.path,
+            p.values.len()
+        );
+    }
+    Ok(())
+}
+
 pub fn cells(sweep_dir: &Path, reference_dir: &Path) -> anyhow::Result<Envelope> {
     let plan: sweep::Plan = serde_json::from_str(
         &std::fs::read_to_string(sweep_dir.join("sweep.json"))
@@ -71,6 +116,7 @@ pub fn cells(sweep_dir: &Path, reference_dir: &Path) -> anyhow::Result<Envelope>
         .iter()
         .copied()
         .fold(f64::NEG_INFINITY, f64::max);
+    check_reference(sweep_dir, reference_dir, &plan)?;
     let refs = sweep::collect(reference_dir)?;
     let (ref_eq, ref_pr) = (
         seeded(&refs, "angle_deg"),
