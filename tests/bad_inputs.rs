@@ -148,6 +148,7 @@ const CASES: &[Case] = &[
     case(FILES, &["export", "{d}/radius/checkpoint_run.json", "--vtk", "{d}/vtk-radius"], "particle 0 has radius 1e300 m"),
     case(FILES, &["export", "{d}/loads/checkpoint_run.json", "--vtk", "{d}/vtk-loads"], "1 loads for 2 particles"),
     case(FILES, &["render", "{d}/ghost/checkpoint_run.json", "--out", "{d}/x.png"], "a contact between particles 0 and 9"),
+    case(FILES, &["export", "{d}/cold/checkpoint_run.json", "--vtk", "{d}/vtk-cold"], "particle 0 has a temperature of -5 K (a temperature is > 0 K)"),
     case(FILES, &["export", "{d}/run/checkpoint_run.json", "--vtk", "{d}/series"], "series: holds a ParaView series already"),
     case(FILES, &["measure", "{d}/huge.png", "--pixel-mm", "0.1", "--base-mm", "10"], "20000 x 20000 pixels is over the 67108864 pixels"),
     case(FILES, &["measure", "{d}/cut.png", "--pixel-mm", "0.1", "--base-mm", "10"], "cut.png"),
@@ -247,6 +248,11 @@ fn prepare(d: &Path) {
         let mut p = v["particles"][1].clone();
         p["id"] = serde_json::json!(2);
         v["particles"].as_array_mut().unwrap().push(p);
+        for list in ["loads", "wall_contacts"] {
+            if let Some(a) = v[list].as_array_mut().filter(|a| !a.is_empty()) {
+                a.push(a[1].clone());
+            }
+        }
     });
     forged("radius", &|v| {
         v["particles"][0]["radius"] = serde_json::json!(1e300)
@@ -261,6 +267,9 @@ fn prepare(d: &Path) {
         series.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{o:?}");
+    forged("cold", &|v| {
+        v["particles"][0]["temp"] = serde_json::json!(-5.0)
+    });
     forged("loads", &|v| {
         v["loads"].as_array_mut().unwrap().truncate(1);
     });

@@ -246,7 +246,7 @@ fn question(vary: usize, targets: usize) -> Calibration {
             .collect(),
         targets: (0..targets)
             .map(|i| Target {
-                field: format!("t{i}"),
+                field: ["angle_deg", "particles_final"][i].into(),
                 value: 1.0,
                 var: 0.0,
                 from: "given".into(),
@@ -275,6 +275,16 @@ fn a_question_without_one_answer_is_refused_with_the_reason() {
     c.vary[0].hi = 0.1;
     assert!(err(&c).contains("LO < HI"));
     assert!(question(1, 1).check().is_ok() && question(2, 2).check().is_ok());
+    // Issue 25: a target no number of result.json, an angle past (0, 90): refused here,
+    // before any run (they were refused after the first probes' runs).
+    let mut c = question(1, 1);
+    c.targets[0].field = "angle_dg".into();
+    assert!(err(&c).contains("not a number of result.json a calibration can aim at"));
+    for deg in [0.0, 90.0, 95.0, -5.0] {
+        let mut c = question(1, 1);
+        c.targets[0].value = deg;
+        assert!(err(&c).contains("between 0 and 90 deg"), "{deg}");
+    }
 }
 
 #[test]

@@ -171,8 +171,16 @@ fn measurement_knobs_remeasure_the_reference_states() {
     // Half the reference (a shard): the re-measures wait for the rest.
     let mut half = args.to_vec();
     half.extend(["--shard", "1/2"]);
-    // (The report then stops: one reference run is no spread.)
+    // One reference run is no spread: the shard's report waits for the rest, and the shard
+    // succeeds (issue 25: it failed with exit 1, though --help says the report is written
+    // from the runs finished so far).
     let o = repose(&half);
+    assert!(o.status.success(), "{}", show(&o));
+    assert!(
+        text(&o.stdout).contains("report           not yet: the reference has 1 finished runs"),
+        "{}",
+        show(&o)
+    );
     let stderr = text(&o.stderr);
     assert!(
         stderr.contains("tradeoff pixel: waits for the reference"),

@@ -54,6 +54,8 @@ fn render_cmd(a: RenderArgs) -> anyhow::Result<()> {
     let cp = output::Checkpoint::load(&a.checkpoint)?;
     let mut params = checkpoint_scene(&a.checkpoint, a.scene.as_deref(), &a.sets)?;
     check_checkpoint_scene(&a.checkpoint, a.other_scene, &cp, &params)?;
+    cp.check_whole(&params)
+        .map_err(|e| anyhow::anyhow!("checkpoint does not fit the scene: {e}"))?;
     if let Some(az) = a.azimuth {
         if !az.is_finite() {
             anyhow::bail!("--azimuth {az}: must be finite");
@@ -114,7 +116,7 @@ fn export_cmd(a: ExportArgs) -> anyhow::Result<()> {
     let cp = output::Checkpoint::load(&a.checkpoint)?;
     let params = checkpoint_scene(&a.checkpoint, a.scene.as_deref(), &[])?;
     check_checkpoint_scene(&a.checkpoint, a.other_scene, &cp, &params)?;
-    cp.check_fits(&params)
+    cp.check_whole(&params)
         .map_err(|e| anyhow::anyhow!("checkpoint does not fit the scene: {e}"))?;
     // A folder that holds a series (a run's own vtk/) would lose its frames to this one.
     let pvd = a.vtk.join("run.pvd");
@@ -221,6 +223,17 @@ fn tradeoff_cmd(a: TradeoffArgs) -> anyhow::Result<()> {
             "{name:<16} {} runs: {} done before, {} run now, {} failed",
             s.runs_in_shard, s.already_done, s.ran, s.failed
         );
+    }
+    // A shard's report is written from the runs finished so far: none yet while the
+    // reference has fewer than two (another shard runs them), which is no failure.
+    let finished = tradeoff::analysis::reference_runs(&out)?;
+    if shard.is_some() && finished < 2 {
+        println!(
+            "report           not yet: the reference has {finished} finished runs (a spread \
+             needs two; they are another shard's): run the other shards, then this command \
+             again without --shard"
+        );
+        return Ok(());
     }
     let vars = tradeoff::analysis::analyse(&out)?;
     let w = tradeoff::report::write(&out, &tradeoff::read_reference(&out)?, &vars)?;

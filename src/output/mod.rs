@@ -129,8 +129,13 @@ impl Checkpoint {
                 .all(|x| x.is_finite() && *x > 0.0)
             {
                 Some("a radius, mass or inertia that is not finite and > 0".into())
-            } else if !(finite_particle(p) && p.temp > 0.0) {
+            } else if !finite_particle(p) {
                 Some("a position, velocity, spin or temperature that is not finite".into())
+            } else if p.temp <= 0.0 {
+                Some(format!(
+                    "a temperature of {} K (a temperature is > 0 K)",
+                    p.temp
+                ))
             } else {
                 None
             };
@@ -138,7 +143,7 @@ impl Checkpoint {
                 return Err(format!("particle {} has {f}", p.id));
             }
         }
-        self.check_counts(params)?;
+        self.check_links()?;
         let bad_wall = self
             .wall_contacts
             .iter()
@@ -153,13 +158,13 @@ impl Checkpoint {
         Ok(())
     }
 
-    /// The checkpoint agrees with itself and its scene's counts and sizes: no more particles
-    /// than the scene makes (they are only ever removed) and ids below that count, each
-    /// radius one the scene's materials or particles allow, one load and one wall-contact
-    /// list a particle (or none), and every contact between two particles it holds (a
-    /// contact whose partner is gone, or loads for some particles only, were written as if
-    /// whole).
-    fn check_counts(&self, params: &SimParams) -> Result<(), String> {
+    /// A checkpoint read from a file (`repose render`, `repose export`) is a state of its
+    /// scene as a run makes it: [`Checkpoint::check_fits`], no more particles than the scene
+    /// makes (they are only ever removed) and ids below that count, each radius one the
+    /// scene's materials or particles allow (200,000 particles in a checkpoint of a
+    /// 60-particle scene, or a radius of 1e300, were exported as if whole).
+    pub fn check_whole(&self, params: &SimParams) -> Result<(), String> {
+        self.check_fits(params)?;
         let made = params.explicit.len() + params.fill.as_ref().map_or(0, |f| f.count);
         let n = self.particles.len();
         if n > made {
@@ -196,6 +201,14 @@ impl Checkpoint {
                 p.id, p.radius
             ));
         }
+        Ok(())
+    }
+
+    /// The checkpoint agrees with itself: one load and one wall-contact list a particle (or
+    /// none), and every contact between two particles it holds (a contact whose partner is
+    /// gone, or loads for some particles only, were written as if whole).
+    fn check_links(&self) -> Result<(), String> {
+        let n = self.particles.len();
         for (what, len) in [
             ("loads", self.loads.len()),
             ("wall-contact lists", self.wall_contacts.len()),

@@ -220,6 +220,13 @@ fn mark_fronts(vars: &mut [Variant]) {
     }
 }
 
+/// The reference's finished runs so far (a report needs two: a spread needs two).
+pub fn reference_runs(dir: &Path) -> anyhow::Result<usize> {
+    let reference = groups(&dir.join(REFERENCE))?;
+    let rows: Vec<Value> = reference.into_iter().flat_map(|g| g.rows).collect();
+    Ok(seeded(&rows, "angle_deg").len())
+}
+
 /// Every variant of the tradeoff in `dir` (the reference first), from the runs finished so
 /// far.
 pub fn analyse(dir: &Path) -> anyhow::Result<Vec<Variant>> {
