@@ -91,6 +91,9 @@ const CASES: &[Case] = &[
     case(COST, &["check", "--set", "simulation.dt_s=1e-3"], "simulation.dt_s"),
     // --set.
     case(SET, &["check", "--set", "fill.count"], "expected path=value"),
+    // Issue 25: "invalid type: string" for numbers TOML cannot hold.
+    case(SET, &["check", "--set", "fill.count=1e400"], "fill.count: --set fill.count=1e400: `1e400` is a number past what a scene holds"),
+    case(SET, &["check", "--set", "fill.count=12345678901234567890123"], "`12345678901234567890123` is a number past what a scene holds (integers to 9223372036854775807"),
     case(SET, &["check", "--set", "materials.partcle.sliding_friction=0.9"], "materials.partcle: no wall, particle or fill uses the material `partcle` (in use: particle, wall)"),
     case(SET, &["check", "--set", "materials.partícula.rolling_friction=0.2"], "no wall, particle or fill uses the material `partícula`"),
     case(SET, &["check", "--set", "=1"], "bad path"),

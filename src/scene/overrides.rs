@@ -28,6 +28,15 @@ pub fn apply_set(root: &mut toml::Value, set: &str) -> Result<(), String> {
     }
     let value: toml::Value = match toml::from_str::<toml::Table>(&format!("v = {raw}")) {
         Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(raw.into())),
+        // A number TOML cannot hold (1e400, a 23-digit count) is out of range, not a string.
+        Err(_) if looks_numeric(raw) => {
+            return Err(format!(
+                "`{}` is a number past what a scene holds (integers to {}, floats to {:e})",
+                raw.trim(),
+                i64::MAX,
+                f64::MAX
+            ))
+        }
         Err(_) => toml::Value::String(raw.to_string()),
     };
     let keys: Vec<&str> = path.trim().split('.').collect();
@@ -74,6 +83,18 @@ pub fn apply_set(root: &mut toml::Value, set: &str) -> Result<(), String> {
         };
     }
     Ok(())
+}
+
+/// Whether `raw` is written as a number: a sign, digits (with `_`), a fraction, an exponent.
+fn looks_numeric(raw: &str) -> bool {
+    let t = raw.trim().trim_start_matches(['+', '-']);
+    let (mantissa, exponent) = match t.find(['e', 'E']) {
+        Some(i) => (&t[..i], Some(&t[i + 1..])),
+        None => (t, None),
+    };
+    let digits = |s: &str| !s.is_empty() && s.chars().all(|c| c.is_ascii_digit() || c == '_');
+    let (int, frac) = mantissa.split_once('.').unwrap_or((mantissa, "0"));
+    digits(int) && digits(frac) && exponent.is_none_or(|e| digits(e.trim_start_matches(['+', '-'])))
 }
 
 /// The table that line `line` (1-based) sits in, as a field path: `a.b` of `[a.b]`, or
