@@ -185,6 +185,36 @@ fn a_target_on_a_plateau_is_not_called_converged() {
     assert!(answered >= 10, "{answered} of 20 answered");
 }
 
+/// The bracket an answer reports is the narrowest the probes give: its ends two probes either
+/// side of the target, no probe between them (issue 25: with --max-runs 12 a calibration
+/// reported the range's ends while a probe inside put the crossing below it).
+#[test]
+fn the_reported_bracket_is_the_narrowest_the_probes_give() {
+    for (max_runs, seed) in [12, 30, 60]
+        .into_iter()
+        .flat_map(|m| (0..20).map(move |s| (m, s)))
+    {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let s = Search1 {
+            max_runs,
+            ..s1(0.1, 1.0, 35.0)
+        };
+        let (step, probes) = search1(&paper_curve, &s, 1.0, &mut rng);
+        let Step::Done(a) = step else { continue };
+        let [lo, hi] = a.line.as_ref().unwrap().bracket;
+        let mean_at = |x: f64| probes.iter().find(|p| p.at[0] == x).map(|p| p.mean(0));
+        let (ml, mh) = (mean_at(lo).unwrap(), mean_at(hi).unwrap());
+        assert!(
+            (ml < 35.0) != (mh < 35.0),
+            "{max_runs}/{seed}: [{lo}, {hi}]: {ml} {mh}"
+        );
+        assert!(
+            !probes.iter().any(|p| p.at[0] > lo && p.at[0] < hi),
+            "{max_runs}/{seed}: a probe inside the reported bracket [{lo}, {hi}]"
+        );
+    }
+}
+
 /// Two fields against two targets: targets met by a known pair, both 95% intervals holding
 /// it in at least 340 of 400 calibrations (two independent 95% intervals hold together 90%
 /// of the time, 360 +- 6; this search gives 362), in at most 14 probes.

@@ -92,7 +92,8 @@ pub struct LineReport {
     pub dof: usize,
     /// The parameter values of the probes it was fitted to.
     pub fitted_at: Vec<f64>,
-    /// The last bracket of the search.
+    /// The narrowest bracket of the target that the probes give (two probes next to each
+    /// other in value, their means either side of it).
     pub bracket: [f64; 2],
     /// The seeds' spread (pooled sample sd) in target units, and as parameter units by the
     /// slope: how far one heap strays.
@@ -171,6 +172,18 @@ pub fn step(s: &Search1, probes: &[Probe]) -> Step {
         k += 1;
     };
     finish(s, probes, k, (a, b), stop, grid)
+}
+
+/// The narrowest pair of probes next to each other in value whose seed means lie either side
+/// of the target: the bracket all the probes give, confirming ones too (issue 25: a
+/// calibration said [0.1, 1.0] while its probe at 0.4966 put the crossing below it).
+fn tightest_bracket(probes: &[Probe], target: f64) -> Option<[f64; 2]> {
+    let mut by_x: Vec<(f64, f64)> = probes.iter().map(|p| (p.at[0], p.mean(0))).collect();
+    by_x.sort_by(|a, b| a.0.total_cmp(&b.0));
+    by_x.windows(2)
+        .filter(|w| (w[0].1 < target) != (w[1].1 < target))
+        .map(|w| [w[0].0, w[1].0])
+        .min_by(|a, b| (a[1] - a[0]).total_cmp(&(b[1] - b[0])))
 }
 
 /// The confirming pair and the answer, after the search's first `searched` probes.
@@ -260,7 +273,7 @@ fn finish(
             intercept: line.intercept,
             dof: line.dof(),
             fitted_at: fitted.iter().map(|p| p.at[0]).collect(),
-            bracket: [xa.min(xb), xa.max(xb)],
+            bracket: tightest_bracket(probes, s.target).unwrap_or([xa.min(xb), xa.max(xb)]),
             seed_sd: sd,
             seed_sd_as_parameter: sd / line.slope.abs(),
             crossings: crossed,
