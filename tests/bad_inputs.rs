@@ -91,6 +91,8 @@ const CASES: &[Case] = &[
     case(COST, &["check", "--set", "simulation.dt_s=1e-3"], "simulation.dt_s"),
     // --set.
     case(SET, &["check", "--set", "fill.count"], "expected path=value"),
+    // Issue 25: a name field given a number said "expected string only", naming no name.
+    case(SET, &["check", "--set", "fill.packing=3"], "fill.packing: --set fill.packing=3: invalid type: unit variant, expected string only (one of: loose, lattice)"),
     // Issue 25: "invalid type: string" for numbers TOML cannot hold.
     case(SET, &["check", "--set", "fill.count=1e400"], "fill.count: --set fill.count=1e400: `1e400` is a number past what a scene holds"),
     case(SET, &["check", "--set", "fill.count=12345678901234567890123"], "`12345678901234567890123` is a number past what a scene holds (integers to 9223372036854775807"),

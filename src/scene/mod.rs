@@ -110,7 +110,7 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
     let scene: Scene = value.try_into().map_err(|e: toml::de::Error| {
         if let Some((set, why)) = failing_set(text, sets) {
             let path = set.split('=').next().unwrap_or(set).trim();
-            return err(None, path, format!("--set {set}: {why}"));
+            return err(None, path, format!("--set {set}: {why}{}", one_of(path)));
         }
         let msg = e.message().to_string();
         // The tree has no spans; the same error from the text alone does (unless --set
@@ -122,7 +122,9 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
         match span {
             Some(sp) => {
                 let line = line_of(sp.start);
-                err(Some(line), &field_at(text, line, &msg), msg)
+                let field = field_at(text, line, &msg);
+                let msg = format!("{msg}{}", one_of(&field));
+                err(Some(line), &field, msg)
             }
             None => err(None, &named_field(&msg).unwrap_or("(scene)".into()), msg),
         }
@@ -144,6 +146,17 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
 /// When the file alone reads as a scene and an override makes it fail: the first `--set`
 /// after which it fails and serde's message (the value and the type it expected). The file
 /// is parsed again only on this error path.
+/// ` (one of: a, b, c)` for a field that takes one of a set of names, else nothing (serde's
+/// "expected string only" for `fill.packing=3` named none of them).
+fn one_of(field: &str) -> String {
+    let allowed = reference::allowed_values(field);
+    if allowed.is_empty() {
+        String::new()
+    } else {
+        format!(" (one of: {})", allowed.join(", "))
+    }
+}
+
 fn failing_set<'a>(text: &str, sets: &'a [String]) -> Option<(&'a str, String)> {
     let mut value: toml::Value = toml::from_str(text).ok()?;
     value.clone().try_into::<Scene>().ok()?;

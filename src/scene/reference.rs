@@ -32,6 +32,34 @@ pub fn schema() -> Value {
     serde_json::to_value(schemars::schema_for!(Scene)).expect("a schema is JSON")
 }
 
+/// The values a field given by its dotted path (`fill.packing`, `materials.NAME.x`,
+/// `stages.N.kind`) may take, when it is one of a set of names (an enum of the schema); for
+/// an error that says only "expected string".
+pub fn allowed_values(path: &str) -> Vec<String> {
+    let root = schema();
+    let empty = Map::new();
+    let doc = Doc {
+        defs: root["$defs"].as_object().unwrap_or(&empty),
+    };
+    let mut at = doc.resolve(&root);
+    for key in path.split('.') {
+        let next = if let Some(p) = at.get("properties").and_then(|p| p.get(key)) {
+            p
+        } else if let Some(items) = at.get("items").filter(|_| key.parse::<usize>().is_ok()) {
+            items
+        } else if let Some(named) = at.get("additionalProperties").filter(|a| a.is_object()) {
+            named
+        } else {
+            return Vec::new();
+        };
+        at = doc.resolve(next);
+    }
+    enum_values(at)
+        .into_iter()
+        .map(|(v, _)| v.to_string())
+        .collect()
+}
+
 /// The generated part of `docs/scene.md`: a section per table of the scene file, in the order
 /// of [`Scene`]'s fields, each field in the order of its struct.
 pub fn markdown() -> String {
