@@ -81,49 +81,42 @@ fn verdict(photo: &HeapPhoto, outcome: &Outcome) -> Verdict {
     }
 }
 
-/// One row of the table: name, truth, measurement or refusal, verdict.
-fn row(case: &Case, outcome: &Outcome, v: Verdict, dir: &Path) -> String {
-    let p = &case.photo;
-    let got = match outcome {
+/// What was measured, or the refusal (the temporary folder left out), angles to `width`.
+fn got(outcome: &Outcome, dir: &Path, width: usize) -> String {
+    match outcome {
         Outcome::Measured {
             equal_area_deg,
             profile_deg,
         } => format!(
-            "{equal_area_deg:6.2} / {}",
-            profile_deg.map_or("  none".into(), |p| format!("{p:6.2}"))
+            "{equal_area_deg:width$.2} / {}",
+            profile_deg.map_or("none".into(), |p| format!("{p:width$.2}"))
         ),
-        Outcome::Refused(why) => {
-            let why = why.replace(&format!("{}/", dir.display()), "");
-            format!("refused: {why}")
-        }
-    };
+        Outcome::Refused(why) => why.replace(&format!("{}/", dir.display()), ""),
+    }
+}
+
+/// One row of the printed table: name, truth, measurement or refusal, verdict.
+fn row(case: &Case, outcome: &Outcome, v: Verdict, dir: &Path) -> String {
+    let p = &case.photo;
     format!(
-        "{:<44} {:6.2} / {:6.2}   {:<8} {got}",
+        "{:<44} {:6.2} / {:6.2}   {:<8} {}",
         case.name,
         p.true_equal_area_deg(),
         p.true_profile_deg(),
         format!("{v:?}").to_lowercase(),
+        got(outcome, dir, 6),
     )
 }
 
 /// One row of docs/photos.md's table.
 fn doc_row(case: &Case, outcome: &Outcome, v: Verdict, dir: &Path) -> String {
     let p = &case.photo;
-    let got = match outcome {
-        Outcome::Measured {
-            equal_area_deg,
-            profile_deg,
-        } => format!(
-            "{equal_area_deg:.2} / {}",
-            profile_deg.map_or("none".into(), |p| format!("{p:.2}"))
-        ),
-        Outcome::Refused(why) => why.replace(&format!("{}/", dir.display()), ""),
-    };
     format!(
-        "| `{}` | {:.2} / {:.2} | {got} | {} |\n",
+        "| `{}` | {:.2} / {:.2} | {} | {} |\n",
         case.file_name(),
         p.true_equal_area_deg(),
         p.true_profile_deg(),
+        got(outcome, dir, 0),
         format!("{v:?}").to_lowercase(),
     )
 }

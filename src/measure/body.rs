@@ -24,18 +24,6 @@ pub const MIN_BODY_ROWS: usize = 4;
 /// between a run's touching spheres are each well under it).
 pub const HOLE_SHARE: f64 = 0.02;
 
-/// The heap's body and what it was picked from.
-pub struct Body {
-    /// The picture to measure: the body, holes filled (and, for a two-valued picture, every
-    /// other covered pixel as it was).
-    pub mask: BinaryImage,
-    /// The body's area, pixels (holes filled), and the next largest body's.
-    pub area: usize,
-    pub second_area: usize,
-    /// The body's holes that were filled, pixels.
-    pub filled: usize,
-}
-
 /// Why no body was picked, with the hint that may help.
 fn refuse(why: String) -> String {
     format!(
@@ -53,7 +41,7 @@ pub fn pick(
     point: Option<(usize, usize)>,
     keep_rest: bool,
     border: [usize; 3],
-) -> Result<Body, String> {
+) -> Result<BinaryImage, String> {
     let w = fg.width;
     let labels = label(fg, true);
     let n = labels.iter().copied().max().unwrap_or(0) as usize;
@@ -134,7 +122,7 @@ pub fn pick(
         mask.pixels[i] = l as usize == heap || (keep_rest && fg.pixels[i]);
     }
     let holes = holes(&mask, &labels, heap as u32);
-    let filled = if keep_rest {
+    if keep_rest {
         let largest = holes.sizes.iter().copied().max().unwrap_or(0);
         if largest as f64 > HOLE_SHARE * areas[heap] as f64 {
             return Err(refuse(format!(
@@ -144,16 +132,10 @@ pub fn pick(
                 100.0 * HOLE_SHARE
             )));
         }
-        0
     } else {
-        holes.fill(&mut mask)
-    };
-    Ok(Body {
-        mask,
-        area: areas[heap] + filled,
-        second_area,
-        filled,
-    })
+        holes.fill(&mut mask);
+    }
+    Ok(mask)
 }
 
 /// The 8-connected bodies of the pixels equal to `value` (labels from 1; 0 is the rest).
@@ -175,16 +157,13 @@ struct Holes {
 }
 
 impl Holes {
-    /// Fill them; the pixels filled.
-    fn fill(&self, mask: &mut BinaryImage) -> usize {
-        let mut filled = 0;
+    /// Fill them.
+    fn fill(&self, mask: &mut BinaryImage) {
         for (px, &e) in mask.pixels.iter_mut().zip(&self.empty) {
             if self.hole[e as usize] {
                 *px = true;
-                filled += 1;
             }
         }
-        filled
     }
 }
 

@@ -217,7 +217,7 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         Ok(b) => b,
         Err(why) => return Ok(refused(grey, why)),
     };
-    let img = uncrop(&body.mask, grey.width, grey.height, x0, y0);
+    let img = uncrop(&body, grey.width, grey.height, x0, y0);
     let in_file = |e: MeasureError| MeasureError::InFile {
         path: path.to_path_buf(),
         cause: Box::new(e),

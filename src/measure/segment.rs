@@ -78,8 +78,6 @@ pub struct Segmented {
     /// The heap's contrast against the ground, levels, and the border's noise sd, levels.
     pub contrast: f64,
     pub noise: f64,
-    /// The first row of a table band, if one was found.
-    pub table_row: Option<usize>,
     /// The frame's border the heap must stay off, pixels (top, left, right): the side strips
     /// the rows' ground is read from (a heap in them has no ground beside it, and its flank
     /// may be cut), [`TOP_BORDER_PX`] at the top (the top band's bulge is fitted robustly,
@@ -147,7 +145,6 @@ pub fn segment(
         dark_heap: sign < 0.0,
         contrast: level,
         noise: noise as f64,
-        table_row,
         border: [TOP_BORDER_PX, strip(w), strip(w)],
     })
 }
