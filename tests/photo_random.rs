@@ -83,11 +83,14 @@ const KNOWN_WRONG: &[u64] = &[
     110, 113,
 ];
 
+/// A picture's seed, its measurement (equal-area, profile) or refusal, and its true angles.
+type Measured = (u64, Result<(f64, f64), String>, f64, f64);
+
 #[test]
 fn random_photographs_are_measured_right_or_refused() {
     let dir = common::files::temp_dir("photo-random");
     let n = 120u64;
-    let out: Vec<(u64, Result<(f64, f64), String>, f64, f64)> = (0..n)
+    let out: Vec<Measured> = (0..n)
         .into_par_iter()
         .map(|k| {
             let (p, q) = draw(k);
