@@ -2,12 +2,13 @@
 //! (tests/photo_corpus.rs) was made in: heap size 60-260 px of radius, anywhere in the frame,
 //! any two levels 30 apart or more, tables, texture, noise, vignetting, grains, shadows of
 //! any strength, blur, tilt, rounded tops, JPEG 50-95. The corpus is the case list the
-//! segmentation was built against; these are not, and they find what the corpus hid: of 120,
-//! 91 are measured right, 4 refused and **25 measured wrong with exit 0** (a shadow darker
-//! than the heap beside it, a heap as light as its table, a tilted camera over a table,
-//! low contrast with a shadow). Those are listed in [`KNOWN_WRONG`] until the segmentation
-//! and its checks mend them (issue 24 stays open): the test fails on any other picture
-//! measured wrong, and on a listed one no longer wrong (take it off the list).
+//! segmentation was built against; these are not, and they find what the corpus hid. Of 120,
+//! 100 are measured right, 13 refused and **7 measured wrong with exit 0**, each by 0.5-1.5
+//! deg of equal-area with the profile right: a soft shadow lighter than the heap beside its
+//! foot (five), a blur of 2-3 px over a table far darker or lighter than the heap (two).
+//! Those are listed in [`KNOWN_WRONG`] until the segmentation mends them (issue 24 stays
+//! open): the test fails on any other picture measured wrong, and on a listed one no longer
+//! wrong (take it off the list).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -78,10 +79,7 @@ fn draw(k: u64) -> (HeapPhoto, Option<u8>) {
 }
 
 /// The seeds measured wrong with exit 0 today (docs/photos.md), to be emptied.
-const KNOWN_WRONG: &[u64] = &[
-    4, 15, 17, 28, 29, 33, 42, 44, 51, 57, 58, 68, 71, 75, 77, 83, 85, 86, 93, 98, 99, 102, 103,
-    110, 113,
-];
+const KNOWN_WRONG: &[u64] = &[4, 12, 29, 73, 85, 102, 103];
 
 /// A picture's seed, its measurement (equal-area, profile) or refusal, and its true angles.
 type Measured = (u64, Result<(f64, f64), String>, f64, f64);
@@ -123,8 +121,10 @@ fn random_photographs_are_measured_right_or_refused() {
                 wrong_seeds.push(*k);
                 let (ph, _) = draw(*k);
                 wrong.push(format!(
-                    "r{k}: {e:.2} / {p:.2} for {ea:.2} / {pr:.2} (R {:.0} px, heap {:.0} on {:.0}, \
+                    "r{k}: {e:.2} / {p:.2} for {ea:.2} / {pr:.2} (D {:.3} mm, base {:.1}, R {:.0} px, heap {:.0} on {:.0}, \
                      table {:?}, tilt {:.1}, blur {:.1}, shadow {}, grains {:.2}, noise {:.0})",
+                    1e3 * ph.base_diameter_m(),
+                    ph.base_y,
                     ph.base_radius_px,
                     ph.heap_level,
                     ph.wall_level,

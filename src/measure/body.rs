@@ -24,6 +24,17 @@ pub const MIN_BODY_ROWS: usize = 4;
 /// between a run's touching spheres are each well under it).
 pub const HOLE_SHARE: f64 = 0.02;
 
+/// The frame's edges the body must stay off, pixels: 0 for a two-valued picture's sides and
+/// top, a photograph's strips its ground is read from; `bottom` is `None` where the heap may
+/// stand on the bottom edge (a two-valued picture, or a base row the user gave).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Border {
+    pub top: usize,
+    pub left: usize,
+    pub right: usize,
+    pub bottom: Option<usize>,
+}
+
 /// Why no body was picked, with the hint that may help.
 fn refuse(why: String) -> String {
     format!(
@@ -34,13 +45,12 @@ fn refuse(why: String) -> String {
 
 /// Pick the heap's body from `fg`; `keep_rest` keeps the other covered pixels (two-valued
 /// pictures), `point` (column, row) picks the body under it (then no second body makes the
-/// picture ambiguous). `border` is the frame's edge the body must stay off, pixels (top,
-/// left, right): 0 for a two-valued picture, the strips a photograph's ground is read from.
+/// picture ambiguous). `border` is the frame's edge the body must stay off.
 pub fn pick(
     fg: &BinaryImage,
     point: Option<(usize, usize)>,
     keep_rest: bool,
-    border: [usize; 3],
+    border: Border,
 ) -> Result<BinaryImage, String> {
     let w = fg.width;
     let labels = label(fg, true);
@@ -69,14 +79,16 @@ pub fn pick(
         .map(|l| areas[l])
         .max()
         .unwrap_or(0);
-    let (mut top, mut left, mut right) = (false, false, false);
+    let h = fg.height;
+    let (mut top, mut left, mut right, mut bottom) = (false, false, false, false);
     let (mut c0, mut c1, mut r0, mut r1) = (usize::MAX, 0, usize::MAX, 0);
     for (i, &l) in labels.iter().enumerate() {
         if l as usize == heap {
             let (r, c) = (i / w, i % w);
-            top |= r <= border[0];
-            left |= c <= border[1];
-            right |= c + 1 + border[2] >= w;
+            top |= r <= border.top;
+            left |= c <= border.left;
+            right |= c + 1 + border.right >= w;
+            bottom |= border.bottom.is_some_and(|b| r + 1 + b >= h);
             (c0, c1, r0, r1) = (c0.min(c), c1.max(c), r0.min(r), r1.max(r));
         }
     }
@@ -94,19 +106,27 @@ pub fn pick(
     if top {
         return Err(refuse(format!(
             "the heap touches the top edge of the picture{}: its top is cut off",
-            within(border[0])
+            within(border.top)
         )));
     }
     if left || right {
         let (side, b) = if left {
-            ("left", border[1])
+            ("left", border.left)
         } else {
-            ("right", border[2])
+            ("right", border.right)
         };
         return Err(refuse(format!(
             "the heap touches the {side} edge of the picture{}: a flank is cut off, or no \
              ground shows beside it",
             within(b)
+        )));
+    }
+    if bottom {
+        return Err(refuse(format!(
+            "the heap reaches the bottom edge of the picture{}: its foot and the base line \
+             under it are not in the picture (leave some ground below the heap, or give the \
+             base's row)",
+            within(border.bottom.unwrap_or(0))
         )));
     }
     if c1 + 1 - c0 < MIN_BODY_PX || r1 + 1 - r0 < MIN_BODY_ROWS {

@@ -77,22 +77,28 @@ pub mod limits {
     /// The body's lowest row above the base line, pixels.
     pub const GAP_WARN_PX: f64 = 2.0;
     pub const GAP_REFUSE_PX: f64 = 6.0;
-    /// The foot's width over the base's.
+    /// The foot's (or plate's) width over the base's, where the base is given apart from
+    /// the foot (`--pixel-mm`, a plate). Cones measured right keep it within 0.94-1.06 but
+    /// for a blurred foot's corners; a base line found too high (a foot lost in a table of
+    /// its tone, under a tilt) gives 0.8 and less, a shadow taken with the heap 1.2.
     pub const FOOT_WARN: [f64; 2] = [0.9, 1.1];
-    pub const FOOT_REFUSE: [f64; 2] = [0.7, 1.25];
+    pub const FOOT_REFUSE: [f64; 2] = [0.85, 1.15];
     /// The top's offset from the base centre, base radii.
     pub const APEX_WARN: f64 = 0.15;
     pub const APEX_REFUSE: f64 = 0.5;
     /// The largest rise along a flank going outward, over the heap's height.
     pub const DIP_WARN: f64 = 0.05;
     pub const DIP_REFUSE: f64 = 0.2;
-    /// The flanks' profile angles apart, degrees.
-    pub const SYMMETRY_WARN_DEG: f64 = 5.0;
-    pub const SYMMETRY_REFUSE_DEG: f64 = 20.0;
-    /// The equal-area and profile angles apart, degrees (a rounded top or a concave flank
-    /// part them by a few degrees; a wrong body by more).
-    pub const AGREE_WARN_DEG: f64 = 4.0;
-    pub const AGREE_REFUSE_DEG: f64 = 12.0;
+    /// The flanks' profile angles apart, degrees. Cones measured right keep them within
+    /// 1.1 deg (tests/photo_random.rs); a shadow of the heap's tone taken with it parts
+    /// them by 4-12 deg, as does a heap poured off-centre (refused: it has no one angle).
+    pub const SYMMETRY_WARN_DEG: f64 = 2.0;
+    pub const SYMMETRY_REFUSE_DEG: f64 = 4.0;
+    /// The equal-area and profile angles apart, degrees: within 1 deg on every cone measured
+    /// right, a rounded top of a fifth of the height parts them by 0.4 deg; a wrong base or
+    /// body (a shadow, a foot cut off, a tilt not seen) by 4 deg and more.
+    pub const AGREE_WARN_DEG: f64 = 2.0;
+    pub const AGREE_REFUSE_DEG: f64 = 4.0;
     /// The camera's tilt over the base plane, degrees (corrected up to the hard limit).
     pub const TILT_WARN_DEG: f64 = 3.0;
     pub const TILT_REFUSE_DEG: f64 = 12.0;
@@ -106,6 +112,8 @@ pub struct Facts {
     /// foot (`--pixel-mm`, a plate).
     pub foot: (usize, usize),
     pub base_apart: bool,
+    /// The base is a plate found under the heap (its foot may be narrower).
+    pub on_plate: bool,
     /// The camera's tilt, degrees, and where the flanks meet the base ellipse (base radii).
     pub tilt_deg: f64,
     pub meets_ellipse: f64,
@@ -172,6 +180,19 @@ fn shape(sil: &Silhouette, r_px: f64) -> Shape {
     }
 }
 
+/// The width of the body's lowest row over the base line, pixels (the foot on a plate).
+fn lowest_width(sil: &Silhouette) -> f64 {
+    let w = sil.image.width;
+    let Some(r) = sil.base_row.checked_sub(1) else {
+        return 0.0;
+    };
+    let line = &sil.image.pixels[r * w..(r + 1) * w];
+    match (line.iter().position(|&v| v), line.iter().rposition(|&v| v)) {
+        (Some(a), Some(b)) => (b + 1 - a) as f64,
+        _ => 0.0,
+    }
+}
+
 /// The checks of one measured picture.
 pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts) -> Vec<Check> {
     use limits::*;
@@ -222,11 +243,23 @@ pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts)
             [None, Some(SYMMETRY_REFUSE_DEG)],
         ));
     }
+    // On a plate wider than the foot, a cone of the profile's slope p over a foot of share
+    // f of the base has the equal-area tangent p f^2.
+    let plate_share = if f.on_plate {
+        (lowest_width(sil) / base_px).min(1.0)
+    } else {
+        1.0
+    };
+    let expected = |p: f64| {
+        (p.to_radians().tan() * plate_share.powi(2))
+            .atan()
+            .to_degrees()
+    };
     out.push(Check::new(
         "estimates_agree",
-        "the equal-area and profile angles apart, deg",
+        "the equal-area angle and the profile cone's (over the plate, if any) apart, deg",
         m.profile_angle_deg
-            .map_or(f64::NAN, |p| (p - m.angle_deg).abs()),
+            .map_or(f64::NAN, |p| (expected(p) - m.angle_deg).abs()),
         [None, Some(AGREE_WARN_DEG)],
         [None, Some(AGREE_REFUSE_DEG)],
     ));

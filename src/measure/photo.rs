@@ -11,6 +11,7 @@ use std::path::Path;
 
 use ::image::{DynamicImage, ImageReader, Limits};
 
+use super::body::Border;
 use super::{BinaryImage, MeasureError};
 use crate::image::png_io::check_size;
 
@@ -43,9 +44,9 @@ pub struct Binarised {
     pub photo: bool,
     /// A segmented photograph's heap contrast over its ground's noise, sds.
     pub contrast_sds: Option<f64>,
-    /// The frame's border the heap must stay off, pixels (top, left, right): the strips a
-    /// segmented photograph's ground is read from, else 0.
-    pub border: [usize; 3],
+    /// The frame's border the heap must stay off: the strips a segmented photograph's
+    /// ground is read from, else 0 and no bottom rule.
+    pub border: Border,
 }
 
 /// Read any common image format as luminance: grey as it is, colour as the Rec. 601 luma
@@ -166,7 +167,12 @@ pub fn binarise(
         dark_heap: dark,
         photo,
         contrast_sds: None,
-        border: [0; 3],
+        border: Border {
+            top: 0,
+            left: 0,
+            right: 0,
+            bottom: None,
+        },
     };
     Ok((img, how))
 }

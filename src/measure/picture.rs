@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use super::body::Border;
 use super::checks::{self, Check, Facts};
 use super::photo::Grey;
 use super::plate::Plate;
@@ -213,7 +214,11 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
             invert: how.dark_heap,
         });
     }
-    let body = match super::body::pick(&fg, point, !how.photo, how.border) {
+    let border = Border {
+        bottom: how.border.bottom.filter(|_| opts.base_row.is_none()),
+        ..how.border
+    };
+    let body = match super::body::pick(&fg, point, !how.photo, border) {
         Ok(b) => b,
         Err(why) => return Ok(refused(grey, why)),
     };
@@ -236,6 +241,7 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
     let facts = Facts {
         foot,
         base_apart: opts.pixel_m.is_some() || base.plate.is_some(),
+        on_plate: base.plate.is_some(),
         tilt_deg: tilt_rad.to_degrees(),
         meets_ellipse: tilt::meets_ellipse(m.angle_deg.to_radians().tan(), tilt_rad),
         contrast_sds: how.contrast_sds,

@@ -8,15 +8,19 @@
 //!    A table band (the rows from a step in that model down to the bottom) is background
 //!    like the wall: a table is ground, never the heap.
 //! 3. What stands out from the background by more than [`K_NOISE`] times the border's noise
-//!    is a candidate; the heap is the candidate body above the table of the largest summed contrast (or the one under
-//!    `--heap-point`), of one polarity against the wall and of its own against the table.
+//!    is a candidate; the heap is the candidate body above the table of the largest summed
+//!    contrast (or the one under `--heap-point`). Against the table the heap has its own
+//!    polarity and contrast (its contrast on the wall plus the wall's step down to the
+//!    table); under [`TABLE_SEEN`] times the candidate threshold its foot is not seen there,
+//!    and the table's edge is its base line.
 //! 4. The heap's level is read off its body; where the body holds two tones (a shadow beside
 //!    a dark heap), the one farther from the ground is the heap. The coarse region is what
-//!    lies beyond three quarters of the heap's contrast, closed against grain texture
-//!    ([`CLOSE_RADIUS_PX`]) with its holes filled.
+//!    lies between [`COARSE_SHARE`] and [`FAR_SHARE`] of the heap's contrast (beyond that: a
+//!    shadow deeper than the heap), closed against grain texture ([`CLOSE_RADIUS_PX`]).
 //! 5. Its outline is then placed where each pixel is nearer the local heap level than the
-//!    local ground level (both from the sure parts of a window around it), so blur, a
-//!    shadow or a table beside the heap move the edge to its true place.
+//!    local ground level (from the sure parts of a window around it; the ground's as its
+//!    residual over the model, in the pixel's own zone of wall or table), so blur, a shadow
+//!    or a table beside the heap move the edge to its true place.
 //!
 //! The body rules (one heap, not cut by the frame) are `body::pick`'s.
 
@@ -29,6 +33,7 @@ use imageproc::region_labelling::{connected_components, Connectivity};
 
 use ::image::{GrayImage, ImageBuffer, Luma};
 
+use super::body::Border;
 use super::photo::Grey;
 use super::BinaryImage;
 
@@ -52,18 +57,27 @@ pub const K_NOISE: f64 = 4.0;
 pub const MIN_CONTRAST: f64 = 8.0;
 /// A table band: a step in the background's row levels of at least this many noise sds.
 const TABLE_STEP_NOISE: f32 = 4.0;
+/// The heap's foot is seen against a table where their contrast is this many times what
+/// makes a candidate: at less its edge is lost in the noise, and the table's edge is the
+/// base line.
+const TABLE_SEEN: f32 = 2.0;
 /// Rows averaged either side of a row to find the table's step.
 const STEP_ROWS: usize = 6;
 /// The coarse region is what lies beyond this share of the heap's contrast: past a shadow
 /// beside it (the ground darkened by up to half the way to a dark heap), its outline within
 /// the refinement's band even at a blur of 3 px.
 const COARSE_SHARE: f64 = 0.75;
+/// A pixel beyond the heap's tone by this share of its contrast (on the far side from the
+/// ground) is not heap: a shadow deeper than the heap beside it. The heap's own shading and
+/// noise stay within a quarter of its contrast of its level.
+const FAR_SHARE: f32 = 1.5;
 /// Closing radius against grain texture and notches, pixels.
 pub const CLOSE_RADIUS_PX: u8 = 4;
 /// How far either side of the coarse outline the edge is placed again, pixels.
 const BAND_PX: u8 = 10;
 /// Half the window whose sure heap and sure ground give the local levels, pixels.
 const WINDOW_PX: u32 = 24;
+
 /// Two tones in the heap's body (Otsu's effectiveness, between-class over total variance)
 /// above this are a heap and something beside it (a unimodal body with blurred edges stays
 /// under 0.7).
@@ -78,11 +92,11 @@ pub struct Segmented {
     /// The heap's contrast against the ground, levels, and the border's noise sd, levels.
     pub contrast: f64,
     pub noise: f64,
-    /// The frame's border the heap must stay off, pixels (top, left, right): the side strips
-    /// the rows' ground is read from (a heap in them has no ground beside it, and its flank
-    /// may be cut), [`TOP_BORDER_PX`] at the top (the top band's bulge is fitted robustly,
-    /// so a top that nears the edge still stands out).
-    pub border: [usize; 3],
+    /// The frame's border the heap must stay off: the side strips the rows' ground is read
+    /// from (a heap in them has no ground beside it, and its flank may be cut),
+    /// [`TOP_BORDER_PX`] at the top (the top band's bulge is fitted robustly, so a top that
+    /// nears the edge still stands out) and as much at the bottom (a foot there may be cut).
+    pub border: Border,
 }
 
 /// The background model: each row's level at the left and right edges, and the columns'
@@ -120,32 +134,60 @@ pub fn segment(
     // The heap against the wall: the largest body standing out, of either polarity.
     let (sign, seed) = wall_body(&d, w, wall_rows, thr, point, dark)?;
     let level = heap_level(&d, &seed, sign, noise);
-    // Against the table the heap has its own polarity: its level there against the table's.
-    let heap_luma = median(seed.iter().map(|&i| s[i]).collect());
-    let cut = (COARSE_SHARE * level) as f32;
-    let table_sign = table_row.and_then(|t| {
-        let table = median(rows[t..].to_vec());
-        let diff = heap_luma - table;
-        (diff.abs() > thr).then_some(diff.signum())
+    // Against the table the heap has its own contrast (signed), or none that shows: its
+    // contrast against the wall plus the wall's step down to the table at the table's
+    // edge (both from the side strips, so vignetting there cancels).
+    let table_contrast = table_row.and_then(|t| {
+        // Rows clear of the edge's blur either side.
+        let k = STEP_ROWS.min(t / 2).min((h - t) / 2).max(1);
+        let step =
+            median(rows[t - 2 * k..t - k].to_vec()) - median(rows[t + k..t + 2 * k].to_vec());
+        let diff = sign * level as f32 + step;
+        (diff.abs() > TABLE_SEEN * thr).then_some(diff)
     });
+    let contrast_at = |i: usize| {
+        if i / w < wall_rows {
+            Some(sign * level as f32)
+        } else {
+            table_contrast
+        }
+    };
+    // Beyond the heap's own tone by half its contrast again: something else beside it (a
+    // shadow deeper than the heap).
+    let far: Vec<bool> = (0..w * h)
+        .map(|i| contrast_at(i).is_some_and(|c| c.signum() * d[i] > FAR_SHARE * c.abs()))
+        .collect();
     let mut coarse = BinaryImage::new(w, h);
     for (i, px) in coarse.pixels.iter_mut().enumerate() {
-        let sg = if i / w < wall_rows {
-            Some(sign)
-        } else {
-            table_sign
-        };
-        *px = sg.is_some_and(|sg| sg * d[i] > cut);
+        *px = !far[i]
+            && contrast_at(i).is_some_and(|c| c.signum() * d[i] > COARSE_SHARE as f32 * c.abs());
     }
     let coarse = closed(&coarse);
     let fine = smooth(g, EDGE_SIGMA);
-    let mask = refine(&s, &fine, &d, sign * level as f32, &coarse);
+    let zones = Zones {
+        wall_rows,
+        contrast: [
+            sign * level as f32,
+            table_contrast.unwrap_or(sign * level as f32),
+        ],
+    };
+    let mut mask = closed(&refine(&s, &fine, &d, &zones, &coarse, &far));
+    if table_contrast.is_none() {
+        // A heap of the table's own tone: what lies below the table's edge is not seen as
+        // heap, and the edge is its base line.
+        mask.pixels[wall_rows * w..].fill(false);
+    }
     Ok(Segmented {
-        mask: closed(&mask),
+        mask,
         dark_heap: sign < 0.0,
         contrast: level,
         noise: noise as f64,
-        border: [TOP_BORDER_PX, strip(w), strip(w)],
+        border: Border {
+            top: TOP_BORDER_PX,
+            left: strip(w),
+            right: strip(w),
+            bottom: Some(TOP_BORDER_PX),
+        },
     })
 }
 
@@ -408,33 +450,62 @@ fn closed(m: &BinaryImage) -> BinaryImage {
     from_gray(&g)
 }
 
+/// The wall's rows above a table's (all rows without one), and the heap's signed contrast
+/// against each.
+struct Zones {
+    wall_rows: usize,
+    contrast: [f32; 2],
+}
+
+impl Zones {
+    /// 0 for a row of the wall, 1 for one of the table.
+    fn zone(&self, r: usize) -> usize {
+        usize::from(r >= self.wall_rows)
+    }
+}
+
 /// The outline placed again: each pixel within [`BAND_PX`] of the coarse outline is heap
 /// where it lies nearer the local heap level than the local ground level, both the means of
 /// the sure heap (the coarse region eroded by the band) and the sure ground (its complement
-/// dilated by it) in a window of [`WINDOW_PX`] around it. Where a window holds no sure heap
-/// (a thin part, a plate's end) or no sure ground, the modelled ground and the heap's
-/// contrast `contrast` (signed) over it stand in.
-fn refine(s: &[f32], raw: &[f32], d: &[f32], contrast: f32, coarse: &BinaryImage) -> BinaryImage {
+/// dilated by it, less what lies [`FAR_SHARE`] beyond the heap) in a window of
+/// [`WINDOW_PX`] around it kept to the pixel's zone (a table of the heap's own tone is no
+/// ground for the wall's rows); and not beyond the heap's level by over `FAR_SHARE - 1` of
+/// the local contrast. Where a window holds no sure heap (a thin part, a plate's end) or no
+/// sure ground, the modelled ground and the zone's contrast over it stand in.
+fn refine(
+    s: &[f32],
+    raw: &[f32],
+    d: &[f32],
+    zones: &Zones,
+    coarse: &BinaryImage,
+    far: &[bool],
+) -> BinaryImage {
     let (w, h) = (coarse.width, coarse.height);
     let g = to_gray(coarse);
     let sure_heap = erode(&g, Norm::L2, BAND_PX);
     let sure_ground = dilate(&g, Norm::L2, BAND_PX);
-    let luma = |i: usize| s[i].round().clamp(0.0, 255.0) as u8;
-    let part = |keep: &dyn Fn(usize) -> bool| {
-        let value = GrayImage::from_fn(w as u32, h as u32, |c, r| {
-            let i = r as usize * w + c as usize;
-            Luma([if keep(i) { luma(i) } else { 0 }])
-        });
-        let count = GrayImage::from_fn(w as u32, h as u32, |c, r| {
-            Luma([u8::from(keep(r as usize * w + c as usize))])
-        });
-        (
-            integral_image::<_, u64>(&value),
-            integral_image::<_, u64>(&count),
-        )
+    // Sums over a window from integral images of what is kept: the heap's luma (one tone
+    // across the window), the ground's residual over its model (as positive and negative
+    // parts, 0-255 each), so that the ground's own steps and shading (a table's edge, its
+    // blur, vignetting) stay in the model.
+    let part = |keep: &dyn Fn(usize) -> bool, value: &dyn Fn(usize) -> [f32; 2]| {
+        let image = |k: usize| {
+            integral_image::<_, u64>(&GrayImage::from_fn(w as u32, h as u32, |c, r| {
+                let i = r as usize * w + c as usize;
+                let v = if k < 2 { value(i)[k] } else { 1.0 };
+                Luma([if keep(i) {
+                    v.round().clamp(0.0, 255.0) as u8
+                } else {
+                    0
+                }])
+            }))
+        };
+        [image(0), image(1), image(2)]
     };
-    let (heap_sum, heap_n) = part(&|i| sure_heap.as_raw()[i] > 0);
-    let (ground_sum, ground_n) = part(&|i| sure_ground.as_raw()[i] == 0);
+    let heap = part(&|i| sure_heap.as_raw()[i] > 0, &|i| [s[i], 0.0]);
+    let ground = part(&|i| sure_ground.as_raw()[i] == 0 && !far[i], &|i| {
+        [d[i], -d[i]]
+    });
     let mut out = coarse.clone();
     for r in 0..h {
         for c in 0..w {
@@ -451,15 +522,26 @@ fn refine(s: &[f32], raw: &[f32], d: &[f32], contrast: f32, coarse: &BinaryImage
                 (c as u32 + WINDOW_PX).min(w as u32 - 1),
                 (r as u32 + WINDOW_PX).min(h as u32 - 1),
             );
-            let mean = |sum: &ImageBuffer<Luma<u64>, Vec<u64>>,
-                        n: &ImageBuffer<Luma<u64>, Vec<u64>>| {
-                let k = sum_image_pixels(n, x0, y0, x1, y1)[0];
-                (k > 0).then(|| sum_image_pixels(sum, x0, y0, x1, y1)[0] as f32 / k as f32)
+            let mean = |[pos, neg, n]: &[ImageBuffer<Luma<u64>, Vec<u64>>; 3],
+                        (y0, y1): (u32, u32)| {
+                let sum = |im: &ImageBuffer<Luma<u64>, Vec<u64>>| {
+                    sum_image_pixels(im, x0, y0, x1, y1)[0] as f32
+                };
+                let k = sum(n);
+                (k > 0.0).then(|| (sum(pos) - sum(neg)) / k)
             };
-            let model = s[i] - d[i];
-            let mh = mean(&heap_sum, &heap_n).unwrap_or(model + contrast);
-            let mg = mean(&ground_sum, &ground_n).unwrap_or(model);
-            out.pixels[i] = (raw[i] - mh).abs() < (raw[i] - mg).abs();
+            // The heap is one tone across the window; its ground is the pixel's own zone's,
+            // the wall's rows or the table's.
+            let zone = zones.zone(r);
+            let ground_rows = match zone {
+                0 => (y0, y1.min(zones.wall_rows as u32 - 1)),
+                _ => (y0.max(zones.wall_rows as u32), y1),
+            };
+            let (v, model) = (raw[i], s[i] - d[i]);
+            let mh = mean(&heap, (y0, y1)).unwrap_or(model + zones.contrast[zone]);
+            let mg = model + mean(&ground, ground_rows).unwrap_or(0.0);
+            let beyond = (v - mh) * (mh - mg) > (FAR_SHARE - 1.0) * (mh - mg).powi(2);
+            out.pixels[i] = (v - mh).abs() < (v - mg).abs() && !beyond;
         }
     }
     out
