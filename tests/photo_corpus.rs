@@ -2,7 +2,9 @@
 //! (tests/common/heap_photo.rs): tables, textured walls, vignetting, grains, shadows, a box
 //! beside the heap, low contrast, blur, a tilted camera, JPEG, plates, and combinations.
 //! Every picture is measured right (equal-area within 0.5 deg, profile within 1.5 deg) or
-//! refused with a reason; none is measured wrong, and at least 90% are measured.
+//! refused with a reason; none is measured wrong, and at least 90% are measured. Beside it,
+//! single cases whose truth is checked alone (the outline's closed form, a sharp cone, a
+//! tilted view, a table of the heap's tone).
 //!
 //! `cargo test --release --test photo_corpus -- --nocapture` prints the table;
 //! `REPOSE_CORPUS_OUT=folder` also copies the pictures there.
@@ -15,7 +17,7 @@ use repose::measure::{measure_picture, PngOptions};
 mod common;
 use common::files::temp_dir;
 use common::heap_corpus::{corpus, light, Case};
-use common::heap_photo::{HeapPhoto, Plate, PIXEL_M};
+use common::heap_photo::{self, HeapPhoto, Plate, PIXEL_M};
 
 /// Tolerances of a right measurement, degrees.
 const EQUAL_AREA_TOL_DEG: f64 = 0.5;
@@ -333,5 +335,69 @@ fn a_tilted_view_shows_the_base_ellipse_below_the_base_line() {
     assert!(
         (400.0 - top as f64 - height * t.cos()).abs() <= 1.5,
         "top row {top}"
+    );
+}
+
+/// The options of a picture at 0.1 mm a pixel on a base `base_m` wide.
+fn scaled(base_m: f64) -> PngOptions {
+    PngOptions {
+        pixel_m: Some(PIXEL_M),
+        base_diameter_m: base_m,
+        ..PngOptions::default()
+    }
+}
+
+/// A heap on a table of its own tone (a level camera): its foot is not seen in the table, the
+/// table's edge is its base line, and with `--pixel-mm` it is measured right (the foot used
+/// to sink a few rows into the table, ragged, and read 3 deg high; without the scale its
+/// foot's blurred corners narrow the base and it reads 0.65 deg high, issue 24's note); a
+/// heap reaching the bottom edge is measured once `--base-row` says where its base is.
+#[test]
+fn a_heap_on_a_table_of_its_tone_stands_on_the_tables_edge() {
+    let d = temp_dir("table-tone");
+    let p = HeapPhoto {
+        angle_deg: 24.0,
+        base_radius_px: 170.0,
+        heap_level: 150.0,
+        wall_level: 182.0,
+        table: Some(152.0),
+        shading: 6.0,
+        wall_texture: 4.0,
+        noise: 4.0,
+        seed: 110,
+        ..HeapPhoto::default()
+    };
+    let path = d.join("tone.png");
+    heap_photo::save_png(&p.render(), &path);
+    let m = measure_picture(&path, &scaled(p.base_diameter_m())).map_err(|e| e.to_string());
+    let m = m.unwrap_or_else(|e| panic!("refused: {e}"));
+    assert_eq!(m.silhouette.base_row, p.base_y.round() as usize);
+    let (ea, pr) = (m.measurement.angle_deg, m.measurement.angle_profile_deg);
+    assert!(
+        (ea - p.true_equal_area_deg()).abs() <= 0.5,
+        "equal-area {ea} for {}",
+        p.true_equal_area_deg()
+    );
+    assert!(pr.is_some_and(|a| (a - p.true_profile_deg()).abs() <= 1.5));
+
+    let low = HeapPhoto {
+        base_y: 479.0,
+        ..HeapPhoto::default()
+    };
+    let path = d.join("low.png");
+    heap_photo::save_png(&low.render(), &path);
+    let refused = measure_picture(&path, &scaled(low.base_diameter_m())).err();
+    assert!(refused.is_some_and(|e| e.to_string().contains("bottom edge")));
+    let given = PngOptions {
+        base_row: Some(479),
+        ..scaled(low.base_diameter_m())
+    };
+    let m = measure_picture(&path, &given).map_err(|e| e.to_string());
+    let ea = m.map(|m| m.measurement.angle_deg);
+    assert!(
+        ea.as_ref()
+            .is_ok_and(|a| (a - low.true_equal_area_deg()).abs() <= 0.5),
+        "{ea:?} for {}",
+        low.true_equal_area_deg()
     );
 }

@@ -296,65 +296,6 @@ fn photographs_that_are_no_whole_heap_are_refused_with_the_reason() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-/// A heap on a table of its own tone (a level camera): its foot is not seen in the table, the
-/// table's edge is its base line, and with `--pixel-mm` it is measured right (the foot used
-/// to sink a few rows into the table, ragged, and read 3 deg high; without the scale its
-/// foot's blurred corners narrow the base and it reads 0.65 deg high, issue 24's note); a
-/// heap reaching the bottom edge is measured once `--base-row` says where its base is.
-#[test]
-fn a_heap_on_a_table_of_its_tone_stands_on_the_tables_edge() {
-    let d = temp_dir("table-tone");
-    let p = HeapPhoto {
-        angle_deg: 24.0,
-        base_radius_px: 170.0,
-        heap_level: 150.0,
-        wall_level: 182.0,
-        table: Some(152.0),
-        shading: 6.0,
-        wall_texture: 4.0,
-        noise: 4.0,
-        seed: 110,
-        ..HeapPhoto::default()
-    };
-    let path = d.join("tone.png");
-    save_png(&p.render(), &path);
-    let scaled = PngOptions {
-        pixel_m: Some(PIXEL_M),
-        ..opts(p.base_diameter_m())
-    };
-    let m = measure_picture(&path, &scaled).map_err(|e| e.to_string());
-    let m = m.unwrap_or_else(|e| panic!("refused: {e}"));
-    assert_eq!(m.silhouette.base_row, p.base_y.round() as usize);
-    let (ea, pr) = (m.measurement.angle_deg, m.measurement.angle_profile_deg);
-    assert!(
-        (ea - p.true_equal_area_deg()).abs() <= 0.5,
-        "equal-area {ea} for {}",
-        p.true_equal_area_deg()
-    );
-    assert!(pr.is_some_and(|a| (a - p.true_profile_deg()).abs() <= 1.5));
-
-    let low = HeapPhoto {
-        base_y: 479.0,
-        ..HeapPhoto::default()
-    };
-    let path = d.join("low.png");
-    save_png(&low.render(), &path);
-    let refused = measure_picture(&path, &opts(low.base_diameter_m())).err();
-    assert!(refused.is_some_and(|e| e.to_string().contains("bottom edge")));
-    let given = PngOptions {
-        base_row: Some(479),
-        ..opts(low.base_diameter_m())
-    };
-    let m = measure_picture(&path, &given).map_err(|e| e.to_string());
-    let ea = m.map(|m| m.measurement.angle_deg);
-    assert!(
-        ea.as_ref()
-            .is_ok_and(|a| (a - low.true_equal_area_deg()).abs() <= 0.5),
-        "{ea:?} for {}",
-        low.true_equal_area_deg()
-    );
-}
-
 /// A photograph's dark blob inside a light heap (glare, a shadowed pocket) is filled: the
 /// heap is measured right.
 #[test]
