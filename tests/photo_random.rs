@@ -3,9 +3,10 @@
 //! any two levels 30 apart or more, tables, texture, noise, vignetting, grains, shadows of
 //! any strength, blur, tilt, rounded tops, JPEG 50-95. The corpus is the case list the
 //! segmentation was built against; these are not, and they find what the corpus hid. Of 120,
-//! 100 are measured right, 13 refused and **7 measured wrong with exit 0**, each by 0.5-1.5
+//! 102 are measured right, 13 refused and **5 measured wrong with exit 0**, each by 0.5-1.5
 //! deg of equal-area with the profile right: a soft shadow lighter than the heap beside its
-//! foot (five), a blur of 2-3 px over a table far darker or lighter than the heap (two).
+//! foot or a heap of 70-90 px radius (r4, r29, r85, r102), a blur of 2.3 px over a table far
+//! lighter than the heap (r73).
 //! Those are listed in [`KNOWN_WRONG`] until the segmentation mends them (issue 24 stays
 //! open): the test fails on any other picture measured wrong, and on a listed one no longer
 //! wrong (take it off the list).
@@ -79,7 +80,7 @@ fn draw(k: u64) -> (HeapPhoto, Option<u8>) {
 }
 
 /// The seeds measured wrong with exit 0 today (docs/photos.md), to be emptied.
-const KNOWN_WRONG: &[u64] = &[4, 12, 29, 73, 85, 102, 103];
+const KNOWN_WRONG: &[u64] = &[4, 29, 73, 85, 102];
 
 /// A picture's seed, its measurement (equal-area, profile) or refusal, and its true angles.
 type Measured = (u64, Result<(f64, f64), String>, f64, f64);

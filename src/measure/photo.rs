@@ -44,6 +44,8 @@ pub struct Binarised {
     pub photo: bool,
     /// A segmented photograph's heap contrast over its ground's noise, sds.
     pub contrast_sds: Option<f64>,
+    /// A segmented photograph's table band's first row, if any.
+    pub table_row: Option<usize>,
     /// The frame's border the heap must stay off: the strips a segmented photograph's
     /// ground is read from, else 0 and no bottom rule.
     pub border: Border,
@@ -142,6 +144,7 @@ pub fn binarise(
             dark_heap: s.dark_heap,
             photo,
             contrast_sds: Some(s.contrast / s.noise),
+            table_row: s.table_row,
             border: s.border,
         };
         return Ok((s.mask, how));
@@ -167,6 +170,7 @@ pub fn binarise(
         dark_heap: dark,
         photo,
         contrast_sds: None,
+        table_row: None,
         border: Border {
             top: 0,
             left: 0,

@@ -222,12 +222,13 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         Ok(b) => b,
         Err(why) => return Ok(refused(grey, why)),
     };
-    let img = uncrop(&body, grey.width, grey.height, x0, y0);
+    let mut img = uncrop(&body, grey.width, grey.height, x0, y0);
+    let table_row = how.table_row.map(|t| t + y0);
     let in_file = |e: MeasureError| MeasureError::InFile {
         path: path.to_path_buf(),
         cause: Box::new(e),
     };
-    let base = base_line(&img, opts, how.photo).map_err(in_file)?;
+    let base = base_line(&mut img, opts, how.photo, table_row).map_err(in_file)?;
     let (sil, foot) = silhouette(img, opts, &base).map_err(|e| match (e, opts.base_row) {
         (MeasureError::BadBaseRow { .. }, Some(b)) => {
             bad_flag(format!("--base-row {b}: no heap above it"))
@@ -336,18 +337,39 @@ struct Base {
 
 /// The base line: `--base-row`; else, for a photograph, the top of a plate under the heap,
 /// or the centre line of the base ellipse when the foot sinks below its ends (a camera
-/// above the base); else the bottom edge of the lowest row that holds the heap.
-fn base_line(img: &BinaryImage, opts: &PngOptions, photo: bool) -> Result<Base, MeasureError> {
+/// above the base); else the bottom edge of the lowest row that holds the heap. A
+/// photograph's foot whose lower outline is ragged (no line or ellipse within
+/// [`tilt::FIT_RMS_PX`]) inside a table band is a foot not seen against the table: the
+/// body is cut at the table's edge, which is its base line.
+fn base_line(
+    img: &mut BinaryImage,
+    opts: &PngOptions,
+    photo: bool,
+    table_row: Option<usize>,
+) -> Result<Base, MeasureError> {
     let w = img.width;
-    let lowest = (0..img.height)
-        .rev()
-        .find(|&r| img.pixels[r * w..(r + 1) * w].iter().any(|&v| v))
-        .unwrap_or(0);
+    let lowest_row = |img: &BinaryImage| {
+        (0..img.height)
+            .rev()
+            .find(|&r| img.pixels[r * w..(r + 1) * w].iter().any(|&v| v))
+            .unwrap_or(0)
+    };
+    let mut lowest = lowest_row(img);
     let (mut plate, mut ellipse) = (None, None);
     let row = match opts.base_row {
         Some(b) => b,
         None if photo => {
             plate = super::plate::find_plate(img, lowest);
+            let ragged = |img: &BinaryImage| {
+                tilt::fit_foot(img).is_some_and(|e| e.rms_px > tilt::FIT_RMS_PX)
+            };
+            if let Some(t) = table_row.filter(|&t| plate.is_none() && lowest >= t && t > 0) {
+                if ragged(img) {
+                    img.pixels[t * w..].fill(false);
+                    lowest = lowest_row(img);
+                    plate = super::plate::find_plate(img, lowest);
+                }
+            }
             ellipse = tilt::fit_foot(img).filter(|e| {
                 plate.is_none() && e.depth_px >= tilt::TILT_MIN_PX && e.rms_px <= tilt::FIT_RMS_PX
             });

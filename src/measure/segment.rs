@@ -92,6 +92,8 @@ pub struct Segmented {
     /// The heap's contrast against the ground, levels, and the border's noise sd, levels.
     pub contrast: f64,
     pub noise: f64,
+    /// The first row of a table band below the wall, if one was found.
+    pub table_row: Option<usize>,
     /// The frame's border the heap must stay off: the side strips the rows' ground is read
     /// from (a heap in them has no ground beside it, and its flank may be cut),
     /// [`TOP_BORDER_PX`] at the top (the top band's bulge is fitted robustly, so a top that
@@ -170,6 +172,7 @@ pub fn segment(
             sign * level as f32,
             table_contrast.unwrap_or(sign * level as f32),
         ],
+        edge: edge_rows(&rows, table_row, noise),
     };
     let mut mask = closed(&refine(&s, &fine, &d, &zones, &coarse, &far));
     if table_contrast.is_none() {
@@ -179,6 +182,7 @@ pub fn segment(
     }
     Ok(Segmented {
         mask,
+        table_row,
         dark_heap: sign < 0.0,
         contrast: level,
         noise: noise as f64,
@@ -450,11 +454,29 @@ fn closed(m: &BinaryImage) -> BinaryImage {
     from_gray(&g)
 }
 
-/// The wall's rows above a table's (all rows without one), and the heap's signed contrast
-/// against each.
+/// The wall's rows above a table's (all rows without one), the heap's signed contrast
+/// against each, and the rows of the table's edge, blurred (where the ground's level runs
+/// between the wall's and the table's, and may pass through the heap's).
 struct Zones {
     wall_rows: usize,
     contrast: [f32; 2],
+    edge: Vec<bool>,
+}
+
+/// The rows about a table's edge whose ground level (the side strips') lies over
+/// [`K_NOISE`] noise sds off both the wall's level above and the table's below.
+fn edge_rows(rows: &[f32], table_row: Option<usize>, noise: f32) -> Vec<bool> {
+    let h = rows.len();
+    let mut edge = vec![false; h];
+    let Some(t) = table_row else { return edge };
+    let k = STEP_ROWS.min(t / 2).min((h - t) / 2).max(1);
+    let wall = median(rows[t - 2 * k..t - k].to_vec());
+    let table = median(rows[t + k..t + 2 * k].to_vec());
+    let off = K_NOISE as f32 * noise;
+    for (r, e) in edge.iter_mut().enumerate().take(t + 2 * k).skip(t - 2 * k) {
+        *e = (rows[r] - wall).abs() > off && (rows[r] - table).abs() > off;
+    }
+    edge
 }
 
 impl Zones {
@@ -542,6 +564,16 @@ fn refine(
             let mg = model + mean(&ground, ground_rows).unwrap_or(0.0);
             let beyond = (v - mh) * (mh - mg) > (FAR_SHARE - 1.0) * (mh - mg).powi(2);
             out.pixels[i] = (v - mh).abs() < (v - mg).abs() && !beyond;
+            if zones.edge[r] && zone == 0 && !out.pixels[i] {
+                // Above a table's edge, in its blur, the ground's level runs through the
+                // heap's: where the luma cannot tell them apart, the heap still stands out
+                // from the model by over half its contrast (not below the edge, where a
+                // shadow on the table would stand out as much).
+                // (the residual on the model's own smoothing, so a sharp edge cancels).
+                let c = zones.contrast[zone];
+                let res = c.signum() * d[i];
+                out.pixels[i] = res > 0.5 * c.abs() && res < FAR_SHARE * c.abs();
+            }
         }
     }
     out
