@@ -300,8 +300,9 @@ pub struct MeasureArgs {
 const MEASURE_HELP: &str = "\
 A good photograph: the heap seen from the side, the camera at the base's height (a camera
 looking down shows the base as an ellipse; up to 12 deg it is measured and corrected, under
-a named warning past 3 deg), the whole heap in the frame with ground on both sides and
-above it, a ground that contrasts with the heap (a plain wall, a table band below is fine),
+a named warning past 3 deg), the whole heap in the frame with ground on both sides, above
+and below it, a ground that contrasts with the heap (a plain wall, a table band below is
+fine; a table of the heap's own tone hides its foot, and its edge is taken as the base),
 sharp focus. The heap is found as a region against the ground modelled from the frame's
 border, its outline placed between the local heap and ground levels.
 
@@ -310,10 +311,11 @@ the body rests on the base line, its foot spans the base (with --pixel-mm or a p
 top is over the base's middle, its flanks fall monotonically and alike, the equal-area and
 profile angles agree as a heap's do, the camera is near level, the contrast is enough.
 Refused (exit 1, the reason on stderr and in the JSON, the overlay written): no heap, a body
-cut by the top or a side edge, two large bodies, a speck, a failed hard check. A soft check
-that fails gives the angle with status \"measured with warnings\" and confidence \"low\".
-For a hard picture: --roi x0,y0,x1,y1 (look only there), --heap-point x,y (a pixel inside
-the heap), --base-row (the base line).";
+cut by the top or a side edge or reaching the bottom edge, two large bodies, a speck, a
+failed hard check (flanks or estimates over 4 deg apart, a foot outside 0.85-1.15 of the
+base). A soft check that fails gives the angle with status \"measured with warnings\" and
+confidence \"low\". For a hard picture: --roi x0,y0,x1,y1 (look only there), --heap-point
+x,y (a pixel inside the heap), --base-row (the base line).";
 
 /// How a picture is read and scaled: what `repose measure` and `repose calibrate --photo`
 /// share.
