@@ -137,7 +137,7 @@ fn liggghts_twin_is_the_decks_heap() {
         })
         .collect();
     assert_eq!(steps, [70_000, 140_000]);
-    assert!(matches!(p.stages[1], scene::Stage::Release));
+    assert!(matches!(p.stages[1], scene::Stage::Release {}));
     assert!((p.removal_z_m.unwrap() + 0.01).abs() < 1e-12);
     assert!(!p.measure.enabled && !p.output.checkpoints && !p.heat);
 }
@@ -171,7 +171,7 @@ fn paper_heat_is_paper_default_with_heat() {
     assert!(
         matches!(&p.stages[p.stages.len() - 2], Stage::Settle { name, .. } if name == "run_off")
     );
-    assert!(matches!(&p.stages[p.stages.len() - 3], Stage::Release));
+    assert!(matches!(&p.stages[p.stages.len() - 3], Stage::Release {}));
     // Same material as the default.
     let (a, b) = (
         &p.materials[mat(&p, "particle")],

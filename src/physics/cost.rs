@@ -43,7 +43,7 @@ impl Cost {
             .map(|st| match st {
                 Stage::Run { duration_s, .. } => *duration_s,
                 Stage::Settle { max_time_s, .. } => *max_time_s,
-                Stage::Release => 0.0,
+                Stage::Release {} => 0.0,
             })
             .sum();
         let steps = (time_s / p.dt_s).ceil();

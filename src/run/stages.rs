@@ -46,7 +46,7 @@ pub(super) fn run_stage(
     let steps0 = s.steps();
     let t0 = Instant::now();
     let ended = match stage {
-        Stage::Release => {
+        Stage::Release {} => {
             s.release_cylinder();
             Ok(Ok((
                 "release".to_string(),

@@ -185,7 +185,7 @@ fn stages(s: &Scene, has_cylinder: bool) -> Res<Vec<Stage>> {
                     check_pos(&f("ke_per_particle_j"), *k)?;
                 }
             }
-            Stage::Release => {
+            Stage::Release {} => {
                 if !has_cylinder {
                     return bad(&f("kind"), "`release` needs a [cylinder]".into());
                 }
@@ -200,7 +200,7 @@ fn stages(s: &Scene, has_cylinder: bool) -> Res<Vec<Stage>> {
     };
     // An angle measured on a column still standing in its cylinder is no angle of repose.
     let measured = s.measure.enabled && s.base.is_some();
-    if has_cylinder && measured && !stages.iter().any(|st| matches!(st, Stage::Release)) {
+    if has_cylinder && measured && !stages.iter().any(|st| matches!(st, Stage::Release {})) {
         let given = if s.stages.is_empty() {
             "no [[stages]] are given (the default is one 0.1 s run)"
         } else {

@@ -427,8 +427,10 @@ pub enum Stage {
         #[serde(default = "d_still_v")]
         still_speed_m_s: f64,
     },
+    // A struct of no fields, not a unit: serde lets any field through a unit variant of a
+    // tagged enum, and `--set stages.1.max_time_s=2` on it was taken and ignored.
     /// Remove (or start lifting) the cylinder. Takes no time; needs a `[cylinder]`.
-    Release,
+    Release {},
     /// Run for a fixed time.
     Run {
         /// The stage's name (for `physics.heat_stages`, `output.trace_stages` and
@@ -465,7 +467,7 @@ impl Stage {
     pub fn name(&self) -> &str {
         match self {
             Stage::Settle { name, .. } | Stage::Run { name, .. } => name,
-            Stage::Release => "release",
+            Stage::Release {} => "release",
         }
     }
 }

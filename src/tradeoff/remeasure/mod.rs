@@ -54,7 +54,7 @@ pub fn check_scene(p: &SimParams) -> Result<(), String> {
         );
     }
     match p.stages.last() {
-        None | Some(Stage::Release) => Err(
+        None | Some(Stage::Release {}) => Err(
             "a re-measure reads the last stage's checkpoint: the scene must end with a settle or run stage"
                 .into(),
         ),
