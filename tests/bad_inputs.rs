@@ -93,6 +93,10 @@ const CASES: &[Case] = &[
     case(SET, &["check", "--set", "fill.count"], "expected path=value"),
     // Issue 25: a name field given a number said "expected string only", naming no name.
     case(SET, &["check", "--set", "fill.packing=3"], "fill.packing: --set fill.packing=3: invalid type: unit variant, expected string only (one of: loose, lattice)"),
+    // Issue 25: a field set on a release stage (which has none) was taken and ignored.
+    case(SET, &["check", "scenes/paper-fast.toml", "--set", "stages.1.max_time_s=2"], "stages.1.max_time_s: --set stages.1.max_time_s=2: unknown field `max_time_s`, there are no fields"),
+    // Issue 25: a stage's kind given a number said "expected variant identifier" alone.
+    case(SET, &["check", "--set", "stages.0.kind=3"], "stages.0.kind: --set stages.0.kind=3: invalid type: integer `3`, expected variant identifier (one of: settle, release, run)"),
     // Issue 25: "invalid type: string" for numbers TOML cannot hold.
     case(SET, &["check", "--set", "fill.count=1e400"], "fill.count: --set fill.count=1e400: `1e400` is a number past what a scene holds"),
     case(SET, &["check", "--set", "fill.count=12345678901234567890123"], "`12345678901234567890123` is a number past what a scene holds (integers to 9223372036854775807"),
@@ -151,6 +155,7 @@ const CASES: &[Case] = &[
     case(FILES, &["export", "{d}/ghost/checkpoint_run.json", "--vtk", "{d}/vtk-ghost"], "a contact between particles 0 and 9, which are not both in it"),
     case(FILES, &["export", "{d}/more/checkpoint_run.json", "--vtk", "{d}/vtk-more"], "3 particles, but the scene makes 2"),
     case(FILES, &["export", "{d}/radius/checkpoint_run.json", "--vtk", "{d}/vtk-radius"], "particle 0 has radius 1e300 m"),
+    case(FILES, &["export", "{d}/nan/checkpoint_run.json", "--vtk", "{d}/vtk-nan"], "in field `radius` (`NaN` is no JSON number"),
     case(FILES, &["export", "{d}/loads/checkpoint_run.json", "--vtk", "{d}/vtk-loads"], "1 loads for 2 particles"),
     case(FILES, &["render", "{d}/ghost/checkpoint_run.json", "--out", "{d}/x.png"], "a contact between particles 0 and 9"),
     case(FILES, &["export", "{d}/cold/checkpoint_run.json", "--vtk", "{d}/vtk-cold"], "particle 0 has a temperature of -5 K (a temperature is > 0 K)"),
@@ -262,6 +267,15 @@ fn prepare(d: &Path) {
     forged("radius", &|v| {
         v["particles"][0]["radius"] = serde_json::json!(1e300)
     });
+    // A NaN written where JSON holds no such number (issue 25: the message named no field).
+    let mut v = json.clone();
+    v["particles"][0]["radius"] = serde_json::json!(12345.678);
+    let text = serde_json::to_string(&v)
+        .unwrap()
+        .replacen("12345.678", "NaN", 1);
+    std::fs::create_dir_all(d.join("nan")).unwrap();
+    std::fs::write(d.join("nan").join("checkpoint_run.json"), text).unwrap();
+    std::fs::copy(run.join("scene.toml"), d.join("nan").join("scene.toml")).unwrap();
     // A series already in a folder (as a run's own vtk/ holds).
     let cp_path = run.join("checkpoint_run.json");
     let series = d.join("series");

@@ -94,13 +94,52 @@ fn finite_load(l: &Load) -> bool {
         && l.max_overlap_ratio.is_finite()
 }
 
+/// `, in field NAME` for the JSON key the value at `line`, `column` (1-based, serde_json's)
+/// belongs to, and a word on a literal JSON has no number for (NaN, inf): serde's "expected
+/// value at line 1 column 5231" named neither.
+fn json_field_at(text: &str, line: usize, column: usize) -> String {
+    let start: usize = text
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1))
+        .map(str::len)
+        .sum();
+    let mut at = (start + column.saturating_sub(1)).min(text.len());
+    while !text.is_char_boundary(at) {
+        at -= 1;
+    }
+    let before = &text[..at];
+    let after = &text[before.len()..];
+    let key = before.rfind("\":").and_then(|end| {
+        let open = before[..end].rfind('"')?;
+        Some(&before[open + 1..end])
+    });
+    let literal = ["NaN", "nan", "inf", "-inf", "Infinity", "-Infinity"]
+        .into_iter()
+        .find(|l| after.trim_start_matches([':', ' ']).starts_with(l) || before.ends_with(l));
+    let mut out = String::new();
+    if let Some(k) = key {
+        out.push_str(&format!(", in field `{k}`"));
+    }
+    if let Some(l) = literal {
+        out.push_str(&format!(
+            " (`{l}` is no JSON number: a value that was not finite)"
+        ));
+    }
+    out
+}
+
 impl Checkpoint {
     /// Read a checkpoint written by a run.
     pub fn load(path: &Path) -> anyhow::Result<Self> {
         let text = crate::scene::read_bounded(path, MAX_CHECKPOINT_BYTES)
             .with_context(|| format!("cannot read checkpoint {}", path.display()))?;
-        serde_json::from_str(&text)
-            .with_context(|| format!("{}: not a repose checkpoint", path.display()))
+        serde_json::from_str(&text).map_err(|e| {
+            anyhow::anyhow!(
+                "{}: not a repose checkpoint: {e}{}",
+                path.display(),
+                json_field_at(&text, e.line(), e.column())
+            )
+        })
     }
 
     /// Whether this state can be a state of `params`' scene at all: its walls, and each

@@ -143,9 +143,6 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
     Ok((scene, params))
 }
 
-/// When the file alone reads as a scene and an override makes it fail: the first `--set`
-/// after which it fails and serde's message (the value and the type it expected). The file
-/// is parsed again only on this error path.
 /// ` (one of: a, b, c)` for a field that takes one of a set of names, else nothing (serde's
 /// "expected string only" for `fill.packing=3` named none of them).
 fn one_of(field: &str) -> String {
@@ -157,6 +154,9 @@ fn one_of(field: &str) -> String {
     }
 }
 
+/// When the file alone reads as a scene and an override makes it fail: the first `--set`
+/// after which it fails and serde's message (the value and the type it expected). The file
+/// is parsed again only on this error path.
 fn failing_set<'a>(text: &str, sets: &'a [String]) -> Option<(&'a str, String)> {
     let mut value: toml::Value = toml::from_str(text).ok()?;
     value.clone().try_into::<Scene>().ok()?;

@@ -49,6 +49,22 @@ pub fn allowed_values(path: &str) -> Vec<String> {
             items
         } else if let Some(named) = at.get("additionalProperties").filter(|a| a.is_object()) {
             named
+        } else if let Some(variants) = at.get("oneOf").and_then(Value::as_array) {
+            // A tagged enum (a stage): its tag's names are its variants' constants; any
+            // other field is looked up in the first variant that has it.
+            let hits: Vec<&Value> = variants
+                .iter()
+                .filter_map(|v| doc.resolve(v).get("properties")?.get(key))
+                .collect();
+            let tags: Vec<String> = hits
+                .iter()
+                .filter_map(|h| Some(doc.resolve(h).get("const")?.as_str()?.to_string()))
+                .collect();
+            match hits.first().copied() {
+                Some(_) if tags.len() == hits.len() => return tags,
+                Some(first) => first,
+                None => return Vec::new(),
+            }
         } else {
             return Vec::new();
         };
