@@ -17,6 +17,7 @@ use proptest::prelude::*;
 use proptest::test_runner::{
     Config, RngAlgorithm, TestCaseError, TestCaseResult, TestRng, TestRunner,
 };
+use repose::output::vtk::VtkSeries;
 use repose::output::Checkpoint;
 use repose::physics::Solver;
 use repose::scene::{self, SimParams};
@@ -686,12 +687,21 @@ fn fuzz_checkpoint_reader() {
     });
 }
 
-/// A checkpoint that reads is checked against its scene, restored and stepped: no panic.
+/// A checkpoint that reads is checked against its scene, exported when whole (`repose
+/// export`: a whole one is written whole), restored and stepped: no panic.
 fn restored(path: &Path, params: &SimParams) -> Result<Seen, TestCaseError> {
     let Ok(cp) = Checkpoint::load(path) else {
         return Ok(Seen::Refused);
     };
     let _ = cp.check_scene(params);
+    if cp.check_whole(params).is_ok() {
+        let dir = path.with_extension("vtk");
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut series = VtkSeries::create(&dir).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        series
+            .frame(&cp, params)
+            .map_err(|e| TestCaseError::fail(format!("a whole checkpoint not exported: {e}")))?;
+    }
     let mut s = Solver::new(params.clone()).map_err(TestCaseError::fail)?;
     if cp.restore_into(&mut s).is_err() {
         return Ok(Seen::Read);
