@@ -40,6 +40,8 @@ const CASES: &[Case] = &[
     case(SYNTAX, &["check", "{d}/unknown.toml"], "unknown field `diameter`"),
     case(SYNTAX, &["check", "{d}/type.toml"], "fill.count: invalid type: string"),
     case(SYNTAX, &["check", "{d}/variant.toml"], "stages.0.kind: unknown variant `sett`"),
+    // Issue 25: a field under a release stage, refused, was named in the first stage.
+    case(SYNTAX, &["check", "{d}/release-field.toml"], "release-field.toml:7: stages.1.max_time_s: unknown field `max_time_s`"),
     case(SYNTAX, &["check", "{d}/negative-count.toml"], "fill.count: invalid value: integer `-5`"),
     // Physical values out of their ranges.
     case(RANGE, &["check", "--set", "materials.particle.youngs_modulus_pa=-1"], "materials.particle.youngs_modulus_pa"),
@@ -196,6 +198,10 @@ fn prepare(d: &Path) {
     w("unknown.toml", "[materials.particle]\ndiameter = 0.004\n");
     w("type.toml", "[fill]\ncount = \"many\"\n");
     w("variant.toml", "[[stages]]\nkind = \"sett\"\n");
+    w(
+        "release-field.toml",
+        "[[stages]]\nkind = \"settle\"\nmax_time_s = 1.0\n\n[[stages]]\nkind = \"release\"\nmax_time_s = 2.0\n",
+    );
     w("negative-count.toml", "[fill]\ncount = -5\n");
     std::fs::write(d.join("binary.toml"), [0xff, 0xfe, 0x00, 0x41]).unwrap();
     std::fs::create_dir_all(d.join("folder.toml")).unwrap();

@@ -121,9 +121,15 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
             .and_then(|e2| e2.span());
         match span {
             Some(sp) => {
-                let line = line_of(sp.start);
-                let field = field_at(text, line, &msg);
-                let msg = format!("{msg}{}", one_of(&field));
+                let (line, field) = failing_stage(text, &msg).unwrap_or_else(|| {
+                    let line = line_of(sp.start);
+                    (line, field_at(text, line, &msg))
+                });
+                let msg = if msg.contains("expected one of") {
+                    msg
+                } else {
+                    format!("{msg}{}", one_of(&field))
+                };
                 err(Some(line), &field, msg)
             }
             None => err(None, &named_field(&msg).unwrap_or("(scene)".into()), msg),
@@ -141,6 +147,27 @@ pub fn load_str(text: &str, file: &str, sets: &[String]) -> Result<(Scene, SimPa
         err(line, &field, message)
     })?;
     Ok((scene, params))
+}
+
+/// A stage's own error (its line and `stages.N.field`): toml's span for an error inside an
+/// array of tagged tables covers the array from its first table, so the field was named in
+/// the first stage (`stages.0.max_time_s` for a `max_time_s` under the second).
+fn failing_stage(text: &str, msg: &str) -> Option<(usize, String)> {
+    let value: toml::Value = toml::from_str(text).ok()?;
+    let stages = value.get("stages")?.as_array()?;
+    let i = stages.iter().position(|st| {
+        st.clone()
+            .try_into::<Stage>()
+            .is_err_and(|e| e.message() == msg)
+    })?;
+    let field = match named_field(msg) {
+        Some(k) => format!("stages.{i}.{k}"),
+        None if msg.starts_with("unknown variant") => format!("stages.{i}.kind"),
+        None => format!("stages.{i}"),
+    };
+    let line =
+        locate_path(text, &field).or_else(|| locate_path(text, &format!("stages.{i}.kind")))?;
+    Some((line, field))
 }
 
 /// ` (one of: a, b, c)` for a field that takes one of a set of names, else nothing (serde's
