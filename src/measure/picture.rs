@@ -360,17 +360,17 @@ fn base_line(
         Some(b) => b,
         None if photo => {
             plate = super::plate::find_plate(img, lowest);
-            let ragged = |img: &BinaryImage| {
-                tilt::fit_foot(img).is_some_and(|e| e.rms_px > tilt::FIT_RMS_PX)
-            };
-            if let Some(t) = table_row.filter(|&t| plate.is_none() && lowest >= t && t > 0) {
-                if ragged(img) {
-                    img.pixels[t * w..].fill(false);
-                    lowest = lowest_row(img);
-                    plate = super::plate::find_plate(img, lowest);
-                }
+            let mut fit = tilt::fit_foot(img);
+            let ragged = fit.is_some_and(|e| e.rms_px > tilt::FIT_RMS_PX);
+            if let Some(t) =
+                table_row.filter(|&t| ragged && plate.is_none() && lowest >= t && t > 0)
+            {
+                img.pixels[t * w..].fill(false);
+                lowest = lowest_row(img);
+                plate = super::plate::find_plate(img, lowest);
+                fit = tilt::fit_foot(img);
             }
-            ellipse = tilt::fit_foot(img).filter(|e| {
+            ellipse = fit.filter(|e| {
                 plate.is_none() && e.depth_px >= tilt::TILT_MIN_PX && e.rms_px <= tilt::FIT_RMS_PX
             });
             match (plate, ellipse) {

@@ -140,11 +140,8 @@ pub fn segment(
     // contrast against the wall plus the wall's step down to the table at the table's
     // edge (both from the side strips, so vignetting there cancels).
     let table_contrast = table_row.and_then(|t| {
-        // Rows clear of the edge's blur either side.
-        let k = STEP_ROWS.min(t / 2).min((h - t) / 2).max(1);
-        let step =
-            median(rows[t - 2 * k..t - k].to_vec()) - median(rows[t + k..t + 2 * k].to_vec());
-        let diff = sign * level as f32 + step;
+        let (wall, table) = step_levels(&rows, t);
+        let diff = sign * level as f32 + wall - table;
         (diff.abs() > TABLE_SEEN * thr).then_some(diff)
     });
     let contrast_at = |i: usize| {
@@ -463,15 +460,30 @@ struct Zones {
     edge: Vec<bool>,
 }
 
+/// How far either side of a table's edge at row `t` (of `h`) its levels are read, clear of
+/// its blur, rows.
+fn step_rows(h: usize, t: usize) -> usize {
+    STEP_ROWS.min(t / 2).min((h - t) / 2).max(1)
+}
+
+/// The wall's and the table's levels either side of a table's edge at row `t`: medians of
+/// the side strips' row levels `rows`, [`step_rows`] to twice that from the edge.
+fn step_levels(rows: &[f32], t: usize) -> (f32, f32) {
+    let k = step_rows(rows.len(), t);
+    (
+        median(rows[t - 2 * k..t - k].to_vec()),
+        median(rows[t + k..t + 2 * k].to_vec()),
+    )
+}
+
 /// The rows about a table's edge whose ground level (the side strips') lies over
 /// [`K_NOISE`] noise sds off both the wall's level above and the table's below.
 fn edge_rows(rows: &[f32], table_row: Option<usize>, noise: f32) -> Vec<bool> {
     let h = rows.len();
     let mut edge = vec![false; h];
     let Some(t) = table_row else { return edge };
-    let k = STEP_ROWS.min(t / 2).min((h - t) / 2).max(1);
-    let wall = median(rows[t - 2 * k..t - k].to_vec());
-    let table = median(rows[t + k..t + 2 * k].to_vec());
+    let k = step_rows(h, t);
+    let (wall, table) = step_levels(rows, t);
     let off = K_NOISE as f32 * noise;
     for (r, e) in edge.iter_mut().enumerate().take(t + 2 * k).skip(t - 2 * k) {
         *e = (rows[r] - wall).abs() > off && (rows[r] - table).abs() > off;
