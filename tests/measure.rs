@@ -53,6 +53,32 @@ fn isosceles_triangles_recover_base_angle() {
     eprintln!("worst |error|: equal-area {worst_area:.4} deg, profile {worst_prof:.4} deg");
 }
 
+/// The error bar a picture's measurement gives (`checks::base_row_error_deg`) is what a base
+/// line one row off does to the equal-area angle: on drawn cones of 20-50 deg and 60-250 px
+/// of base radius, moving the base line up a row changes the angle by the bar within 10%.
+#[test]
+fn a_base_line_one_row_off_moves_the_angle_by_the_error_bar() {
+    for &(r_px, theta) in &[(60.0, 20.0), (100.0, 35.0), (160.0, 45.0), (250.0, 50.0)] {
+        let p = 0.1 * MM;
+        let d = 2.0 * r_px * p;
+        let h = 0.5 * d * tan_d(theta);
+        let sil = Draw::new(d, p, h).draw(|u| h - u.abs() * tan_d(theta));
+        let m = measure_silhouette(&sil, d, 0.0).unwrap();
+        let up = Silhouette {
+            base_row: sil.base_row - 1,
+            ..sil.clone()
+        };
+        let moved = measure_silhouette(&up, d, 0.0).unwrap();
+        let bar = checks::base_row_error_deg(m.angle_deg, r_px);
+        let change = (m.angle_deg - moved.angle_deg).abs();
+        eprintln!("R {r_px} px, {theta} deg: one row moves it {change:.3} deg, bar {bar:.3}");
+        assert!(
+            (change / bar - 1.0).abs() < 0.1,
+            "R {r_px} px {theta} deg: a row moves the angle {change} deg, the bar says {bar}"
+        );
+    }
+}
+
 #[test]
 fn base_centre_on_a_column_centre_gives_the_same_angles() {
     let (d, p, theta) = (40.0 * MM, 0.05 * MM, 30.0);

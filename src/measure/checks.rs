@@ -94,16 +94,34 @@ pub mod limits {
     /// them by 4-12 deg, as does a heap poured off-centre (refused: it has no one angle).
     pub const SYMMETRY_WARN_DEG: f64 = 2.0;
     pub const SYMMETRY_REFUSE_DEG: f64 = 4.0;
-    /// The equal-area and profile angles apart, degrees: within 1 deg on every cone measured
-    /// right, a rounded top of a fifth of the height parts them by 0.4 deg; a wrong base or
-    /// body (a shadow, a foot cut off, a tilt not seen) by 4 deg and more.
-    pub const AGREE_WARN_DEG: f64 = 2.0;
+    /// The equal-area and profile angles apart, degrees: within 1.1 deg on every cone
+    /// measured right (tests/photo_random.rs), a rounded top of a fifth of the height parts
+    /// them by 0.4 deg; a foot corner lost or a soft shadow taken with the foot by 1.5-1.8
+    /// (the three random pictures measured wrong, warned of), a wrong base or body (a
+    /// shadow, a foot cut off, a tilt not seen) by 4 deg and more.
+    pub const AGREE_WARN_DEG: f64 = 1.25;
     pub const AGREE_REFUSE_DEG: f64 = 4.0;
     /// The camera's tilt over the base plane, degrees (corrected up to the hard limit).
     pub const TILT_WARN_DEG: f64 = 3.0;
     pub const TILT_REFUSE_DEG: f64 = 12.0;
     /// The heap's contrast against its ground, in noise sds.
     pub const CONTRAST_WARN: f64 = 8.0;
+    /// The equal-area angle's change for a base line one row off, degrees
+    /// ([`base_row_error_deg`]). The base line is found to the row: on the random
+    /// pictures every equal-area angle but a wrong body's lies within it of the truth. Past
+    /// half a degree (under about 140 px of radius at 38 deg) the angle is given with that
+    /// error bar and a warning; past 2 deg (under about 35 px) the heap is too few pixels
+    /// to measure.
+    pub const RESOLUTION_WARN_DEG: f64 = 0.5;
+    pub const RESOLUTION_REFUSE_DEG: f64 = 2.0;
+}
+
+/// The equal-area angle's change, degrees, for a base line one row off under a heap of
+/// `angle_deg` over a base of radius `r_px` pixels: the area over the line changes by the
+/// foot's width (2 r), so the height (area over r) by 2 px and the angle by
+/// cos^2(angle) 2 / r radians.
+pub fn base_row_error_deg(angle_deg: f64, r_px: f64) -> f64 {
+    (angle_deg.to_radians().cos().powi(2) * 2.0 / r_px).to_degrees()
 }
 
 /// What the checks are computed from, besides the silhouette and its measurement.
@@ -262,6 +280,13 @@ pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts)
             .map_or(f64::NAN, |p| (expected(p) - m.angle_deg).abs()),
         [None, Some(AGREE_WARN_DEG)],
         [None, Some(AGREE_REFUSE_DEG)],
+    ));
+    out.push(Check::new(
+        "resolution",
+        "the equal-area angle's change for a base line one row off, deg",
+        base_row_error_deg(m.angle_deg, 0.5 * base_px),
+        [None, Some(RESOLUTION_WARN_DEG)],
+        [None, Some(RESOLUTION_REFUSE_DEG)],
     ));
     out.push(Check::new(
         "camera_level",

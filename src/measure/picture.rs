@@ -64,6 +64,10 @@ pub struct Verdict {
     pub warnings: Vec<String>,
     /// Every check with its value and limits.
     pub checks: Vec<Check>,
+    /// The equal-area angle's error bar, degrees: its change for a base line one row off
+    /// (the base line is found to the row; the check `resolution`). None when refused.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub angle_uncertainty_deg: Option<f64>,
     /// The camera's tilt over the base plane, degrees, when the base was seen as an
     /// ellipse (the angles are corrected for it).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -271,6 +275,7 @@ fn refused_verdict(why: String, checks: Vec<Check>) -> Verdict {
         reason: Some(why),
         warnings: Vec::new(),
         checks,
+        angle_uncertainty_deg: None,
         camera_tilt_deg: None,
     }
 }
@@ -290,6 +295,10 @@ fn measured_verdict(checks: Vec<Check>, ellipse: Option<Ellipse>) -> Verdict {
         confidence: if warnings.is_empty() { "high" } else { "low" },
         reason: None,
         warnings,
+        angle_uncertainty_deg: checks
+            .iter()
+            .find(|c| c.name == "resolution")
+            .map(|c| c.value),
         checks,
         camera_tilt_deg: ellipse.map(|e| e.tilt_deg()),
     }
