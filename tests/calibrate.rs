@@ -5,7 +5,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use repose::calibrate::fit::{fit_line, t95};
+use repose::calibrate::fit::{fit_line, fit_quadratic, t95};
 use repose::calibrate::plane::{self, Search2};
 use repose::calibrate::probe::Grid;
 use repose::calibrate::search::{self, Search1};
@@ -62,61 +62,95 @@ fn s1(lo: f64, hi: f64, target: f64) -> Search1 {
     }
 }
 
-/// Over 300 calibrations each, the 95% interval holds the root at least 89% of the time (at
-/// a true 95%, 300 trials scatter by 1.3%; the search's adaptive probes cost a few percent,
-/// docs/calibrate.md), the error's rms is within 1.6 of the mean reported uncertainty, and
-/// 9 in 10 calibrations take at most 14 probes (42 runs at 3 seeds, under the default limit of 60). An interval from the seed noise alone (without
-/// the slope's own uncertainty) or from the searched probes alone fails the first.
+/// A steep rise into a plateau, as the tiny heap's angle over sliding friction (21 deg at
+/// 0.1, 45 at 0.3, 47 beyond): the knee a straight line through a wide pair cuts across.
+fn knee_curve(x: f64) -> f64 {
+    47.0 - 26.0 * (-(x - 0.1) / 0.08).exp()
+}
+
+/// Where the increasing `f` meets `target` in 0.1..1, by bisection.
+fn root_of(f: &dyn Fn(f64) -> f64, target: f64) -> f64 {
+    let (mut a, mut b) = (0.1, 1.0);
+    for _ in 0..100 {
+        let m = 0.5 * (a + b);
+        if f(m) < target {
+            a = m
+        } else {
+            b = m
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// Over 300 calibrations each, on a straight response, the paper's curve (steep part and
+/// knee) and a steep rise into a plateau (the tiny heap's), the converged answers' 95%
+/// interval holds the root at least 89% of the time (at a true 95%, 300 trials scatter by
+/// 1.3%; the search's adaptive probes cost a few percent, docs/calibrate.md), at least 9 in
+/// 10 converge, the error's rms is within 1.6 of the mean reported uncertainty, and 9 in 10
+/// calibrations take at most 18 probes (54 runs at 3 seeds, under the default limit of 60).
+/// An interval from the seed noise alone, from the searched probes alone, or read off the
+/// line through the confirming pair without runs at the answer (coverage 0.11-0.7 at the
+/// knee, issue 25) fails the first.
 #[test]
 fn the_95_percent_interval_holds_the_root_as_often_as_it_says() {
     let linear = |x: f64| 20.0 + 25.0 * x;
-    // (name, response, target, root)
+    // (name, response, target, seed sd)
     type Case<'a> = (&'a str, &'a dyn Fn(f64) -> f64, f64, f64);
-    let cases: [Case; 2] = [
-        ("linear", &linear, 30.0, 0.4),
-        // 35 deg on the paper's curve: between 0.2 (32.1) and 0.35 (40.96).
-        (
-            "paper",
-            &paper_curve,
-            35.0,
-            0.2 + (35.0 - 32.1) / (40.96 - 32.1) * 0.15,
-        ),
+    let cases: [Case; 7] = [
+        ("linear", &linear, 30.0, 1.0),
+        // 35 deg on the paper's curve: between 0.2 (32.1) and 0.35 (40.96); 39 nearer the knee.
+        ("paper", &paper_curve, 35.0, 1.0),
+        ("paper", &paper_curve, 39.0, 1.0),
+        ("knee", &knee_curve, 30.0, 0.5),
+        ("knee", &knee_curve, 40.0, 0.5),
+        ("knee", &knee_curve, 44.0, 0.5),
+        ("knee", &knee_curve, 45.0, 0.5),
     ];
-    for (name, f, target, root) in cases {
+    for (name, f, target, sd) in cases {
+        let root = root_of(f, target);
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let (mut held, mut sq, mut u_sum, mut counts, mut multi) = (0, 0.0, 0.0, Vec::new(), 0);
+        let mut converged = 0;
         let trials = 300;
         for _ in 0..trials {
-            let (step, probes) = search1(f, &s1(0.1, 1.0, target), 1.0, &mut rng);
+            let (step, probes) = search1(f, &s1(0.1, 1.0, target), sd, &mut rng);
             let Step::Done(a) = step else {
-                panic!("{name}: no answer: {step:?}")
+                panic!("{name} {target}: no answer: {step:?}")
             };
+            counts.push(probes.len());
+            multi += usize::from(a.line.as_ref().unwrap().crossings >= 5);
+            if !a.converged {
+                continue;
+            }
+            converged += 1;
             let [lo, hi] = a.interval_95[0];
             held += usize::from(lo <= root && root <= hi);
             sq += (a.value[0] - root).powi(2);
             u_sum += a.standard_uncertainty[0];
-            counts.push(probes.len());
-            multi += usize::from(a.line.as_ref().unwrap().crossings >= 5);
         }
         counts.sort();
         let p90 = counts[trials * 9 / 10];
-        let coverage = held as f64 / trials as f64;
-        let rms = (sq / trials as f64).sqrt();
-        let u_mean = u_sum / trials as f64;
+        let coverage = held as f64 / converged as f64;
+        let rms = (sq / converged as f64).sqrt();
+        let u_mean = u_sum / converged as f64;
+        eprintln!(
+            "{name} {target}: {converged} of {trials} converged, coverage {coverage:.3}, rms {rms:.5}, mean u {u_mean:.5}, 9 in 10 within {p90} probes, {multi} crossing the target 5 times or more"
+        );
         assert!(
             coverage >= 0.89,
-            "{name}: the 95% interval held the root {coverage:.3} of the time"
+            "{name} {target}: the 95% interval held the root {coverage:.3} of the time"
+        );
+        assert!(
+            converged * 10 >= trials * 9,
+            "{name} {target}: only {converged} of {trials} converged"
         );
         assert!(
             rms <= 1.6 * u_mean,
-            "{name}: rms error {rms:.5} against mean u {u_mean:.5}"
-        );
-        eprintln!(
-            "{name}: coverage {coverage:.3}, rms {rms:.5}, mean u {u_mean:.5}, 9 in 10 within {p90} probes, {multi} crossing the target 5 times or more"
+            "{name} {target}: rms error {rms:.5} against mean u {u_mean:.5}"
         );
         assert!(
-            p90 <= 14,
-            "{name}: 1 in 10 calibrations took over {p90} probes"
+            p90 <= 18,
+            "{name} {target}: 1 in 10 calibrations took over {p90} probes"
         );
     }
 }
@@ -399,4 +433,31 @@ proptest::proptest! {
             proptest::prop_assert!(probes[..k].iter().all(|q| q.at != p.at), "{:?} run twice", p.at);
         }
     }
+}
+
+/// The local curve the answer is read from: an exact parabola's coefficients and the root
+/// nearest its centre come back (a root picked from the far branch, or a slope taken at the
+/// centre instead of the root, would miss), and its uncertainty grows with the scatter.
+#[test]
+fn the_local_quadratic_meets_the_target_where_the_curve_does() {
+    // y = 40 + 30 (x - 0.3) - 200 (x - 0.3)^2 meets 41 at x - 0.3 = 0.0349 and 0.1151.
+    let f = |x: f64| 40.0 + 30.0 * (x - 0.3) - 200.0 * (x - 0.3).powi(2);
+    let xs = [0.2, 0.25, 0.3, 0.35, 0.4];
+    let exact: Vec<(f64, f64)> = xs.iter().flat_map(|&x| [(x, f(x)), (x, f(x))]).collect();
+    let q = fit_quadratic(&exact, 0.3).unwrap();
+    for (got, want) in q.coef.iter().zip([40.0, 30.0, -200.0]) {
+        assert!((got - want).abs() < 1e-9, "{:?}", q.coef);
+    }
+    let d = (30.0 - (900.0f64 - 800.0).sqrt()) / 400.0;
+    let (x, u) = q.root_near(41.0, 0.0).unwrap();
+    assert!((x - 0.3 - d).abs() < 1e-9, "root {x}, want {}", 0.3 + d);
+    assert!(u < 1e-6, "an exact curve's root is exact: u {u}");
+    let noisy: Vec<(f64, f64)> = xs
+        .iter()
+        .flat_map(|&x| [(x, f(x) + 0.3), (x, f(x) - 0.3)])
+        .collect();
+    let (xn, un) = fit_quadratic(&noisy, 0.3).unwrap().root_near(41.0, 0.0).unwrap();
+    // The scatter 0.3 over a slope of 30 - 400 d = 16: about 0.3 / 16 / sqrt(n) in x.
+    assert!((xn - x).abs() < 1e-9 && un > 0.003 && un < 0.03, "u {un}");
+    assert!(fit_quadratic(&exact[..4], 0.3).is_none(), "two x values make no curve");
 }

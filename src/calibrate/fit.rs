@@ -93,3 +93,91 @@ pub fn t95(dof: usize) -> f64 {
         _ => f64::NAN,
     }
 }
+
+/// `y = a + b d + c d^2` in `d = x - x0`, fitted by least squares, with the coefficients'
+/// covariance: the local fit that follows a curved response (a rise into a plateau) where a
+/// line through the same probes would not.
+#[derive(Clone, Copy, Debug)]
+pub struct Quadratic {
+    pub x0: f64,
+    /// a, b, c.
+    pub coef: [f64; 3],
+    pub cov: nalgebra::Matrix3<f64>,
+    pub dof: usize,
+}
+
+/// The quadratic through `points` about `x0`; None for fewer than 3 distinct x, fewer than
+/// 4 points, or a singular fit.
+pub fn fit_quadratic(points: &[(f64, f64)], x0: f64) -> Option<Quadratic> {
+    use nalgebra::{Matrix3, Vector3};
+    let mut xs: Vec<f64> = points.iter().map(|p| p.0).collect();
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    if xs.len() < 3
+        || points.len() < 4
+        || points.iter().any(|p| !(p.0.is_finite() && p.1.is_finite()))
+    {
+        return None;
+    }
+    // Scaled to the points' spread, so that the normal equations stay well conditioned.
+    let scale = (xs[xs.len() - 1] - xs[0]).max(f64::MIN_POSITIVE);
+    let (mut xtx, mut xty) = (Matrix3::<f64>::zeros(), Vector3::<f64>::zeros());
+    for &(x, y) in points {
+        let d = (x - x0) / scale;
+        let g = Vector3::new(1.0, d, d * d);
+        xtx += g * g.transpose();
+        xty += g * y;
+    }
+    let inv = xtx.try_inverse()?;
+    let beta = inv * xty;
+    let ss: f64 = points
+        .iter()
+        .map(|&(x, y)| {
+            let d = (x - x0) / scale;
+            (y - beta[0] - beta[1] * d - beta[2] * d * d).powi(2)
+        })
+        .sum();
+    let dof = points.len() - 3;
+    let unscale = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0 / scale, 1.0 / (scale * scale)));
+    Some(Quadratic {
+        x0,
+        coef: [beta[0], beta[1] / scale, beta[2] / (scale * scale)],
+        cov: unscale * (inv * (ss / dof as f64)) * unscale,
+        dof,
+    })
+}
+
+impl Quadratic {
+    /// The curve's value at `x`.
+    pub fn at(&self, x: f64) -> f64 {
+        let d = x - self.x0;
+        self.coef[0] + self.coef[1] * d + self.coef[2] * d * d
+    }
+
+    /// Where the curve meets `y` nearest `x0`, and its standard uncertainty by the delta
+    /// method (the curve's variance there, plus `y_var`, over its slope there); None where
+    /// it does not meet `y` or is flat there.
+    pub fn root_near(&self, y: f64, y_var: f64) -> Option<(f64, f64)> {
+        let [a, b, c] = self.coef;
+        let d = if (c * (y - a)).abs() < 1e-9 * b * b {
+            (y - a) / b
+        } else {
+            let disc = b * b + 4.0 * c * (y - a);
+            if disc < 0.0 {
+                return None;
+            }
+            let r = disc.sqrt();
+            let (d1, d2) = ((-b + r) / (2.0 * c), (-b - r) / (2.0 * c));
+            if d1.abs() < d2.abs() {
+                d1
+            } else {
+                d2
+            }
+        };
+        let slope = b + 2.0 * c * d;
+        let g = nalgebra::Vector3::new(1.0, d, d * d);
+        let var = (g.transpose() * self.cov * g)[0];
+        (slope != 0.0 && d.is_finite() && var.is_finite())
+            .then(|| (self.x0 + d, (var + y_var).sqrt() / slope.abs()))
+    }
+}

@@ -7,6 +7,7 @@
 //! per run) and `calibration.png` (the chart, [`chart`]).
 
 pub mod chart;
+pub mod confirm_at;
 pub mod fit;
 pub mod plane;
 pub mod probe;

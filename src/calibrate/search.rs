@@ -11,6 +11,7 @@
 
 use serde::Serialize;
 
+use super::confirm_at::{confirm_at, Confirmation};
 use super::fit::{fit_line, t95, Line};
 use super::probe::{pooled_var, Grid, Probe};
 
@@ -102,6 +103,8 @@ pub struct LineReport {
     /// Times the probes' means cross the target, in order of the parameter (1 for a
     /// monotonic response).
     pub crossings: usize,
+    /// The probes run at the answer to confirm it ([`super::confirm_at`]), in order.
+    pub at_answer: Vec<Confirmation>,
 }
 
 /// What to run next, or the answer, from the probes so far (in the order they were run).
@@ -229,7 +232,7 @@ fn finish(
     let half = (PAIR_HALF_SPAN_SE * sd / (s.seeds as f64).sqrt() / slope)
         .max((xb - xa).abs() / 2.0)
         .max(grid.step());
-    let (fitted, line, short) = match confirm(s, probes, searched, estimate, half, grid) {
+    let (fitted, line, short, used) = match confirm(s, probes, searched, estimate, half, grid) {
         Ok(c) => c,
         Err(pair) => return Step::Probe(pair),
     };
@@ -241,25 +244,39 @@ fn finish(
             "the seed mean is flat near the target: no value meets it".into(),
         );
     };
-    let half = t95(line.dof()) * u;
     let told = line.slope.abs() > 2.0 * line.slope_se();
     let inside = (s.lo..=s.hi).contains(&value);
     let crossed = crossings(probes, s.target);
     let flat = crossed >= FLAT_CROSSINGS;
-    let converged = stop != "the run limit (--max-runs) was reached"
-        && short.is_none()
-        && told
-        && inside
-        && !flat;
-    let stop = match (short, told, inside, flat) {
+    let run_out = stop == "the run limit (--max-runs) was reached";
+    let line_holds = !run_out && short.is_none() && told && inside && !flat;
+    // An answer the line gives is confirmed by runs at it; one it cannot give is not.
+    let (value, u, half, at_answer, missed) = if line_holds {
+        match confirm_at(s, probes, &fitted, used, (value, u), line, grid) {
+            Ok(a) => (a.value, a.u, a.half_95, a.rounds, a.short),
+            Err(at) => return Step::Probe(vec![vec![at]]),
+        }
+    } else {
+        (value, u, t95(line.dof()) * u, Vec::new(), None)
+    };
+    let inside = (s.lo..=s.hi).contains(&value);
+    let converged = line_holds && missed.is_none() && inside;
+    let stop = match (short, told, inside, flat, missed) {
         (Some(why), ..) => format!("{stop}; {why}"),
         (_, false, ..) => format!("{stop}; the local slope is not told from 0 (a plateau?)"),
-        (_, _, false, _) => format!("{stop}; the answer lies outside the range"),
-        (.., true) => format!(
+        (_, _, false, ..) => format!("{stop}; the answer lies outside the range"),
+        (_, _, _, true, _) => format!(
             "{stop}; the probes cross the target {crossed} times: about it the response is flat \
              within the noise (a plateau?)"
         ),
-        _ => stop.to_string(),
+        (.., Some(why)) => format!("{stop}; {why}"),
+        _ => match at_answer.last() {
+            Some(c) => format!(
+                "{stop}; runs at the answer ({}) met the target: {:.3} +- {:.3}",
+                c.at, c.mean, c.se
+            ),
+            None => stop.to_string(),
+        },
     };
     Step::Done(Answer {
         value: vec![value],
@@ -277,6 +294,7 @@ fn finish(
             seed_sd: sd,
             seed_sd_as_parameter: sd / line.slope.abs(),
             crossings: crossed,
+            at_answer,
         }),
     })
 }
@@ -285,7 +303,8 @@ fn finish(
 /// wider than the last, until the line through them (and the two nearest searched probes)
 /// tells its slope from the noise: the probes fitted, their line, and why the confirmation
 /// stopped short if it did; or the pair to run next.
-type Confirmed<'a> = (Vec<Probe>, Option<Line>, Option<&'a str>);
+/// The last of the probes used (the search's and the pairs') comes before index `used`.
+type Confirmed<'a> = (Vec<Probe>, Option<Line>, Option<&'a str>, usize);
 
 fn confirm(
     s: &Search1,
@@ -334,7 +353,7 @@ fn confirm(
         pairs += 1;
         half *= PAIR_WIDENING;
     };
-    Ok((fitted, line, short))
+    Ok((fitted, line, short, searched + 2 * pairs))
 }
 
 /// The next confirming pair: `half` either side of `estimate` (at most a quarter of the

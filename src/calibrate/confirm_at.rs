@@ -1,0 +1,209 @@
+//! The one-parameter answer confirmed by runs at it (issue 25). A line through probes that
+//! span a curved response (a steep rise into a plateau, the knee of the friction curve)
+//! puts its answer off the root by more than its interval says; fresh runs at the answer
+//! show it. So a fresh probe is run at the line's answer: where its seed mean meets the
+//! target within [`MEET_SE`] standard errors (its own and the line's at the answer), the
+//! answer is that probe moved by one Newton step along the line's slope, its uncertainty the
+//! probe's own noise (near the root the line's curvature no longer matters). Where it misses,
+//! the line was not the local one: a new answer is read off the line through the two probes
+//! that now bracket the target most tightly (the missed one is one of them), and a fresh
+//! probe runs at that, up to [`ROUNDS`] times; then the answer is not converged, with the
+//! reason.
+
+use serde::Serialize;
+
+use super::fit::{fit_quadratic, t95, Line, Quadratic};
+use super::probe::{Grid, Probe};
+use super::search::Search1;
+
+/// Probes at an answer at most, each at the last one's answer.
+pub const ROUNDS: usize = 3;
+/// The runs at the answer meet the target when their seed mean is within this many
+/// standard errors of it: of their own mean, and of the line's value at the answer.
+pub const MEET_SE: f64 = 2.0;
+
+/// A probe run at an answer, as reported.
+#[derive(Clone, Debug, Serialize)]
+pub struct Confirmation {
+    /// The answer it was run at.
+    pub at: f64,
+    /// Its seed mean, and that mean's standard error (the pooled seed sd over root n).
+    pub mean: f64,
+    pub se: f64,
+    /// Whether it met the target.
+    pub met: bool,
+}
+
+/// The answer after its confirmation.
+pub struct AtAnswer {
+    pub value: f64,
+    pub u: f64,
+    /// The 95% interval's half-width.
+    pub half_95: f64,
+    pub rounds: Vec<Confirmation>,
+    /// Why the answer is not confirmed, if it is not.
+    pub short: Option<String>,
+}
+
+/// The local estimate a round runs at: the value, its uncertainty and the line it is on.
+struct Estimate {
+    value: f64,
+    u: f64,
+    slope: f64,
+}
+
+/// Confirm `(value, u)` read off `line` by probes at it, after the search's and the pairs'
+/// first `used` probes; `Err(value)`: run a probe there next.
+pub fn confirm_at(
+    s: &Search1,
+    probes: &[Probe],
+    fitted: &[Probe],
+    used: usize,
+    (value, u): (f64, f64),
+    line: Line,
+    grid: Grid,
+) -> Result<AtAnswer, f64> {
+    let mut est = Estimate {
+        value,
+        u,
+        slope: line.slope,
+    };
+    let mut rounds = Vec::new();
+    for j in 0..ROUNDS {
+        let done = &probes[..used + j];
+        let at = free_value(grid.round(est.value.clamp(s.lo, s.hi)), s, grid, done);
+        let Some(at) = at else {
+            return Ok(not_met(
+                est,
+                rounds,
+                "no fresh value at the answer is left to run".into(),
+            ));
+        };
+        let Some(p) = probes.get(used + j) else {
+            if (used + j + 1) * s.seeds > s.max_runs {
+                return Ok(not_met(
+                    est,
+                    rounds,
+                    "the run limit (--max-runs) left no room for runs at the answer".into(),
+                ));
+            }
+            return Err(at);
+        };
+        let (sd, _) = pooled(&probes[..used + j + 1]);
+        let se = sd / (s.seeds as f64).sqrt();
+        let slope = est.slope;
+        let miss = p.mean(0) - s.target;
+        let met = miss.abs() <= MEET_SE * (se.powi(2) + (slope * est.u).powi(2)).sqrt();
+        rounds.push(Confirmation {
+            at: p.at[0],
+            mean: p.mean(0),
+            se,
+            met,
+        });
+        // A curve through the line's probes and the runs at the answer follows the
+        // response's curvature about the root: met, its root is the answer; missed, the
+        // next round runs there.
+        let mut near: Vec<&Probe> = fitted.iter().chain(&probes[used..used + j + 1]).collect();
+        let next = local_curve(&mut near, p.at[0])
+            .and_then(|q| Some((q.root_near(s.target, s.target_var)?, q)))
+            .filter(|((v, _), _)| (s.lo..=s.hi).contains(v));
+        let Some(((value, u), q)) = next else {
+            return Ok(not_met(
+                est,
+                rounds,
+                "no curve through the probes near the answer meets the target".into(),
+            ));
+        };
+        if met {
+            return Ok(AtAnswer {
+                value,
+                u,
+                half_95: t95(q.dof) * u,
+                rounds,
+                short: None,
+            });
+        }
+        let [_, b, c] = q.coef;
+        let next = Estimate {
+            value,
+            u,
+            slope: b + 2.0 * c * (value - q.x0),
+        };
+        est = next;
+    }
+    let last = rounds.last().expect("ROUNDS > 0");
+    let why = format!(
+        "{ROUNDS} probes at the answer missed the target {} (the last at {}: {:.3} +- {:.3}): \
+         the response curves more than a line through the probes follows here (narrow \
+         --range about {:.4}, or give more --seeds)",
+        s.target, last.at, last.mean, last.se, est.value
+    );
+    Ok(not_met(est, rounds, why))
+}
+
+fn not_met(est: Estimate, rounds: Vec<Confirmation>, why: String) -> AtAnswer {
+    AtAnswer {
+        value: est.value,
+        u: est.u,
+        half_95: 1.96 * est.u,
+        rounds,
+        short: Some(why),
+    }
+}
+
+/// The pooled seed sd over `probes` and its degrees of freedom.
+fn pooled(probes: &[Probe]) -> (f64, usize) {
+    let dof: usize = probes.iter().map(|p| p.values[0].len() - 1).sum();
+    (super::probe::pooled_var(probes, 0).sqrt(), dof)
+}
+
+/// The quadratic through the seed values of `near` about `x0`, the probes farthest from
+/// `x0` left out one at a time while the probes' means stray from it by more than their
+/// seeds' scatter allows (a lack-of-fit F test at [`LACK_OF_FIT_P`]; a kink in the
+/// response is followed only close to it). None when no curve fits.
+fn local_curve(near: &mut Vec<&Probe>, x0: f64) -> Option<Quadratic> {
+    near.sort_by(|a, b| (a.at[0] - x0).abs().total_cmp(&(b.at[0] - x0).abs()));
+    near.dedup_by(|a, b| a.at == b.at);
+    loop {
+        let points: Vec<(f64, f64)> = near.iter().flat_map(|p| p.points(0, 0)).collect();
+        let q = fit_quadratic(&points, x0)?;
+        if near.len() <= 3 || !lacks_fit(&q, near) {
+            return Some(q);
+        }
+        near.pop();
+    }
+}
+
+/// The lack-of-fit test's level: the probes' means stray from the curve more than their
+/// seeds' scatter allows with this probability under a curve that fits.
+pub const LACK_OF_FIT_P: f64 = 0.05;
+
+/// Whether the probes' means stray from `q` by more than their seeds' scatter allows.
+fn lacks_fit(q: &Quadratic, probes: &[&Probe]) -> bool {
+    use statrs::distribution::{ContinuousCDF, FisherSnedecor};
+    let (mut lof, mut pe, mut n) = (0.0, 0.0, 0usize);
+    for p in probes {
+        let (m, k) = (p.mean(0), p.values[0].len());
+        lof += k as f64 * (m - q.at(p.at[0])).powi(2);
+        pe += p.values[0].iter().map(|v| (v - m).powi(2)).sum::<f64>();
+        n += k;
+    }
+    let (d1, d2) = (probes.len() - 3, n - probes.len());
+    if d1 == 0 || d2 == 0 || pe <= 0.0 {
+        return false;
+    }
+    let f = (lof / d1 as f64) / (pe / d2 as f64);
+    FisherSnedecor::new(d1 as f64, d2 as f64)
+        .map(|d| 1.0 - d.cdf(f) < LACK_OF_FIT_P)
+        .unwrap_or(false)
+}
+
+/// `v`, or the nearest grid value to it not yet run (a grid step at a time, either side),
+/// inside the range; None when there is none within a few steps.
+pub fn free_value(v: f64, s: &Search1, grid: Grid, done: &[Probe]) -> Option<f64> {
+    let taken = |w: f64| done.iter().any(|p| p.at[0] == w);
+    (0..8)
+        .flat_map(|k| [k as f64, -(k as f64)])
+        .map(|k| grid.round(v + k * grid.step()))
+        .find(|&w| (s.lo..=s.hi).contains(&w) && !taken(w))
+}
