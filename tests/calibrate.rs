@@ -456,8 +456,14 @@ fn the_local_quadratic_meets_the_target_where_the_curve_does() {
         .iter()
         .flat_map(|&x| [(x, f(x) + 0.3), (x, f(x) - 0.3)])
         .collect();
-    let (xn, un) = fit_quadratic(&noisy, 0.3).unwrap().root_near(41.0, 0.0).unwrap();
+    let (xn, un) = fit_quadratic(&noisy, 0.3)
+        .unwrap()
+        .root_near(41.0, 0.0)
+        .unwrap();
     // The scatter 0.3 over a slope of 30 - 400 d = 16: about 0.3 / 16 / sqrt(n) in x.
     assert!((xn - x).abs() < 1e-9 && un > 0.003 && un < 0.03, "u {un}");
-    assert!(fit_quadratic(&exact[..4], 0.3).is_none(), "two x values make no curve");
+    assert!(
+        fit_quadratic(&exact[..4], 0.3).is_none(),
+        "two x values make no curve"
+    );
 }

@@ -3,6 +3,7 @@
 
 pub mod draw;
 pub mod files;
+pub mod fuzzing;
 pub mod heap_corpus;
 pub mod heap_photo;
 pub mod pixels;
