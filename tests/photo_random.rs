@@ -102,7 +102,11 @@ type Measured = (u64, Result<Got, String>, f64, f64);
 fn random_photographs_are_measured_right_or_refused() {
     let dir = common::files::temp_dir("photo-random");
     let n = 120u64;
-    let out: Vec<Measured> = (0..n)
+    let off: u64 = std::env::var("SEED_OFF")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0);
+    let out: Vec<Measured> = (off..off + n)
         .into_par_iter()
         .map(|k| {
             let (p, q) = draw(k);

@@ -1,20 +1,20 @@
 //! The one-parameter answer confirmed by runs at it (issue 25). A line through probes that
 //! span a curved response (a steep rise into a plateau, the knee of the friction curve)
 //! puts its answer off the root by more than its interval says; fresh runs at the answer
-//! show it. So a fresh probe is run at the line's answer: where its seed mean meets the
-//! target within [`MEET_SE`] standard errors (its own and the line's at the answer), the
-//! answer is that probe moved by one Newton step along the line's slope, its uncertainty the
-//! probe's own noise (near the root the line's curvature no longer matters). Where it misses,
-//! the line was not the local one: a new answer is read off the line through the two probes
-//! that now bracket the target most tightly (the missed one is one of them), and a fresh
-//! probe runs at that, up to [`ROUNDS`] times; then the answer is not converged, with the
+//! show it. So a fresh probe is run at the line's answer, and a quadratic is fitted through
+//! the line's probes and the runs at the answer (the probe farthest from the answer left out
+//! while a lack-of-fit F test fails, so that a kink is followed only close to it). Where the
+//! runs' seed mean meets the target within [`MEET_SE`] standard errors (its own and the
+//! line's at the answer), the answer is where the quadratic meets the target, with the delta
+//! method's uncertainty on its coefficients. Where it misses, the next round runs at the
+//! quadratic's answer, up to [`ROUNDS`] times; then the answer is not converged, with the
 //! reason.
 
 use serde::Serialize;
 
 use super::fit::{fit_quadratic, t95, Line, Quadratic};
-use super::probe::{Grid, Probe};
-use super::search::Search1;
+use super::probe::{pooled_var, Grid, Probe};
+use super::search::{free_value, Search1};
 
 /// Probes at an answer at most, each at the last one's answer.
 pub const ROUNDS: usize = 3;
@@ -45,11 +45,13 @@ pub struct AtAnswer {
     pub short: Option<String>,
 }
 
-/// The local estimate a round runs at: the value, its uncertainty and the line it is on.
+/// The local estimate a round runs at: the value, its uncertainty, the slope there and the
+/// degrees of freedom of the fit it came from.
 struct Estimate {
     value: f64,
     u: f64,
     slope: f64,
+    dof: usize,
 }
 
 /// Confirm `(value, u)` read off `line` by probes at it, after the search's and the pairs'
@@ -60,18 +62,19 @@ pub fn confirm_at(
     fitted: &[Probe],
     used: usize,
     (value, u): (f64, f64),
-    line: Line,
+    line: &Line,
     grid: Grid,
 ) -> Result<AtAnswer, f64> {
     let mut est = Estimate {
         value,
         u,
         slope: line.slope,
+        dof: line.dof(),
     };
     let mut rounds = Vec::new();
     for j in 0..ROUNDS {
         let done = &probes[..used + j];
-        let at = free_value(grid.round(est.value.clamp(s.lo, s.hi)), s, grid, done);
+        let at = free_value(grid.round(est.value.clamp(s.lo, s.hi)), 1.0, s, grid, done);
         let Some(at) = at else {
             return Ok(not_met(
                 est,
@@ -89,8 +92,7 @@ pub fn confirm_at(
             }
             return Err(at);
         };
-        let (sd, _) = pooled(&probes[..used + j + 1]);
-        let se = sd / (s.seeds as f64).sqrt();
+        let se = (pooled_var(&probes[..used + j + 1], 0) / s.seeds as f64).sqrt();
         let slope = est.slope;
         let miss = p.mean(0) - s.target;
         let met = miss.abs() <= MEET_SE * (se.powi(2) + (slope * est.u).powi(2)).sqrt();
@@ -124,17 +126,17 @@ pub fn confirm_at(
             });
         }
         let [_, b, c] = q.coef;
-        let next = Estimate {
+        est = Estimate {
             value,
             u,
             slope: b + 2.0 * c * (value - q.x0),
+            dof: q.dof,
         };
-        est = next;
     }
     let last = rounds.last().expect("ROUNDS > 0");
     let why = format!(
         "{ROUNDS} probes at the answer missed the target {} (the last at {}: {:.3} +- {:.3}): \
-         the response curves more than a line through the probes follows here (narrow \
+         the response bends more than a curve through the probes near it follows (narrow \
          --range about {:.4}, or give more --seeds)",
         s.target, last.at, last.mean, last.se, est.value
     );
@@ -145,16 +147,10 @@ fn not_met(est: Estimate, rounds: Vec<Confirmation>, why: String) -> AtAnswer {
     AtAnswer {
         value: est.value,
         u: est.u,
-        half_95: 1.96 * est.u,
+        half_95: t95(est.dof) * est.u,
         rounds,
         short: Some(why),
     }
-}
-
-/// The pooled seed sd over `probes` and its degrees of freedom.
-fn pooled(probes: &[Probe]) -> (f64, usize) {
-    let dof: usize = probes.iter().map(|p| p.values[0].len() - 1).sum();
-    (super::probe::pooled_var(probes, 0).sqrt(), dof)
 }
 
 /// The quadratic through the seed values of `near` about `x0`, the probes farthest from
@@ -196,14 +192,4 @@ fn lacks_fit(q: &Quadratic, probes: &[&Probe]) -> bool {
     FisherSnedecor::new(d1 as f64, d2 as f64)
         .map(|d| 1.0 - d.cdf(f) < LACK_OF_FIT_P)
         .unwrap_or(false)
-}
-
-/// `v`, or the nearest grid value to it not yet run (a grid step at a time, either side),
-/// inside the range; None when there is none within a few steps.
-pub fn free_value(v: f64, s: &Search1, grid: Grid, done: &[Probe]) -> Option<f64> {
-    let taken = |w: f64| done.iter().any(|p| p.at[0] == w);
-    (0..8)
-        .flat_map(|k| [k as f64, -(k as f64)])
-        .map(|k| grid.round(v + k * grid.step()))
-        .find(|&w| (s.lo..=s.hi).contains(&w) && !taken(w))
 }

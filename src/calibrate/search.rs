@@ -252,7 +252,7 @@ fn finish(
     let line_holds = !run_out && short.is_none() && told && inside && !flat;
     // An answer the line gives is confirmed by runs at it; one it cannot give is not.
     let (value, u, half, at_answer, missed) = if line_holds {
-        match confirm_at(s, probes, &fitted, used, (value, u), line, grid) {
+        match confirm_at(s, probes, &fitted, used, (value, u), &line, grid) {
             Ok(a) => (a.value, a.u, a.half_95, a.rounds, a.short),
             Err(at) => return Step::Probe(vec![vec![at]]),
         }
@@ -370,24 +370,38 @@ fn fresh_pair(
     let half = half.min(PAIR_HALF_SPAN_RANGE * (s.hi - s.lo));
     // (max then min: the bounds may cross by a rounding when the pair spans the range)
     let centre = estimate.max(s.lo + half).min(s.hi - half);
-    let taken = |v: f64| done.iter().any(|p| p.at[0] == v);
-    // A value already run moves a grid step at a time outward, or, past the range's end,
-    // inward from where it was.
-    let free = |v: f64, out: f64| -> Option<f64> {
-        for dir in [out, -out] {
-            let mut w = v;
-            while taken(w) {
-                w = grid.round(w + dir * grid.step());
-            }
-            if (s.lo..=s.hi).contains(&w) {
-                return Some(w);
-            }
-        }
-        None
-    };
-    let lo = free(grid.round(centre - half).clamp(s.lo, s.hi), -1.0)?;
-    let hi = free(grid.round(centre + half).clamp(s.lo, s.hi), 1.0)?;
+    let lo = free_value(
+        grid.round(centre - half).clamp(s.lo, s.hi),
+        -1.0,
+        s,
+        grid,
+        done,
+    )?;
+    let hi = free_value(
+        grid.round(centre + half).clamp(s.lo, s.hi),
+        1.0,
+        s,
+        grid,
+        done,
+    )?;
     (lo < hi).then_some([lo, hi])
+}
+
+/// `v` (on the grid), or, when it was run already, the value a grid step at a time from it
+/// in direction `out` (+1 or -1) that was not, or past the range's end the first one the
+/// other way; None when neither lies in the range.
+pub(super) fn free_value(v: f64, out: f64, s: &Search1, grid: Grid, done: &[Probe]) -> Option<f64> {
+    let taken = |v: f64| done.iter().any(|p| p.at[0] == v);
+    for dir in [out, -out] {
+        let mut w = v;
+        while taken(w) {
+            w = grid.round(w + dir * grid.step());
+        }
+        if (s.lo..=s.hi).contains(&w) {
+            return Some(w);
+        }
+    }
+    None
 }
 
 /// The `k` probes nearest `x` (ties to the earlier).
