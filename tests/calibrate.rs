@@ -27,6 +27,17 @@ fn paper_curve(x: f64) -> f64 {
     ms[k] + (ms[k + 1] - ms[k]) * (x - xs[k]) / (xs[k + 1] - xs[k])
 }
 
+/// How a probe's seeds scatter about the response.
+#[derive(Clone, Copy, Debug)]
+enum Noise {
+    /// Each run's own Gaussian noise.
+    Independent,
+    /// Seed k's fill carries the same offset into every probe (0.5 sd: +0.45, -0.55,
+    /// +0.15 for seeds 1-3), as the same seeds run at every probe could; the rest is each
+    /// run's own noise (total sd 1).
+    SharedSeed,
+}
+
 /// Run the one-field search on `f` with seed sd `sd`; the answer and the runs it took.
 fn search1(
     f: &dyn Fn(f64) -> f64,
@@ -34,12 +45,32 @@ fn search1(
     sd: f64,
     rng: &mut ChaCha8Rng,
 ) -> (Step, Vec<Probe>) {
+    search1_with(f, s, sd, Noise::Independent, rng)
+}
+
+fn search1_with(
+    f: &dyn Fn(f64) -> f64,
+    s: &Search1,
+    sd: f64,
+    noise: Noise,
+    rng: &mut ChaCha8Rng,
+) -> (Step, Vec<Probe>) {
     let mut probes = Vec::new();
     loop {
         match search::step(s, &probes) {
             Step::Probe(points) => {
                 for at in points {
-                    let values = (0..s.seeds).map(|_| f(at[0]) + sd * gauss(rng)).collect();
+                    let values = (0..s.seeds)
+                        .map(|k| {
+                            let e = match noise {
+                                Noise::Independent => gauss(rng),
+                                Noise::SharedSeed => {
+                                    0.5 * [0.9, -1.1, 0.3][k % 3] + 0.87 * gauss(rng)
+                                }
+                            };
+                            f(at[0]) + sd * e
+                        })
+                        .collect();
                     probes.push(Probe {
                         at,
                         values: vec![values],
@@ -86,8 +117,11 @@ fn root_of(f: &dyn Fn(f64) -> f64, target: f64) -> f64 {
 /// knee) and a steep rise into a plateau (the tiny heap's), the converged answers' 95%
 /// interval holds the root at least 89% of the time (at a true 95%, 300 trials scatter by
 /// 1.3%; the search's adaptive probes cost a few percent, docs/calibrate.md), at least 9 in
-/// 10 converge, the error's rms is within 1.6 of the mean reported uncertainty, and 9 in 10
-/// calibrations take at most 18 probes (54 runs at 3 seeds, under the default limit of 60).
+/// 10 converge, none lies over 8 of its standard uncertainties from the root (a Gaussian
+/// 8 sigma; an interval fitted to probes a grid step apart was 500 times too narrow), the
+/// error's rms is within 1.6 of the mean reported uncertainty, and 9 in 10 calibrations
+/// take at most 18 probes (54 runs at 3 seeds, under the default limit of 60); with the
+/// seeds' noise independent and with a shared offset per seed.
 /// An interval from the seed noise alone, from the searched probes alone, or read off the
 /// line through the confirming pair without runs at the answer (coverage 0.11-0.7 at the
 /// knee, issue 25) fails the first.
@@ -106,14 +140,17 @@ fn the_95_percent_interval_holds_the_root_as_often_as_it_says() {
         ("knee", &knee_curve, 44.0, 0.5),
         ("knee", &knee_curve, 45.0, 0.5),
     ];
-    for (name, f, target, sd) in cases {
+    for ((name, f, target, sd), noise) in cases
+        .iter()
+        .flat_map(|c| [(*c, Noise::Independent), (*c, Noise::SharedSeed)])
+    {
         let root = root_of(f, target);
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let (mut held, mut sq, mut u_sum, mut counts, mut multi) = (0, 0.0, 0.0, Vec::new(), 0);
-        let mut converged = 0;
+        let (mut converged, mut worst_z) = (0, 0.0f64);
         let trials = 300;
         for _ in 0..trials {
-            let (step, probes) = search1(f, &s1(0.1, 1.0, target), sd, &mut rng);
+            let (step, probes) = search1_with(f, &s1(0.1, 1.0, target), sd, noise, &mut rng);
             let Step::Done(a) = step else {
                 panic!("{name} {target}: no answer: {step:?}")
             };
@@ -125,6 +162,7 @@ fn the_95_percent_interval_holds_the_root_as_often_as_it_says() {
             converged += 1;
             let [lo, hi] = a.interval_95[0];
             held += usize::from(lo <= root && root <= hi);
+            worst_z = worst_z.max(((a.value[0] - root) / a.standard_uncertainty[0]).abs());
             sq += (a.value[0] - root).powi(2);
             u_sum += a.standard_uncertainty[0];
         }
@@ -134,15 +172,19 @@ fn the_95_percent_interval_holds_the_root_as_often_as_it_says() {
         let rms = (sq / converged as f64).sqrt();
         let u_mean = u_sum / converged as f64;
         eprintln!(
-            "{name} {target}: {converged} of {trials} converged, coverage {coverage:.3}, rms {rms:.5}, mean u {u_mean:.5}, 9 in 10 within {p90} probes, {multi} crossing the target 5 times or more"
+            "{name} {target} ({noise:?}): {converged} of {trials} converged, coverage {coverage:.3}, worst {worst_z:.1} u off, rms {rms:.5}, mean u {u_mean:.5}, 9 in 10 within {p90} probes, {multi} crossing the target 5 times or more"
+        );
+        assert!(
+            worst_z <= 8.0,
+            "{name} {target} ({noise:?}): a converged answer {worst_z:.1} of its u off the root"
         );
         assert!(
             coverage >= 0.89,
-            "{name} {target}: the 95% interval held the root {coverage:.3} of the time"
+            "{name} {target} ({noise:?}): the 95% interval held the root {coverage:.3} of the time"
         );
         assert!(
             converged * 10 >= trials * 9,
-            "{name} {target}: only {converged} of {trials} converged"
+            "{name} {target} ({noise:?}): only {converged} of {trials} converged"
         );
         assert!(
             rms <= 1.6 * u_mean,

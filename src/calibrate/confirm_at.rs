@@ -3,21 +3,28 @@
 //! puts its answer off the root by more than its interval says; fresh runs at the answer
 //! show it. So a fresh probe is run at the line's answer, and a quadratic is fitted through
 //! the line's probes and the runs at the answer (the probe farthest from the answer left out
-//! while a lack-of-fit F test fails, so that a kink is followed only close to it). Where the
-//! runs' seed mean meets the target within [`MEET_SE`] standard errors (its own and the
-//! line's at the answer), the answer is where the quadratic meets the target, with the delta
-//! method's uncertainty on its coefficients. Where it misses, the next round runs at the
-//! quadratic's answer, up to [`ROUNDS`] times; then the answer is not converged, with the
-//! reason.
+//! while a lack-of-fit F test fails, so that a kink is followed only close to it, but no
+//! narrower than the confirming pair; a curvature not told from the noise is left out, the
+//! line through the same probes taken instead). Where the runs' seed mean meets the target
+//! within [`MEET_SE`] standard errors (its own and the line's at the answer), the answer is
+//! where the curve meets the target, with the delta method's uncertainty on its
+//! coefficients, if its slope there is told from the noise ([`SLOPE_TOLD_SE`]). Where it
+//! misses, the next round runs at the curve's answer, up to [`ROUNDS`] times; then the
+//! answer is not converged, with the reason.
 
 use serde::Serialize;
 
-use super::fit::{fit_quadratic, t95, Line, Quadratic};
+use super::fit::{fit_quadratic, fit_straight, t95, Line, Quadratic};
 use super::probe::{pooled_var, Grid, Probe};
-use super::search::{free_value, Search1};
+use super::search::{free_value, Search1, PAIR_HALF_SPAN_SE};
 
 /// Probes at an answer at most, each at the last one's answer.
 pub const ROUNDS: usize = 3;
+/// The curve's slope at its answer is told from the noise when it is this many of its
+/// standard errors: under that the delta method's uncertainty (the curve's spread over its
+/// slope) is no uncertainty at all (probes a grid step apart fit a slope of pure noise and
+/// an interval 1000 times too narrow).
+pub const SLOPE_TOLD_SE: f64 = 3.0;
 /// The runs at the answer meet the target when their seed mean is within this many
 /// standard errors of it: of their own mean, and of the line's value at the answer.
 pub const MEET_SE: f64 = 2.0;
@@ -106,7 +113,10 @@ pub fn confirm_at(
         // response's curvature about the root: met, its root is the answer; missed, the
         // next round runs there.
         let mut near: Vec<&Probe> = fitted.iter().chain(&probes[used..used + j + 1]).collect();
-        let next = local_curve(&mut near, p.at[0])
+        // No narrower than the span over which the seed noise moves the mean by
+        // 2 PAIR_HALF_SPAN_SE standard errors: the confirming pair's own width.
+        let min_span = 2.0 * PAIR_HALF_SPAN_SE * se / line.slope.abs();
+        let next = local_curve(&mut near, p.at[0], min_span)
             .and_then(|q| Some((q.root_near(s.target, s.target_var)?, q)))
             .filter(|((v, _), _)| (s.lo..=s.hi).contains(v));
         let Some(((value, u), q)) = next else {
@@ -116,6 +126,17 @@ pub fn confirm_at(
                 "no curve through the probes near the answer meets the target".into(),
             ));
         };
+        let (slope, slope_se) = q.slope_at(value);
+        if slope.abs() <= SLOPE_TOLD_SE * slope_se {
+            return Ok(not_met(
+                est,
+                rounds,
+                format!(
+                    "the slope near the answer is not told from the noise ({slope:.4} +- \
+                     {slope_se:.4} a unit): give more --seeds"
+                ),
+            ));
+        }
         if met {
             return Ok(AtAnswer {
                 value,
@@ -125,11 +146,10 @@ pub fn confirm_at(
                 short: None,
             });
         }
-        let [_, b, c] = q.coef;
         est = Estimate {
             value,
             u,
-            slope: b + 2.0 * c * (value - q.x0),
+            slope,
             dof: q.dof,
         };
     }
@@ -156,19 +176,38 @@ fn not_met(est: Estimate, rounds: Vec<Confirmation>, why: String) -> AtAnswer {
 /// The quadratic through the seed values of `near` about `x0`, the probes farthest from
 /// `x0` left out one at a time while the probes' means stray from it by more than their
 /// seeds' scatter allows (a lack-of-fit F test at [`LACK_OF_FIT_P`]; a kink in the
-/// response is followed only close to it). None when no curve fits.
-fn local_curve(near: &mut Vec<&Probe>, x0: f64) -> Option<Quadratic> {
+/// response is followed only close to it), but never narrower than `min_span` (closer
+/// probes fit the noise, not the slope). None when no curve that wide fits.
+fn local_curve(near: &mut Vec<&Probe>, x0: f64, min_span: f64) -> Option<Quadratic> {
     near.sort_by(|a, b| (a.at[0] - x0).abs().total_cmp(&(b.at[0] - x0).abs()));
     near.dedup_by(|a, b| a.at == b.at);
+    let span = |ps: &[&Probe]| {
+        let xs = ps.iter().map(|p| p.at[0]);
+        xs.clone().fold(f64::MIN, f64::max) - xs.fold(f64::MAX, f64::min)
+    };
     loop {
         let points: Vec<(f64, f64)> = near.iter().flat_map(|p| p.points(0, 0)).collect();
         let q = fit_quadratic(&points, x0)?;
-        if near.len() <= 3 || !lacks_fit(&q, near) {
-            return Some(q);
+        if !lacks_fit(&q, near) {
+            // A curvature not told from the noise is left out: the line through the same
+            // probes (noise fitted as curvature steepens the slope at the root, and the
+            // interval with it).
+            let curved = q.coef[2].abs() > CURVATURE_TOLD_SE * q.cov[(2, 2)].sqrt();
+            return if curved {
+                Some(q)
+            } else {
+                fit_straight(&points, x0)
+            };
+        }
+        if near.len() <= 3 || span(&near[..near.len() - 1]) < min_span {
+            return None;
         }
         near.pop();
     }
 }
+
+/// The curvature is kept when it is this many of its standard errors.
+pub const CURVATURE_TOLD_SE: f64 = 2.0;
 
 /// The lack-of-fit test's level: the probes' means stray from the curve more than their
 /// seeds' scatter allows with this probability under a curve that fits.

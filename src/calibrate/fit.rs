@@ -109,42 +109,57 @@ pub struct Quadratic {
 /// The quadratic through `points` about `x0`; None for fewer than 3 distinct x, fewer than
 /// 4 points, or a singular fit.
 pub fn fit_quadratic(points: &[(f64, f64)], x0: f64) -> Option<Quadratic> {
-    use nalgebra::{Matrix3, Vector3};
+    fit_poly(points, x0, 3)
+}
+
+/// The straight line through `points` about `x0`, as a quadratic with no curvature (its
+/// `c` and that term's covariance 0); None for fewer than 2 distinct x or 3 points.
+pub fn fit_straight(points: &[(f64, f64)], x0: f64) -> Option<Quadratic> {
+    fit_poly(points, x0, 2)
+}
+
+/// The least-squares polynomial of `terms` (2 or 3) coefficients in `d = x - x0`.
+fn fit_poly(points: &[(f64, f64)], x0: f64, terms: usize) -> Option<Quadratic> {
+    use nalgebra::{DMatrix, DVector, Matrix3};
     let mut xs: Vec<f64> = points.iter().map(|p| p.0).collect();
     xs.sort_by(f64::total_cmp);
     xs.dedup();
-    if xs.len() < 3
-        || points.len() < 4
+    if xs.len() < terms
+        || points.len() <= terms
         || points.iter().any(|p| !(p.0.is_finite() && p.1.is_finite()))
     {
         return None;
     }
     // Scaled to the points' spread, so that the normal equations stay well conditioned.
     let scale = (xs[xs.len() - 1] - xs[0]).max(f64::MIN_POSITIVE);
-    let (mut xtx, mut xty) = (Matrix3::<f64>::zeros(), Vector3::<f64>::zeros());
-    for &(x, y) in points {
+    let row = |x: f64| {
         let d = (x - x0) / scale;
-        let g = Vector3::new(1.0, d, d * d);
-        xtx += g * g.transpose();
-        xty += g * y;
+        DVector::from_iterator(terms, (0..terms).map(|k| d.powi(k as i32)))
+    };
+    let (mut xtx, mut xty) = (
+        DMatrix::<f64>::zeros(terms, terms),
+        DVector::<f64>::zeros(terms),
+    );
+    for &(x, y) in points {
+        let g = row(x);
+        xtx += &g * g.transpose();
+        xty += &g * y;
     }
     let inv = xtx.try_inverse()?;
-    let beta = inv * xty;
+    let beta = &inv * xty;
     let ss: f64 = points
         .iter()
-        .map(|&(x, y)| {
-            let d = (x - x0) / scale;
-            (y - beta[0] - beta[1] * d - beta[2] * d * d).powi(2)
-        })
+        .map(|&(x, y)| (y - row(x).dot(&beta)).powi(2))
         .sum();
-    let dof = points.len() - 3;
-    let unscale = Matrix3::from_diagonal(&Vector3::new(1.0, 1.0 / scale, 1.0 / (scale * scale)));
-    Some(Quadratic {
-        x0,
-        coef: [beta[0], beta[1] / scale, beta[2] / (scale * scale)],
-        cov: unscale * (inv * (ss / dof as f64)) * unscale,
-        dof,
-    })
+    let dof = points.len() - terms;
+    let (mut coef, mut cov) = ([0.0; 3], Matrix3::zeros());
+    for i in 0..terms {
+        coef[i] = beta[i] / scale.powi(i as i32);
+        for j in 0..terms {
+            cov[(i, j)] = inv[(i, j)] * ss / dof as f64 / scale.powi((i + j) as i32);
+        }
+    }
+    Some(Quadratic { x0, coef, cov, dof })
 }
 
 impl Quadratic {
@@ -152,6 +167,16 @@ impl Quadratic {
     pub fn at(&self, x: f64) -> f64 {
         let d = x - self.x0;
         self.coef[0] + self.coef[1] * d + self.coef[2] * d * d
+    }
+
+    /// The curve's slope at `x` and its standard error.
+    pub fn slope_at(&self, x: f64) -> (f64, f64) {
+        let d = x - self.x0;
+        let h = nalgebra::Vector3::new(0.0, 1.0, 2.0 * d);
+        (
+            self.coef[1] + 2.0 * self.coef[2] * d,
+            (h.transpose() * self.cov * h)[0].max(0.0).sqrt(),
+        )
     }
 
     /// Where the curve meets `y` nearest `x0`, and its standard uncertainty by the delta
