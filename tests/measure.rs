@@ -598,3 +598,66 @@ fn measure_heap_azimuths_and_errors() {
 // ---------------------------------------------------------------------------------------
 // PNG
 // ---------------------------------------------------------------------------------------
+
+/// A mask of a 45 deg heap of foot `foot` px (centred, its bottom row at `top - 1`) on a band
+/// of `rows` rows from `top` down, `band` px wide, and under it a ragged row (every third
+/// pixel of the band's middle third set: the plate's partly covered lowest row).
+fn heap_on_band(foot: usize, band: usize, rows: usize, top: usize) -> BinaryImage {
+    let (w, h) = (600, top + rows + 4);
+    let mut img = BinaryImage::new(w, h);
+    let c = w / 2;
+    for r in 0..top {
+        let half = (foot / 2).saturating_sub(top - 1 - r);
+        for x in c - half..c + half {
+            img.pixels[r * w + x] = half > 0;
+        }
+    }
+    for r in top..top + rows {
+        for x in c - band / 2..c + band / 2 {
+            img.pixels[r * w + x] = true;
+        }
+    }
+    for x in (c - band / 6..c + band / 6).step_by(3) {
+        img.pixels[(top + rows) * w + x] = true;
+    }
+    img
+}
+
+/// A plate is found above a ragged lowest row, and a thin band the foot covers to its ends
+/// is told apart as one that may be the foot itself (a foot blurred into a contrasting
+/// table looks the same); a band sticking out past the foot, or thicker than a blur
+/// reaches, is a plate.
+#[test]
+fn a_plate_is_found_above_its_ragged_row_and_a_band_the_foot_covers_may_be_the_foot() {
+    use repose::measure::plate::{find_plate, may_be_foot, PLATE_BLUR_ROWS};
+    let top = 200;
+    let lowest = |img: &BinaryImage| {
+        (0..img.height)
+            .rev()
+            .find(|&r| {
+                img.pixels[r * img.width..(r + 1) * img.width]
+                    .iter()
+                    .any(|&v| v)
+            })
+            .unwrap()
+    };
+    let wide = heap_on_band(300, 380, 6, top);
+    let p = find_plate(&wide, lowest(&wide)).expect("a plate above its ragged row");
+    assert_eq!((p.top_row, p.rows, p.right + 1 - p.left), (top, 6, 380));
+    assert!(
+        !may_be_foot(&wide, &p),
+        "a plate 40 px past the foot is a plate"
+    );
+    let covered = heap_on_band(300, 300, 6, top);
+    let p = find_plate(&covered, lowest(&covered)).expect("a band under the foot");
+    assert!(
+        may_be_foot(&covered, &p),
+        "6 rows the foot covers may be the foot"
+    );
+    let thick = heap_on_band(300, 300, PLATE_BLUR_ROWS + 2, top);
+    let p = find_plate(&thick, lowest(&thick)).expect("a thick band");
+    assert!(
+        !may_be_foot(&thick, &p),
+        "a band thicker than blur reaches is a plate"
+    );
+}

@@ -141,6 +141,8 @@ pub struct Facts {
     /// silhouette, a drawn mask) has no segmentation that could have taken a wrong body: its
     /// shape is what it is, and past a hard limit it is measured with the warning.
     pub photo: bool,
+    /// The rows of a band at the foot read as the foot that may be a plate.
+    pub band_rows: Option<usize>,
 }
 
 /// The body's shape over the base: its lowest row's gap above the base line (px), its top's
@@ -288,6 +290,16 @@ pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts)
         [None, Some(RESOLUTION_WARN_DEG)],
         [None, Some(RESOLUTION_REFUSE_DEG)],
     ));
+    if let Some(rows) = f.band_rows {
+        out.push(Check::new(
+            "plate_or_foot",
+            "the equal-area angle between reading the band under the heap as its foot (as \
+             measured) or as a plate it covers to the rim, deg (--base-row picks)",
+            rows as f64 * base_row_error_deg(m.angle_deg, 0.5 * base_px),
+            [None, Some(RESOLUTION_WARN_DEG)],
+            [None, None],
+        ));
+    }
     out.push(Check::new(
         "camera_level",
         "the camera's tilt over the base plane, deg (corrected)",

@@ -251,6 +251,7 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         meets_ellipse: tilt::meets_ellipse(m.angle_deg.to_radians().tan(), tilt_rad),
         contrast_sds: how.contrast_sds,
         photo: how.photo,
+        band_rows: base.band,
     };
     let checks = checks::checks(&sil, &m, base_px, &facts);
     let measurement = aggregate(vec![m], sil.pixel_m, opts.base_diameter_m);
@@ -342,6 +343,9 @@ struct Base {
     row: usize,
     plate: Option<Plate>,
     ellipse: Option<Ellipse>,
+    /// The rows of a band at the foot read as the foot that may be a plate
+    /// ([`super::plate::may_be_foot`]).
+    band: Option<usize>,
 }
 
 /// The base line: `--base-row`; else, for a photograph, the top of a plate under the heap,
@@ -364,11 +368,26 @@ fn base_line(
             .unwrap_or(0)
     };
     let mut lowest = lowest_row(img);
-    let (mut plate, mut ellipse) = (None, None);
+    let (mut plate, mut ellipse, mut band) = (None, None, None);
+    // A plate, or a band that may be the foot (read as the foot, its rows kept for the
+    // warning).
+    let mut read_plate = |img: &BinaryImage, lowest: usize| {
+        let p = super::plate::find_plate(img, lowest);
+        match p.filter(|p| super::plate::may_be_foot(img, p)) {
+            Some(p) => {
+                band = Some(p.rows);
+                None
+            }
+            None => {
+                band = None;
+                p
+            }
+        }
+    };
     let row = match opts.base_row {
         Some(b) => b,
         None if photo => {
-            plate = super::plate::find_plate(img, lowest);
+            plate = read_plate(img, lowest);
             let mut fit = tilt::fit_foot(img);
             let ragged = fit.is_some_and(|e| e.rms_px > tilt::FIT_RMS_PX);
             if let Some(t) =
@@ -376,7 +395,7 @@ fn base_line(
             {
                 img.pixels[t * w..].fill(false);
                 lowest = lowest_row(img);
-                plate = super::plate::find_plate(img, lowest);
+                plate = read_plate(img, lowest);
                 fit = tilt::fit_foot(img);
             }
             ellipse = fit.filter(|e| {
@@ -400,6 +419,7 @@ fn base_line(
         row,
         plate,
         ellipse,
+        band,
     })
 }
 

@@ -12,6 +12,18 @@ use super::BinaryImage;
 pub const PLATE_MIN_ROWS: usize = 5;
 /// How far, pixels, a plate row's left or right edge may stray from the bottom row's.
 pub const PLATE_EDGE_PX: usize = 1;
+/// Rows at the body's bottom that may lie inside the plate's extent without holding it: the
+/// plate's lowest row, partly covered where its bottom edge falls between rows, is ragged
+/// under noise.
+pub const PLATE_RAGGED_ROWS: usize = 2;
+
+/// A band of at most this many rows that the heap's foot covers to its ends may be the foot
+/// itself: a foot blurred into a contrasting table holds its extent over the blur's reach
+/// (up to 2.5 sigma, 7.5 rows at sigma 3), as a thin plate the heap covers to its rim does.
+pub const PLATE_BLUR_ROWS: usize = 8;
+/// The foot covers a plate to its ends when the plate reaches less than this beyond the
+/// body's row above it, pixels, on either side.
+pub const PLATE_STICK_PX: usize = 3;
 
 /// The plate found under a heap.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,10 +46,24 @@ fn extent(img: &BinaryImage, r: usize) -> Option<(usize, usize)> {
     ))
 }
 
-/// The plate whose bottom row is `bottom` (the body's lowest row), if the rows from it up
-/// hold its extent for at least [`PLATE_MIN_ROWS`] rows and the body goes on above them
-/// (no wider than the plate).
-pub fn find_plate(img: &BinaryImage, bottom: usize) -> Option<Plate> {
+/// The plate at the bottom of the body whose lowest row is `lowest`: its bottom row is
+/// `lowest` or one of the [`PLATE_RAGGED_ROWS`] above it, the rows below that lying within
+/// its extent.
+pub fn find_plate(img: &BinaryImage, lowest: usize) -> Option<Plate> {
+    (0..=PLATE_RAGGED_ROWS.min(lowest)).find_map(|skip| {
+        let plate = plate_from(img, lowest - skip)?;
+        let inside = (lowest - skip + 1..=lowest).all(|r| {
+            extent(img, r).is_none_or(|(l, rt)| {
+                l + PLATE_EDGE_PX >= plate.left && rt <= plate.right + PLATE_EDGE_PX
+            })
+        });
+        inside.then_some(plate)
+    })
+}
+
+/// The plate whose bottom row is `bottom`, if the rows from it up hold its extent for at
+/// least [`PLATE_MIN_ROWS`] rows and the body goes on above them (no wider than the plate).
+fn plate_from(img: &BinaryImage, bottom: usize) -> Option<Plate> {
     let (l0, r0) = extent(img, bottom)?;
     let near = |a: usize, b: usize| a.abs_diff(b) <= PLATE_EDGE_PX;
     let mut top = bottom;
@@ -56,4 +82,15 @@ pub fn find_plate(img: &BinaryImage, bottom: usize) -> Option<Plate> {
             left: l0,
             right: r0,
         })
+}
+
+/// Whether `plate` may be the heap's own foot: at most [`PLATE_BLUR_ROWS`] thick, and the
+/// body's row above it reaches within [`PLATE_STICK_PX`] of its ends on a side. Such a band
+/// is read as the foot (its bottom the base line), and the reading is warned of.
+pub fn may_be_foot(img: &BinaryImage, plate: &Plate) -> bool {
+    let Some((l, r)) = plate.top_row.checked_sub(1).and_then(|a| extent(img, a)) else {
+        return false;
+    };
+    let stick = (l.saturating_sub(plate.left)).min(plate.right.saturating_sub(r));
+    plate.rows <= PLATE_BLUR_ROWS && stick < PLATE_STICK_PX
 }
