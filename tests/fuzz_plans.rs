@@ -14,8 +14,8 @@ use repose::calibrate::{Probe, Step};
 mod common;
 use common::fuzzing::{fuzz, Seen};
 
-/// A response: a base value and slope, a kink, a plateau, noise, and now and then a value
-/// that is no number (a run whose result came out non-finite).
+/// A response: a base value and slope, a kink, a plateau, noise, and in one case in five
+/// every `wild`-th value no number (a run whose result came out non-finite).
 #[derive(Clone, Debug)]
 struct Response {
     base: f64,
@@ -33,7 +33,7 @@ fn response() -> impl Strategy<Value = Response> {
         0.0..1.0f64,
         0.0..1.0f64,
         prop_oneof![Just(0.0), 0.0..2.0f64, 0.0..1e3f64],
-        0u32..40,
+        prop_oneof![4 => Just(0u32), 1 => 1u32..5],
     )
         .prop_map(|(base, slope, knee, plateau, noise, wild)| Response {
             base,
@@ -66,7 +66,7 @@ fn search_of() -> impl Strategy<Value = Search1> {
 
 /// The response's value at `x` (of `0..1` across the range) for seed `k` of probe `n`.
 fn value(r: &Response, t: f64, n: usize, k: usize) -> f64 {
-    if r.wild > 0 && ((n * 7 + k) as u32).is_multiple_of(r.wild) && r.wild < 5 {
+    if r.wild > 0 && ((n * 7 + k) as u32).is_multiple_of(r.wild) {
         return [f64::NAN, f64::INFINITY, -f64::INFINITY, 1e300][(n + k) % 4];
     }
     // A deterministic scatter, so that a case replays.
