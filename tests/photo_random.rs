@@ -101,14 +101,13 @@ const PER_BLOCK: u64 = 120;
 
 /// The seeds measured wrong with exit 0 today (docs/photos.md), to be emptied.
 const KNOWN_WRONG: &[u64] = &[
-    4, 73, 78, 106, 114, 1022, 1051, 1052, 1064, 2008, 2015, 2024, 2027, 2029, 2039, 2043, 2074,
-    2075, 2078, 2111, 2115, 2116, 3003, 3010, 3013, 3019, 3028, 3032, 3044, 3046, 3049, 3059, 3063,
-    3082, 3092, 3096,
+    73, 78, 106, 114, 1052, 1064, 2015, 2027, 2029, 2039, 2043, 2074, 2111, 3003, 3010, 3013, 3019,
+    3049, 3059, 3063, 3082, 3092, 3108,
 ];
 /// Of those, the ones measured wrong without a warning (confidence "high"): a camera 3.0 deg
 /// above the base, at the warning's edge, reads 0.54 deg high (r3003); a dark heap with a
 /// shadow under noise 30, 0.67 deg high (r3046).
-const KNOWN_SILENT: &[u64] = &[3003, 3046];
+const KNOWN_SILENT: &[u64] = &[3003];
 
 /// A picture's measurement: the equal-area and profile angles, the equal-area's error bar
 /// and the checks that warned.

@@ -25,6 +25,7 @@
 mod angle;
 pub mod body;
 pub mod checks;
+pub mod ground;
 pub mod overlay;
 pub mod photo;
 pub mod picture;
@@ -32,6 +33,7 @@ pub mod plate;
 mod png_io;
 mod raster;
 pub mod segment;
+pub mod shading;
 pub mod tilt;
 
 use std::path::PathBuf;

@@ -2,10 +2,9 @@
 //!
 //! 1. The picture is smoothed lightly (Gaussian, [`SMOOTH_SIGMA`]) against sensor noise and
 //!    JPEG blocks.
-//! 2. The background is modelled from the frame's border, where no heap is: each row's level
-//!    from its left and right strips (a median, then a median along the rows, so a table
-//!    band's edge stays a step), plus the top band's bulge across the columns (vignetting).
-//!    A table band (the rows from a step in that model down to the bottom) is background
+//! 2. The background is modelled from the frame's border, where no heap is (`ground`): each
+//!    row's level from its left and right strips, plus the top band's bulge across the
+//!    columns (vignetting). A table band (the rows from a step in that model down to the bottom) is background
 //!    like the wall: a table is ground, never the heap.
 //! 3. What stands out from the background by more than [`K_NOISE`] times the border's noise
 //!    is a candidate; the heap is the candidate body above the table of the largest summed
@@ -14,7 +13,8 @@
 //!    table); under [`TABLE_SEEN`] times the candidate threshold its foot is not seen there,
 //!    and the table's edge is its base line.
 //! 4. The heap's level is read off its body; where the body holds two tones (a shadow beside
-//!    a dark heap), the one farther from the ground is the heap. The coarse region is what
+//!    a dark heap), the one farther from the ground is the heap. Its contrast is then a
+//!    plane across the body (`shading`: a heap lit from one side). The coarse region is what
 //!    lies between [`COARSE_SHARE`] and [`FAR_SHARE`] of the heap's contrast (beyond that: a
 //!    shadow deeper than the heap), closed against grain texture ([`CLOSE_RADIUS_PX`]).
 //! 5. Its outline is then placed where each pixel is nearer the local heap level than the
@@ -34,7 +34,9 @@ use imageproc::region_labelling::{connected_components, Connectivity};
 use ::image::{GrayImage, ImageBuffer, Luma};
 
 use super::body::Border;
+use super::ground::{background, border_noise, median, strip, table_step, STEP_ROWS};
 use super::photo::Grey;
+use super::shading;
 use super::BinaryImage;
 
 /// Gaussian smoothing before anything is decided, pixels (sd).
@@ -45,24 +47,14 @@ pub const TOP_BORDER_PX: usize = 2;
 /// noisy pixels, little enough that a foot's acute corner keeps its width (at 1 px it lost
 /// 1.3% of a 32 deg foot).
 pub const EDGE_SIGMA: f32 = 0.5;
-/// The border strips that model the background, as a share of the frame's side.
-const STRIP_SHARE: f64 = 0.03;
-/// Rows of the running median along the side strips' levels.
-const ROW_MEDIAN: usize = 9;
-/// A top-band column this many MADs off the first parabola is left out of the second.
-const BULGE_OUTLIER: f32 = 3.0;
 /// A candidate stands out from the background by this many noise sds...
 pub const K_NOISE: f64 = 4.0;
 /// ... and by at least this many levels (0-255).
 pub const MIN_CONTRAST: f64 = 8.0;
-/// A table band: a step in the background's row levels of at least this many noise sds.
-const TABLE_STEP_NOISE: f32 = 4.0;
 /// The heap's foot is seen against a table where their contrast is this many times what
 /// makes a candidate: at less its edge is lost in the noise, and the table's edge is the
 /// base line.
 const TABLE_SEEN: f32 = 2.0;
-/// Rows averaged either side of a row to find the table's step.
-const STEP_ROWS: usize = 6;
 /// The coarse region is what lies beyond this share of the heap's contrast: past a shadow
 /// beside it (the ground darkened by up to half the way to a dark heap), its outline within
 /// the refinement's band even at a blur of 3 px.
@@ -101,22 +93,6 @@ pub struct Segmented {
     pub border: Border,
 }
 
-/// The background model: each row's level at the left and right edges, and the columns'
-/// bulge (row-independent).
-struct Background {
-    left: Vec<f32>,
-    right: Vec<f32>,
-    bulge: Vec<f32>,
-    width: usize,
-}
-
-impl Background {
-    fn at(&self, r: usize, c: usize) -> f32 {
-        let t = (c as f32 + 0.5) / self.width as f32;
-        self.left[r] * (1.0 - t) + self.right[r] * t + self.bulge[c]
-    }
-}
-
 /// Segment a photograph: the heap's candidate pixels, its polarity and contrast. `point` is
 /// a pixel inside the heap (`--heap-point`), `dark` a polarity the user gave (`--invert`).
 pub fn segment(
@@ -144,9 +120,11 @@ pub fn segment(
         let diff = sign * level as f32 + wall - table;
         (diff.abs() > TABLE_SEEN * thr).then_some(diff)
     });
+    // Against the wall, the heap's contrast follows its lighting across the body.
+    let plane = shading::fit(&seed, w, &|i| (sign * d[i]) as f64, level);
     let contrast_at = |i: usize| {
         if i / w < wall_rows {
-            Some(sign * level as f32)
+            Some(sign * plane.at(i % w, i / w) as f32)
         } else {
             table_contrast
         }
@@ -198,134 +176,6 @@ fn smooth(g: &Grey, sigma: f32) -> Vec<f32> {
         ImageBuffer::from_raw(g.width as u32, g.height as u32, g.luma.clone())
             .expect("a grey picture's buffer is its size");
     gaussian_blur_f32(&img, sigma).into_raw()
-}
-
-fn median(mut v: Vec<f32>) -> f32 {
-    if v.is_empty() {
-        return 0.0;
-    }
-    let k = v.len() / 2;
-    *v.select_nth_unstable_by(k, f32::total_cmp).1
-}
-
-/// A running median of `n` (odd) values along `v`, the window shrunk at the ends.
-fn running_median(v: &[f32], n: usize) -> Vec<f32> {
-    let half = n / 2;
-    (0..v.len())
-        .map(|i| median(v[i.saturating_sub(half)..(i + half + 1).min(v.len())].to_vec()))
-        .collect()
-}
-
-/// The strip width for a side of `n` pixels.
-fn strip(n: usize) -> usize {
-    ((STRIP_SHARE * n as f64).round() as usize).clamp(1, n.div_ceil(3))
-}
-
-fn background(s: &[f32], w: usize, h: usize) -> Background {
-    let (e, et) = (strip(w), strip(h));
-    let side = |cols: std::ops::Range<usize>| -> Vec<f32> {
-        let raw: Vec<f32> = (0..h)
-            .map(|r| median(cols.clone().map(|c| s[r * w + c]).collect()))
-            .collect();
-        running_median(&raw, ROW_MEDIAN)
-    };
-    let left = side(0..e);
-    let right = side(w - e..w);
-    let top: Vec<f32> = (0..w)
-        .map(|c| median((0..et).map(|r| s[r * w + c]).collect()))
-        .collect();
-    let (tl, tr) = (
-        left[..et].iter().sum::<f32>() / et as f32,
-        right[..et].iter().sum::<f32>() / et as f32,
-    );
-    let dev: Vec<f64> = (0..w)
-        .map(|c| {
-            let t = (c as f32 + 0.5) / w as f32;
-            (top[c] - (tl * (1.0 - t) + tr * t)) as f64
-        })
-        .collect();
-    let q = bulge_fit(&dev);
-    let bulge = (0..w)
-        .map(|c| {
-            let x = (c as f64 + 0.5) / w as f64 - 0.5;
-            (q[0] + q[1] * x + q[2] * x * x) as f32
-        })
-        .collect();
-    Background {
-        left,
-        right,
-        bulge,
-        width: w,
-    }
-}
-
-/// The top band's bulge across the columns (vignetting, a light's fall-off) as a parabola
-/// in `x = (c + 0.5) / w - 0.5`, fitted by least squares twice, the second time without the
-/// columns that lie over [`BULGE_OUTLIER`] MADs off the first (a heap or an object reaching
-/// the top edge is no bulge: it then stands out, and the body rules refuse it).
-fn bulge_fit(dev: &[f64]) -> [f64; 3] {
-    let w = dev.len();
-    let x = |c: usize| (c as f64 + 0.5) / w as f64 - 0.5;
-    let fit = |keep: &dyn Fn(usize) -> bool| -> [f64; 3] {
-        let (mut a, mut b) = (
-            nalgebra::Matrix3::<f64>::zeros(),
-            nalgebra::Vector3::zeros(),
-        );
-        for c in (0..w).filter(|&c| keep(c)) {
-            let v = nalgebra::Vector3::new(1.0, x(c), x(c) * x(c));
-            a += v * v.transpose();
-            b += v * dev[c];
-        }
-        a.lu().solve(&b).map_or([0.0; 3], |q| [q[0], q[1], q[2]])
-    };
-    let first = fit(&|_| true);
-    let resid: Vec<f32> = (0..w)
-        .map(|c| (dev[c] - first[0] - first[1] * x(c) - first[2] * x(c) * x(c)).abs() as f32)
-        .collect();
-    let mad = median(resid.clone()).max(0.5);
-    fit(&|c| resid[c] <= BULGE_OUTLIER * mad)
-}
-
-/// The noise sd of the background's residual on the border strips (1.4826 MAD).
-fn border_noise(d: &[f32], w: usize, h: usize) -> f32 {
-    let (e, et) = (strip(w), strip(h));
-    let mut v = Vec::new();
-    for r in 0..h {
-        for c in 0..w {
-            if c < e || c + e >= w || r < et {
-                v.push(d[r * w + c]);
-            }
-        }
-    }
-    let m = median(v.clone());
-    1.4826 * median(v.into_iter().map(|x| (x - m).abs()).collect())
-}
-
-/// The first row of a table band: the largest step in the background's row levels that
-/// exceeds [`TABLE_STEP_NOISE`] noise sds, in the lower three quarters of the frame.
-fn table_step(rows: &[f32], noise: f32) -> Option<usize> {
-    let h = rows.len();
-    let k = STEP_ROWS;
-    if h < 4 * k {
-        return None;
-    }
-    let mean = |a: usize, b: usize| rows[a..b].iter().sum::<f32>() / (b - a) as f32;
-    let (mut best, mut at) = (0.0f32, None);
-    for r in (h / 4).max(k)..=h - k {
-        let step = (mean(r, r + k) - mean(r - k, r)).abs();
-        if step > best {
-            best = step;
-            at = Some(r);
-        }
-    }
-    let r = at?;
-    if best < TABLE_STEP_NOISE * noise {
-        return None;
-    }
-    // The step's own row: where the levels cross the middle of the two sides.
-    let mid = 0.5 * (mean(r, r + k) + mean(r - k, r));
-    let above = rows[r - k] < mid;
-    (r - k..r + k).find(|&i| (rows[i] < mid) != above)
 }
 
 /// The heap's body against the wall: the 8-connected body of either polarity that stands
