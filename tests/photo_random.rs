@@ -101,13 +101,13 @@ const PER_BLOCK: u64 = 120;
 
 /// The seeds measured wrong with exit 0 today (docs/photos.md), to be emptied.
 const KNOWN_WRONG: &[u64] = &[
-    73, 78, 106, 114, 1052, 1064, 2015, 2027, 2029, 2039, 2043, 2074, 2111, 3003, 3010, 3013, 3019,
-    3049, 3059, 3063, 3082, 3092, 3108,
+    73, 78, 106, 114, 1052, 1064, 2015, 2027, 2039, 2043, 2111, 3010, 3013, 3019, 3049, 3059, 3063,
+    3108,
 ];
-/// Of those, the ones measured wrong without a warning (confidence "high"): a camera 3.0 deg
-/// above the base, at the warning's edge, reads 0.54 deg high (r3003); a dark heap with a
-/// shadow under noise 30, 0.67 deg high (r3046).
-const KNOWN_SILENT: &[u64] = &[3003];
+/// Of those, the ones measured wrong without a warning (confidence "high"): none since the
+/// base ellipse is fitted to sub-row edges (r3003, a camera 3 deg above the base, read
+/// 0.54 deg high) and a heap lit from a side keeps its lit foot (r3046).
+const KNOWN_SILENT: &[u64] = &[];
 
 /// A picture's measurement: the equal-area and profile angles, the equal-area's error bar
 /// and the checks that warned.

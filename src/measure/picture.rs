@@ -232,7 +232,13 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         path: path.to_path_buf(),
         cause: Box::new(e),
     };
-    let base = base_line(&mut img, opts, how.photo, table_row).map_err(in_file)?;
+    let base = base_line(
+        &mut img,
+        opts,
+        how.photo.then(|| (&grey, how.edge_step.unwrap_or(0.0))),
+        table_row,
+    )
+    .map_err(in_file)?;
     let (sil, foot) = silhouette(img, opts, &base).map_err(|e| match (e, opts.base_row) {
         (MeasureError::BadBaseRow { .. }, Some(b)) => {
             bad_flag(format!("--base-row {b}: no heap above it"))
@@ -357,7 +363,7 @@ struct Base {
 fn base_line(
     img: &mut BinaryImage,
     opts: &PngOptions,
-    photo: bool,
+    grey: Option<(&Grey, f64)>,
     table_row: Option<usize>,
 ) -> Result<Base, MeasureError> {
     let w = img.width;
@@ -386,9 +392,9 @@ fn base_line(
     };
     let row = match opts.base_row {
         Some(b) => b,
-        None if photo => {
+        None if grey.is_some() => {
             plate = read_plate(img, lowest);
-            let mut fit = tilt::fit_foot(img);
+            let mut fit = tilt::fit_foot(img, grey);
             let ragged = fit.is_some_and(|e| e.rms_px > tilt::FIT_RMS_PX);
             if let Some(t) =
                 table_row.filter(|&t| ragged && plate.is_none() && lowest >= t && t > 0)
@@ -396,10 +402,13 @@ fn base_line(
                 img.pixels[t * w..].fill(false);
                 lowest = lowest_row(img);
                 plate = read_plate(img, lowest);
-                fit = tilt::fit_foot(img);
+                fit = tilt::fit_foot(img, grey);
             }
             ellipse = fit.filter(|e| {
-                plate.is_none() && e.depth_px >= tilt::TILT_MIN_PX && e.rms_px <= tilt::FIT_RMS_PX
+                plate.is_none()
+                    && e.depth_px >= tilt::TILT_MIN_PX
+                    && e.depth_px >= tilt::TILT_MIN_SE * e.depth_se_px
+                    && e.rms_px <= tilt::FIT_RMS_PX
             });
             match (plate, ellipse) {
                 (Some(p), _) => p.top_row,

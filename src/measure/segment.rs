@@ -81,9 +81,11 @@ pub struct Segmented {
     pub mask: BinaryImage,
     /// The heap is darker than the wall.
     pub dark_heap: bool,
-    /// The heap's contrast against the ground, levels, and the border's noise sd, levels.
+    /// The heap's contrast against the ground, levels, the border's noise sd, levels, and
+    /// the candidate threshold, levels.
     pub contrast: f64,
     pub noise: f64,
+    pub threshold: f64,
     /// The first row of a table band below the wall, if one was found.
     pub table_row: Option<usize>,
     /// The frame's border the heap must stay off: the side strips the rows' ground is read
@@ -161,6 +163,7 @@ pub fn segment(
         dark_heap: sign < 0.0,
         contrast: level,
         noise: noise as f64,
+        threshold: thr as f64,
         border: Border {
             top: TOP_BORDER_PX,
             left: strip(w),
