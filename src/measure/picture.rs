@@ -239,27 +239,42 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         table_row,
     )
     .map_err(in_file)?;
-    let (sil, foot) = silhouette(img, opts, &base).map_err(|e| match (e, opts.base_row) {
+    let bad_row = |e: MeasureError| match (e, opts.base_row) {
         (MeasureError::BadBaseRow { .. }, Some(b)) => {
             bad_flag(format!("--base-row {b}: no heap above it"))
         }
         (e, _) => in_file(e),
-    })?;
-    let raw = measure_silhouette(&sil, opts.base_diameter_m, 0.0).map_err(in_file)?;
-    let tilt_rad = base.ellipse.map_or(0.0, |e| e.tilt_deg().to_radians());
-    let m = corrected(raw, tilt_rad);
-    let base_px = opts.base_diameter_m / sil.pixel_m;
-    let facts = Facts {
-        foot,
-        base_apart: opts.pixel_m.is_some() || base.plate.is_some(),
-        on_plate: base.plate.is_some(),
-        tilt_deg: tilt_rad.to_degrees(),
-        meets_ellipse: tilt::meets_ellipse(m.angle_deg.to_radians().tan(), tilt_rad),
-        contrast_sds: how.contrast_sds,
-        photo: how.photo,
-        band_rows: base.band,
     };
-    let checks = checks::checks(&sil, &m, base_px, &facts);
+    let mut reading = read(img.clone(), opts, &base, &how).map_err(bad_row)?;
+    let mut base = base;
+    let pair = |sil: &Silhouette| -> Result<[Option<(f64, f64)>; 2], MeasureError> {
+        let px = sil.pixel_m;
+        let l = super::angle::flank_lines(sil, opts.base_diameter_m).map_err(in_file)?;
+        Ok(l.map(|l| l.map(|l| (l.a_m / px, l.b))))
+    };
+    if let Some(p) = base.band {
+        // A band that may be the foot: where the flank lines meet it, and the blur, decide.
+        let lines = pair(&reading.sil)?;
+        let r_px = 0.5 * opts.base_diameter_m / reading.sil.pixel_m;
+        let blur = super::blur::edge_blur_px(&grey, &reading.sil, lines, r_px);
+        let lines: Vec<(f64, f64)> = lines.into_iter().flatten().collect();
+        let half = 0.5 * (p.right + 1 - p.left) as f64;
+        if super::plate::band_is_plate(half, p.rows, &lines, blur) {
+            base = Base {
+                row: p.top_row,
+                plate: Some(p),
+                ellipse: None,
+                band: None,
+            };
+            reading = read(img, opts, &base, &how).map_err(bad_row)?;
+        }
+    }
+    let Reading {
+        sil,
+        foot,
+        m,
+        checks,
+    } = reading;
     let measurement = aggregate(vec![m], sil.pixel_m, opts.base_diameter_m);
     let verdict = match checks::refusal(&checks) {
         Some(why) => refused_verdict(why, checks),
@@ -272,6 +287,45 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         plate: base.plate,
         foot: Some(foot),
         verdict,
+    })
+}
+
+/// One reading of a picture's body over a base: the silhouette, the foot's columns, the
+/// measurement (corrected for the camera's tilt) and its checks.
+struct Reading {
+    sil: Silhouette,
+    foot: (usize, usize),
+    m: AzimuthMeasurement,
+    checks: Vec<Check>,
+}
+
+fn read(
+    img: BinaryImage,
+    opts: &PngOptions,
+    base: &Base,
+    how: &super::photo::Binarised,
+) -> Result<Reading, MeasureError> {
+    let (sil, foot) = silhouette(img, opts, base)?;
+    let raw = measure_silhouette(&sil, opts.base_diameter_m, 0.0)?;
+    let tilt_rad = base.ellipse.map_or(0.0, |e| e.tilt_deg().to_radians());
+    let m = corrected(raw, tilt_rad);
+    let base_px = opts.base_diameter_m / sil.pixel_m;
+    let facts = Facts {
+        foot,
+        base_apart: opts.pixel_m.is_some() || base.plate.is_some(),
+        on_plate: base.plate.is_some(),
+        tilt_deg: tilt_rad.to_degrees(),
+        meets_ellipse: tilt::meets_ellipse(m.angle_deg.to_radians().tan(), tilt_rad),
+        contrast_sds: how.contrast_sds,
+        photo: how.photo,
+        band_rows: base.band.map(|p| p.rows),
+    };
+    let checks = checks::checks(&sil, &m, base_px, &facts);
+    Ok(Reading {
+        sil,
+        foot,
+        m,
+        checks,
     })
 }
 
@@ -349,9 +403,11 @@ struct Base {
     row: usize,
     plate: Option<Plate>,
     ellipse: Option<Ellipse>,
-    /// The rows of a band at the foot read as the foot that may be a plate
-    /// ([`super::plate::may_be_foot`]).
-    band: Option<usize>,
+    /// A band at the foot read as the foot that may be a plate
+    /// ([`super::plate::may_be_foot`]): the plate it would be (a cone on its own band and
+    /// one on a plate have the same outline: the two readings are told apart only by the
+    /// user, `--base-row`).
+    band: Option<Plate>,
 }
 
 /// The base line: `--base-row`; else, for a photograph, the top of a plate under the heap,
@@ -381,7 +437,7 @@ fn base_line(
         let p = super::plate::find_plate(img, lowest);
         match p.filter(|p| super::plate::may_be_foot(img, p)) {
             Some(p) => {
-                band = Some(p.rows);
+                band = Some(p);
                 None
             }
             None => {

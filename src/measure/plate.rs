@@ -94,3 +94,59 @@ pub fn may_be_foot(img: &BinaryImage, plate: &Plate) -> bool {
     let stick = (l.saturating_sub(plate.left)).min(plate.right.saturating_sub(r));
     plate.rows <= PLATE_BLUR_ROWS && stick < PLATE_STICK_PX
 }
+
+/// A blur of sd sigma spreads an edge over this many sigmas a side.
+pub const BLUR_REACH_SD: f64 = 2.5;
+
+/// Whether a band that may be the foot ([`may_be_foot`]) is a plate, from where the heap's
+/// flank lines (fitted clear of the foot; `z = a + b |u|` in pixels above the band's bottom,
+/// one per flank) meet the band's top, on which a plate's heap stands, and the picture's
+/// blur (`blur_px`, sd). A band that holds its extent is no sharp foot (a foot's corners
+/// move in by `1 / tan(angle)` a row): reaching more than [`PLATE_STICK_PX`] past the
+/// lines' crossing of its top, it is a plate wider than the heap's foot. Ending there, it is
+/// a plate covered to its rim, or a foot whose corners a blur took back to there: a foot
+/// only if the blur reaches over the band's rows ([`BLUR_REACH_SD`] sigmas and the
+/// [`PLATE_RAGGED_ROWS`]). Otherwise the band stays undecided (read as the foot, warned of).
+pub fn band_is_plate(
+    band_half_px: f64,
+    rows: usize,
+    lines: &[(f64, f64)],
+    blur_px: Option<f64>,
+) -> bool {
+    if lines.is_empty() || lines.iter().any(|&(_, b)| b.is_nan() || b >= 0.0) {
+        return false;
+    }
+    let n = lines.len() as f64;
+    let cross = |z: f64| lines.iter().map(|&(a, b)| (z - a) / b).sum::<f64>() / n;
+    let top = cross(rows as f64);
+    if band_half_px > top + PLATE_STICK_PX as f64 {
+        true
+    } else if band_half_px + PLATE_STICK_PX as f64 >= top {
+        blur_px.is_some_and(|b| rows as f64 > b * BLUR_REACH_SD + PLATE_RAGGED_ROWS as f64 + 1.0)
+    } else {
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_band_reaching_past_where_the_flanks_meet_its_top_or_too_thick_for_the_blur_is_a_plate() {
+        // A 40 deg heap standing on an 8-row band: its flank lines cross the band's top at
+        // 150 px from the middle.
+        let b = -40f64.to_radians().tan();
+        let a = 8.0 - b * 150.0;
+        let lines = [(a, b), (a, b)];
+        // Wider than the heap's foot by 10 px a side: a plate, whatever the blur.
+        assert!(band_is_plate(160.0, 8, &lines, Some(3.0)));
+        // Ending where the flanks meet its top: a plate in a sharp picture, undecided where a
+        // blur of 2.5 px reaches over 8 rows (2.5 sd a side and the ragged rows: 9.25).
+        assert!(band_is_plate(151.0, 8, &lines, Some(0.3)));
+        assert!(!band_is_plate(151.0, 8, &lines, Some(2.5)));
+        assert!(!band_is_plate(151.0, 8, &lines, None));
+        // Inside the crossing (a foot's own rows): not read as a plate.
+        assert!(!band_is_plate(140.0, 8, &lines, Some(0.3)));
+    }
+}
