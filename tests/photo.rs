@@ -142,6 +142,16 @@ fn what_is_no_heap_is_refused_with_the_reason() {
     refused(&two, "two.png", &opts(), "two large bodies");
     let cut = photo(70.0, false, &[W as f64 / 2.0]);
     refused(&cut, "cut.png", &opts(), "touches the top edge");
+    // A plate (8 rows, the base's width) with a sliver of 2 rows on it, all a picture's
+    // heap was found as (a heap too faint against its wall) measured 0.47 deg with exit 0
+    // before a heap had to have a height.
+    let band = GrayImage::from_fn(W, H, |x, y| {
+        let plate = (BASE_ROW..BASE_ROW + 8).contains(&y) && (120..520).contains(&x);
+        let sliver = (BASE_ROW - 2..BASE_ROW).contains(&y) && (170..470).contains(&x);
+        let on = plate || sliver;
+        Luma([((if on { 185.0 } else { 70.0 }) + 20.0 * noise(x, y, 3)) as u8])
+    });
+    refused(&band, "band.png", &opts(), "has_height");
 }
 
 #[test]

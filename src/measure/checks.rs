@@ -74,6 +74,9 @@ impl Check {
 
 /// The soft and hard limits, in one place.
 pub mod limits {
+    /// The heap's (equal-area) height over the base line, pixels: under this it is a band
+    /// (a plate or a table's edge taken alone), not a heap.
+    pub const HEIGHT_REFUSE_PX: f64 = 4.0;
     /// The body's lowest row above the base line, pixels.
     pub const GAP_WARN_PX: f64 = 2.0;
     pub const GAP_REFUSE_PX: f64 = 6.0;
@@ -223,6 +226,13 @@ pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts)
     } = shape(sil, 0.5 * base_px);
     let foot_share = (f.foot.1 + 1 - f.foot.0) as f64 / base_px;
     let mut out = vec![
+        Check::new(
+            "has_height",
+            "the heap's equal-area height over the base line, px",
+            m.height_m / sil.pixel_m,
+            [Some(HEIGHT_REFUSE_PX), None],
+            [Some(HEIGHT_REFUSE_PX), None],
+        ),
         Check::new(
             "rests_on_base",
             "the heap's lowest row above the base line, px",
