@@ -430,6 +430,8 @@ fn base_line(
             .unwrap_or(0)
     };
     let mut lowest = lowest_row(img);
+    // The base's half-width in pixels, where the pixel is given (else the foot's).
+    let half = opts.pixel_m.map(|p| 0.5 * opts.base_diameter_m / p);
     let (mut plate, mut ellipse, mut band) = (None, None, None);
     // A plate, or a band that may be the foot (read as the foot, its rows kept for the
     // warning).
@@ -450,7 +452,7 @@ fn base_line(
         Some(b) => b,
         None if grey.is_some() => {
             plate = read_plate(img, lowest);
-            let mut fit = tilt::fit_foot(img, grey);
+            let mut fit = tilt::fit_foot(img, grey, half);
             let ragged = fit.is_some_and(|e| e.rms_px > tilt::FIT_RMS_PX);
             if let Some(t) =
                 table_row.filter(|&t| ragged && plate.is_none() && lowest >= t && t > 0)
@@ -458,7 +460,7 @@ fn base_line(
                 img.pixels[t * w..].fill(false);
                 lowest = lowest_row(img);
                 plate = read_plate(img, lowest);
-                fit = tilt::fit_foot(img, grey);
+                fit = tilt::fit_foot(img, grey, half);
             }
             ellipse = fit.filter(|e| {
                 plate.is_none()

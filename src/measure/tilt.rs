@@ -50,9 +50,15 @@ impl Ellipse {
 
 /// Fit `y(u) = centre_y + depth sqrt(1 - (u/R)^2)` (rows growing down) to the bottom edge
 /// of each column of `body` (to a fraction of a row in a photograph `grey` whose edges show
-/// a step of the given levels, [`sub_pixel_bottom`]) within [`FIT_SHARE`] of its half-width `R` of its middle.
+/// a step of the given levels, [`sub_pixel_bottom`]) within [`FIT_SHARE`] of its half-width `R`
+/// of its middle (`R` the base's, where known apart from the body: a shadow or a blur
+/// widens a body by pixels a side).
 /// `None` for a body too narrow to fit.
-pub fn fit_foot(body: &BinaryImage, grey: Option<(&Grey, f64)>) -> Option<Ellipse> {
+pub fn fit_foot(
+    body: &BinaryImage,
+    grey: Option<(&Grey, f64)>,
+    base_half_px: Option<f64>,
+) -> Option<Ellipse> {
     let (w, h) = (body.width, body.height);
     let mut low = vec![None; w];
     for r in 0..h {
@@ -70,7 +76,7 @@ pub fn fit_foot(body: &BinaryImage, grey: Option<(&Grey, f64)>) -> Option<Ellips
     };
     let c0 = low.iter().position(Option::is_some)?;
     let c1 = low.iter().rposition(Option::is_some)?;
-    let half = 0.5 * (c1 + 1 - c0) as f64;
+    let half = base_half_px.unwrap_or(0.5 * (c1 + 1 - c0) as f64);
     let mid = 0.5 * (c0 + c1 + 1) as f64;
     let pts: Vec<(f64, f64)> = (c0..=c1)
         .filter_map(|c| {
