@@ -660,4 +660,20 @@ fn a_plate_is_found_above_its_ragged_row_and_a_band_the_foot_covers_may_be_the_f
         !may_be_foot(&thick, &p),
         "a band thicker than blur reaches is a plate"
     );
+    // Three rows are a plate where the heap stands well inside them, not under a foot 2 px
+    // inside them (a steep foot holds its extent over 3 rows).
+    let thin = heap_on_band(300, 340, 3, top);
+    let p = find_plate(&thin, lowest(&thin)).expect("a thin plate past the foot");
+    assert_eq!((p.top_row, p.rows), (top, 3));
+    let steep = heap_on_band(296, 300, 3, top);
+    assert_eq!(find_plate(&steep, lowest(&steep)), None);
+    // Specks of noise hanging 3 rows below a plate's ragged row do not hide it.
+    let mut specked = heap_on_band(300, 380, 6, top);
+    for r in top + 7..top + 10 {
+        for x in 200..203 {
+            specked.pixels[r * specked.width + x] = true;
+        }
+    }
+    let p = find_plate(&specked, lowest(&specked)).expect("a plate above its specks");
+    assert_eq!((p.top_row, p.rows), (top, 6));
 }

@@ -100,7 +100,7 @@ const BLOCKS: [u64; 4] = [0, 1000, 2000, 3000];
 const PER_BLOCK: u64 = 120;
 
 /// The seeds measured wrong with exit 0 today (docs/photos.md), to be emptied.
-const KNOWN_WRONG: &[u64] = &[73, 78, 106, 1052, 1064, 2043, 3019, 3049, 3059, 3063, 3108];
+const KNOWN_WRONG: &[u64] = &[73, 78, 1052, 2043, 3019, 3049, 3059, 3108];
 /// Of those, the ones measured wrong without a warning (confidence "high"): none since the
 /// base ellipse is fitted to sub-row edges (r3003, a camera 3 deg above the base, read
 /// 0.54 deg high) and a heap lit from a side keeps its lit foot (r3046).

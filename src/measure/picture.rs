@@ -259,7 +259,8 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         let blur = super::blur::edge_blur_px(&grey, &reading.sil, lines, r_px);
         let lines: Vec<(f64, f64)> = lines.into_iter().flatten().collect();
         let half = 0.5 * (p.right + 1 - p.left) as f64;
-        if super::plate::band_is_plate(half, p.rows, &lines, blur) {
+        let top_z = (reading.sil.base_row - p.top_row) as f64;
+        if super::plate::band_is_plate(half, p.rows, top_z, &lines, blur) {
             base = Base {
                 row: p.top_row,
                 plate: Some(p),

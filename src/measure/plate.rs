@@ -10,12 +10,23 @@ use super::BinaryImage;
 
 /// Rows of the same extent (within [`PLATE_EDGE_PX`] a side) that make a plate.
 pub const PLATE_MIN_ROWS: usize = 5;
+/// A band of this many rows is a plate too where the heap's row above it stands at least
+/// [`PLATE_STEP_PX`] inside its ends on both sides (or the row above that twice as far): a
+/// foot's corners move in by `1 / tan(angle)` a row, 3.1 px at 18 deg and under 1 px at the
+/// steepest heaps, and a band of 3 rows that holds its extent is a steep foot's.
+pub const PLATE_THIN_ROWS: usize = 3;
+pub const PLATE_STEP_PX: usize = 4;
 /// How far, pixels, a plate row's left or right edge may stray from the bottom row's.
 pub const PLATE_EDGE_PX: usize = 1;
 /// Rows at the body's bottom that may lie inside the plate's extent without holding it: the
 /// plate's lowest row, partly covered where its bottom edge falls between rows, is ragged
 /// under noise.
 pub const PLATE_RAGGED_ROWS: usize = 2;
+
+/// Below its ragged rows, rows of at most this share of a plate's pixels (specks of noise
+/// hanging from it) are passed over, up to this many rows.
+pub const PLATE_SPECK_SHARE: f64 = 0.25;
+pub const PLATE_SPECK_ROWS: usize = 8;
 
 /// A band of at most this many rows that the heap's foot covers to its ends may be the foot
 /// itself: a foot blurred into a contrasting table holds its extent over the blur's reach
@@ -47,12 +58,25 @@ fn extent(img: &BinaryImage, r: usize) -> Option<(usize, usize)> {
 }
 
 /// The plate at the bottom of the body whose lowest row is `lowest`: its bottom row is
-/// `lowest` or one of the [`PLATE_RAGGED_ROWS`] above it, the rows below that lying within
-/// its extent.
+/// `lowest` or one of the [`PLATE_RAGGED_ROWS`] above it (or of the [`PLATE_SPECK_ROWS`]
+/// where only specks lie below), the rows below that lying within its extent.
 pub fn find_plate(img: &BinaryImage, lowest: usize) -> Option<Plate> {
-    (0..=PLATE_RAGGED_ROWS.min(lowest)).find_map(|skip| {
-        let plate = plate_from(img, lowest - skip)?;
-        let inside = (lowest - skip + 1..=lowest).all(|r| {
+    let count = |r: usize| {
+        img.pixels[r * img.width..(r + 1) * img.width]
+            .iter()
+            .filter(|&&v| v)
+            .count()
+    };
+    (0..=PLATE_SPECK_ROWS.min(lowest)).find_map(|skip| {
+        let bottom = lowest - skip;
+        // Past the ragged rows, only specks hang below a plate.
+        let specks = (bottom + 1..=lowest)
+            .all(|r| count(r) as f64 <= PLATE_SPECK_SHARE * count(bottom) as f64);
+        if skip > PLATE_RAGGED_ROWS && !specks {
+            return None;
+        }
+        let plate = plate_from(img, bottom)?;
+        let inside = (bottom + 1..=lowest).all(|r| {
             extent(img, r).is_none_or(|(l, rt)| {
                 l + PLATE_EDGE_PX >= plate.left && rt <= plate.right + PLATE_EDGE_PX
             })
@@ -75,13 +99,18 @@ fn plate_from(img: &BinaryImage, bottom: usize) -> Option<Plate> {
     }
     let rows = bottom + 1 - top;
     let above = top.checked_sub(1).and_then(|r| extent(img, r))?;
-    (rows >= PLATE_MIN_ROWS && above.0 + PLATE_EDGE_PX >= l0 && above.1 <= r0 + PLATE_EDGE_PX)
-        .then_some(Plate {
-            top_row: top,
-            rows,
-            left: l0,
-            right: r0,
-        })
+    // Thinner, it is a plate where the heap above it stands well inside its ends (or the
+    // row above that twice as far, past the plate's partly covered top row).
+    let step = |(l, r): (usize, usize), px: usize| l >= l0 + px && r + px <= r0;
+    let above2 = top.checked_sub(2).and_then(|r| extent(img, r));
+    let stepped = step(above, PLATE_STEP_PX) || above2.is_some_and(|a| step(a, 2 * PLATE_STEP_PX));
+    let thick = rows >= PLATE_MIN_ROWS || (rows >= PLATE_THIN_ROWS && stepped);
+    (thick && above.0 + PLATE_EDGE_PX >= l0 && above.1 <= r0 + PLATE_EDGE_PX).then_some(Plate {
+        top_row: top,
+        rows,
+        left: l0,
+        right: r0,
+    })
 }
 
 /// Whether `plate` may be the heap's own foot: at most [`PLATE_BLUR_ROWS`] thick, and the
@@ -99,17 +128,19 @@ pub fn may_be_foot(img: &BinaryImage, plate: &Plate) -> bool {
 pub const BLUR_REACH_SD: f64 = 2.5;
 
 /// Whether a band that may be the foot ([`may_be_foot`]) is a plate, from where the heap's
-/// flank lines (fitted clear of the foot; `z = a + b |u|` in pixels above the band's bottom,
-/// one per flank) meet the band's top, on which a plate's heap stands, and the picture's
-/// blur (`blur_px`, sd). A band that holds its extent is no sharp foot (a foot's corners
-/// move in by `1 / tan(angle)` a row): reaching more than [`PLATE_STICK_PX`] past the
-/// lines' crossing of its top, it is a plate wider than the heap's foot. Ending there, it is
-/// a plate covered to its rim, or a foot whose corners a blur took back to there: a foot
+/// flank lines (fitted clear of the foot; `z = a + b |u|` in pixels above the base line of
+/// the foot reading, one per flank) meet the band's top (`top_z_px` above that line), on
+/// which a plate's heap stands, and the picture's blur (`blur_px`, sd). A band that holds
+/// its extent is no sharp foot (a foot's corners move in by `1 / tan(angle)` a row):
+/// reaching more than [`PLATE_STICK_PX`] and the blur's reach past the lines' crossing of
+/// its top, it is a plate wider than the heap's foot. Ending there, it is a plate covered
+/// to its rim, or a foot whose corners a blur took back to there: a foot
 /// only if the blur reaches over the band's rows ([`BLUR_REACH_SD`] sigmas and the
 /// [`PLATE_RAGGED_ROWS`]). Otherwise the band stays undecided (read as the foot, warned of).
 pub fn band_is_plate(
     band_half_px: f64,
     rows: usize,
+    top_z_px: f64,
     lines: &[(f64, f64)],
     blur_px: Option<f64>,
 ) -> bool {
@@ -118,11 +149,12 @@ pub fn band_is_plate(
     }
     let n = lines.len() as f64;
     let cross = |z: f64| lines.iter().map(|&(a, b)| (z - a) / b).sum::<f64>() / n;
-    let top = cross(rows as f64);
-    if band_half_px > top + PLATE_STICK_PX as f64 {
+    let top = cross(top_z_px);
+    let reach = blur_px.unwrap_or(0.0) * BLUR_REACH_SD;
+    if band_half_px > top + PLATE_STICK_PX as f64 + reach {
         true
     } else if band_half_px + PLATE_STICK_PX as f64 >= top {
-        blur_px.is_some_and(|b| rows as f64 > b * BLUR_REACH_SD + PLATE_RAGGED_ROWS as f64 + 1.0)
+        blur_px.is_some_and(|_| rows as f64 > reach + PLATE_RAGGED_ROWS as f64 + 1.0)
     } else {
         false
     }
@@ -139,14 +171,21 @@ mod tests {
         let b = -40f64.to_radians().tan();
         let a = 8.0 - b * 150.0;
         let lines = [(a, b), (a, b)];
-        // Wider than the heap's foot by 10 px a side: a plate, whatever the blur.
-        assert!(band_is_plate(160.0, 8, &lines, Some(3.0)));
+        // Wider than the heap's foot by 10 px a side: a plate in a sharp picture; a blur of
+        // 3 px can push a foot's band 7.5 px out, not 15.
+        assert!(band_is_plate(160.0, 8, 8.0, &lines, Some(0.3)));
+        assert!(!band_is_plate(160.0, 8, 8.0, &lines, Some(3.0)));
+        assert!(band_is_plate(165.0, 8, 8.0, &lines, Some(3.0)));
         // Ending where the flanks meet its top: a plate in a sharp picture, undecided where a
         // blur of 2.5 px reaches over 8 rows (2.5 sd a side and the ragged rows: 9.25).
-        assert!(band_is_plate(151.0, 8, &lines, Some(0.3)));
-        assert!(!band_is_plate(151.0, 8, &lines, Some(2.5)));
-        assert!(!band_is_plate(151.0, 8, &lines, None));
+        assert!(band_is_plate(151.0, 8, 8.0, &lines, Some(0.3)));
+        assert!(!band_is_plate(151.0, 8, 8.0, &lines, Some(2.5)));
+        assert!(!band_is_plate(151.0, 8, 8.0, &lines, None));
+        // Specks hanging 3 rows below the band lift the foot reading's base line: its top
+        // then lies 11 rows up.
+        let low = [(a + 3.0, b), (a + 3.0, b)];
+        assert!(band_is_plate(151.0, 8, 11.0, &low, Some(0.3)));
         // Inside the crossing (a foot's own rows): not read as a plate.
-        assert!(!band_is_plate(140.0, 8, &lines, Some(0.3)));
+        assert!(!band_is_plate(140.0, 8, 8.0, &lines, Some(0.3)));
     }
 }
