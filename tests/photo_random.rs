@@ -6,13 +6,12 @@
 //! picture is measured right when its equal-area angle lies within half a degree of the
 //! truth or within the true heap's error bar (a base line one row off: a heap too few pixels
 //! across for half a degree, warned of; the bar the measurement gives is checked against
-//! it), and its profile within 1.5 deg. Of 480 (four blocks, three of
-//! them drawn after the limits were set, [`BLOCKS`]; plates under one untilted heap in
-//! five), 378 are measured right, 66 refused and **36 measured wrong with exit 0**, all but 2
-//! with a warning (docs/photos.md). They are listed in [`KNOWN_WRONG`] and [`KNOWN_SILENT`]
-//! until the segmentation mends them (issue 24 stays open): the test fails on any other
-//! picture measured wrong, or wrong without a warning, and on a listed one no longer wrong
-//! (take it off the list).
+//! it), and its profile within 1.5 deg. Of 720 (six blocks, [`BLOCKS`]; plates under one
+//! untilted heap in five), 592 are measured right, 113 refused and **15 measured wrong with
+//! exit 0**, all but 1 with a warning (docs/photos.md). They are listed in [`KNOWN_WRONG`]
+//! and [`KNOWN_SILENT`] until the segmentation mends them (issue 24 stays open): the test
+//! fails on any other picture measured wrong, or wrong without a warning, and on a listed
+//! one no longer wrong (take it off the list).
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -93,18 +92,22 @@ fn draw(k: u64) -> (HeapPhoto, Option<u8>) {
     (HeapPhoto { plate, ..photo }, q)
 }
 
-/// The pictures: four blocks of 120 seeds. The segmentation's limits were set looking at
-/// the first block; the other three were first drawn after (2026-12-24), and measure how
-/// well what was learnt on the first holds on pictures it was not fitted to.
-const BLOCKS: [u64; 4] = [0, 1000, 2000, 3000];
+/// The pictures: six blocks of 120 seeds. The segmentation's limits were first set looking
+/// at the first block; the next three were drawn after (2026-12-24) and the second pass of
+/// mends looked at them and the fifth; the sixth (5000-5119) was first drawn after all of
+/// it, and measures how well it holds on pictures nothing was fitted to (98 right, 6 wrong,
+/// 16 refused).
+const BLOCKS: [u64; 6] = [0, 1000, 2000, 3000, 4000, 5000];
 const PER_BLOCK: u64 = 120;
 
 /// The seeds measured wrong with exit 0 today (docs/photos.md), to be emptied.
-const KNOWN_WRONG: &[u64] = &[73, 78, 1052, 2043, 3019, 3049, 3059, 3108];
-/// Of those, the ones measured wrong without a warning (confidence "high"): none since the
-/// base ellipse is fitted to sub-row edges (r3003, a camera 3 deg above the base, read
-/// 0.54 deg high) and a heap lit from a side keeps its lit foot (r3046).
-const KNOWN_SILENT: &[u64] = &[];
+const KNOWN_WRONG: &[u64] = &[
+    78, 1052, 2043, 3049, 3108, 4018, 4042, 4084, 4092, 5020, 5034, 5039, 5050, 5078, 5106,
+];
+/// Of those, the ones measured wrong without a warning (confidence "high"): a light heap
+/// under blur 3 and noise 31, 0.52 deg high for a bar of 0.31 (r5050). (r3003, a camera 3
+/// deg above the base, and r3046, a heap lit from a side, were mended.)
+const KNOWN_SILENT: &[u64] = &[5050];
 
 /// A picture's measurement: the equal-area and profile angles, the equal-area's error bar
 /// and the checks that warned.

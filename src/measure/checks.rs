@@ -103,7 +103,7 @@ pub mod limits {
     /// (the three random pictures measured wrong, warned of), a wrong base or body (a
     /// shadow, a foot cut off, a tilt not seen) by 4 deg and more.
     pub const AGREE_WARN_DEG: f64 = 1.25;
-    pub const AGREE_REFUSE_DEG: f64 = 4.0;
+    pub const AGREE_REFUSE_DEG: f64 = 1.5;
     /// The camera's tilt over the base plane, degrees (corrected up to the hard limit).
     pub const TILT_WARN_DEG: f64 = 3.0;
     pub const TILT_REFUSE_DEG: f64 = 12.0;
