@@ -310,14 +310,15 @@ The checks (in the JSON on stdout, each with its value and limits, and on the ov
 the body rests on the base line, its foot spans the base (with --pixel-mm or a plate), its
 top is over the base's middle, its flanks fall monotonically and alike, the equal-area and
 profile angles agree as a heap's do, the camera is near level, the contrast is enough, the
-heap is enough pixels across, a thin band under the heap is not both its foot and a plate.
+heap is enough pixels across and has a height, a thin band under the heap is its foot or a
+plate (told apart by where the flank lines meet it and by the picture's blur, else warned).
 The JSON's angle_uncertainty_deg is the equal-area angle's error bar: its change for a base
 line one row off (past 0.5 deg, under about 140 px of base radius, a warning; past 2 deg
 refused). Refused (exit 1, the reason on stderr and in the JSON, the overlay written): no
 heap, a body
 cut by the top or a side edge or reaching the bottom edge, two large bodies, a speck, a
-failed hard check (flanks or estimates over 4 deg apart, a foot outside 0.85-1.15 of the
-base). A soft check that fails gives the angle with status \"measured with warnings\" and
+failed hard check (flanks over 4 deg apart, the two estimates over 1.5 deg apart, a foot
+outside 0.85-1.15 of the base, no height over the base). A soft check that fails gives the angle with status \"measured with warnings\" and
 confidence \"low\". For a hard picture: --roi x0,y0,x1,y1 (look only there), --heap-point
 x,y (a pixel inside the heap), --base-row (the base line).";
 

@@ -97,11 +97,11 @@ pub mod limits {
     /// them by 4-12 deg, as does a heap poured off-centre (refused: it has no one angle).
     pub const SYMMETRY_WARN_DEG: f64 = 2.0;
     pub const SYMMETRY_REFUSE_DEG: f64 = 4.0;
-    /// The equal-area and profile angles apart, degrees: within 1.1 deg on every cone
-    /// measured right (tests/photo_random.rs), a rounded top of a fifth of the height parts
-    /// them by 0.4 deg; a foot corner lost or a soft shadow taken with the foot by 1.5-1.8
-    /// (the three random pictures measured wrong, warned of), a wrong base or body (a
-    /// shadow, a foot cut off, a tilt not seen) by 4 deg and more.
+    /// The equal-area and profile angles apart, degrees: a rounded top of a fifth of the
+    /// height parts them by 0.4 deg; a foot corner lost, a soft shadow taken with the foot,
+    /// a foot hidden in a table under a tilted camera by 1.5-3, a wrong base or body by 4
+    /// and more. Of the 600 random pictures of tests/photo_random.rs's first five blocks,
+    /// those measured with them over 1.5 deg apart were 7 wrong to 4 right: refused there.
     pub const AGREE_WARN_DEG: f64 = 1.25;
     pub const AGREE_REFUSE_DEG: f64 = 1.5;
     /// The camera's tilt over the base plane, degrees (corrected up to the hard limit).
@@ -310,13 +310,25 @@ pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts)
             [None, None],
         ));
     }
-    out.push(Check::new(
+    out.extend(view_checks(f));
+    if !f.photo {
+        for c in out.iter_mut().filter(|c| c.verdict == "refuse") {
+            c.verdict = "warn";
+        }
+    }
+    out
+}
+
+/// The checks of how the picture was taken: the camera's tilt, and the heap's contrast.
+fn view_checks(f: &Facts) -> Vec<Check> {
+    use limits::*;
+    let mut out = vec![Check::new(
         "camera_level",
         "the camera's tilt over the base plane, deg (corrected)",
         f.tilt_deg,
         [None, Some(TILT_WARN_DEG)],
         [None, Some(TILT_REFUSE_DEG)],
-    ));
+    )];
     if f.tilt_deg > 0.0 {
         out.push(Check::new(
             "flank_clear_of_base",
@@ -334,11 +346,6 @@ pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts)
             [Some(CONTRAST_WARN), None],
             [None, None],
         ));
-    }
-    if !f.photo {
-        for c in out.iter_mut().filter(|c| c.verdict == "refuse") {
-            c.verdict = "warn";
-        }
     }
     out
 }
