@@ -117,18 +117,29 @@ pub fn segment(
     // Against the table the heap has its own contrast (signed), or none that shows: its
     // contrast against the wall plus the wall's step down to the table at the table's
     // edge (both from the side strips, so vignetting there cancels).
-    let table_contrast = table_row.and_then(|t| {
-        let (wall, table) = step_levels(&rows, t);
+    let steps = table_row.map(|t| step_levels(&rows, t));
+    let table_contrast = steps.and_then(|(wall, table)| {
         let diff = sign * level as f32 + wall - table;
         (diff.abs() > TABLE_SEEN * thr).then_some(diff)
     });
-    // Against the wall, the heap's contrast follows its lighting across the body.
+    // The heap's contrast follows its lighting across the body, against the wall and
+    // against a table it is seen on (where it keeps its sign and stands out).
     let plane = shading::fit(&seed, w, &|i| (sign * d[i]) as f64, level);
     let contrast_at = |i: usize| {
         if i / w < wall_rows {
             Some(sign * plane.at(i % w, i / w) as f32)
         } else {
-            table_contrast
+            // (The plane as at the table's edge: a foot a few rows into the table.)
+            let lit = sign * plane.at(i % w, wall_rows - 1) as f32;
+            let (wall, table) = steps?;
+            table_contrast.map(|diff| {
+                let local = lit + wall - table;
+                if local.signum() == diff.signum() && local.abs() > TABLE_SEEN * thr {
+                    local
+                } else {
+                    diff
+                }
+            })
         }
     };
     // Beyond the heap's own tone by half its contrast again: something else beside it (a
