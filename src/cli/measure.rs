@@ -122,7 +122,7 @@ struct Printed<'a> {
 }
 
 pub fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
-    let overlay_path = measure::picture::overlay_path(&a.image, a.overlay.as_deref())
+    let overlay_path = measure::overlay::overlay_path(&a.image, a.overlay.as_deref())
         .map_err(anyhow::Error::msg)?;
     let i = inspect(&a.image, &a.picture, a.base_mm)?;
     if let Some(p) = i.plate {

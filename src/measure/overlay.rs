@@ -4,6 +4,8 @@
 //! (yellow), so a person sees at a glance what the angles are of. Every line is clipped to
 //! the picture (a base of a kilometre draws the picture's width, not a loop of 2^64).
 
+use std::path::{Path, PathBuf};
+
 use super::photo::Grey;
 use super::{HeapMeasurement, Silhouette};
 use crate::image::Rgba;
@@ -109,4 +111,24 @@ fn line(put: &mut impl FnMut(i64, i64, [u8; 4]), a: (f64, f64), b: (f64, f64), c
         put(x.floor() as i64, y.floor() as i64, c);
         put(x.floor() as i64 + 1, y.floor() as i64, c);
     }
+}
+
+/// The overlay's default path beside `image`, and the refusal of one that would overwrite
+/// the input.
+pub fn overlay_path(image: &Path, asked: Option<&Path>) -> Result<PathBuf, String> {
+    let path = asked.map(Path::to_path_buf).unwrap_or_else(|| {
+        let stem = image.file_stem().unwrap_or_default().to_string_lossy();
+        image.with_file_name(format!("{stem}.measured.png"))
+    });
+    let same = match (std::fs::canonicalize(image), std::fs::canonicalize(&path)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => path == image,
+    };
+    if same {
+        return Err(format!(
+            "--overlay {}: that is the input picture; the overlay never overwrites it",
+            path.display()
+        ));
+    }
+    Ok(path)
 }

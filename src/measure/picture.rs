@@ -5,7 +5,7 @@
 //! A picture that fails a hard check is refused with the reason; one that fails a soft one
 //! is measured with the check named.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Serialize;
 
@@ -266,6 +266,7 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
                 plate: Some(p),
                 ellipse: None,
                 band: None,
+                below_rows: 0.0,
             };
             reading = read(img, opts, &base, &how).map_err(bad_row)?;
         }
@@ -308,9 +309,16 @@ fn read(
 ) -> Result<Reading, MeasureError> {
     let (sil, foot) = silhouette(img, opts, base)?;
     let raw = measure_silhouette(&sil, opts.base_diameter_m, 0.0)?;
-    let tilt_rad = base.ellipse.map_or(0.0, |e| e.tilt_deg().to_radians());
-    let m = corrected(raw, tilt_rad);
+    // The area between the row and the base surface, over the foot (within the base).
     let base_px = opts.base_diameter_m / sil.pixel_m;
+    let width_px = ((foot.1 + 1 - foot.0) as f64).min(base_px);
+    let raw = tilt::with_area(
+        raw,
+        base.below_rows * width_px * sil.pixel_m * sil.pixel_m,
+        opts.base_diameter_m,
+    );
+    let tilt_rad = base.ellipse.map_or(0.0, |e| e.tilt_deg().to_radians());
+    let m = tilt::corrected(raw, tilt_rad);
     let facts = Facts {
         foot,
         base_apart: opts.pixel_m.is_some() || base.plate.is_some(),
@@ -404,6 +412,9 @@ struct Base {
     row: usize,
     plate: Option<Plate>,
     ellipse: Option<Ellipse>,
+    /// How far below the bottom edge of row `row - 1` the base surface lies, rows: a base
+    /// ellipse's centre line is found to a fraction of a row (0 elsewhere).
+    below_rows: f64,
     /// A band at the foot read as the foot that may be a plate
     /// ([`super::plate::may_be_foot`]): the plate it would be (a cone on its own band and
     /// one on a plate have the same outline: the two readings are told apart only by the
@@ -434,6 +445,7 @@ fn base_line(
     // The base's half-width in pixels, where the pixel is given (else the foot's).
     let half = opts.pixel_m.map(|p| 0.5 * opts.base_diameter_m / p);
     let (mut plate, mut ellipse, mut band) = (None, None, None);
+    let mut below = 0.0;
     // A plate, or a band that may be the foot (read as the foot, its rows kept for the
     // warning).
     let mut read_plate = |img: &BinaryImage, lowest: usize| {
@@ -471,7 +483,11 @@ fn base_line(
             });
             match (plate, ellipse) {
                 (Some(p), _) => p.top_row,
-                (None, Some(e)) => e.centre_y.round().max(1.0) as usize,
+                (None, Some(e)) => {
+                    let row = e.centre_y.round().max(1.0) as usize;
+                    below = e.centre_y - row as f64;
+                    row
+                }
                 (None, None) => lowest + 1,
             }
         }
@@ -488,6 +504,7 @@ fn base_line(
         plate,
         ellipse,
         band,
+        below_rows: below,
     })
 }
 
@@ -540,50 +557,4 @@ fn silhouette(
         },
         foot,
     ))
-}
-
-/// The angles corrected for a camera tilted by `t` (radians) over the base plane
-/// (`tilt`'s cone model): unchanged at `t = 0`.
-fn corrected(m: AzimuthMeasurement, t: f64) -> AzimuthMeasurement {
-    if t == 0.0 || m.angle_deg <= 0.0 {
-        return m;
-    }
-    let deg = |s: f64| s.atan().to_degrees();
-    let tan = |a: f64| a.to_radians().tan();
-    let flank = |a: Option<f64>| a.map(|a| deg(tilt::true_slope(tan(a), t)));
-    let (l, r) = (flank(m.profile_left_deg), flank(m.profile_right_deg));
-    let s = tilt::true_area_slope(tan(m.angle_deg), t);
-    let d = 2.0 * m.height_m / tan(m.angle_deg);
-    AzimuthMeasurement {
-        azimuth_deg: m.azimuth_deg,
-        area_m2: 0.25 * s * d * d,
-        height_m: 0.5 * s * d,
-        angle_deg: deg(s),
-        profile_angle_deg: match (l, r) {
-            (Some(l), Some(r)) => Some(0.5 * (l + r)),
-            (x, None) | (None, x) => x,
-        },
-        profile_left_deg: l,
-        profile_right_deg: r,
-    }
-}
-
-/// The overlay's default path beside `image`, and the refusal of one that would overwrite
-/// the input.
-pub fn overlay_path(image: &Path, asked: Option<&Path>) -> Result<PathBuf, String> {
-    let path = asked.map(Path::to_path_buf).unwrap_or_else(|| {
-        let stem = image.file_stem().unwrap_or_default().to_string_lossy();
-        image.with_file_name(format!("{stem}.measured.png"))
-    });
-    let same = match (std::fs::canonicalize(image), std::fs::canonicalize(&path)) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => path == image,
-    };
-    if same {
-        return Err(format!(
-            "--overlay {}: that is the input picture; the overlay never overwrites it",
-            path.display()
-        ));
-    }
-    Ok(path)
 }

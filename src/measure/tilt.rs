@@ -9,7 +9,7 @@
 //! the ellipse beyond `x_t`. Both are inverted here for the true angles.
 
 use super::photo::Grey;
-use super::BinaryImage;
+use super::{AzimuthMeasurement, BinaryImage};
 
 /// A foot whose lower outline sinks less than this below its ends, pixels, is flat (no tilt).
 pub const TILT_MIN_PX: f64 = 2.0;
@@ -215,6 +215,46 @@ pub fn true_area_slope(seen: f64, t: f64) -> f64 {
         }
     }
     0.5 * (lo + hi)
+}
+
+/// The equal-area angle with `extra_m2` more area over the base (profile unchanged).
+pub fn with_area(m: AzimuthMeasurement, extra_m2: f64, d: f64) -> AzimuthMeasurement {
+    if extra_m2 == 0.0 {
+        return m;
+    }
+    let a = (m.area_m2 + extra_m2).max(0.0);
+    AzimuthMeasurement {
+        area_m2: a,
+        height_m: 2.0 * a / d,
+        angle_deg: (4.0 * a / (d * d)).atan().to_degrees(),
+        ..m
+    }
+}
+
+/// The angles corrected for a camera tilted by `t` (radians) over the base plane
+/// (`tilt`'s cone model): unchanged at `t = 0`.
+pub fn corrected(m: AzimuthMeasurement, t: f64) -> AzimuthMeasurement {
+    if t == 0.0 || m.angle_deg <= 0.0 {
+        return m;
+    }
+    let deg = |s: f64| s.atan().to_degrees();
+    let tan = |a: f64| a.to_radians().tan();
+    let flank = |a: Option<f64>| a.map(|a| deg(true_slope(tan(a), t)));
+    let (l, r) = (flank(m.profile_left_deg), flank(m.profile_right_deg));
+    let s = true_area_slope(tan(m.angle_deg), t);
+    let d = 2.0 * m.height_m / tan(m.angle_deg);
+    AzimuthMeasurement {
+        azimuth_deg: m.azimuth_deg,
+        area_m2: 0.25 * s * d * d,
+        height_m: 0.5 * s * d,
+        angle_deg: deg(s),
+        profile_angle_deg: match (l, r) {
+            (Some(l), Some(r)) => Some(0.5 * (l + r)),
+            (x, None) | (None, x) => x,
+        },
+        profile_left_deg: l,
+        profile_right_deg: r,
+    }
 }
 
 #[cfg(test)]
