@@ -44,9 +44,9 @@ pub struct Binarised {
     pub photo: bool,
     /// A segmented photograph's heap contrast over its ground's noise, sds.
     pub contrast_sds: Option<f64>,
-    /// The least step, levels, a segmented photograph's edge shows where it was seen (twice
-    /// its candidate threshold): a foot whose bottom shows less (cut at a table of its
-    /// tone) keeps its rows.
+    /// The least step, levels, a segmented photograph's edge shows where it was seen
+    /// (`segment::Segmented::edge_step`): a foot whose bottom shows less (cut at a table of
+    /// its tone) keeps its rows.
     pub edge_step: Option<f64>,
     /// A segmented photograph's table band's first row, if any.
     pub table_row: Option<usize>,
@@ -148,7 +148,7 @@ pub fn binarise(
             dark_heap: s.dark_heap,
             photo,
             contrast_sds: Some(s.contrast / s.noise),
-            edge_step: Some(2.0 * s.threshold),
+            edge_step: Some(s.edge_step),
             table_row: s.table_row,
             border: s.border,
         };

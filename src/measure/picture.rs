@@ -245,14 +245,16 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         }
         (e, _) => in_file(e),
     };
-    let mut reading = read(img.clone(), opts, &base, &how).map_err(bad_row)?;
+    // (The mask is kept only where a band may yet be read again as a plate.)
+    let kept = base.band.map(|_| img.clone());
+    let mut reading = read(img, opts, &base, &how).map_err(bad_row)?;
     let mut base = base;
     let pair = |sil: &Silhouette| -> Result<[Option<(f64, f64)>; 2], MeasureError> {
         let px = sil.pixel_m;
         let l = super::angle::flank_lines(sil, opts.base_diameter_m).map_err(in_file)?;
         Ok(l.map(|l| l.map(|l| (l.a_m / px, l.b))))
     };
-    if let Some(p) = base.band {
+    if let (Some(p), Some(img)) = (base.band, kept) {
         // A band that may be the foot: where the flank lines meet it, and the blur, decide.
         let lines = pair(&reading.sil)?;
         let r_px = 0.5 * opts.base_diameter_m / reading.sil.pixel_m;

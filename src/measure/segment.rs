@@ -54,7 +54,7 @@ pub const MIN_CONTRAST: f64 = 8.0;
 /// The heap's foot is seen against a table where their contrast is this many times what
 /// makes a candidate: at less its edge is lost in the noise, and the table's edge is the
 /// base line.
-const TABLE_SEEN: f32 = 2.0;
+pub const TABLE_SEEN: f32 = 2.0;
 /// The coarse region is what lies beyond this share of the heap's contrast: past a shadow
 /// beside it (the ground darkened by up to half the way to a dark heap), its outline within
 /// the refinement's band even at a blur of 3 px.
@@ -81,11 +81,12 @@ pub struct Segmented {
     pub mask: BinaryImage,
     /// The heap is darker than the wall.
     pub dark_heap: bool,
-    /// The heap's contrast against the ground, levels, the border's noise sd, levels, and
-    /// the candidate threshold, levels.
+    /// The heap's contrast against the ground, levels, and the border's noise sd, levels.
     pub contrast: f64,
     pub noise: f64,
-    pub threshold: f64,
+    /// The least step, levels, at which the heap's edge is seen ([`TABLE_SEEN`] times the
+    /// candidate threshold).
+    pub edge_step: f64,
     /// The first row of a table band below the wall, if one was found.
     pub table_row: Option<usize>,
     /// The frame's border the heap must stay off: the side strips the rows' ground is read
@@ -174,7 +175,7 @@ pub fn segment(
         dark_heap: sign < 0.0,
         contrast: level,
         noise: noise as f64,
-        threshold: thr as f64,
+        edge_step: (TABLE_SEEN * thr) as f64,
         border: Border {
             top: TOP_BORDER_PX,
             left: strip(w),

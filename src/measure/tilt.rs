@@ -31,10 +31,9 @@ pub struct Ellipse {
     /// Its half-width (the body's), pixels, and the rms residual of the fit.
     pub half_px: f64,
     pub rms_px: f64,
-    /// The standard errors of the centre line and the depth, pixels, from the residuals
-    /// counted as independent only once per their correlation length ([`correlation_length`]:
-    /// blur, JPEG blocks and grains move neighbouring columns' edges together).
-    pub centre_se_px: f64,
+    /// The standard error of the depth, pixels, from the residuals counted as independent
+    /// only once per their correlation length ([`correlation_length`]: blur, JPEG blocks and
+    /// grains move neighbouring columns' edges together).
     pub depth_se_px: f64,
 }
 
@@ -102,17 +101,16 @@ pub fn fit_foot(
     // Least squares' errors, with n / tau independent points.
     let tau = correlation_length(&resid);
     let var = rms * rms * tau * n / (n - 2.0).max(1.0);
-    let (depth_se, centre_se) = if sqq > 0.0 {
-        ((var / sqq).sqrt(), (var * (1.0 / n + mq * mq / sqq)).sqrt())
+    let depth_se = if sqq > 0.0 {
+        (var / sqq).sqrt()
     } else {
-        (f64::INFINITY, f64::INFINITY)
+        f64::INFINITY
     };
     Some(Ellipse {
         centre_y: a,
         depth_px: b,
         half_px: half,
         rms_px: rms,
-        centre_se_px: centre_se,
         depth_se_px: depth_se,
     })
 }
