@@ -7,6 +7,7 @@ pub mod fuzzing;
 pub mod heap_corpus;
 pub mod heap_photo;
 pub mod pixels;
+pub mod random_photo;
 
 use repose::physics::Solver;
 use repose::scene::{self, beta_of};
