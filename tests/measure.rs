@@ -645,19 +645,19 @@ fn a_plate_is_found_above_its_ragged_row_and_a_band_the_foot_covers_may_be_the_f
     let p = find_plate(&wide, lowest(&wide)).expect("a plate above its ragged row");
     assert_eq!((p.top_row, p.rows, p.right + 1 - p.left), (top, 6, 380));
     assert!(
-        !may_be_foot(&wide, &p),
+        !may_be_foot(&wide, &p, false),
         "a plate 40 px past the foot is a plate"
     );
     let covered = heap_on_band(300, 300, 6, top);
     let p = find_plate(&covered, lowest(&covered)).expect("a band under the foot");
     assert!(
-        may_be_foot(&covered, &p),
+        may_be_foot(&covered, &p, false),
         "6 rows the foot covers may be the foot"
     );
     let thick = heap_on_band(300, 300, PLATE_BLUR_ROWS + 2, top);
     let p = find_plate(&thick, lowest(&thick)).expect("a thick band");
     assert!(
-        !may_be_foot(&thick, &p),
+        !may_be_foot(&thick, &p, false),
         "a band thicker than blur reaches is a plate"
     );
     // Three rows are a plate where the heap stands well inside them, not under a foot 2 px

@@ -7,7 +7,7 @@
 //! truth or within the true heap's error bar (a base line one row off: a heap too few pixels
 //! across for half a degree, warned of; the bar the measurement gives is checked against
 //! it), and its profile within 1.5 deg. Of 720 (six blocks, [`BLOCKS`]; plates under one
-//! untilted heap in five), 595 are measured right, 115 refused and **10 measured wrong with
+//! untilted heap in five), 611 are measured right, 100 refused and **9 measured wrong with
 //! exit 0**, all but 1 with a warning (docs/photos.md). They are listed in [`KNOWN_WRONG`]
 //! and [`KNOWN_SILENT`] until the segmentation mends them (issue 24 stays open): the test
 //! fails on any other picture measured wrong, or wrong without a warning, and on a listed
@@ -19,7 +19,7 @@ use repose::measure::{measure_picture, PngOptions};
 
 mod common;
 use common::heap_photo::{save_jpeg, save_png, PIXEL_M};
-use common::random_photo::draw;
+use common::random_photo::{describe, draw};
 
 /// The pictures: six blocks of 120 seeds. The segmentation's limits were first set looking
 /// at the first block; the next three were drawn after (2026-12-24) and the second pass of
@@ -31,7 +31,7 @@ const BLOCKS: [u64; 6] = [0, 1000, 2000, 3000, 4000, 5000];
 const PER_BLOCK: u64 = 120;
 
 /// The seeds measured wrong with exit 0 today (docs/photos.md), to be emptied.
-const KNOWN_WRONG: &[u64] = &[78, 1007, 2043, 3049, 3108, 4042, 4084, 4092, 5050, 5106];
+const KNOWN_WRONG: &[u64] = &[78, 1007, 2043, 3049, 3108, 4042, 4084, 4092, 5050];
 /// Of those, the ones measured wrong without a warning (confidence "high"): a light heap
 /// under blur 3 and noise 31, 0.52 deg high for a bar of 0.31 (r5050). (r3003, a camera 3
 /// deg above the base, and r3046, a heap lit from a side, were mended.)
@@ -110,23 +110,11 @@ fn random_photographs_are_measured_right_or_refused() {
                 }
                 let (e, p, bar, warned) = (g.ea, g.profile, g.bar, &g.warned);
                 lines.push(format!(
-                    "r{k}: {e:.2} +- {bar:.2} / {p:.2} for {ea:.2} / {pr:.2}, warned {warned:?} (D {:.3} mm, base {:.1}, R {:.0} px, heap {:.0} on {:.0}, \
-                     table {:?}, plate {:?}, tilt {:.1}, blur {:.1}, shadow {}, grains {:.2}, noise {:.0})",
-                    1e3 * ph.base_diameter_m(),
-                    ph.base_y,
-                    ph.base_radius_px,
-                    ph.heap_level,
-                    ph.wall_level,
-                    ph.table.map(|t| t.round()),
-                    ph.plate.as_ref().map(|p| (p.rows, p.foot_px.round())),
-                    ph.tilt_deg,
-                    ph.blur_sigma,
-                    ph.shadow.is_some(),
-                    ph.grains,
-                    ph.noise
+                    "r{k}: {e:.2} +- {bar:.2} / {p:.2} for {ea:.2} / {pr:.2}, warned {warned:?} ({})",
+                    describe(&ph)
                 ))
             }
-            Err(why) => refused.push(format!("r{k}: {why}")),
+            Err(why) => refused.push(format!("r{k}: {why} ({})", describe(&ph))),
         }
     }
     let in_block = |v: &[u64], b: u64| v.iter().filter(|&&k| k >= b && k < b + PER_BLOCK).count();

@@ -104,6 +104,10 @@ pub mod limits {
     /// those measured with them over 1.5 deg apart were 7 wrong to 4 right: refused there.
     pub const AGREE_WARN_DEG: f64 = 1.25;
     pub const AGREE_REFUSE_DEG: f64 = 1.5;
+    /// The share of the body cut off a one-sided foot to the mirror of the other side
+    /// (`shadow`): a shadow of the heap's tone beside one foot holds 5-10% of it; past 15%
+    /// the body is not a heap and a shadow.
+    pub const CUT_REFUSE: f64 = 0.15;
     /// The camera's tilt over the base plane, degrees (corrected up to the hard limit).
     pub const TILT_WARN_DEG: f64 = 3.0;
     pub const TILT_REFUSE_DEG: f64 = 12.0;
@@ -146,6 +150,8 @@ pub struct Facts {
     pub photo: bool,
     /// The rows of a band at the foot read as the foot that may be a plate.
     pub band_rows: Option<usize>,
+    /// The share of the body cut off a one-sided foot (`shadow`), if any.
+    pub cut_share: Option<f64>,
 }
 
 /// The body's shape over the base: its lowest row's gap above the base line (px), its top's
@@ -308,6 +314,16 @@ pub fn checks(sil: &Silhouette, m: &AzimuthMeasurement, base_px: f64, f: &Facts)
             rows as f64 * base_row_error_deg(m.angle_deg, 0.5 * base_px),
             [None, Some(RESOLUTION_WARN_DEG)],
             [None, None],
+        ));
+    }
+    if let Some(share) = f.cut_share {
+        out.push(Check::new(
+            "one_sided_foot",
+            "the share of the body cut off one side's foot to the mirror of the other's (a \
+             shadow of the heap's tone beside it)",
+            share,
+            [None, Some(0.0)],
+            [None, Some(CUT_REFUSE)],
         ));
     }
     out.extend(view_checks(f));

@@ -35,6 +35,7 @@ mod png_io;
 mod raster;
 pub mod segment;
 pub mod shading;
+pub mod shadow;
 pub mod tilt;
 
 use std::path::PathBuf;

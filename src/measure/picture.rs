@@ -227,6 +227,10 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         Err(why) => return Ok(refused(grey, why)),
     };
     let mut img = uncrop(&body, grey.width, grey.height, x0, y0);
+    let cut = how
+        .photo
+        .then(|| super::shadow::cut_one_sided_foot(&mut img))
+        .flatten();
     let table_row = how.table_row.map(|t| t + y0);
     let in_file = |e: MeasureError| MeasureError::InFile {
         path: path.to_path_buf(),
@@ -237,6 +241,7 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         opts,
         how.photo.then(|| (&grey, how.edge_step.unwrap_or(0.0))),
         table_row,
+        cut.is_some(),
     )
     .map_err(in_file)?;
     let bad_row = |e: MeasureError| match (e, opts.base_row) {
@@ -247,7 +252,7 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
     };
     // (The mask is kept only where a band may yet be read again as a plate.)
     let kept = base.band.map(|_| img.clone());
-    let mut reading = read(img, opts, &base, &how).map_err(bad_row)?;
+    let mut reading = read(img, opts, &base, &how, cut).map_err(bad_row)?;
     let mut base = base;
     let pair = |sil: &Silhouette| -> Result<[Option<(f64, f64)>; 2], MeasureError> {
         let px = sil.pixel_m;
@@ -270,7 +275,7 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
                 band: None,
                 below_rows: 0.0,
             };
-            reading = read(img, opts, &base, &how).map_err(bad_row)?;
+            reading = read(img, opts, &base, &how, cut).map_err(bad_row)?;
         }
     }
     let Reading {
@@ -308,6 +313,7 @@ fn read(
     opts: &PngOptions,
     base: &Base,
     how: &super::photo::Binarised,
+    cut: Option<super::shadow::Cut>,
 ) -> Result<Reading, MeasureError> {
     let (sil, foot) = silhouette(img, opts, base)?;
     let raw = measure_silhouette(&sil, opts.base_diameter_m, 0.0)?;
@@ -330,6 +336,7 @@ fn read(
         contrast_sds: how.contrast_sds,
         photo: how.photo,
         band_rows: base.band.map(|p| p.rows),
+        cut_share: cut.map(|c| c.share),
     };
     let checks = checks::checks(&sil, &m, base_px, &facts);
     Ok(Reading {
@@ -435,6 +442,7 @@ fn base_line(
     opts: &PngOptions,
     grey: Option<(&Grey, f64)>,
     table_row: Option<usize>,
+    one_sided: bool,
 ) -> Result<Base, MeasureError> {
     let w = img.width;
     let lowest_row = |img: &BinaryImage| {
@@ -452,7 +460,7 @@ fn base_line(
     // warning).
     let mut read_plate = |img: &BinaryImage, lowest: usize| {
         let p = super::plate::find_plate(img, lowest);
-        match p.filter(|p| super::plate::may_be_foot(img, p)) {
+        match p.filter(|p| super::plate::may_be_foot(img, p, one_sided)) {
             Some(p) => {
                 band = Some(p);
                 None

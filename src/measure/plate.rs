@@ -115,28 +115,39 @@ fn plate_from(img: &BinaryImage, bottom: usize) -> Option<Plate> {
 
 /// Whether `plate` may be the heap's own foot: at most [`PLATE_BLUR_ROWS`] thick, and the
 /// body's row above it reaches within [`PLATE_STICK_PX`] of its ends on a side. Such a band
-/// is read as the foot (its bottom the base line), and the reading is warned of.
-pub fn may_be_foot(img: &BinaryImage, plate: &Plate) -> bool {
+/// is read as the foot (its bottom the base line), and the reading is warned of. A band too
+/// thin for a plate on its extent alone, under a body cut to the mirror of one side
+/// (`shadow`), holds its extent on that one side's say: it may be the foot too.
+pub fn may_be_foot(img: &BinaryImage, plate: &Plate, one_sided: bool) -> bool {
     let Some((l, r)) = plate.top_row.checked_sub(1).and_then(|a| extent(img, a)) else {
         return false;
     };
     let stick = (l.saturating_sub(plate.left)).min(plate.right.saturating_sub(r));
-    plate.rows <= PLATE_BLUR_ROWS && stick < PLATE_STICK_PX
+    (one_sided && plate.rows < PLATE_MIN_ROWS)
+        || (plate.rows <= PLATE_BLUR_ROWS && stick < PLATE_STICK_PX)
 }
+
+/// The most a sharp foot's corner moves in over a band that holds its extent, pixels:
+/// [`PLATE_EDGE_PX`] a side either way, and the pixel and a half by which the segmentation
+/// holds a sharp corner out over its last rows (3.2 px over 5 rows at 57 deg, seed 83 of
+/// tests/photo_random.rs).
+pub const FOOT_HOLD_PX: f64 = 4.0;
 
 /// A blur of sd sigma spreads an edge over this many sigmas a side.
 pub const BLUR_REACH_SD: f64 = 2.5;
 
 /// Whether a band that may be the foot ([`may_be_foot`]) is a plate, from where the heap's
 /// flank lines (fitted clear of the foot; `z = a + b |u|` in pixels above the base line of
-/// the foot reading, one per flank) meet the band's top (`top_z_px` above that line), on
-/// which a plate's heap stands, and the picture's blur (`blur_px`, sd). A band that holds
-/// its extent is no sharp foot (a foot's corners move in by `1 / tan(angle)` a row):
-/// reaching more than [`PLATE_STICK_PX`] and the blur's reach past the lines' crossing of
-/// its top, it is a plate wider than the heap's foot. Ending there, it is a plate covered
-/// to its rim, or a foot whose corners a blur took back to there: a foot
-/// only if the blur reaches over the band's rows ([`BLUR_REACH_SD`] sigmas and the
-/// [`PLATE_RAGGED_ROWS`]). Otherwise the band stays undecided (read as the foot, warned of).
+/// the foot reading, one per flank) meet the band's bottom (where a sharp foot's corners
+/// lie) and its top (`top_z_px` above the bottom: where a plate's heap stands), and the
+/// picture's blur (`blur_px`, sd). A band ending within [`PLATE_STICK_PX`] and the blur's
+/// reach of the lines' base crossing may be the foot: a steep foot's corners move in by
+/// under a pixel a row, and the segmentation holds a sharp corner's extent over its last
+/// rows, so such a band stays undecided (read as the foot, warned of). Otherwise, reaching
+/// more than that past the crossing of its top, it is a plate wider than the heap's foot;
+/// ending there, a plate covered to its rim, or a foot whose corners a blur took back to
+/// there: a foot only if the blur reaches over the band's rows ([`BLUR_REACH_SD`] sigmas
+/// and the [`PLATE_RAGGED_ROWS`]).
 pub fn band_is_plate(
     band_half_px: f64,
     rows: usize,
@@ -149,11 +160,15 @@ pub fn band_is_plate(
     }
     let n = lines.len() as f64;
     let cross = |z: f64| lines.iter().map(|&(a, b)| (z - a) / b).sum::<f64>() / n;
-    let top = cross(top_z_px);
+    let (top, foot) = (cross(top_z_px), cross(0.0));
     let reach = blur_px.unwrap_or(0.0) * BLUR_REACH_SD;
-    if band_half_px > top + PLATE_STICK_PX as f64 + reach {
+    let stick = PLATE_STICK_PX as f64;
+    // A band a steep foot's corner could hold, ending where that corner would.
+    if foot - top <= FOOT_HOLD_PX && (band_half_px - foot).abs() <= stick + reach {
+        false
+    } else if band_half_px > top + stick + reach {
         true
-    } else if band_half_px + PLATE_STICK_PX as f64 >= top {
+    } else if band_half_px + stick >= top {
         blur_px.is_some_and(|_| rows as f64 > reach + PLATE_RAGGED_ROWS as f64 + 1.0)
     } else {
         false
@@ -187,5 +202,21 @@ mod tests {
         assert!(band_is_plate(151.0, 8, 11.0, &low, Some(0.3)));
         // Inside the crossing (a foot's own rows): not read as a plate.
         assert!(!band_is_plate(140.0, 8, 8.0, &lines, Some(0.3)));
+    }
+
+    #[test]
+    fn a_steep_foots_band_ending_at_its_corners_stays_undecided() {
+        // A 57 deg heap whose corners lie 134 px from the middle: over a 5-row band they
+        // move 3.2 px, which the segmentation can hold. A band ending there may be the
+        // foot, and so may one ending where the flanks meet its top, 3.2 px in (a plate
+        // covered to its rim): both are read as the foot and warned of. A 10-row band is no
+        // foot's (6.5 px), nor is a 5-row band 8 px past the corners.
+        let b = -57f64.to_radians().tan();
+        let a = -b * 134.0;
+        let lines = [(a, b), (a, b)];
+        assert!(!band_is_plate(133.5, 5, 5.0, &lines, Some(0.3)));
+        assert!(!band_is_plate(130.8, 5, 5.0, &lines, Some(0.3)));
+        assert!(band_is_plate(127.5, 10, 10.0, &lines, Some(0.3)));
+        assert!(band_is_plate(142.0, 5, 5.0, &lines, Some(0.3)));
     }
 }

@@ -73,3 +73,24 @@ pub fn draw(k: u64) -> (HeapPhoto, Option<u8>) {
     });
     (HeapPhoto { plate, ..photo }, q)
 }
+
+/// What a drawn picture holds, for the tests' lists of wrong and refused pictures.
+#[allow(dead_code)]
+pub fn describe(ph: &HeapPhoto) -> String {
+    format!(
+        "D {:.3} mm, base {:.1}, R {:.0} px, heap {:.0} on {:.0}, table {:?}, plate {:?}, \
+         tilt {:.1}, blur {:.1}, shadow {}, grains {:.2}, noise {:.0}",
+        1e3 * ph.base_diameter_m(),
+        ph.base_y,
+        ph.base_radius_px,
+        ph.heap_level,
+        ph.wall_level,
+        ph.table.map(|t| t.round()),
+        ph.plate.as_ref().map(|p| (p.rows, p.foot_px.round())),
+        ph.tilt_deg,
+        ph.blur_sigma,
+        ph.shadow.is_some(),
+        ph.grains,
+        ph.noise
+    )
+}

@@ -1,0 +1,196 @@
+//! A foot wider on one side than the other: a shadow of the heap's own tone beside one
+//! flank's foot (a dark heap lit from a side, its shadow on a lighter wall or table). No
+//! grey level parts them there, so the outline does: a heap poured from a funnel is the same
+//! both sides of its axis, and a shadow only ever adds to one side. The axis is read off the
+//! body's upper rows (a shadow reaches a third of the way up at most); where the rows round
+//! the foot's widest stand out on one side by more than [`ONE_SIDED_SHARE`] of the
+//! half-width, that side is cut back to the mirror of the other, row by row, from the
+//! widest row down and up until the two sides agree within [`AGREE_PX`]. The share of the
+//! body cut is a soft check (`one_sided_foot`): the angle is given, with the warning.
+
+use super::BinaryImage;
+
+/// A foot whose one side stands out past the other's by this share of their mean
+/// half-width is one-sided: a cone drawn to the pixel keeps its sides within a pixel or
+/// two, a shadow of the heap's tone adds a quarter to a half of the base radius.
+pub const ONE_SIDED_SHARE: f64 = 0.2;
+/// ... and by at least this many pixels.
+pub const ONE_SIDED_MIN_PX: f64 = 4.0;
+/// The rows cut are those where the wide side stands out by more than this, pixels (over a
+/// running median of [`SMOOTH_ROWS`] rows: an edge's noise is a pixel a side).
+pub const AGREE_PX: f64 = 1.5;
+pub const SMOOTH_ROWS: usize = 5;
+/// The axis is the median middle of the rows between these shares of the body's height
+/// above its lowest row (above a shadow's reach, below a rounded top's few rows).
+const AXIS_ROWS: [f64; 2] = [0.45, 0.9];
+/// The widest row is looked for in this share of the body's rows above its lowest (the
+/// base line of a level view, the centre line of a tilted one's base ellipse).
+const FOOT_ROWS: f64 = 0.3;
+/// Above this share of the height the sides must agree: one side wider all the way up is
+/// a heap poured off its axis or a wrong body, for the checks to refuse, not a shadow.
+const UPPER_AGREE: f64 = 0.25;
+
+/// What was cut from a one-sided foot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cut {
+    /// The side cut: `true` the right.
+    pub right: bool,
+    /// The pixels cut, and their share of the body's.
+    pub pixels: usize,
+    pub share: f64,
+}
+
+/// Each row's outer extent `(left, right + 1)` in pixel edges, `None` where it is empty.
+fn extents(img: &BinaryImage) -> Vec<Option<(f64, f64)>> {
+    let w = img.width;
+    (0..img.height)
+        .map(|r| {
+            let line = &img.pixels[r * w..(r + 1) * w];
+            let l = line.iter().position(|&v| v)?;
+            let rt = line.iter().rposition(|&v| v)?;
+            Some((l as f64, (rt + 1) as f64))
+        })
+        .collect()
+}
+
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+/// Cut a one-sided foot back to the mirror of the other side; `None` when the foot is not
+/// one-sided (the image is left as it was).
+pub fn cut_one_sided_foot(img: &mut BinaryImage) -> Option<Cut> {
+    let ext = extents(img);
+    let top = ext.iter().position(Option::is_some)?;
+    let lowest = ext.iter().rposition(Option::is_some)?;
+    let h = (lowest - top + 1) as f64;
+    // The row `z` rows above the lowest.
+    let row = |z: f64| lowest - (z.round() as usize).min(lowest - top);
+    let (hi, lo) = (row(AXIS_ROWS[1] * h), row(AXIS_ROWS[0] * h));
+    if lo < hi + 4 {
+        return None;
+    }
+    let axis = median(
+        (hi..=lo)
+            .filter_map(|r| ext[r].map(|(l, rt)| 0.5 * (l + rt)))
+            .collect(),
+    )?;
+    // How far the right side stands out past the left, each row (0 where empty).
+    let d: Vec<f64> = ext
+        .iter()
+        .map(|e| e.map_or(0.0, |(l, rt)| (rt - axis) - (axis - l)))
+        .collect();
+    let smooth = |r: usize| {
+        let (a, b) = (
+            r.saturating_sub(SMOOTH_ROWS / 2).max(top),
+            (r + SMOOTH_ROWS / 2).min(lowest),
+        );
+        median(d[a..=b].to_vec()).unwrap_or(0.0)
+    };
+    let foot_top = row(FOOT_ROWS * h);
+    let widest = (foot_top..=lowest).max_by(|&a, &b| {
+        let w = |r: usize| ext[r].map_or(0.0, |(l, rt)| rt - l);
+        w(a).total_cmp(&w(b)).then(b.cmp(&a))
+    })?;
+    let excess = smooth(widest);
+    let half = ext[widest].map_or(0.0, |(l, rt)| 0.5 * (rt - l));
+    if excess.abs() < ONE_SIDED_MIN_PX.max(ONE_SIDED_SHARE * half) {
+        return None;
+    }
+    let upper = row(UPPER_AGREE * h);
+    if smooth(upper).abs() > 0.25 * excess.abs() {
+        return None;
+    }
+    let right = excess > 0.0;
+    let stands_out = |r: usize| {
+        let s = smooth(r);
+        (if right { s } else { -s }) > AGREE_PX
+    };
+    let mut first = widest;
+    while first > top && stands_out(first - 1) {
+        first -= 1;
+    }
+    let mut last = widest;
+    while last < lowest && stands_out(last + 1) {
+        last += 1;
+    }
+    let body = img.pixels.iter().filter(|&&v| v).count();
+    let w = img.width;
+    let mut pixels = 0;
+    for (r, e) in ext.iter().enumerate().take(last + 1).skip(first) {
+        let Some((l, rt)) = *e else { continue };
+        let line = &mut img.pixels[r * w..(r + 1) * w];
+        // A pixel whose centre lies past the mirror of the other side's edge is cut.
+        for (c, v) in line.iter_mut().enumerate() {
+            let x = c as f64 + 0.5;
+            let past = if right {
+                x > 2.0 * axis - l
+            } else {
+                x < 2.0 * axis - rt
+            };
+            if past && *v {
+                *v = false;
+                pixels += 1;
+            }
+        }
+    }
+    (pixels > 0).then(|| Cut {
+        right,
+        pixels,
+        share: pixels as f64 / body as f64,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A cone of half-width `r` and height `h` over row `base`, centred on `c`, with a
+    /// wedge on its right from `reach` past the foot up to `up` of the height.
+    fn cone(c: f64, r: f64, h: f64, reach: f64, up: f64) -> BinaryImage {
+        let (w, rows) = (400, 200);
+        let base = 180.0;
+        let mut img = BinaryImage::new(w, rows);
+        for y in 0..rows {
+            let z = base - (y as f64 + 0.5);
+            if z < 0.0 {
+                continue;
+            }
+            let half = r * (1.0 - z / h);
+            // The wedge's edge: from `reach` past the foot to the flank at `up` of the height.
+            let outer = r + reach - (r * up + reach) * z / (up * h);
+            for x in 0..w {
+                let u = x as f64 + 0.5 - c;
+                img.pixels[y * w + x] = u.abs() <= half || (u > 0.0 && u <= outer);
+            }
+        }
+        img
+    }
+
+    #[test]
+    fn a_wedge_beside_one_flank_is_cut_to_the_mirror_of_the_other() {
+        let clean = cone(200.5, 100.0, 80.0, 0.0, 0.3);
+        let mut img = cone(200.5, 100.0, 80.0, 40.0, 0.3);
+        let cut = cut_one_sided_foot(&mut img).expect("a one-sided foot");
+        assert!(cut.right, "the wedge is on the right");
+        // The wedge holds 40 x 24 / 2 = 480 px less the flank's own triangle: what is left
+        // differs from the clean cone by a pixel a row at most over the cut rows.
+        let diff = (0..img.pixels.len())
+            .filter(|&i| img.pixels[i] != clean.pixels[i])
+            .count();
+        assert!(diff <= 30, "{diff} pixels differ from the clean cone");
+        assert!(cut.pixels > 300, "{} pixels cut", cut.pixels);
+    }
+
+    #[test]
+    fn a_symmetric_cone_is_left_alone() {
+        let mut img = cone(200.5, 100.0, 80.0, 0.0, 0.3);
+        let before = img.clone();
+        assert_eq!(cut_one_sided_foot(&mut img), None);
+        assert_eq!(img, before);
+    }
+}
