@@ -7,7 +7,7 @@
 //! truth or within the true heap's error bar (a base line one row off: a heap too few pixels
 //! across for half a degree, warned of; the bar the measurement gives is checked against
 //! it), and its profile within 1.5 deg. Of 720 (six blocks, [`BLOCKS`]; plates under one
-//! untilted heap in five), 611 are measured right, 100 refused and **9 measured wrong with
+//! untilted heap in five), 624 are measured right, 87 refused and **9 measured wrong with
 //! exit 0**, all but 1 with a warning (docs/photos.md). They are listed in [`KNOWN_WRONG`]
 //! and [`KNOWN_SILENT`] until the segmentation mends them (issue 24 stays open): the test
 //! fails on any other picture measured wrong, or wrong without a warning, and on a listed

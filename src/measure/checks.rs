@@ -209,17 +209,22 @@ fn shape(sil: &Silhouette, r_px: f64) -> Shape {
     }
 }
 
-/// The width of the body's lowest row over the base line, pixels (the foot on a plate).
+/// The width of the heap's foot over the base line, pixels (the foot on a plate): the
+/// narrower of the body's two rows above the line (the lower may hold the plate's partly
+/// covered top row, the plate's whole width).
 fn lowest_width(sil: &Silhouette) -> f64 {
     let w = sil.image.width;
-    let Some(r) = sil.base_row.checked_sub(1) else {
-        return 0.0;
+    let width = |r: usize| {
+        let line = &sil.image.pixels[r * w..(r + 1) * w];
+        match (line.iter().position(|&v| v), line.iter().rposition(|&v| v)) {
+            (Some(a), Some(b)) => Some((b + 1 - a) as f64),
+            _ => None,
+        }
     };
-    let line = &sil.image.pixels[r * w..(r + 1) * w];
-    match (line.iter().position(|&v| v), line.iter().rposition(|&v| v)) {
-        (Some(a), Some(b)) => (b + 1 - a) as f64,
-        _ => 0.0,
-    }
+    (1..=2)
+        .filter_map(|k| sil.base_row.checked_sub(k).and_then(width))
+        .min_by(f64::total_cmp)
+        .unwrap_or(0.0)
 }
 
 /// The checks of one measured picture.
