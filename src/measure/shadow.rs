@@ -3,9 +3,9 @@
 //! grey level parts them there, so the outline does: a heap poured from a funnel is the same
 //! both sides of its axis, and a shadow only ever adds to one side. The axis is read off the
 //! body's upper rows (a shadow reaches a third of the way up at most); where the rows round
-//! the foot's widest stand out on one side by more than [`ONE_SIDED_SHARE`] of the
+//! the foot's most one-sided stand out on one side by more than [`ONE_SIDED_SHARE`] of the
 //! half-width, that side is cut back to the mirror of the other, row by row, from the
-//! widest row down and up until the two sides agree within [`AGREE_PX`]. The share of the
+//! most one-sided row down and up until the two sides agree within [`AGREE_PX`]. The share of the
 //! body cut is a soft check (`one_sided_foot`): the angle is given, with the warning.
 
 use super::BinaryImage;
@@ -22,13 +22,13 @@ pub const AGREE_PX: f64 = 1.5;
 pub const SMOOTH_ROWS: usize = 5;
 /// The axis is the median middle of the rows between these shares of the body's height
 /// above its lowest row (above a shadow's reach, below a rounded top's few rows).
-const AXIS_ROWS: [f64; 2] = [0.45, 0.9];
-/// The widest row is looked for in this share of the body's rows above its lowest (the
+const AXIS_ROWS: [f64; 2] = [0.55, 0.9];
+/// The most one-sided row is looked for in this share of the body's rows above its lowest (the
 /// base line of a level view, the centre line of a tilted one's base ellipse).
 const FOOT_ROWS: f64 = 0.3;
 /// Above this share of the height the sides must agree: one side wider all the way up is
 /// a heap poured off its axis or a wrong body, for the checks to refuse, not a shadow.
-const UPPER_AGREE: f64 = 0.25;
+const UPPER_AGREE: f64 = 0.5;
 
 /// What was cut from a one-sided foot.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -92,9 +92,14 @@ pub fn cut_one_sided_foot(img: &mut BinaryImage) -> Option<Cut> {
         median(d[a..=b].to_vec()).unwrap_or(0.0)
     };
     let foot_top = row(FOOT_ROWS * h);
+    // The foot's row that stands out most on one side (a plate under the heap is as wide
+    // both sides; a shadow lies above it).
     let widest = (foot_top..=lowest).max_by(|&a, &b| {
-        let w = |r: usize| ext[r].map_or(0.0, |(l, rt)| rt - l);
-        w(a).total_cmp(&w(b)).then(b.cmp(&a))
+        let share = |r: usize| {
+            let half = ext[r].map_or(0.0, |(l, rt)| 0.5 * (rt - l));
+            smooth(r).abs() / half.max(1.0)
+        };
+        share(a).total_cmp(&share(b)).then(b.cmp(&a))
     })?;
     let excess = smooth(widest);
     let half = ext[widest].map_or(0.0, |(l, rt)| 0.5 * (rt - l));
