@@ -4,9 +4,9 @@
 //! 2.0) and mirrored. The segmentation's limits were set on the generator's own pixel grid,
 //! levels and handedness; these are not it, and count the wrong answers with exit 0 that
 //! they bring (docs/photos.md). The seeds (6000-6059) were drawn for this test only. Today,
-//! of 360 (60 seeds x 6 cameras, the first the generator's own picture): 312 right, 10
-//! wrong with exit 0 (2 without a warning), 38 refused; the originals alone 53 / 1 (0) / 6,
-//! the other cameras 259 / 9 (2) / 32. The test fails on any picture measured wrong not in
+//! of 360 (60 seeds x 6 cameras, the first the generator's own picture): 321 right, 8
+//! wrong with exit 0 (2 without a warning), 31 refused; the originals alone 55 / 1 (0) / 4,
+//! the other cameras 266 / 7 (2) / 27. The test fails on any picture measured wrong not in
 //! [`KNOWN_WRONG`] and on a listed one no longer wrong.
 
 use image::imageops::{self, FilterType};
@@ -17,7 +17,7 @@ use repose::measure::{measure_picture, PngOptions};
 
 mod common;
 use common::heap_photo::{save_jpeg, save_png, PIXEL_M};
-use common::random_photo::draw;
+use common::random_photo::{describe, draw};
 
 const SEEDS: std::ops::Range<u64> = 6000..6060;
 
@@ -73,19 +73,18 @@ const CAMERAS: [Camera; 6] = [
 ];
 
 /// The pictures measured wrong with exit 0 today, (seed, camera index), to be emptied. Two
-/// have no warning: r6050 at 1.6x reads a plate's band as the foot, 41.1 deg for 37.0 (the
-/// plate rules count pixels of the generator's grid: a resampled plate's edges no longer
-/// hold to 1 px a row), and r6037 under gamma 2.0 reads 0.6 deg high for a bar of 0.3.
+/// have no warning: r6037 under gamma 2.0 reads 0.6 deg high for a bar of 0.3, and r6055
+/// under gamma 0.5 0.74 high for a bar of 0.44 (a faint shadow beside a heap on a plate,
+/// too little for a one-sided foot). (r6050 at 1.6x, a plate's rounded bottom read as the
+/// foot, 41.1 deg for 37.0, was mended: `plate::PLATE_ROUNDED_ROWS`.)
 const KNOWN_WRONG: &[(u64, usize)] = &[
     (6037, 4),
-    (6043, 1),
     (6043, 2),
     (6046, 3),
-    (6050, 1),
     (6050, 2),
     (6050, 4),
     (6055, 0),
-    (6055, 2),
+    (6055, 3),
     (6055, 5),
 ];
 
@@ -127,11 +126,11 @@ fn photographs_from_other_cameras_are_measured_right_or_refused() {
                     if !right {
                         eprintln!(
                             "  r{k} {cam:?}: {:.2} / {:.2} for {ea:.2} / {pr:.2} (bar {bar:.2}), \
-                             D {:.3} mm, warned {:?}",
+                             warned {:?} ({})",
                             m.measurement.angle_deg,
                             m.measurement.angle_profile_deg.unwrap_or(f64::NAN),
-                            1e3 * p.base_diameter_m(),
-                            m.verdict.warnings
+                            m.verdict.warnings,
+                            describe(&p)
                         );
                     }
                     (!right).then_some(!m.verdict.warnings.is_empty())

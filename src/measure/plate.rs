@@ -23,6 +23,12 @@ pub const PLATE_EDGE_PX: usize = 1;
 /// under noise.
 pub const PLATE_RAGGED_ROWS: usize = 2;
 
+/// Below its ragged rows, the rows of a soft plate's rounded bottom (a blur or a resampled
+/// picture: 3 rows at 1.6x Lanczos, tests/photo_transformed.rs), each no wider than the one
+/// above, are passed over up to this many rows under a plate of [`PLATE_MIN_ROWS`]: a base
+/// ellipse whose middle rows hold their extent that long sinks 8 rows and more below them.
+pub const PLATE_ROUNDED_ROWS: usize = 4;
+
 /// Below its ragged rows, rows of at most this share of a plate's pixels (specks of noise
 /// hanging from it) are passed over, up to this many rows.
 pub const PLATE_SPECK_SHARE: f64 = 0.25;
@@ -69,13 +75,22 @@ pub fn find_plate(img: &BinaryImage, lowest: usize) -> Option<Plate> {
     };
     (0..=PLATE_SPECK_ROWS.min(lowest)).find_map(|skip| {
         let bottom = lowest - skip;
-        // Past the ragged rows, only specks hang below a plate.
+        // Past the ragged rows, only specks hang below a plate, or the rounded corners of
+        // a soft one's bottom (each row no wider than the one above it).
         let specks = (bottom + 1..=lowest)
             .all(|r| count(r) as f64 <= PLATE_SPECK_SHARE * count(bottom) as f64);
-        if skip > PLATE_RAGGED_ROWS && !specks {
+        let rounded = skip <= PLATE_ROUNDED_ROWS
+            && (bottom + 1..=lowest).all(|r| match (extent(img, r - 1), extent(img, r)) {
+                (Some((l0, r0)), Some((l, rt))) => l >= l0 && rt <= r0,
+                _ => true,
+            });
+        if skip > PLATE_RAGGED_ROWS && !specks && !rounded {
             return None;
         }
         let plate = plate_from(img, bottom)?;
+        if skip > PLATE_RAGGED_ROWS && !specks && plate.rows < PLATE_MIN_ROWS {
+            return None;
+        }
         let inside = (bottom + 1..=lowest).all(|r| {
             extent(img, r).is_none_or(|(l, rt)| {
                 l + PLATE_EDGE_PX >= plate.left && rt <= plate.right + PLATE_EDGE_PX
@@ -202,6 +217,46 @@ mod tests {
         assert!(band_is_plate(151.0, 8, 11.0, &low, Some(0.3)));
         // Inside the crossing (a foot's own rows): not read as a plate.
         assert!(!band_is_plate(140.0, 8, 8.0, &lines, Some(0.3)));
+    }
+
+    /// A heap on a band of `rows` rows 380 px wide, under which `shrink` rows each lose
+    /// `step` px a side (a soft plate's rounded bottom, or a base ellipse's front).
+    fn band_with_bottom(rows: usize, shrink: usize, step: usize) -> (BinaryImage, usize) {
+        let (w, top) = (600, 100);
+        let mut img = BinaryImage::new(w, top + rows + shrink + 2);
+        let c = w / 2;
+        let mut fill = |r: usize, half: usize| {
+            for x in c - half..c + half {
+                img.pixels[r * w + x] = true;
+            }
+        };
+        for r in 0..top {
+            fill(r, 30 + r * 3 / 2);
+        }
+        for r in top..top + rows {
+            fill(r, 190);
+        }
+        for k in 1..=shrink {
+            fill(top + rows - 1 + k, 190 - k * step);
+        }
+        (img, top + rows + shrink - 1)
+    }
+
+    #[test]
+    fn a_soft_plates_rounded_bottom_is_passed_over_and_an_ellipses_front_is_not() {
+        // Three rows rounded by a pixel a side each (1.6x Lanczos): the plate is found.
+        let (img, lowest) = band_with_bottom(8, 3, 1);
+        // (The first rounded row, a pixel in, is within the band's extent: its bottom.)
+        let p = find_plate(&img, lowest).expect("the plate over its rounded bottom");
+        assert_eq!((p.top_row, p.rows, p.right + 1 - p.left), (100, 9, 378));
+        // Four rounded rows are passed over too, five are not.
+        let (img, lowest) = band_with_bottom(8, 4, 1);
+        assert!(find_plate(&img, lowest).is_some());
+        let (img, lowest) = band_with_bottom(8, PLATE_ROUNDED_ROWS + 2, 1);
+        assert_eq!(find_plate(&img, lowest), None);
+        // Eight rows shrinking below the band: the front of a base ellipse, no plate.
+        let (img, lowest) = band_with_bottom(6, 8, 3);
+        assert_eq!(find_plate(&img, lowest), None);
     }
 
     #[test]
