@@ -227,10 +227,10 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         Err(why) => return Ok(refused(grey, why)),
     };
     let mut img = uncrop(&body, grey.width, grey.height, x0, y0);
-    let cut = how
-        .photo
-        .then(|| super::shadow::cut_one_sided_foot(&mut img))
-        .flatten();
+    let cut = opts
+        .pixel_m
+        .filter(|_| how.photo)
+        .and_then(|p| super::shadow::cut_one_sided_foot(&mut img, opts.base_diameter_m / p));
     let table_row = how.table_row.map(|t| t + y0);
     let in_file = |e: MeasureError| MeasureError::InFile {
         path: path.to_path_buf(),

@@ -8,6 +8,7 @@
 //! most one-sided row down and up until the two sides agree within [`AGREE_PX`]. The share of the
 //! body cut is a soft check (`one_sided_foot`): the angle is given, with the warning.
 
+use super::checks::limits::FOOT_WARN;
 use super::BinaryImage;
 
 /// A foot whose one side stands out past the other's by this share of their mean
@@ -61,9 +62,13 @@ fn median(mut v: Vec<f64>) -> Option<f64> {
     Some(v[v.len() / 2])
 }
 
-/// Cut a one-sided foot back to the mirror of the other side; `None` when the foot is not
-/// one-sided (the image is left as it was).
-pub fn cut_one_sided_foot(img: &mut BinaryImage) -> Option<Cut> {
+/// Cut a one-sided foot back to the mirror of the other side, in a body over a base of
+/// `base_px` pixels (known apart from the foot: `--pixel-mm`); `None` when the foot is not
+/// one-sided, or its wide side reaches no farther from the axis than the base's end (a
+/// foot lost on the narrow side, to a table of its tone or a lit side, leaves the other
+/// side standing out as much: cut, the body would lose the heap's own foot; 25.6 deg for
+/// 27.6, seed 3049 of tests/photo_random.rs). The image is then left as it was.
+pub fn cut_one_sided_foot(img: &mut BinaryImage, base_px: f64) -> Option<Cut> {
     let ext = extents(img);
     let top = ext.iter().position(Option::is_some)?;
     let lowest = ext.iter().rposition(Option::is_some)?;
@@ -92,6 +97,7 @@ pub fn cut_one_sided_foot(img: &mut BinaryImage) -> Option<Cut> {
         median(d[a..=b].to_vec()).unwrap_or(0.0)
     };
     let foot_top = row(FOOT_ROWS * h);
+
     // The foot's row that stands out most on one side (a plate under the heap is as wide
     // both sides; a shadow lies above it).
     let widest = (foot_top..=lowest).max_by(|&a, &b| {
@@ -104,6 +110,13 @@ pub fn cut_one_sided_foot(img: &mut BinaryImage) -> Option<Cut> {
     let excess = smooth(widest);
     let half = ext[widest].map_or(0.0, |(l, rt)| 0.5 * (rt - l));
     if excess.abs() < ONE_SIDED_MIN_PX.max(ONE_SIDED_SHARE * half) {
+        return None;
+    }
+    // The wide side must reach past the base's end.
+    let reach = (foot_top..=lowest)
+        .filter_map(|r| ext[r].map(|(l, rt)| if excess > 0.0 { rt - axis } else { axis - l }))
+        .fold(0.0, f64::max);
+    if reach <= FOOT_WARN[1] * 0.5 * base_px {
         return None;
     }
     let upper = row(UPPER_AGREE * h);
@@ -180,7 +193,7 @@ mod tests {
     fn a_wedge_beside_one_flank_is_cut_to_the_mirror_of_the_other() {
         let clean = cone(200.5, 100.0, 80.0, 0.0, 0.3);
         let mut img = cone(200.5, 100.0, 80.0, 40.0, 0.3);
-        let cut = cut_one_sided_foot(&mut img).expect("a one-sided foot");
+        let cut = cut_one_sided_foot(&mut img, 200.0).expect("a one-sided foot");
         assert!(cut.right, "the wedge is on the right");
         // The wedge holds 40 x 24 / 2 = 480 px less the flank's own triangle: what is left
         // differs from the clean cone by a pixel a row at most over the cut rows.
@@ -192,10 +205,22 @@ mod tests {
     }
 
     #[test]
+    fn a_wide_side_ending_within_the_base_is_left_alone() {
+        // The same outline over a base of 280 px: its wide side (140 px from the axis) is
+        // the heap's own foot, the other side's lost.
+        let mut img = cone(200.5, 100.0, 80.0, 40.0, 0.3);
+        let before = img.clone();
+        assert_eq!(cut_one_sided_foot(&mut img, 280.0), None);
+        assert_eq!(img, before);
+        // Over 250 px it reaches past the base's end (by 1.12 of its radius): cut.
+        assert!(cut_one_sided_foot(&mut img, 250.0).is_some());
+    }
+
+    #[test]
     fn a_symmetric_cone_is_left_alone() {
         let mut img = cone(200.5, 100.0, 80.0, 0.0, 0.3);
         let before = img.clone();
-        assert_eq!(cut_one_sided_foot(&mut img), None);
+        assert_eq!(cut_one_sided_foot(&mut img, 200.0), None);
         assert_eq!(img, before);
     }
 }
