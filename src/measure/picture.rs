@@ -254,20 +254,8 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
     let kept = base.band.map(|_| img.clone());
     let mut reading = read(img, opts, &base, &how, cut).map_err(bad_row)?;
     let mut base = base;
-    let pair = |sil: &Silhouette| -> Result<[Option<(f64, f64)>; 2], MeasureError> {
-        let px = sil.pixel_m;
-        let l = super::angle::flank_lines(sil, opts.base_diameter_m).map_err(in_file)?;
-        Ok(l.map(|l| l.map(|l| (l.a_m / px, l.b))))
-    };
     if let (Some(p), Some(img)) = (base.band, kept) {
-        // A band that may be the foot: where the flank lines meet it, and the blur, decide.
-        let lines = pair(&reading.sil)?;
-        let r_px = 0.5 * opts.base_diameter_m / reading.sil.pixel_m;
-        let blur = super::blur::edge_blur_px(&grey, &reading.sil, lines, r_px);
-        let lines: Vec<(f64, f64)> = lines.into_iter().flatten().collect();
-        let half = 0.5 * (p.right + 1 - p.left) as f64;
-        let top_z = (reading.sil.base_row - p.top_row) as f64;
-        if super::plate::band_is_plate(half, p.rows, top_z, &lines, blur) {
+        if band_is_plate(&grey, &reading.sil, &p, opts.base_diameter_m).map_err(in_file)? {
             base = Base {
                 row: p.top_row,
                 plate: Some(p),
@@ -297,6 +285,27 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         foot: Some(foot),
         verdict,
     })
+}
+
+/// Whether a band read as the foot is a plate after all: where the flank lines of the foot
+/// reading meet it, and the picture's blur read off those flanks, decide
+/// ([`super::plate::band_is_plate`]).
+fn band_is_plate(
+    grey: &Grey,
+    sil: &Silhouette,
+    p: &Plate,
+    base_diameter_m: f64,
+) -> Result<bool, MeasureError> {
+    let px = sil.pixel_m;
+    let lines =
+        super::angle::flank_lines(sil, base_diameter_m)?.map(|l| l.map(|l| (l.a_m / px, l.b)));
+    let blur = super::blur::edge_blur_px(grey, sil, lines, 0.5 * base_diameter_m / px);
+    let lines: Vec<(f64, f64)> = lines.into_iter().flatten().collect();
+    let half = 0.5 * (p.right + 1 - p.left) as f64;
+    let top_z = (sil.base_row - p.top_row) as f64;
+    Ok(super::plate::band_is_plate(
+        half, p.rows, top_z, &lines, blur,
+    ))
 }
 
 /// One reading of a picture's body over a base: the silhouette, the foot's columns, the
