@@ -266,6 +266,13 @@ fn a_plate_wider_than_the_heaps_foot_is_the_base() {
     let plate = got.plate.expect("the plate is found");
     assert_eq!(plate.top_row, BASE_ROW as usize);
     assert_eq!(plate.rows, 8);
+    // The JSON says what the heap stands on.
+    let base = got.verdict.base.expect("a base line");
+    assert_eq!(
+        (base.kind, base.y_px, base.plate_rows),
+        ("plate", BASE_ROW as f64, Some(8))
+    );
+    assert_eq!((base.left_col, base.right_col), (plate.left, plate.right));
     let m = &got.measurement;
     assert!(
         (m.pixel_m / PIXEL_M - 1.0).abs() < 0.01,
@@ -298,6 +305,8 @@ fn a_steep_heaps_own_foot_is_no_plate() {
         o.pixel_m = None;
         let got = repose::measure::measure_picture(&path, &o).unwrap();
         assert_eq!(got.plate, None, "{angle} deg");
+        let base = got.verdict.base.expect("a base line");
+        assert_eq!((base.kind, base.plate_rows), ("foot", None), "{angle} deg");
         let m = &got.measurement;
         assert!(
             (m.pixel_m / PIXEL_M - 1.0).abs() < 0.01,

@@ -23,6 +23,7 @@
 //!   never on `u = 0`.
 
 mod angle;
+pub mod base;
 pub mod blur;
 pub mod body;
 pub mod checks;

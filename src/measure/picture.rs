@@ -9,6 +9,7 @@ use std::path::Path;
 
 use serde::Serialize;
 
+use super::base::{base_line, Base, BaseSeen};
 use super::body::Border;
 use super::checks::{self, Check, Facts};
 use super::photo::Grey;
@@ -72,6 +73,9 @@ pub struct Verdict {
     /// ellipse (the angles are corrected for it).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub camera_tilt_deg: Option<f64>,
+    /// The base line the heap was measured over (None where no body was found).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base: Option<BaseSeen>,
 }
 
 /// A picture looked at: what was found, measured and checked, refused or not.
@@ -262,6 +266,7 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
                 ellipse: None,
                 band: None,
                 below_rows: 0.0,
+                kind: "plate",
             };
             reading = read(img, opts, &base, &how, cut).map_err(bad_row)?;
         }
@@ -273,10 +278,11 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
         checks,
     } = reading;
     let measurement = aggregate(vec![m], sil.pixel_m, opts.base_diameter_m);
-    let verdict = match checks::refusal(&checks) {
+    let mut verdict = match checks::refusal(&checks) {
         Some(why) => refused_verdict(why, checks),
         None => measured_verdict(checks, base.ellipse),
     };
+    verdict.base = Some(base.seen(foot));
     Ok(Inspection {
         picture: grey,
         silhouette: Some(sil),
@@ -365,6 +371,7 @@ fn refused_verdict(why: String, checks: Vec<Check>) -> Verdict {
         checks,
         angle_uncertainty_deg: None,
         camera_tilt_deg: None,
+        base: None,
     }
 }
 
@@ -389,6 +396,7 @@ fn measured_verdict(checks: Vec<Check>, ellipse: Option<Ellipse>) -> Verdict {
             .map(|c| c.value),
         checks,
         camera_tilt_deg: ellipse.map(|e| e.tilt_deg()),
+        base: None,
     }
 }
 
@@ -422,109 +430,6 @@ fn uncrop(m: &BinaryImage, w: usize, h: usize, x0: usize, y0: usize) -> BinaryIm
         out.pixels[(r + y0) * w + x0..(r + y0) * w + x0 + m.width].copy_from_slice(src);
     }
     out
-}
-
-/// Where the base line is, and what it was found as.
-struct Base {
-    /// The base surface is the bottom edge of row `row - 1`.
-    row: usize,
-    plate: Option<Plate>,
-    ellipse: Option<Ellipse>,
-    /// How far below the bottom edge of row `row - 1` the base surface lies, rows: a base
-    /// ellipse's centre line is found to a fraction of a row (0 elsewhere).
-    below_rows: f64,
-    /// A band at the foot read as the foot that may be a plate
-    /// ([`super::plate::may_be_foot`]): the plate it would be (a cone on its own band and
-    /// one on a plate have the same outline: the two readings are told apart only by the
-    /// user, `--base-row`).
-    band: Option<Plate>,
-}
-
-/// The base line: `--base-row`; else, for a photograph, the top of a plate under the heap,
-/// or the centre line of the base ellipse when the foot sinks below its ends (a camera
-/// above the base); else the bottom edge of the lowest row that holds the heap. A
-/// photograph's foot whose lower outline is ragged (no line or ellipse within
-/// [`tilt::FIT_RMS_PX`]) inside a table band is a foot not seen against the table: the
-/// body is cut at the table's edge, which is its base line.
-fn base_line(
-    img: &mut BinaryImage,
-    opts: &PngOptions,
-    grey: Option<(&Grey, f64)>,
-    table_row: Option<usize>,
-    one_sided: bool,
-) -> Result<Base, MeasureError> {
-    let w = img.width;
-    let lowest_row = |img: &BinaryImage| {
-        (0..img.height)
-            .rev()
-            .find(|&r| img.pixels[r * w..(r + 1) * w].iter().any(|&v| v))
-            .unwrap_or(0)
-    };
-    let mut lowest = lowest_row(img);
-    // The base's half-width in pixels, where the pixel is given (else the foot's).
-    let half = opts.pixel_m.map(|p| 0.5 * opts.base_diameter_m / p);
-    let (mut plate, mut ellipse, mut band) = (None, None, None);
-    let mut below = 0.0;
-    // A plate, or a band that may be the foot (read as the foot, its rows kept for the
-    // warning).
-    let mut read_plate = |img: &BinaryImage, lowest: usize| {
-        let p = super::plate::find_plate(img, lowest);
-        match p.filter(|p| super::plate::may_be_foot(img, p, one_sided)) {
-            Some(p) => {
-                band = Some(p);
-                None
-            }
-            None => {
-                band = None;
-                p
-            }
-        }
-    };
-    let row = match opts.base_row {
-        Some(b) => b,
-        None if grey.is_some() => {
-            plate = read_plate(img, lowest);
-            let mut fit = tilt::fit_foot(img, grey, half);
-            let ragged = fit.is_some_and(|e| e.rms_px > tilt::FIT_RMS_PX);
-            if let Some(t) =
-                table_row.filter(|&t| ragged && plate.is_none() && lowest >= t && t > 0)
-            {
-                img.pixels[t * w..].fill(false);
-                lowest = lowest_row(img);
-                plate = read_plate(img, lowest);
-                fit = tilt::fit_foot(img, grey, half);
-            }
-            ellipse = fit.filter(|e| {
-                plate.is_none()
-                    && e.depth_px >= tilt::TILT_MIN_PX
-                    && e.depth_px >= tilt::TILT_MIN_SE * e.depth_se_px
-                    && e.rms_px <= tilt::FIT_RMS_PX
-            });
-            match (plate, ellipse) {
-                (Some(p), _) => p.top_row,
-                (None, Some(e)) => {
-                    let row = e.centre_y.round().max(1.0) as usize;
-                    below = e.centre_y - row as f64;
-                    row
-                }
-                (None, None) => lowest + 1,
-            }
-        }
-        None => lowest + 1,
-    };
-    if row == 0 || row > img.height {
-        return Err(MeasureError::BadBaseRow {
-            base_row: row,
-            height: img.height,
-        });
-    }
-    Ok(Base {
-        row,
-        plate,
-        ellipse,
-        band,
-        below_rows: below,
-    })
 }
 
 /// The silhouette to measure (its base, centre and pixel) and the foot's columns.
