@@ -7,8 +7,8 @@
 //! truth or within the true heap's error bar (a base line one row off: a heap too few pixels
 //! across for half a degree, warned of; the bar the measurement gives is checked against
 //! it), and its profile within 1.5 deg. Of 720 (six blocks, [`BLOCKS`]; plates under one
-//! untilted heap in five), 636 are measured right, 75 refused and **9 measured wrong with
-//! exit 0**, all but 1 with a warning (docs/photos.md). They are listed in [`KNOWN_WRONG`]
+//! untilted heap in five), 638 are measured right, 75 refused and **7 measured wrong with
+//! exit 0**, every one with a warning (docs/photos.md). They are listed in [`KNOWN_WRONG`]
 //! and [`KNOWN_SILENT`] until the segmentation mends them (issue 24 stays open): the test
 //! fails on any other picture measured wrong, or wrong without a warning, and on a listed
 //! one no longer wrong (take it off the list).
@@ -31,11 +31,11 @@ const BLOCKS: [u64; 6] = [0, 1000, 2000, 3000, 4000, 5000];
 const PER_BLOCK: u64 = 120;
 
 /// The seeds measured wrong with exit 0 today (docs/photos.md), to be emptied.
-const KNOWN_WRONG: &[u64] = &[78, 1007, 2043, 3049, 3108, 4042, 4084, 4092, 5050];
-/// Of those, the ones measured wrong without a warning (confidence "high"): a light heap
-/// under blur 3 and noise 31, 0.52 deg high for a bar of 0.31 (r5050). (r3003, a camera 3
-/// deg above the base, and r3046, a heap lit from a side, were mended.)
-const KNOWN_SILENT: &[u64] = &[5050];
+const KNOWN_WRONG: &[u64] = &[78, 1007, 2043, 3108, 4042, 4084, 4092];
+/// Of those, the ones measured wrong without a warning (confidence "high"): none. (r3003, a
+/// camera 3 deg above the base, r3046, a heap lit from a side, and r5050, a foot's noise
+/// fringe under blur 3 taken as heap, were mended.)
+const KNOWN_SILENT: &[u64] = &[];
 
 /// A picture's measurement: the equal-area and profile angles, the equal-area's error bar
 /// and the checks that warned.

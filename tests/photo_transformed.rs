@@ -4,9 +4,9 @@
 //! 2.0) and mirrored. The segmentation's limits were set on the generator's own pixel grid,
 //! levels and handedness; these are not it, and count the wrong answers with exit 0 that
 //! they bring (docs/photos.md). The seeds (6000-6059) were drawn for this test only. Today,
-//! of 360 (60 seeds x 6 cameras, the first the generator's own picture): 319 right, 9
-//! wrong with exit 0 (2 without a warning), 32 refused; the originals alone 55 / 1 (0) / 4,
-//! the other cameras 264 / 8 (2) / 28. The test fails on any picture measured wrong not in
+//! of 360 (60 seeds x 6 cameras, the first the generator's own picture): 320 right, 9
+//! wrong with exit 0 (2 without a warning), 31 refused; the originals alone 55 / 1 (0) / 4,
+//! the other cameras 265 / 8 (2) / 27. The test fails on any picture measured wrong not in
 //! [`KNOWN_WRONG`] and on a listed one no longer wrong.
 
 use image::imageops::{self, FilterType};

@@ -127,7 +127,14 @@ pub(crate) fn base_line(
                     below = e.centre_y - row as f64;
                     row
                 }
-                (None, None) => lowest + 1,
+                (None, None) => match level_line(img, grey, lowest) {
+                    Some(y) if (1.0..=4.0).contains(&((lowest + 1) as f64 - y)) => {
+                        let row = y.round().max(1.0) as usize;
+                        below = y - row as f64;
+                        row
+                    }
+                    _ => lowest + 1,
+                },
             }
         }
         None => lowest + 1,
@@ -153,4 +160,72 @@ pub(crate) fn base_line(
         below_rows: below,
         kind,
     })
+}
+
+/// Rows either side of a level foot's last heap row over which its edge is found again: a
+/// blur of 3 px spreads it over 7 rows a side, past the 3 of [`tilt::sub_pixel_bottom`].
+const LEVEL_EDGE_ROWS: usize = 6;
+
+/// A level view's base line from the grey levels: the median sub-row bottom edge of the
+/// middle half of the foot's columns. Where the mask's lowest row lies 1-4 rows below it,
+/// the mask hangs a fringe of noise into the ground (3 rows under blur 3 and noise 31, 0.52
+/// deg high, seed 5050 of tests/photo_random.rs) and this line is the base.
+fn level_line(img: &BinaryImage, grey: Option<(&Grey, f64)>, lowest: usize) -> Option<f64> {
+    let (g, step) = grey?;
+    let w = img.width;
+    let line = &img.pixels[lowest * w..(lowest + 1) * w];
+    let (l, r) = (
+        line.iter().position(|&v| v)?,
+        line.iter().rposition(|&v| v)?,
+    );
+    let q = (r + 1 - l) / 4;
+    let mut ys: Vec<f64> = (l + q..r + 1 - q)
+        .filter_map(|c| {
+            let last = (0..img.height).rev().find(|&y| img.pixels[y * w + c])?;
+            Some(tilt::sub_pixel_bottom_within(
+                g,
+                c,
+                last + 1,
+                step as f32,
+                LEVEL_EDGE_ROWS,
+            ))
+        })
+        .collect();
+    if ys.len() < 5 {
+        return None;
+    }
+    ys.sort_by(f64::total_cmp);
+    Some(ys[ys.len() / 2])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_fringe_hanging_under_a_level_foot_is_not_the_base() {
+        // A heap 100 levels over its ground, its bottom edge at y = 100.3, blurred over 3
+        // rows; its mask hangs 3 rows of fringe below the edge.
+        let (w, h) = (200, 140);
+        let edge = 100.3;
+        let luma = (0..w * h)
+            .map(|i| {
+                let y = (i / w) as f64 + 0.5;
+                (50.0 + 100.0 / (1.0 + ((y - edge) / 1.2).exp())) as f32
+            })
+            .collect();
+        let g = Grey {
+            width: w,
+            height: h,
+            luma,
+        };
+        let mut img = BinaryImage::new(w, h);
+        for y in 60..103 {
+            for x in 40..160 {
+                img.pixels[y * w + x] = true;
+            }
+        }
+        let y = level_line(&img, Some((&g, 10.0)), 102).expect("a line");
+        assert!((y - edge).abs() < 0.2, "the line at {y} for {edge}");
+    }
 }

@@ -127,7 +127,12 @@ const LEVEL_ROWS: usize = 3;
 /// foot a few rows deep (a camera 3 deg above a 100 px base sinks it 5 rows) loses half its
 /// depth to that rounding and to the blur at its ends.
 pub fn sub_pixel_bottom(g: &Grey, c: usize, y: usize, step: f32) -> f64 {
-    let (top, bottom) = (y.saturating_sub(EDGE_ROWS), y + EDGE_ROWS);
+    sub_pixel_bottom_within(g, c, y, step, EDGE_ROWS)
+}
+
+/// As [`sub_pixel_bottom`], over `edge_rows` either side of the last heap row.
+pub fn sub_pixel_bottom_within(g: &Grey, c: usize, y: usize, step: f32, edge_rows: usize) -> f64 {
+    let (top, bottom) = (y.saturating_sub(edge_rows), y + edge_rows);
     if top < LEVEL_ROWS || bottom + LEVEL_ROWS > g.height {
         return y as f64;
     }
