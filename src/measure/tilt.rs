@@ -115,8 +115,11 @@ pub fn fit_foot(
     })
 }
 
-/// Rows either side of a column's last heap row over which its edge is found again.
-const EDGE_ROWS: usize = 3;
+/// Rows either side of a column's last heap row over which its edge is found again: a blur
+/// of 1.6 px spreads an edge over 4 (at 3 rows a tilted foot under blur read 1.2 deg high,
+/// seed 1007 of tests/photo_random.rs; a level foot's line takes 6,
+/// `base::LEVEL_EDGE_ROWS`).
+const EDGE_ROWS: usize = 4;
 /// Rows of sure heap above, and sure ground below, that give a column's two levels.
 const LEVEL_ROWS: usize = 3;
 
