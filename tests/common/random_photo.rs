@@ -71,7 +71,23 @@ pub fn draw(k: u64) -> (HeapPhoto, Option<u8>) {
         width_px: 2.0 * radius,
         foot_px: 2.0 * radius * rp.gen_range(0.75..1.0),
     });
-    (HeapPhoto { plate, ..photo }, q)
+    // A shadow's shape as lamps give it: reaching 0.15-0.9 of the base radius past the foot,
+    // 0.1-0.5 of the way up the flank, its edge 2-16 px soft (drawn apart as the plate).
+    let mut rs = ChaCha8Rng::seed_from_u64(k ^ 0x5ad0_77ed);
+    let shadow = photo.shadow.clone().map(|s| Shadow {
+        reach: rs.gen_range(0.15..0.9),
+        height: rs.gen_range(0.1..0.5),
+        soft_px: rs.gen_range(2.0..16.0),
+        ..s
+    });
+    (
+        HeapPhoto {
+            plate,
+            shadow,
+            ..photo
+        },
+        q,
+    )
 }
 
 /// What a drawn picture holds, for the tests' lists of wrong and refused pictures.
@@ -79,7 +95,7 @@ pub fn draw(k: u64) -> (HeapPhoto, Option<u8>) {
 pub fn describe(ph: &HeapPhoto) -> String {
     format!(
         "D {:.3} mm, base {:.1}, R {:.0} px, heap {:.0} on {:.0}, table {:?}, plate {:?}, \
-         tilt {:.1}, blur {:.1}, shadow {}, grains {:.2}, noise {:.0}",
+         tilt {:.1}, blur {:.1}, shadow {:?}, grains {:.2}, noise {:.0}",
         1e3 * ph.base_diameter_m(),
         ph.base_y,
         ph.base_radius_px,
@@ -89,7 +105,9 @@ pub fn describe(ph: &HeapPhoto) -> String {
         ph.plate.as_ref().map(|p| (p.rows, p.foot_px.round())),
         ph.tilt_deg,
         ph.blur_sigma,
-        ph.shadow.is_some(),
+        ph.shadow.as_ref().map(
+            |s| [s.strength, s.reach, s.height, s.soft_px].map(|v| (v * 100.0).round() / 100.0)
+        ),
         ph.grains,
         ph.noise
     )
