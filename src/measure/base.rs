@@ -163,7 +163,7 @@ pub(crate) fn base_line(
 }
 
 /// Rows either side of a level foot's last heap row over which its edge is found again: a
-/// blur of 3 px spreads it over 7 rows a side, past the 3 of [`tilt::sub_pixel_bottom`].
+/// blur of 3 px spreads it over 7 rows a side, past the 4 of [`tilt::sub_pixel_bottom`].
 const LEVEL_EDGE_ROWS: usize = 6;
 
 /// A level view's base line from the grey levels: the median sub-row bottom edge of the
@@ -173,11 +173,7 @@ const LEVEL_EDGE_ROWS: usize = 6;
 fn level_line(img: &BinaryImage, grey: Option<(&Grey, f64)>, lowest: usize) -> Option<f64> {
     let (g, step) = grey?;
     let w = img.width;
-    let line = &img.pixels[lowest * w..(lowest + 1) * w];
-    let (l, r) = (
-        line.iter().position(|&v| v)?,
-        line.iter().rposition(|&v| v)?,
-    );
+    let (l, r) = img.row_extent(lowest)?;
     let q = (r + 1 - l) / 4;
     let mut ys: Vec<f64> = (l + q..r + 1 - q)
         .filter_map(|c| {

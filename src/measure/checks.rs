@@ -213,14 +213,7 @@ fn shape(sil: &Silhouette, r_px: f64) -> Shape {
 /// narrower of the body's two rows above the line (the lower may hold the plate's partly
 /// covered top row, the plate's whole width).
 fn lowest_width(sil: &Silhouette) -> f64 {
-    let w = sil.image.width;
-    let width = |r: usize| {
-        let line = &sil.image.pixels[r * w..(r + 1) * w];
-        match (line.iter().position(|&v| v), line.iter().rposition(|&v| v)) {
-            (Some(a), Some(b)) => Some((b + 1 - a) as f64),
-            _ => None,
-        }
-    };
+    let width = |r: usize| sil.image.row_extent(r).map(|(a, b)| (b + 1 - a) as f64);
     (1..=2)
         .filter_map(|k| sil.base_row.checked_sub(k).and_then(width))
         .min_by(f64::total_cmp)

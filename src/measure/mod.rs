@@ -75,6 +75,15 @@ impl BinaryImage {
         }
     }
 
+    /// Row `r`'s first and last covered columns; `None` where it is empty.
+    pub fn row_extent(&self, r: usize) -> Option<(usize, usize)> {
+        let line = &self.pixels[r * self.width..(r + 1) * self.width];
+        Some((
+            line.iter().position(|&v| v)?,
+            line.iter().rposition(|&v| v)?,
+        ))
+    }
+
     /// Value of pixel (`col`, `row`). Panics when the pixel lies outside the image.
     #[inline]
     pub fn get(&self, col: usize, row: usize) -> bool {

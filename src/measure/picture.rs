@@ -453,14 +453,9 @@ fn silhouette(
         None => {
             let k = ((CENTRE_ROWS_FRACTION * fg_rows.len() as f64).ceil() as usize).max(1);
             let (mut left, mut right) = (usize::MAX, 0usize);
-            for &r in &fg_rows[..k] {
-                let line = &img.pixels[r * w..(r + 1) * w];
-                if let Some(l) = line.iter().position(|&v| v) {
-                    left = left.min(l);
-                }
-                if let Some(rt) = line.iter().rposition(|&v| v) {
-                    right = right.max(rt);
-                }
+            for (l, rt) in fg_rows[..k].iter().filter_map(|&r| img.row_extent(r)) {
+                left = left.min(l);
+                right = right.max(rt);
             }
             (left, right)
         }

@@ -54,15 +54,6 @@ pub struct Plate {
     pub right: usize,
 }
 
-/// The heap's row extents: first and last foreground column of row `r`.
-fn extent(img: &BinaryImage, r: usize) -> Option<(usize, usize)> {
-    let line = &img.pixels[r * img.width..(r + 1) * img.width];
-    Some((
-        line.iter().position(|&v| v)?,
-        line.iter().rposition(|&v| v)?,
-    ))
-}
-
 /// The plate at the bottom of the body whose lowest row is `lowest`: its bottom row is
 /// `lowest` or one of the [`PLATE_RAGGED_ROWS`] above it (or of the [`PLATE_SPECK_ROWS`]
 /// where only specks lie below), the rows below that lying within its extent.
@@ -80,7 +71,7 @@ pub fn find_plate(img: &BinaryImage, lowest: usize) -> Option<Plate> {
         let specks = (bottom + 1..=lowest)
             .all(|r| count(r) as f64 <= PLATE_SPECK_SHARE * count(bottom) as f64);
         let rounded = skip <= PLATE_ROUNDED_ROWS
-            && (bottom + 1..=lowest).all(|r| match (extent(img, r - 1), extent(img, r)) {
+            && (bottom + 1..=lowest).all(|r| match (img.row_extent(r - 1), img.row_extent(r)) {
                 (Some((l0, r0)), Some((l, rt))) => l >= l0 && rt <= r0,
                 _ => true,
             });
@@ -92,7 +83,7 @@ pub fn find_plate(img: &BinaryImage, lowest: usize) -> Option<Plate> {
             return None;
         }
         let inside = (bottom + 1..=lowest).all(|r| {
-            extent(img, r).is_none_or(|(l, rt)| {
+            img.row_extent(r).is_none_or(|(l, rt)| {
                 l + PLATE_EDGE_PX >= plate.left && rt <= plate.right + PLATE_EDGE_PX
             })
         });
@@ -103,21 +94,21 @@ pub fn find_plate(img: &BinaryImage, lowest: usize) -> Option<Plate> {
 /// The plate whose bottom row is `bottom`, if the rows from it up hold its extent for at
 /// least [`PLATE_MIN_ROWS`] rows and the body goes on above them (no wider than the plate).
 fn plate_from(img: &BinaryImage, bottom: usize) -> Option<Plate> {
-    let (l0, r0) = extent(img, bottom)?;
+    let (l0, r0) = img.row_extent(bottom)?;
     let near = |a: usize, b: usize| a.abs_diff(b) <= PLATE_EDGE_PX;
     let mut top = bottom;
     while top > 0 {
-        match extent(img, top - 1) {
+        match img.row_extent(top - 1) {
             Some((l, r)) if near(l, l0) && near(r, r0) => top -= 1,
             _ => break,
         }
     }
     let rows = bottom + 1 - top;
-    let above = top.checked_sub(1).and_then(|r| extent(img, r))?;
+    let above = top.checked_sub(1).and_then(|r| img.row_extent(r))?;
     // Thinner, it is a plate where the heap above it stands well inside its ends (or the
     // row above that twice as far, past the plate's partly covered top row).
     let step = |(l, r): (usize, usize), px: usize| l >= l0 + px && r + px <= r0;
-    let above2 = top.checked_sub(2).and_then(|r| extent(img, r));
+    let above2 = top.checked_sub(2).and_then(|r| img.row_extent(r));
     let stepped = step(above, PLATE_STEP_PX) || above2.is_some_and(|a| step(a, 2 * PLATE_STEP_PX));
     let thick = rows >= PLATE_MIN_ROWS || (rows >= PLATE_THIN_ROWS && stepped);
     (thick && above.0 + PLATE_EDGE_PX >= l0 && above.1 <= r0 + PLATE_EDGE_PX).then_some(Plate {
@@ -134,7 +125,7 @@ fn plate_from(img: &BinaryImage, bottom: usize) -> Option<Plate> {
 /// thin for a plate on its extent alone, under a body cut to the mirror of one side
 /// (`shadow`), holds its extent on that one side's say: it may be the foot too.
 pub fn may_be_foot(img: &BinaryImage, plate: &Plate, one_sided: bool) -> bool {
-    let Some((l, r)) = plate.top_row.checked_sub(1).and_then(|a| extent(img, a)) else {
+    let Some((l, r)) = plate.top_row.checked_sub(1).and_then(|a| img.row_extent(a)) else {
         return false;
     };
     let stick = (l.saturating_sub(plate.left)).min(plate.right.saturating_sub(r));

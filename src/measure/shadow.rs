@@ -43,14 +43,8 @@ pub struct Cut {
 
 /// Each row's outer extent `(left, right + 1)` in pixel edges, `None` where it is empty.
 fn extents(img: &BinaryImage) -> Vec<Option<(f64, f64)>> {
-    let w = img.width;
     (0..img.height)
-        .map(|r| {
-            let line = &img.pixels[r * w..(r + 1) * w];
-            let l = line.iter().position(|&v| v)?;
-            let rt = line.iter().rposition(|&v| v)?;
-            Some((l as f64, (rt + 1) as f64))
-        })
+        .map(|r| img.row_extent(r).map(|(l, rt)| (l as f64, (rt + 1) as f64)))
         .collect()
 }
 
