@@ -7,8 +7,8 @@
 //! truth or within the true heap's error bar (a base line one row off: a heap too few pixels
 //! across for half a degree, warned of; the bar the measurement gives is checked against
 //! it), and its profile within 1.5 deg. Of 720 (six blocks, [`BLOCKS`]; plates under one
-//! untilted heap in five), 633 are measured right, 80 refused and **7 measured wrong with
-//! exit 0**, all but 1 with a warning (docs/photos.md). They are listed in [`KNOWN_WRONG`]
+//! //! untilted heap in five), 637 are measured right, 77 refused and **6 measured wrong with
+//! exit 0**, each with a warning (docs/photos.md). They are listed in [`KNOWN_WRONG`]
 //! and [`KNOWN_SILENT`] until the segmentation mends them (issue 24 stays open): the test
 //! fails on any other picture measured wrong, or wrong without a warning, and on a listed
 //! one no longer wrong (take it off the list).
@@ -31,13 +31,13 @@ const BLOCKS: [u64; 6] = [0, 1000, 2000, 3000, 4000, 5000];
 const PER_BLOCK: u64 = 120;
 
 /// The seeds measured wrong with exit 0 today (docs/photos.md), to be emptied.
-const KNOWN_WRONG: &[u64] = &[78, 2043, 3108, 4042, 4084, 4092, 5037];
-/// Of those, the ones measured wrong without a warning (confidence "high"): a dark heap
-/// beside a soft shadow (a 15 px edge) of its tone, half of it taken with the heap, too
-/// little to cut: 0.88 deg high for a bar of 0.40 (r5037, found when the shadows' shape was
-/// varied). (r3003, a camera 3 deg above the base, r3046, a heap lit from a side, and r5050,
-/// a foot's noise fringe under blur 3 taken as heap, were mended.)
-const KNOWN_SILENT: &[u64] = &[5037];
+const KNOWN_WRONG: &[u64] = &[78, 2043, 3108, 4042, 4084, 4092];
+/// Of those, the ones measured wrong without a warning (confidence "high"): none. (r3003, a
+/// camera 3 deg above the base, r3046, a heap lit from a side, r5050, a foot's noise fringe
+/// under blur 3 taken as heap, and r5037, a soft shadow's dark core beside the lower flank
+/// taken with the heap, 0.88 deg high for a bar of 0.40, were mended: the last by
+/// `shadow::BUMP_SHARE`.)
+const KNOWN_SILENT: &[u64] = &[];
 
 /// A picture's measurement: the equal-area and profile angles, the equal-area's error bar
 /// and the checks that warned.

@@ -4,9 +4,9 @@
 //! 2.0) and mirrored. The segmentation's limits were set on the generator's own pixel grid,
 //! levels and handedness; these are not it, and count the wrong answers with exit 0 that
 //! they bring (docs/photos.md). The seeds (6000-6059) were drawn for this test only. Today,
-//! of 360 (60 seeds x 6 cameras, the first the generator's own picture): 315 right, 8
-//! wrong with exit 0 (1 without a warning), 37 refused; the originals alone 54 / 1 (0) / 5,
-//! the other cameras 261 / 7 (1) / 32. The test fails on any picture measured wrong not in
+//! of 360 (60 seeds x 6 cameras, the first the generator's own picture): 321 right, 6
+//! wrong with exit 0 (each with a warning), 33 refused; the originals alone 55 / 1 / 4,
+//! the other cameras 266 / 5 / 29. The test fails on any picture measured wrong not in
 //! [`KNOWN_WRONG`] and on a listed one no longer wrong.
 
 use image::imageops::{self, FilterType};
@@ -72,20 +72,18 @@ const CAMERAS: [Camera; 6] = [
     Camera::Mirrored,
 ];
 
-/// The pictures measured wrong with exit 0 today, (seed, camera index), to be emptied. One
-/// has no warning: r6047 at 1.6x, a light heap on a 12-row plate, read 42.2 deg for 39.2
-/// (found when the shadows' shape was varied: its shadow, away from the heap's tone, is
-/// not what goes wrong; the plate is read as heap). (r6050 at 1.6x, a plate's rounded
-/// bottom read as the foot, 41.1 deg for 37.0, was mended: `plate::PLATE_ROUNDED_ROWS`; the
+/// The pictures measured wrong with exit 0 today, (seed, camera index), to be emptied; each
+/// has a warning. (r6047 at 1.6x, a light heap on a plate whose end a shadow eats over its
+/// last 6 rows, read as heap, 42.2 deg for 39.2 and no warning, was mended:
+/// `plate::find_plate` passes over a corner eaten on one side; r6050 at 1.6x, a plate's
+/// rounded bottom read as the foot, 41.1 deg for 37.0, by `plate::PLATE_ROUNDED_ROWS`; the
 /// shadows' new shapes moved r6037 and r6055 under gamma off the list.)
 const KNOWN_WRONG: &[(u64, usize)] = &[
     (6043, 2),
     (6046, 3),
-    (6047, 1),
     (6050, 2),
     (6050, 4),
     (6055, 0),
-    (6055, 2),
     (6055, 5),
 ];
 

@@ -67,18 +67,25 @@ pub fn find_plate(img: &BinaryImage, lowest: usize) -> Option<Plate> {
     (0..=PLATE_SPECK_ROWS.min(lowest)).find_map(|skip| {
         let bottom = lowest - skip;
         // Past the ragged rows, only specks hang below a plate, or the rounded corners of
-        // a soft one's bottom (each row no wider than the one above it).
+        // a soft one's bottom (each row no wider than the one above it), or a corner eaten
+        // on one side (a shadow over the plate's end: tests/photo_transformed.rs's r6047
+        // at 1.6x, 6 rows), the other side's edge holding the plate's.
         let specks = (bottom + 1..=lowest)
             .all(|r| count(r) as f64 <= PLATE_SPECK_SHARE * count(bottom) as f64);
-        let rounded = skip <= PLATE_ROUNDED_ROWS
-            && (bottom + 1..=lowest).all(|r| match (img.row_extent(r - 1), img.row_extent(r)) {
+        let below = || (bottom + 1..=lowest).filter_map(|r| img.row_extent(r));
+        let narrowing =
+            (bottom + 1..=lowest).all(|r| match (img.row_extent(r - 1), img.row_extent(r)) {
                 (Some((l0, r0)), Some((l, rt))) => l >= l0 && rt <= r0,
                 _ => true,
             });
-        if skip > PLATE_RAGGED_ROWS && !specks && !rounded {
+        let plate = plate_from(img, bottom)?;
+        let rounded = narrowing && skip <= PLATE_ROUNDED_ROWS;
+        let corner = narrowing
+            && (below().all(|(l, _)| l <= plate.left + PLATE_EDGE_PX)
+                || below().all(|(_, rt)| rt + PLATE_EDGE_PX >= plate.right));
+        if skip > PLATE_RAGGED_ROWS && !specks && !rounded && !corner {
             return None;
         }
-        let plate = plate_from(img, bottom)?;
         if skip > PLATE_RAGGED_ROWS && !specks && plate.rows < PLATE_MIN_ROWS {
             return None;
         }
@@ -247,6 +254,30 @@ mod tests {
         assert_eq!(find_plate(&img, lowest), None);
         // Eight rows shrinking below the band: the front of a base ellipse, no plate.
         let (img, lowest) = band_with_bottom(6, 8, 3);
+        assert_eq!(find_plate(&img, lowest), None);
+    }
+
+    #[test]
+    fn a_plates_corner_eaten_on_one_side_is_passed_over() {
+        // A 19-row plate whose last 6 rows lose 20 px more each on the left (a shadow over
+        // its end), the right edge holding: the plate over the 13 rows above them.
+        let (mut img, lowest) = band_with_bottom(19, 0, 0);
+        let w = img.width;
+        for k in 0..6 {
+            let r = lowest - 5 + k;
+            for x in 300 - 190..300 - 190 + 20 * (k + 1) {
+                img.pixels[r * w + x] = false;
+            }
+        }
+        let p = find_plate(&img, lowest).expect("the plate over its eaten corner");
+        assert_eq!((p.top_row, p.rows, p.right + 1 - p.left), (100, 13, 380));
+        // Eaten on both sides, it is no plate's bottom (an ellipse's front).
+        for k in 0..6 {
+            let r = lowest - 5 + k;
+            for x in 300 + 190 - 20 * (k + 1)..300 + 190 {
+                img.pixels[r * w + x] = false;
+            }
+        }
         assert_eq!(find_plate(&img, lowest), None);
     }
 

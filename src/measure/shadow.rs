@@ -4,7 +4,8 @@
 //! both sides of its axis, and a shadow only ever adds to one side. The axis is read off the
 //! body's upper rows (a shadow reaches a third of the way up at most); where the rows round
 //! the foot's most one-sided stand out on one side by more than [`ONE_SIDED_SHARE`] of the
-//! half-width, that side is cut back to the mirror of the other, row by row, from the
+//! half-width (reaching past the base's end), or by [`BUMP_SHARE`] as a bump above a foot
+//! whose sides agree, that side is cut back to the mirror of the other, row by row, from the
 //! most one-sided row down and up until the two sides agree within [`AGREE_PX`]. The share of the
 //! body cut is a soft check (`one_sided_foot`): the angle is given, with the warning.
 
@@ -15,6 +16,12 @@ use super::BinaryImage;
 /// half-width is one-sided: a cone drawn to the pixel keeps its sides within a pixel or
 /// two, a shadow of the heap's tone adds a quarter to a half of the base radius.
 pub const ONE_SIDED_SHARE: f64 = 0.2;
+/// ... or by this share where the stand-out is a bump that closes again at the base, the
+/// other side's foot reaching the base's end (a soft shadow beside the lower flank, its
+/// dark core taken, its fringe not: 0.88 deg high, seed 5037 of tests/photo_random.rs).
+pub const BUMP_SHARE: f64 = 0.08;
+/// ... its most one-sided row this share of the height above the body's lowest.
+pub const BUMP_ABOVE: f64 = 0.15;
 /// ... and by at least this many pixels.
 pub const ONE_SIDED_MIN_PX: f64 = 4.0;
 /// The rows cut are those where the wide side stands out by more than this, pixels (over a
@@ -103,14 +110,20 @@ pub fn cut_one_sided_foot(img: &mut BinaryImage, base_px: f64) -> Option<Cut> {
     })?;
     let excess = smooth(widest);
     let half = ext[widest].map_or(0.0, |(l, rt)| 0.5 * (rt - l));
-    if excess.abs() < ONE_SIDED_MIN_PX.max(ONE_SIDED_SHARE * half) {
-        return None;
-    }
-    // The wide side must reach past the base's end.
+    // The wide side's reach from the axis.
     let reach = (foot_top..=lowest)
         .filter_map(|r| ext[r].map(|(l, rt)| if excess > 0.0 { rt - axis } else { axis - l }))
         .fold(0.0, f64::max);
-    if reach <= FOOT_WARN[1] * 0.5 * base_px {
+    let narrow = (foot_top..=lowest)
+        .filter_map(|r| ext[r].map(|(l, rt)| if excess > 0.0 { axis - l } else { rt - axis }))
+        .fold(0.0, f64::max);
+    // A shadow reaching past the base's end, or a bump above a foot whose sides agree.
+    let beyond = excess.abs() >= ONE_SIDED_SHARE * half && reach > FOOT_WARN[1] * 0.5 * base_px;
+    let bump = excess.abs() >= BUMP_SHARE * half
+        && (lowest - widest) as f64 >= BUMP_ABOVE * h
+        && smooth(lowest).abs() <= 0.25 * excess.abs()
+        && narrow >= FOOT_WARN[0] * 0.5 * base_px;
+    if excess.abs() < ONE_SIDED_MIN_PX || !(beyond || bump) {
         return None;
     }
     let upper = row(UPPER_AGREE * h);
@@ -208,6 +221,47 @@ mod tests {
         assert_eq!(img, before);
         // Over 250 px it reaches past the base's end (by 1.12 of its radius): cut.
         assert!(cut_one_sided_foot(&mut img, 250.0).is_some());
+    }
+
+    /// The cone of [`cone`] with a bump on its right flank: standing out `out` px at
+    /// `zc` rows above the base, closing `hw` rows above and below.
+    fn bumped(zc: f64, hw: f64, out: f64) -> BinaryImage {
+        let mut img = cone(200.5, 100.0, 80.0, 0.0, 0.3);
+        let w = img.width;
+        for y in 0..img.height {
+            let z = 180.0 - (y as f64 + 0.5);
+            let k = 1.0 - (z - zc).abs() / hw;
+            if z < 0.0 || k <= 0.0 {
+                continue;
+            }
+            let edge = 200.5 + 100.0 * (1.0 - z / 80.0) + out * k;
+            for x in 200..w {
+                img.pixels[y * w + x] |= (x as f64 + 0.5) <= edge;
+            }
+        }
+        img
+    }
+
+    #[test]
+    fn a_bump_above_a_foot_whose_sides_agree_is_cut() {
+        // 12 px out at a quarter of the height, a sixth of the half-width there: cut (the
+        // foot's two sides reach the base's ends), within a pixel a row of the clean cone.
+        let clean = cone(200.5, 100.0, 80.0, 0.0, 0.3);
+        let mut img = bumped(20.0, 12.0, 12.0);
+        let cut = cut_one_sided_foot(&mut img, 200.0).expect("a bump cut");
+        assert!(cut.right && cut.pixels > 100, "{cut:?}");
+        let diff = (0..img.pixels.len())
+            .filter(|&i| img.pixels[i] != clean.pixels[i])
+            .count();
+        assert!(diff <= 25, "{diff} pixels differ from the clean cone");
+        // Low on the foot (4 rows up), a bump is no shadow's to tell: left alone.
+        let mut low = bumped(4.0, 8.0, 12.0);
+        let before = low.clone();
+        assert_eq!(cut_one_sided_foot(&mut low, 200.0), None);
+        assert_eq!(low, before);
+        // Nor where the other side's foot ends short of the base's end (lost to the table).
+        let mut img = bumped(20.0, 12.0, 12.0);
+        assert_eq!(cut_one_sided_foot(&mut img, 240.0), None);
     }
 
     #[test]
