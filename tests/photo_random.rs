@@ -7,7 +7,7 @@
 //! truth or within the true heap's error bar (a base line one row off: a heap too few pixels
 //! across for half a degree, warned of; the bar the measurement gives is checked against
 //! it), and its profile within 1.5 deg. Of 720 (six blocks, [`BLOCKS`]; plates under one
-//! //! untilted heap in five), 637 are measured right, 77 refused and **6 measured wrong with
+//! //! untilted heap in five), 640 are measured right, 76 refused and **4 measured wrong with
 //! exit 0**, each with a warning (docs/photos.md). They are listed in [`KNOWN_WRONG`]
 //! and [`KNOWN_SILENT`] until the segmentation mends them (issue 24 stays open): the test
 //! fails on any other picture measured wrong, or wrong without a warning, and on a listed
@@ -31,7 +31,7 @@ const BLOCKS: [u64; 6] = [0, 1000, 2000, 3000, 4000, 5000];
 const PER_BLOCK: u64 = 120;
 
 /// The seeds measured wrong with exit 0 today (docs/photos.md), to be emptied.
-const KNOWN_WRONG: &[u64] = &[78, 2043, 3108, 4042, 4084, 4092];
+const KNOWN_WRONG: &[u64] = &[78, 3108, 4042, 4092];
 /// Of those, the ones measured wrong without a warning (confidence "high"): none. (r3003, a
 /// camera 3 deg above the base, r3046, a heap lit from a side, r5050, a foot's noise fringe
 /// under blur 3 taken as heap, and r5037, a soft shadow's dark core beside the lower flank

@@ -311,11 +311,11 @@ the body rests on the base line, its foot spans the base (with --pixel-mm or a p
 top is over the base's middle, its flanks fall monotonically and alike, the equal-area and
 profile angles agree as a heap's do, the camera is near level, the contrast is enough, the
 heap is enough pixels across and has a height, a thin band under the heap is its foot or a
-plate (told apart by where the flank lines meet it and by the picture's blur, else warned),
-a foot standing out on one side past the base's end, or a bump on one lower flank above a
-foot that spans the base (a shadow of the heap's tone: cut to the other side's mirror,
-warned; --pixel-mm needed). The JSON's base says what the heap was
-measured over (foot, plate, table_edge, ellipse or given).
+plate (told apart by where the flank lines meet it, by the picture's blur and by which
+reading the two estimates agree on, else warned), a foot standing out on one side past the
+base's end, or a bump on one lower flank above a foot that spans the base (a shadow of the
+heap's tone: cut to the other side's mirror, warned; --pixel-mm needed). The JSON's base
+says what the heap was measured over (foot, plate, table_edge, ellipse or given).
 The JSON's angle_uncertainty_deg is the equal-area angle's error bar: its change for a base
 line one row off (past 0.5 deg, under about 140 px of base radius, a warning; past 2 deg
 refused). Refused (exit 1, the reason on stderr and in the JSON, the overlay written): no

@@ -38,8 +38,9 @@ pub(crate) struct Base {
     pub(crate) below_rows: f64,
     /// A band at the foot read as the foot that may be a plate
     /// ([`super::plate::may_be_foot`]): the plate it would be (a cone on its own band and
-    /// one on a plate have the same outline: the two readings are told apart only by the
-    /// user, `--base-row`).
+    /// one on a plate have the same outline: the two readings are told apart by the
+    /// picture's blur, the flank lines and the two estimates where they can be, else by
+    /// the user, `--base-row`).
     pub(crate) band: Option<Plate>,
     /// What the line is ([`BaseSeen::kind`]).
     pub(crate) kind: &'static str,

@@ -259,16 +259,21 @@ pub fn inspect_picture(path: &Path, opts: &PngOptions) -> Result<Inspection, Mea
     let mut reading = read(img, opts, &base, &how, cut).map_err(bad_row)?;
     let mut base = base;
     if let (Some(p), Some(img)) = (base.band, kept) {
+        let plate = Base {
+            row: p.top_row,
+            plate: Some(p),
+            ellipse: None,
+            band: None,
+            below_rows: 0.0,
+            kind: "plate",
+        };
         if band_is_plate(&grey, &reading.sil, &p, opts.base_diameter_m).map_err(in_file)? {
-            base = Base {
-                row: p.top_row,
-                plate: Some(p),
-                ellipse: None,
-                band: None,
-                below_rows: 0.0,
-                kind: "plate",
-            };
-            reading = read(img, opts, &base, &how, cut).map_err(bad_row)?;
+            reading = read(img, opts, &plate, &how, cut).map_err(bad_row)?;
+            base = plate;
+        } else if let Some(on_plate) =
+            agrees_on_plate(&reading, || read(img, opts, &plate, &how, cut))
+        {
+            (reading, base) = (on_plate, plate);
         }
     }
     let Reading {
@@ -312,6 +317,27 @@ fn band_is_plate(
     Ok(super::plate::band_is_plate(
         half, p.rows, top_z, &lines, blur,
     ))
+}
+
+/// The reading over the plate, where a band still undecided is read as the foot and its two
+/// estimates disagree past [`super::plate::BAND_DISAGREE_DEG`] while the plate reading's
+/// agree within half as much: a band holding its extent under the heap is no cone's foot
+/// there (its area lifts the equal-area angle past the flanks' cone).
+fn agrees_on_plate(
+    on_foot: &Reading,
+    on_plate: impl FnOnce() -> Result<Reading, MeasureError>,
+) -> Option<Reading> {
+    let apart = |r: &Reading| {
+        r.checks
+            .iter()
+            .find(|c| c.name == "estimates_agree")
+            .map(|c| c.value)
+    };
+    let foot = apart(on_foot).filter(|&a| a > super::plate::BAND_DISAGREE_DEG)?;
+    let plate = on_plate().ok()?;
+    apart(&plate)
+        .is_some_and(|a| a < 0.5 * foot)
+        .then_some(plate)
 }
 
 /// One reading of a picture's body over a base: the silhouette, the foot's columns, the

@@ -146,6 +146,14 @@ pub fn may_be_foot(img: &BinaryImage, plate: &Plate, one_sided: bool) -> bool {
 /// tests/photo_random.rs).
 pub const FOOT_HOLD_PX: f64 = 4.0;
 
+/// A band the blur and the flank lines leave undecided is read over the plate after all
+/// where, read as the foot, the equal-area and profile estimates lie this far apart, deg,
+/// and read over the plate within half of it. Of 720 random pictures (tests/photo_random.rs)
+/// the 19 undecided bands that are feet lie 0.03-0.82 deg apart read as the foot; the two
+/// that are thin plates under a blurred foot 1.11 and 1.32 (0.25 and 0.03 over the plate),
+/// read as the foot 2.0 and 2.6 deg high.
+pub const BAND_DISAGREE_DEG: f64 = 1.0;
+
 /// A blur of sd sigma spreads an edge over this many sigmas a side.
 pub const BLUR_REACH_SD: f64 = 2.5;
 
