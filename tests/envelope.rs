@@ -483,9 +483,14 @@ fn envelope_report_on_the_tiny_heap() {
         plan.replace(scene.to_str().unwrap(), &elsewhere),
     )
     .unwrap();
+    // (A plan that does not parse, found by tests/fuzz_envelope.rs, named no --reference.)
+    let garbled = dir.join("garbled-reference");
+    std::fs::create_dir_all(&garbled).unwrap();
+    std::fs::write(garbled.join("sweep.json"), "{\"sweep\": 3}").unwrap();
     for (r, want) in [
         (&grid, "that is the envelope sweep itself"),
         (&other, "a reference of"),
+        (&garbled, "sweep.json is not a sweep plan"),
     ] {
         let o = common::files::repose(&[
             "envelope",
@@ -494,8 +499,9 @@ fn envelope_report_on_the_tiny_heap() {
             r.to_str().unwrap(),
         ]);
         assert_eq!(o.status.code(), Some(1), "{}", common::files::show(&o));
+        let err = common::files::text(&o.stderr);
         assert!(
-            common::files::text(&o.stderr).contains(want),
+            err.contains(want) && err.contains("--reference"),
             "{want}: {}",
             common::files::show(&o)
         );

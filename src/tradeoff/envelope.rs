@@ -80,7 +80,13 @@ fn check_reference(
                 reference_dir.display()
             )
         })?)
-        .with_context(|| format!("{}: not a sweep plan", path.display()))?;
+        .with_context(|| {
+            format!(
+                "--reference {}: {} is not a sweep plan",
+                reference_dir.display(),
+                path.display()
+            )
+        })?;
     anyhow::ensure!(
         same(&r.sweep.scene, &plan.sweep.scene),
         "--reference {}: a reference of {}, not of the envelope sweep's scene {}",
