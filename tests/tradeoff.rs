@@ -2,11 +2,13 @@
 //! bit, every output written, resume, a changed tradeoff refused, a knob added later; the
 //! measurement knobs re-measuring the reference's final states to the bit, their errors
 //! paired); the statistics in `tradeoff/stats.rs`, the settle, hold and backend knobs in
-//! `tradeoff/knobs.rs`.
+//! `tradeoff/knobs.rs`, the size knobs in `tradeoff/size.rs`.
 
 mod common;
 #[path = "tradeoff/knobs.rs"]
 mod knobs;
+#[path = "tradeoff/size.rs"]
+mod size;
 #[path = "tradeoff/stats.rs"]
 mod stats;
 

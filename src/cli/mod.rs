@@ -36,8 +36,8 @@ pub enum Command {
     /// Run (or resume) a parameter sweep: runs in parallel, results.csv and results.json.
     Sweep(SweepArgs),
     /// Speed against accuracy: the scene over fill seeds against variants that change one
-    /// knob (time step, Young's modulus, settle criteria, backend, neighbour skin, pixel,
-    /// azimuths), with the table, the charts and verdicts.
+    /// knob (time step, Young's modulus, settle criteria, backend, neighbour skin, heap and
+    /// particle size, pixel, azimuths), with the table, the charts and verdicts.
     Tradeoff(TradeoffArgs),
     /// The stability envelope: a sweep of the time step (as a fraction of the Rayleigh time)
     /// by Young's modulus (scenes/sweeps/envelope.toml) as regions against a tradeoff's
@@ -109,7 +109,9 @@ pub struct TradeoffArgs {
     /// modulus (Young's modulus softened, the step at the same fraction of the Rayleigh time),
     /// settle (every settle stage's still speed x2, x5, x10), hold (every settle stage's hold
     /// time x0.5, x0.25), backend (the reference's scene on the GPU; needs --backend cpu and
-    /// an adapter), skin (the neighbour skin: speed only), pixel (the silhouette pixel,
+    /// an adapter), skin (the neighbour skin: speed only), heap_size (base and cylinder
+    /// x1.5-x4, the fill's count with the base's area), particle_size (the particles
+    /// coarse-grained: diameter x0.5-x2, the count over its cube), pixel (the silhouette pixel,
     /// 0.025-1 mm) and azimuths (1-16 views): these two measure the reference's final states
     /// again, no new runs, once the reference is finished. A folder's tradeoff may gain knobs
     /// later.

@@ -86,6 +86,9 @@ pub struct Variant {
     pub measure_s: Option<f64>,
     pub reference_measure_s: Option<f64>,
     pub particle_steps: f64,
+    /// The particles a heap keeps (result.json `particles_final`), mean over the finished
+    /// runs; None where no run says.
+    pub particles_final: Option<f64>,
     pub speedup: f64,
     pub equal_area: Estimate,
     pub profile: Estimate,
@@ -200,8 +203,10 @@ pub(super) fn health(rows: &[Value], failed: usize, done: usize) -> Health {
 
 /// Mark the Pareto front of each estimate among the variants that did not fail.
 fn mark_fronts(vars: &mut [Variant]) {
+    // (A size knob's variants are other heaps, not other methods: off the fronts.)
     let alive: Vec<usize> = (0..vars.len())
         .filter(|&i| vars[i].verdict != Verdict::Failed)
+        .filter(|&i| !Knob::from_name(&vars[i].knob).is_some_and(Knob::sizes))
         .collect();
     for (pick, mark) in [
         (
@@ -284,6 +289,7 @@ pub fn analyse(dir: &Path) -> anyhow::Result<Vec<Variant>> {
                 measure_s: mean_of("measure_s"),
                 reference_measure_s: mean_of("reference_measure_s"),
                 particle_steps: mean_sd(&field(&g.rows, "particle_steps")).0,
+                particles_final: mean_of("particles_final"),
                 speedup: ref_wall / wall,
                 equal_area: eq,
                 profile: pr,

@@ -17,6 +17,10 @@ pub enum Knob {
     Backend,
     /// The neighbour skin (`super::SKIN_DIAMETERS`).
     Skin,
+    /// The base and cylinder scaled, the fill with them (`super::size::HEAP_SIZE_FACTORS`).
+    HeapSize,
+    /// The particles coarse-grained (`super::size::PARTICLE_SIZE_FACTORS`).
+    ParticleSize,
     /// The silhouette pixel (`super::remeasure::PIXEL_MM`): a re-measure, no new runs.
     Pixel,
     /// The number of view azimuths (`super::remeasure::AZIMUTH_COUNTS`): a re-measure.
@@ -44,13 +48,15 @@ impl SeKind {
 }
 
 impl Knob {
-    pub const ALL: [Knob; 8] = [
+    pub const ALL: [Knob; 10] = [
         Knob::Dt,
         Knob::Modulus,
         Knob::Settle,
         Knob::Hold,
         Knob::Backend,
         Knob::Skin,
+        Knob::HeapSize,
+        Knob::ParticleSize,
         Knob::Pixel,
         Knob::Azimuths,
     ];
@@ -63,9 +69,17 @@ impl Knob {
             Knob::Hold => "hold",
             Knob::Backend => "backend",
             Knob::Skin => "skin",
+            Knob::HeapSize => "heap_size",
+            Knob::ParticleSize => "particle_size",
             Knob::Pixel => "pixel",
             Knob::Azimuths => "azimuths",
         }
+    }
+
+    /// A size knob: its variants are other heaps, for which the reference is no truth;
+    /// reported by their own spread (`super::convergence`), not as cheaper methods.
+    pub fn sizes(self) -> bool {
+        matches!(self, Knob::HeapSize | Knob::ParticleSize)
     }
 
     /// The knob measures the reference's final states again instead of running a sweep.
@@ -84,9 +98,13 @@ impl Knob {
     pub fn se_kind(self) -> SeKind {
         match self {
             Knob::Pixel | Knob::Azimuths | Knob::Skin => SeKind::Paired,
-            Knob::Dt | Knob::Modulus | Knob::Settle | Knob::Hold | Knob::Backend => {
-                SeKind::Independent
-            }
+            Knob::Dt
+            | Knob::Modulus
+            | Knob::Settle
+            | Knob::Hold
+            | Knob::Backend
+            | Knob::HeapSize
+            | Knob::ParticleSize => SeKind::Independent,
         }
     }
 
@@ -102,6 +120,8 @@ impl Knob {
             Knob::Hold => "hold time / the reference's (every settle stage)",
             Knob::Backend => "backend (0 = CPU, 1 = GPU)",
             Knob::Skin => "skin / largest diameter",
+            Knob::HeapSize => "base diameter / the reference's",
+            Knob::ParticleSize => "particle diameter / the reference's",
             Knob::Pixel => "pixel (mm)",
             Knob::Azimuths => "view azimuths",
         }

@@ -12,12 +12,14 @@
 pub mod analysis;
 pub mod backend;
 pub mod charts;
+pub mod convergence;
 pub mod envelope;
 mod knob;
 pub mod pareto;
 pub mod remeasure;
 pub mod report;
 pub mod settle;
+pub mod size;
 pub mod stats;
 
 pub use knob::{Knob, SeKind};
@@ -80,6 +82,10 @@ pub struct Reference {
     pub still_speed_m_s: Option<f64>,
     #[serde(default)]
     pub hold_s: Option<f64>,
+    /// The base's radius, m: the heap_size knob's values are over it. None: the scene has
+    /// no base (or a tradeoff.json from before the size knobs; [`run`] fills it in).
+    #[serde(default)]
+    pub base_radius_m: Option<f64>,
 }
 
 impl Reference {
@@ -91,6 +97,8 @@ impl Reference {
             Some(Knob::Dt) => swept,
             Some(Knob::Modulus) => swept / self.youngs_modulus_pa,
             Some(Knob::Skin) => swept / self.max_diameter_m,
+            Some(Knob::HeapSize) => swept / self.base_radius_m.unwrap_or(f64::NAN),
+            Some(Knob::ParticleSize) => swept / self.max_diameter_m,
             Some(Knob::Settle) => swept / self.still_speed_m_s.unwrap_or(f64::NAN),
             Some(Knob::Hold) => swept / self.hold_s.unwrap_or(f64::NAN),
             // The one variant: the GPU.
@@ -103,7 +111,7 @@ impl Reference {
     pub fn on_axis(&self, knob: Knob) -> f64 {
         match knob {
             Knob::Dt => self.dt_over_rayleigh,
-            Knob::Modulus | Knob::Settle | Knob::Hold => 1.0,
+            Knob::Modulus | Knob::Settle | Knob::Hold | Knob::HeapSize | Knob::ParticleSize => 1.0,
             // The reference runs on the CPU (`backend::check`).
             Knob::Backend => 0.0,
             Knob::Skin => self.skin_m / self.max_diameter_m,
@@ -163,6 +171,7 @@ pub fn plan(
         azimuths: Some(p.measure.azimuths),
         still_speed_m_s: settle::reference_still_speed(&p),
         hold_s: settle::reference_hold(&p),
+        base_radius_m: sc.base.as_ref().map(|b| b.radius_m),
     };
     let mut sweeps = vec![(REFERENCE.to_string(), sweep(REFERENCE, own_dt(&p)))];
     let remeasures: Vec<Knob> = knobs.iter().copied().filter(|k| k.remeasures()).collect();
@@ -231,6 +240,8 @@ fn knob_parameter(k: Knob, sc: &Scene, p: &SimParams) -> anyhow::Result<Option<P
                 .collect();
             parameter("simulation.neighbour_skin_m", values, vec![], "skin (m)")
         }
+        Knob::HeapSize => size::heap_size_parameter(sc)?,
+        Knob::ParticleSize => size::particle_size_parameter(sc, p)?,
         Knob::Pixel | Knob::Azimuths => return Ok(None),
     }))
 }
@@ -298,6 +309,8 @@ pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::Sweep
         // Nor one from before the settle knobs the settle criteria.
         before.still_speed_m_s = before.still_speed_m_s.or(plan.reference.still_speed_m_s);
         before.hold_s = before.hold_s.or(plan.reference.hold_s);
+        // Nor one from before the size knobs the base.
+        before.base_radius_m = before.base_radius_m.or(plan.reference.base_radius_m);
         let same = Reference {
             knobs: before.knobs.clone(),
             ..plan.reference.clone()

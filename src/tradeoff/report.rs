@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::analysis::{Estimate, Variant, Verdict};
-use super::{charts, Knob, Reference, SeKind, REFERENCE};
+use super::{charts, convergence, Knob, Reference, SeKind, REFERENCE};
 use crate::output;
 
 /// What `write` produced, relative to the folder.
@@ -98,9 +98,12 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
     files.push("results.csv".to_string());
     files.extend(charts::error_charts(dir, vars)?);
     files.extend(charts::knob_charts(dir, r, vars)?);
+    files.extend(convergence::charts(dir, vars)?);
+    // (A size knob's heap is another heap, not a cheaper method: `convergence`.)
     let cheapest = vars
         .iter()
         .filter(|v| v.verdict == Verdict::Accurate || v.knob == REFERENCE)
+        .filter(|v| !Knob::from_name(&v.knob).is_some_and(Knob::sizes))
         .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
         .cloned();
     let mut md = String::new();
@@ -119,6 +122,7 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
         );
     }
     fronts(&mut md, vars);
+    convergence::section(&mut md, vars);
     let _ = writeln!(
         md,
         "\n![equal-area](tradeoff_equal_area.png)\n![profile](tradeoff_profile.png)"
@@ -140,6 +144,7 @@ fn write_csv(path: &Path, vars: &[Variant]) -> anyhow::Result<()> {
         "measure_s",
         "reference_measure_s",
         "particle_steps",
+        "particles_final",
         "speedup",
         "angle_mean_deg",
         "angle_sd_deg",
@@ -169,6 +174,7 @@ fn write_csv(path: &Path, vars: &[Variant]) -> anyhow::Result<()> {
             v.measure_s.map_or(String::new(), f),
             v.reference_measure_s.map_or(String::new(), f),
             f(v.particle_steps),
+            v.particles_final.map_or(String::new(), f),
             f(v.speedup),
             f(v.equal_area.mean),
             f(v.equal_area.sd),
