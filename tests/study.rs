@@ -557,3 +557,111 @@ fn verdict_values_are_shown_without_float_noise() {
     );
     assert!(text.contains("E (GPa) 0.3-1 "), "{text}");
 }
+
+/// The forms beside eq. 13 (`study::forms`) on the study's own friction-surface runs so far
+/// (docs/study/data/friction-surface.csv): eq. 13's cubic in mu_r cannot follow the jump
+/// from no rolling resistance to mu_r = 0.15 and predicts held-out cells badly; a form that
+/// levels off in mu_r predicts them several times better, and is chosen.
+#[test]
+fn a_saturating_form_predicts_the_friction_surface_better_than_eq13() {
+    use repose::study::forms::{self, Form};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/study/data/friction-surface.csv");
+    let mut r = csv::Reader::from_path(&path).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    let (s, m, st, a) = (
+        col("materials.particle.sliding_friction"),
+        col("materials.particle.rolling_friction"),
+        col("status"),
+        col("angle_deg"),
+    );
+    let pts: Vec<(f64, f64, f64)> = r
+        .records()
+        .map(|x| x.unwrap())
+        .filter(|x| &x[st] == "done")
+        .map(|x| {
+            (
+                x[s].parse().unwrap(),
+                x[m].parse().unwrap(),
+                x[a].parse().unwrap(),
+            )
+        })
+        .collect();
+    let (fits, best) = forms::choose(&pts).unwrap();
+    for f in &fits {
+        eprintln!(
+            "{:<24} {:>2} terms  rms {:6.2}  held-out {:6.2}  AIC {:7.1}",
+            f.form.name(),
+            f.form.terms().len(),
+            f.rms_deg,
+            f.held_out_rms_deg,
+            f.aic
+        );
+    }
+    assert_eq!(fits[0].form, Form::Eq13);
+    assert!(
+        matches!(fits[best].form, Form::Saturating(_)),
+        "{:?}",
+        fits[best].form
+    );
+    assert!(
+        fits[best].held_out_rms_deg < 0.5 * fits[0].held_out_rms_deg,
+        "{} against eq. 13's {}",
+        fits[best].held_out_rms_deg,
+        fits[0].held_out_rms_deg
+    );
+}
+
+/// The report's friction-surface section on a forged sweep of the shipped grid (4 x 6
+/// cells, 2 seeds) whose angles level off in mu_r: eq. 13's fit and coefficients as
+/// before, then every form with its held-out error, a saturating one chosen, and each
+/// cell's residuals under both.
+#[test]
+fn the_surface_section_chooses_a_form_by_its_held_out_error() {
+    let dir = temp_dir("surface-forms");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut s =
+        repose::sweep::Sweep::load(&root.join("scenes/sweeps/friction-surface.toml")).unwrap();
+    s.seeds = vec![1, 2];
+    let out = dir.join("friction-surface");
+    let plan = repose::sweep::Plan {
+        runs: s.expand(),
+        sweep: s,
+    };
+    std::fs::create_dir_all(out.join("runs")).unwrap();
+    std::fs::write(
+        out.join("sweep.json"),
+        serde_json::to_string(&plan).unwrap(),
+    )
+    .unwrap();
+    for r in &plan.runs {
+        let (mu_s, mu_r) = (r.values[0], r.values[1]);
+        let u = mu_r / (mu_r + 0.1);
+        let angle = 4.0 + 30.0 * u + 8.0 * mu_s * u + 0.3 * jitter(r.index);
+        let d = out.join("runs").join(&r.key);
+        std::fs::create_dir_all(&d).unwrap();
+        let v = serde_json::json!({
+            "angle_deg": angle, "angle_profile_deg": angle,
+            "particles_initial": 1500, "particles_final": 140,
+        });
+        std::fs::write(d.join("result.json"), v.to_string()).unwrap();
+    }
+    let index = report::report(std::slice::from_ref(&out), &dir.join("report")).unwrap();
+    let md = std::fs::read_to_string(&index).unwrap();
+    assert!(md.contains("friction-surface: 48 of 48 runs"), "{md}");
+    assert!(md.contains("| form | terms | RMS residual (deg) | held-out RMS (deg) | AIC |"));
+    let chosen = md
+        .lines()
+        .find(|l| l.contains("**(chosen)**"))
+        .unwrap_or_else(|| panic!("no form chosen:\n{md}"));
+    // (Which knee from 0.05 up, the grid hardly tells: 0.26-0.28 deg held out.)
+    assert!(chosen.starts_with("| saturating, knee "), "{chosen}");
+    let name = chosen[2..].split(" **").next().unwrap();
+    assert!(
+        md.contains(&format!("| mu_s | mu_r | runs | eq. 13 | {name} |")),
+        "{md}"
+    );
+    // eq. 13 misses its cells by degrees where the response bends.
+    assert!(md.contains("| 1 | 0 | 2 | -12.6 |"), "{md}");
+    assert!(dir.join("report/friction-surface.png").exists());
+}

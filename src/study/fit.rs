@@ -50,8 +50,43 @@ pub struct Fit {
     pub points: usize,
 }
 
-/// Fit eq. 13 to `(mu_s, mu_r, theta_deg)` by least squares (SVD of the design matrix, whose
-/// columns are scaled to unit norm first: mu_r^3 reaches 1000 where mu_s is 0.1).
+/// Least squares: the `x` minimising |A x - b| for the design matrix of `rows` (SVD, its
+/// columns scaled to unit norm first: mu_r^3 reaches 1000 where mu_s is 0.1; singular
+/// values under 1e-12 dropped, the least-norm answer where terms are degenerate).
+pub fn lstsq(rows: &[Vec<f64>], b: &[f64]) -> anyhow::Result<Vec<f64>> {
+    let (n, k) = (rows.len(), rows.first().map_or(0, Vec::len));
+    anyhow::ensure!(
+        n > 0 && n == b.len(),
+        "least squares of {n} rows for {} values",
+        b.len()
+    );
+    let mut a = DMatrix::<f64>::zeros(n, k);
+    for (i, row) in rows.iter().enumerate() {
+        for (j, t) in row.iter().enumerate() {
+            a[(i, j)] = *t;
+        }
+    }
+    let scale: Vec<f64> = (0..k)
+        .map(|j| {
+            let s = a.column(j).norm();
+            if s > 0.0 {
+                s
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    for (j, s) in scale.iter().enumerate() {
+        a.column_mut(j).scale_mut(1.0 / s);
+    }
+    let x = a
+        .svd(true, true)
+        .solve(&DVector::from_column_slice(b), 1e-12)
+        .map_err(|e| anyhow::anyhow!("least squares failed: {e}"))?;
+    Ok((0..k).map(|j| x[j] / scale[j]).collect())
+}
+
+/// Fit eq. 13 to `(mu_s, mu_r, theta_deg)` by least squares ([`lstsq`]).
 ///
 /// Needs at least 4 distinct values of each friction (a cubic in each) and 7 points;
 /// otherwise an error says what is missing.
@@ -76,42 +111,18 @@ pub fn fit(points: &[(f64, f64, f64)]) -> anyhow::Result<Fit> {
         anyhow::bail!("a point is not finite: {p:?}");
     }
     let n = points.len();
-    let mut a = DMatrix::<f64>::zeros(n, 7);
-    let b = DVector::<f64>::from_iterator(n, points.iter().map(|p| p.2));
-    for (i, p) in points.iter().enumerate() {
-        for (j, t) in terms(p.0, p.1).iter().enumerate() {
-            a[(i, j)] = *t;
-        }
-    }
-    let scale: Vec<f64> = (0..7)
-        .map(|j| {
-            let s = a.column(j).norm();
-            if s > 0.0 {
-                s
-            } else {
-                1.0
-            }
-        })
-        .collect();
-    let mut a_s = a.clone();
-    for (j, s) in scale.iter().enumerate() {
-        a_s.column_mut(j).scale_mut(1.0 / s);
-    }
-    let svd = a_s.svd(true, true);
-    let x = svd
-        .solve(&b, 1e-12)
-        .map_err(|e| anyhow::anyhow!("least squares failed: {e}"))?;
+    let rows: Vec<Vec<f64>> = points.iter().map(|p| terms(p.0, p.1).to_vec()).collect();
+    let b: Vec<f64> = points.iter().map(|p| p.2).collect();
+    let x = lstsq(&rows, &b)?;
     let mut c = [0.0; 7];
-    for j in 0..7 {
-        c[j] = x[j] / scale[j];
-    }
+    c.copy_from_slice(&x);
     let coefficients = Eq13(c);
     let resid: Vec<f64> = points
         .iter()
         .map(|p| p.2 - coefficients.eval(p.0, p.1))
         .collect();
     let ss_res: f64 = resid.iter().map(|r| r * r).sum();
-    let mean = b.mean();
+    let mean = b.iter().sum::<f64>() / n as f64;
     let ss_tot: f64 = points.iter().map(|p| (p.2 - mean).powi(2)).sum();
     Ok(Fit {
         coefficients,

@@ -1,12 +1,15 @@
 //! The report's section on a two-parameter sweep: the table of mean angles over the grid
 //! and, for sliding by rolling friction, eq. 13 fitted to our runs beside the study's
-//! surface (coefficients, the chart of both, the finding).
+//! surface (coefficients, the finding), the other forms (`study::forms`) with the one chosen
+//! by its held-out error, each cell's residuals, and the chart of the chosen form beside
+//! the study's.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
 use super::super::charts;
 use super::super::fit::{self, Eq13, STUDY};
+use super::super::forms::{self, FormFit};
 use super::super::results::SweepResults;
 use super::super::tables::table1_frictions;
 use super::super::trend::{mean, Field};
@@ -57,10 +60,16 @@ pub(super) fn section(s: &SweepResults, out: &Path, rep: &mut Report) -> anyhow:
                     ft.coefficients.0[i], STUDY.0[i]
                 )?;
             }
-            let png = format!("{name}.png");
-            chart(&out.join(&png), ps, ft.coefficients, &pts)?;
-            writeln!(rep.body, "\n![fitted surfaces]({png})\n")?;
             let (text, ok) = finding(ps, ft.coefficients, ft.rms_deg, &pts);
+            let png = format!("{name}.png");
+            match forms::choose(&pts) {
+                Ok((fits, best)) => {
+                    forms_table(&mut rep.body, &fits, best, &pts)?;
+                    chart(&out.join(&png), ps, &fits[best], &pts)?;
+                }
+                Err(e) => writeln!(rep.body, "\nNo other form fitted: {e:#}.")?,
+            }
+            writeln!(rep.body, "\n![fitted surfaces]({png})\n")?;
             writeln!(rep.body, "Ours: {text}.\n")?;
             rep.finding("The fitted surface (eq. 13).", ok, text);
         }
@@ -110,19 +119,80 @@ fn grid_table(body: &mut String, ps: &[Parameter], pts: &[(f64, f64, f64)]) -> a
     Ok(())
 }
 
-/// Our fitted surface beside the study's, with the runs marked.
-fn chart(path: &Path, ps: &[Parameter], ours: Eq13, pts: &[(f64, f64, f64)]) -> anyhow::Result<()> {
+/// Every form beside eq. 13 (`study::forms`): its fit, its held-out error and AIC, the one
+/// chosen; then each cell's mean residual under eq. 13 and the chosen form.
+fn forms_table(
+    body: &mut String,
+    fits: &[FormFit],
+    best: usize,
+    pts: &[(f64, f64, f64)],
+) -> anyhow::Result<()> {
+    writeln!(
+        body,
+        "\nThe forms beside it (`study::forms`), chosen by the RMS error of each grid cell's \
+         runs predicted by the form fitted to every other cell:\n\n\
+         | form | terms | RMS residual (deg) | held-out RMS (deg) | AIC |\n|---|---:|---:|---:|---:|"
+    )?;
+    for (i, f) in fits.iter().enumerate() {
+        let mark = if i == best { " **(chosen)**" } else { "" };
+        writeln!(
+            body,
+            "| {}{mark} | {} | {:.2} | {:.2} | {:.1} |",
+            f.form.name(),
+            f.form.terms().len(),
+            f.rms_deg,
+            f.held_out_rms_deg,
+            f.aic
+        )?;
+    }
+    let (eq13, chosen) = (&fits[0], &fits[best]);
+    writeln!(
+        body,
+        "\nEach cell's mean residual (run minus surface, deg), eq. 13 / {}:\n\n\
+         | mu_s | mu_r | runs | eq. 13 | {} |\n|---|---|---:|---:|---:|",
+        chosen.form.name(),
+        chosen.form.name()
+    )?;
+    let mut cells: Vec<(f64, f64)> = Vec::new();
+    for p in pts {
+        if !cells.contains(&(p.0, p.1)) {
+            cells.push((p.0, p.1));
+        }
+    }
+    cells.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    for (s, r) in cells {
+        let here: Vec<&(f64, f64, f64)> = pts.iter().filter(|p| (p.0, p.1) == (s, r)).collect();
+        let resid =
+            |f: &FormFit| mean(&here.iter().map(|p| p.2 - f.eval(s, r)).collect::<Vec<_>>());
+        writeln!(
+            body,
+            "| {} | {} | {} | {:+.1} | {:+.1} |",
+            sweep::toml_number(s),
+            sweep::toml_number(r),
+            here.len(),
+            resid(eq13),
+            resid(chosen)
+        )?;
+    }
+    Ok(())
+}
+
+/// The chosen form's surface beside the study's eq. 13, with the runs marked.
+fn chart(
+    path: &Path,
+    ps: &[Parameter],
+    ours: &FormFit,
+    pts: &[(f64, f64, f64)],
+) -> anyhow::Result<()> {
     let our_f = move |x: f64, y: f64| ours.eval(x, y);
     let study_f = |x: f64, y: f64| STUDY.eval(x, y);
+    let title = format!("repose: {} fitted to our runs", ours.form.name());
     let (s0, s1) = (ps[0].values[0], *ps[0].values.last().unwrap());
     let (r0, r1) = (ps[1].values[0], *ps[1].values.last().unwrap());
     let levels: Vec<f64> = (0..=16).map(|k| 5.0 * k as f64).collect();
     charts::contour_pair(
         path,
-        [
-            "repose: eq. 13 fitted to our runs",
-            "study: eq. 13 (constant +23)",
-        ],
+        [title.as_str(), "study: eq. 13 (constant +23)"],
         [&our_f, &study_f],
         (s0, s1),
         (r0, r1),
