@@ -16,14 +16,15 @@ use super::BinaryImage;
 /// half-width is one-sided: a cone drawn to the pixel keeps its sides within a pixel or
 /// two, a shadow of the heap's tone adds a quarter to a half of the base radius.
 pub const ONE_SIDED_SHARE: f64 = 0.2;
-/// ... or by this share where the stand-out is a bump that closes again at the base, the
-/// other side's foot reaching the base's end (a soft shadow beside the lower flank, its
-/// dark core taken, its fringe not: 0.88 deg high, seed 5037 of tests/photo_random.rs).
-pub const BUMP_SHARE: f64 = 0.08;
-/// ... its most one-sided row this share of the height above the body's lowest.
-pub const BUMP_ABOVE: f64 = 0.15;
-/// ... and by at least this many pixels.
+/// ... and by at least this many pixels, either way.
 pub const ONE_SIDED_MIN_PX: f64 = 4.0;
+/// A foot is one-sided too by this share where the stand-out is a bump that closes again at
+/// the base, the other side's foot reaching the base's end (a soft shadow beside the lower
+/// flank, its dark core taken, its fringe not: 0.88 deg high, seed 5037 of
+/// tests/photo_random.rs).
+pub const BUMP_SHARE: f64 = 0.08;
+/// ... with its most one-sided row this share of the height above the body's lowest.
+pub const BUMP_ABOVE: f64 = 0.15;
 /// The rows cut are those where the wide side stands out by more than this, pixels (over a
 /// running median of [`SMOOTH_ROWS`] rows: an edge's noise is a pixel a side).
 pub const AGREE_PX: f64 = 1.5;
