@@ -180,6 +180,72 @@ fn resting_contact_goes_unstable_at_the_verlet_limit() {
     }
 }
 
+/// One sphere resting on the plane as in [`nudged`], without sliding friction (so its
+/// rolling spring turns its spin alone, inertia I), with EPSD rolling resistance mu_r = 5 and
+/// no rolling dashpot, its spin nudged by 1e-6 rad/s about y, run 4,000 steps of `dt`: the
+/// largest spin over the nudge.
+fn spun(dt: f64) -> f64 {
+    let p0 = params("scenes/verify/wall-impact.toml", &[]);
+    let delta = limits::static_overlap_m(p0.pair(0, 0), R, mass() * 9.81);
+    let nudge = 1e-6;
+    let sets = [
+        "physics.rolling_resistance=true".to_string(),
+        "materials.particle.rolling_friction=5.0".to_string(),
+        "materials.particle.rolling_damping=0.0".to_string(),
+        "materials.particle.restitution=1.0".to_string(),
+        "simulation.gravity_m_s2=[0.0,0.0,-9.81]".to_string(),
+        format!("particles.0.position_m=[0.0,0.0,{:?}]", R - delta),
+        "particles.0.velocity_m_s=[0.0,0.0,0.0]".to_string(),
+        format!("particles.0.angular_velocity_rad_s=[0.0,{nudge:?},0.0]"),
+        format!("simulation.dt_s={dt:?}"),
+        "simulation.dt_past_rayleigh=true".to_string(),
+    ];
+    let mut s = cpu("scenes/verify/wall-impact.toml", &strs(&sets));
+    let mut largest: f64 = 0.0;
+    for _ in 0..4000 {
+        if s.step().is_err() {
+            return f64::INFINITY;
+        }
+        largest = largest.max(s.particles[0].omega.length());
+    }
+    largest / nudge
+}
+
+/// The rolling spring is a linear spring on the spin too: a nudged spin on a resting
+/// contact grows exactly past omega dt = 2, omega from 2.25 k_n mu_r^2 R*^2 over the sphere's
+/// spin inertia (`ContactLimits::with_rolling`). At mu_r = 5 that limit is 0.10 of the normal
+/// mode's: the study's heap at 0.5 T_R and mu_r = 5 runs past it (docs/speed-accuracy.md).
+#[test]
+fn rolling_spring_goes_unstable_at_its_verlet_limit() {
+    let p0 = params(
+        "scenes/verify/wall-impact.toml",
+        &strs(&["materials.particle.rolling_friction=5.0".to_string()]),
+    );
+    let pp = p0.pair(0, 0);
+    let delta = limits::static_overlap_m(pp, R, mass() * 9.81);
+    let lim = ContactLimits::at(pp, R, mass(), delta).with_rolling(
+        pp,
+        R,
+        limits::SPHERE_INERTIA * mass() * R * R,
+    );
+    let limit = lim.rolling_s.expect("a rolling limit");
+    assert!(
+        limit < 0.2 * lim.normal_s,
+        "{limit} against {}",
+        lim.normal_s
+    );
+    let stable = spun(0.5 * limit);
+    let f = (80..130)
+        .map(|k| k as f64 * 0.01)
+        .find(|&f| spun(f * limit) > 5.0 * stable.max(1.0))
+        .unwrap_or(f64::INFINITY);
+    eprintln!("rolling: predicted {limit:.3e} s at the static overlap {delta:.3e} m; grows from {f:.2} of it");
+    assert!(
+        (0.97..1.06).contains(&f),
+        "rolling: grows from {f} of the prediction"
+    );
+}
+
 /// Two fixed spheres of scenes/verify/heat-pair.toml at 400 and 300 K: the explicit heat
 /// update keeps them inside 300-400 K up to the heat number dt s h / (m c_p) = 1, and past it
 /// the run stops naming the largest stable scale (the prediction from the contact's h).

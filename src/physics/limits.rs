@@ -6,6 +6,7 @@
 //! impact, its contacts) are estimates stated where they are made.
 
 use super::contact::hertz_impact;
+use super::rolling::EPSD_STIFFNESS;
 use super::MAX_STEP_RADII;
 use crate::scene::{FillRegion, PairParams, SimParams, WallKind};
 
@@ -19,6 +20,9 @@ pub fn verlet_limit_s(k: f64, mass: f64) -> f64 {
 /// 5 / (2 m) for a solid sphere, so a tangential mode moves 3.5 times the mass's inverse.
 pub const TANGENTIAL_MOBILITY: f64 = 3.5;
 
+/// A solid sphere's spin inertia over m R^2.
+pub const SPHERE_INERTIA: f64 = 0.4;
+
 /// The Verlet limits of one Hertz-Mindlin contact at an overlap, s.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactLimits {
@@ -29,6 +33,12 @@ pub struct ContactLimits {
     /// The tangential spring 8 G* sqrt(R* delta) of a sticking contact, on m* / 3.5
     /// ([`TANGENTIAL_MOBILITY`]).
     pub tangential_s: f64,
+    /// The EPSD rolling spring 2.25 k_n mu_r^2 R*^2 (k_n = 4/3 E* a, the law's secant
+    /// stiffness) on the spin inertia it turns, where rolling resistance is on
+    /// ([`ContactLimits::with_rolling`]): stiffer than the tangential mode from mu_r of about
+    /// 2 for a pair of equal spheres (the rolling mode is 0.97 mu_r times the normal mode's
+    /// frequency, the tangential 1.73 times).
+    pub rolling_s: Option<f64>,
 }
 
 impl ContactLimits {
@@ -39,7 +49,19 @@ impl ContactLimits {
             overlap_m: delta,
             normal_s: verlet_limit_s(2.0 * pp.e_star * a, m_star),
             tangential_s: verlet_limit_s(8.0 * pp.g_star * a, m_star / TANGENTIAL_MOBILITY),
+            rolling_s: None,
         }
+    }
+
+    /// With the rolling spring's limit, on a contact of effective radius `r_star` whose
+    /// rolling turns the spin inertia `spin_inertia` (kg m^2: a frictionless or sliding
+    /// contact turns the spheres alone, I / 2 for two equal spheres, I on a wall; a sticking
+    /// one also moves them, which only slows the mode). None where mu_r is 0.
+    pub fn with_rolling(mut self, pp: &PairParams, r_star: f64, spin_inertia: f64) -> Self {
+        let k_n = 4.0 / 3.0 * pp.e_star * (r_star * self.overlap_m).sqrt();
+        let k_r = EPSD_STIFFNESS * k_n * pp.mu_r * pp.mu_r * r_star * r_star;
+        self.rolling_s = (pp.mu_r > 0.0).then(|| verlet_limit_s(k_r, spin_inertia));
+        self
     }
 
     /// At the peak overlap of an impact at `v` m/s (the stiffest the contact gets).
@@ -48,9 +70,11 @@ impl ContactLimits {
         Self::at(pp, r_star, m_star, delta)
     }
 
-    /// The smaller of the two.
+    /// The smallest of the modes.
     pub fn step_s(&self) -> f64 {
-        self.normal_s.min(self.tangential_s)
+        self.normal_s
+            .min(self.tangential_s)
+            .min(self.rolling_s.unwrap_or(f64::INFINITY))
     }
 }
 
@@ -152,7 +176,15 @@ impl Margins {
         let m = &p.materials[material];
         let mass = m.density_kg_m3 * 4.0 / 3.0 * std::f64::consts::PI * radius.powi(3);
         let pp = p.pair(material, material);
-        let contact = ContactLimits::of_impact(pp, 0.5 * radius, 0.5 * mass, v);
+        let mut contact = ContactLimits::of_impact(pp, 0.5 * radius, 0.5 * mass, v);
+        if p.rolling {
+            // Two equal spheres' relative spin: I / 2.
+            contact = contact.with_rolling(
+                pp,
+                0.5 * radius,
+                0.5 * SPHERE_INERTIA * mass * radius * radius,
+            );
+        }
         let heat = p.heat.then(|| {
             let delta = OVERLAP_LIMIT * radius;
             let same = super::heat::conductance(pp, p.heat_area, 0.5 * radius, delta, 0.0);
@@ -210,10 +242,13 @@ impl Margins {
     /// The margins as `repose check` prints them, a line each.
     pub fn lines(&self) -> Vec<String> {
         let c = &self.contact;
+        let rolling = c
+            .rolling_s
+            .map_or(String::new(), |r| format!(", rolling {r:.3e} s"));
         let mut out = vec![
             format!(
                 "time step: {:.3} of the Verlet limit at {:.3} m/s ({:.3e} s: normal {:.3e} s, \
-                 tangential {:.3e} s at the impact's peak overlap {:.3e} m)",
+                 tangential {:.3e} s{rolling} at the impact's peak overlap {:.3e} m)",
                 self.verlet,
                 self.impact_speed_m_s,
                 c.step_s(),

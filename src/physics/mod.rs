@@ -171,7 +171,7 @@ impl Solver {
                     fixed,
                     radius,
                     mass,
-                    inertia: 0.4 * mass * radius * radius,
+                    inertia: limits::SPHERE_INERTIA * mass * radius * radius,
                     pos,
                     vel,
                     omega,

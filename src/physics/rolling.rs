@@ -6,6 +6,10 @@ use glam::DVec3;
 use super::contact::rotate_onto_plane;
 use crate::scene::PairParams;
 
+/// The rolling spring's stiffness over k_n mu_r^2 R*^2 (N m / rad over N/m m^2): k_r =
+/// 2.25 k_n mu_r^2 R*^2 (Ai et al. 2011, eq. 11; the WGSL twin writes its own 2.25).
+pub const EPSD_STIFFNESS: f64 = 2.25;
+
 /// Rolling torque on side a (b receives the opposite); updates the spring torque `mk` (N m).
 ///
 /// `i_r` is the rolling inertia, 1/I_r = 1/(I_a + m_a R_a^2) + 1/(I_b + m_b R_b^2).
@@ -25,7 +29,7 @@ pub fn epsd(
 ) -> DVec3 {
     let w_r = omega_a - omega_b;
     let w_rt = w_r - w_r.dot(n) * n;
-    let k_r = 2.25 * k_n * pp.mu_r * pp.mu_r * r_star * r_star;
+    let k_r = EPSD_STIFFNESS * k_n * pp.mu_r * pp.mu_r * r_star * r_star;
     *mk = rotate_onto_plane(*mk, n) - k_r * dt * w_rt;
     let m_max = pp.mu_r * r_star * f_n;
     let len = mk.length();
