@@ -246,6 +246,31 @@ fn rolling_spring_goes_unstable_at_its_verlet_limit() {
     );
 }
 
+/// `repose check` (and `repose run`) warn past the Verlet limit, naming the mode:
+/// paper-fast's 0.5 T_R at mu_r = 10 is 3.27 of the rolling mode's limit (its heap 19-26
+/// deg low), at Table 1's 0.15 0.59 of the tangential one's (no warning).
+#[test]
+fn check_warns_past_the_verlet_limit_naming_the_mode() {
+    let warning = |mu: f64| {
+        let sets = [
+            format!("materials.particle.rolling_friction={mu:?}"),
+            format!("materials.wall.rolling_friction={mu:?}"),
+        ];
+        let p = params("scenes/paper-fast.toml", &strs(&sets));
+        repose::run::check(&p, 1)
+            .lines
+            .into_iter()
+            .find(|l| l.starts_with("warning: dt is"))
+    };
+    let w = warning(10.0).expect("a warning at mu_r = 10");
+    assert!(
+        w.contains("3.27 of the Verlet limit of the contact's rolling mode (5.581e-6 s"),
+        "{w}"
+    );
+    assert!(w.contains("simulation.dt_s=5.55e-6 or less"), "{w}");
+    assert_eq!(warning(0.15), None);
+}
+
 /// Two fixed spheres of scenes/verify/heat-pair.toml at 400 and 300 K: the explicit heat
 /// update keeps them inside 300-400 K up to the heat number dt s h / (m c_p) = 1, and past it
 /// the run stops naming the largest stable scale (the prediction from the contact's h).

@@ -372,6 +372,9 @@ fn run_in_pool(a: RunArgs) -> anyhow::Result<()> {
     if let Some(note) = params.dt_note() {
         eprintln!("{note}");
     }
+    if let Some(w) = crate::physics::limits::Margins::of(&params).and_then(|m| m.warning()) {
+        eprintln!("{w}");
+    }
     let cost = crate::physics::cost::Cost::of(&params, rayon::current_num_threads());
     if let Some(why) = cost.refusal().filter(|_| !a.no_cost_limit) {
         anyhow::bail!("{}: {why}", a.scene.scene.display());

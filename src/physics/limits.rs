@@ -70,6 +70,18 @@ impl ContactLimits {
         Self::at(pp, r_star, m_star, delta)
     }
 
+    /// The mode whose limit is the smallest, by name.
+    pub fn binding_mode(&self) -> &'static str {
+        let step = self.step_s();
+        if self.rolling_s == Some(step) {
+            "rolling"
+        } else if self.tangential_s == step {
+            "tangential"
+        } else {
+            "normal"
+        }
+    }
+
     /// The smallest of the modes.
     pub fn step_s(&self) -> f64 {
         self.normal_s
@@ -235,6 +247,27 @@ impl Margins {
                  limit ({n:.3} of it for {HEAT_BOUND_CONTACTS} contacts and a wall at the \
                  overlap limit, {}% of the radius); allowed: heat_time_scale <= {largest:.3e}",
                 100.0 * OVERLAP_LIMIT
+            )
+        })
+    }
+
+    /// A warning where the step is past the contact's Verlet limit: the stiffest mode's
+    /// spring is then unstable, and past it the heap comes out wrong before a run blows up
+    /// (the rolling mode on the study's heap at 0.5 T_R and mu_r = 5-10: 8-26 deg low, with
+    /// an energy gain in 3 of 30 runs; docs/speed-accuracy.md).
+    pub fn warning(&self) -> Option<String> {
+        let c = &self.contact;
+        (self.verlet > 1.0).then(|| {
+            format!(
+                "warning: dt is {:.2} of the Verlet limit of the contact's {} mode ({:.3e} s at \
+                 the fastest impact's peak overlap): its spring is unstable past it and the angle \
+                 comes out wrong, often with nothing else to say so; use --set \
+                 simulation.dt_s={:.2e} or less",
+                self.verlet,
+                c.binding_mode(),
+                c.step_s(),
+                // (Rounded down to its 3 digits.)
+                0.995 * c.step_s()
             )
         })
     }

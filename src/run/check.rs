@@ -30,6 +30,7 @@ pub fn check(p: &SimParams, threads: usize) -> Check {
     if let Some(m) = &margins {
         lines.push("margins against the stability envelope (1 is the limit):".into());
         lines.extend(m.lines().into_iter().map(|l| format!("  {l}")));
+        lines.extend(m.warning());
     }
     let refusal = margins
         .and_then(|m| m.refusal())
