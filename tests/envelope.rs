@@ -271,6 +271,41 @@ fn check_warns_past_the_verlet_limit_naming_the_mode() {
     assert_eq!(warning(0.15), None);
 }
 
+/// `repose sweep` warns, in one line before it runs, of the runs past the Verlet limit: the
+/// tiny heap at 0.5 T_R, mu_r 0.15 and 10 over 3 seeds: the three at 10 (2.63 of the
+/// rolling mode's limit).
+#[test]
+fn a_sweep_warns_of_its_runs_past_the_verlet_limit() {
+    let dir = common::files::temp_dir("verlet-sweep");
+    let scene = repose::scene::shipped("tests/data/tiny-heap.toml");
+    let f = dir.join("s.toml");
+    std::fs::write(
+        &f,
+        format!(
+            "name = \"warn\"\nscene = {scene:?}\n\
+             set = [\"render.stills=[]\", \"render.video=[]\", \"simulation.dt_rayleigh=0.5\"]\n\
+             seeds = [1, 2, 3]\n[[parameters]]\npath = \"materials.particle.rolling_friction\"\n\
+             also = [\"materials.wall.rolling_friction\"]\nvalues = [0.15, 10.0]\n"
+        ),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let o = common::files::repose(&[
+        "sweep",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", common::files::show(&o));
+    let err = common::files::text(&o.stderr);
+    assert!(
+        err.contains("warning: 3 of 6 runs are past the contact's Verlet limit")
+            && err.contains("2.63 of the rolling mode's"),
+        "{err}"
+    );
+}
+
 /// Two fixed spheres of scenes/verify/heat-pair.toml at 400 and 300 K: the explicit heat
 /// update keeps them inside 300-400 K up to the heat number dt s h / (m c_p) = 1, and past it
 /// the run stops naming the largest stable scale (the prediction from the contact's h).

@@ -240,13 +240,27 @@ pub fn run_runs(scene: &Path, runs: &[RunSpec], opts: &SweepOptions) -> anyhow::
 
 /// Check every run's scene before starting any (a typo in a value fails at once), and its
 /// cost: one run past the limits is refused before any starts.
+/// Runs past the contact's Verlet limit (`Margins::warning`) are warned of, in one line.
 pub fn check_runs(scene: &Path, all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<()> {
+    let mut past: Vec<(f64, &str, &'static str)> = Vec::new();
     for r in all {
         let (_, p) = scene::load(scene, &r.sets).with_context(|| format!("run {}", r.key))?;
         let cost = crate::physics::cost::Cost::of(&p, opts.threads_per_job);
         if let Some(why) = cost.refusal().filter(|_| !opts.no_cost_limit) {
             bail!("run {}: {why}", r.key);
         }
+        if let Some(m) = crate::physics::limits::Margins::of(&p).filter(|m| m.verlet > 1.0) {
+            past.push((m.verlet, &r.key, m.contact.binding_mode()));
+        }
+    }
+    if let Some((v, key, mode)) = past.iter().copied().max_by(|a, b| a.0.total_cmp(&b.0)) {
+        eprintln!(
+            "warning: {} of {} runs are past the contact's Verlet limit (the worst, {key}: {v:.2} \
+             of the {mode} mode's): their angles may come out wrong with nothing else to say so \
+             (repose check with the run's overrides says the step to use)",
+            past.len(),
+            all.len()
+        );
     }
     Ok(())
 }
