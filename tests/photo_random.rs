@@ -7,11 +7,11 @@
 //! truth or within the true heap's error bar (a base line one row off: a heap too few pixels
 //! across for half a degree, warned of; the bar the measurement gives is checked against
 //! it), and its profile within 1.5 deg. Of 720 (six blocks, [`BLOCKS`]; plates under one
-//! //! untilted heap in five), 640 are measured right, 76 refused and **4 measured wrong with
-//! exit 0**, each with a warning (docs/photos.md). They are listed in [`KNOWN_WRONG`]
-//! and [`KNOWN_SILENT`] until the segmentation mends them (issue 24 stays open): the test
-//! fails on any other picture measured wrong, or wrong without a warning, and on a listed
-//! one no longer wrong (take it off the list).
+//! untilted heap in five), 640 are measured right, 76 refused and **4 measured wrong with
+//! exit 0**, each with a warning (docs/photos.md; issue 24 asks for a warning where only a
+//! soft check fails). They are listed in [`KNOWN_WRONG`] and [`KNOWN_SILENT`] until the
+//! segmentation mends them: the test fails on any other picture measured wrong, or wrong
+//! without a warning, and on a listed one no longer wrong (take it off the list).
 
 use rayon::prelude::*;
 use repose::measure::checks::base_row_error_deg;
