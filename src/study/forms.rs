@@ -133,13 +133,8 @@ pub fn fit_form(form: Form, points: &[(f64, f64, f64)]) -> anyhow::Result<FormFi
         .map(|p| (p.2 - fitted.eval(p.0, p.1)).powi(2))
         .sum();
     let n = points.len() as f64;
-    // Leave one cell out: the cells in order of first appearance.
-    let mut cells: Vec<(f64, f64)> = Vec::new();
-    for p in points {
-        if !cells.contains(&(p.0, p.1)) {
-            cells.push((p.0, p.1));
-        }
-    }
+    // Leave one cell out.
+    let cells = cells(points);
     let mut held = 0.0;
     for cell in &cells {
         let rest: Vec<&(f64, f64, f64)> = points.iter().filter(|p| (p.0, p.1) != *cell).collect();
@@ -165,6 +160,17 @@ pub fn fit_form(form: Form, points: &[(f64, f64, f64)]) -> anyhow::Result<FormFi
         aic: n * (rss.max(1e-12) / n).ln() + 2.0 * k as f64,
         ..fitted
     })
+}
+
+/// The grid cells (mu_s, mu_r) of `points`, in order of first appearance.
+pub fn cells(points: &[(f64, f64, f64)]) -> Vec<(f64, f64)> {
+    let mut cells: Vec<(f64, f64)> = Vec::new();
+    for p in points {
+        if !cells.contains(&(p.0, p.1)) {
+            cells.push((p.0, p.1));
+        }
+    }
+    cells
 }
 
 /// Every form fitted to `points`, and the index of the one with the least held-out error.

@@ -153,12 +153,7 @@ fn forms_table(
         chosen.form.name(),
         chosen.form.name()
     )?;
-    let mut cells: Vec<(f64, f64)> = Vec::new();
-    for p in pts {
-        if !cells.contains(&(p.0, p.1)) {
-            cells.push((p.0, p.1));
-        }
-    }
+    let mut cells = forms::cells(pts);
     cells.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
     for (s, r) in cells {
         let here: Vec<&(f64, f64, f64)> = pts.iter().filter(|p| (p.0, p.1) == (s, r)).collect();
