@@ -193,13 +193,16 @@ pub fn choose(points: &[(f64, f64, f64)]) -> anyhow::Result<(Vec<FormFit>, usize
 mod tests {
     use super::*;
 
-    /// Runs on the study's grid from a surface that levels off in mu_r (knee 0.05) with a
-    /// cross term, plus a deterministic scatter of +-0.5 deg.
+    /// Runs on the study's grid from a surface that levels off in mu_r (1 - exp(-mu_r /
+    /// 0.07), outside every form's family) with a cross term, plus a deterministic scatter
+    /// of +-0.5 deg.
     fn saturating_runs() -> Vec<(f64, f64, f64)> {
         let mut v = Vec::new();
         for (i, &s) in [0.1, 0.35, 0.65, 1.0].iter().enumerate() {
             for (j, &r) in [0.0, 0.15, 0.5, 1.5, 5.0, 10.0].iter().enumerate() {
-                let u = r / (r + 0.05);
+                // (Not of any form's family: an exponential approach, as no knee of
+                // KNEES writes it.)
+                let u = 1.0 - (-r / 0.07f64).exp();
                 for k in 0..3 {
                     let noise = (((i * 7 + j * 3 + k * 5) as f64 * 0.618).fract() - 0.5) * 1.0;
                     v.push((s, r, 5.0 + 30.0 * u + 10.0 * s * u + noise));
