@@ -248,7 +248,8 @@ fn rolling_spring_goes_unstable_at_its_verlet_limit() {
 
 /// `repose check` (and `repose run`) warn past the Verlet limit, naming the mode:
 /// paper-fast's 0.5 T_R at mu_r = 10 is 3.27 of the rolling mode's limit (its heap 19-26
-/// deg low), at Table 1's 0.15 0.59 of the tangential one's (no warning).
+/// deg low), at Table 1's 0.15 0.59 of the tangential one's (no warning); and past a
+/// quarter of the rolling mode's limit, where the angle is biased though stable.
 #[test]
 fn check_warns_past_the_verlet_limit_naming_the_mode() {
     let warning = |mu: f64| {
@@ -269,11 +270,22 @@ fn check_warns_past_the_verlet_limit_naming_the_mode() {
     );
     assert!(w.contains("simulation.dt_s=5.55e-6 or less"), "{w}");
     assert_eq!(warning(0.15), None);
+    // Inside the limit but past ROLLING_ACCURATE (0.25) of the rolling spring's: at
+    // mu_r = 1 the step is 0.33 of it (5.581e-5 s), stable but biased; at 0.5, 0.16 of it.
+    let w = warning(1.0).expect("a warning at mu_r = 1");
+    assert!(
+        w.contains("0.33 of the Verlet limit of the contact's rolling mode (5.581e-5 s")
+            && w.contains("stable, but the angle comes out biased")
+            && w.contains("simulation.dt_s=1.39e-5 or less"),
+        "{w}"
+    );
+    assert_eq!(warning(0.5), None);
 }
 
 /// `repose sweep` warns, in one line before it runs, of the runs past the Verlet limit: the
-/// tiny heap at 0.5 T_R, mu_r 0.15 and 10 over 3 seeds: the three at 10 (2.63 of the
-/// rolling mode's limit).
+/// tiny heap at 0.5 T_R, mu_r 0.15, 2 and 10 over 3 seeds: the three at 10 (2.63 of the
+/// rolling mode's limit); and in another line the three at 2, inside it but past a quarter
+/// of it (0.53).
 #[test]
 fn a_sweep_warns_of_its_runs_past_the_verlet_limit() {
     let dir = common::files::temp_dir("verlet-sweep");
@@ -285,7 +297,7 @@ fn a_sweep_warns_of_its_runs_past_the_verlet_limit() {
             "name = \"warn\"\nscene = {scene:?}\n\
              set = [\"render.stills=[]\", \"render.video=[]\", \"simulation.dt_rayleigh=0.5\"]\n\
              seeds = [1, 2, 3]\n[[parameters]]\npath = \"materials.particle.rolling_friction\"\n\
-             also = [\"materials.wall.rolling_friction\"]\nvalues = [0.15, 10.0]\n"
+             also = [\"materials.wall.rolling_friction\"]\nvalues = [0.15, 2.0, 10.0]\n"
         ),
     )
     .unwrap();
@@ -300,8 +312,10 @@ fn a_sweep_warns_of_its_runs_past_the_verlet_limit() {
     assert!(o.status.success(), "{}", common::files::show(&o));
     let err = common::files::text(&o.stderr);
     assert!(
-        err.contains("warning: 3 of 6 runs are past the contact's Verlet limit")
-            && err.contains("2.63 of the rolling mode's"),
+        err.contains("warning: 3 of 9 runs are past the contact's Verlet limit")
+            && err.contains("2.63 of the rolling mode's")
+            && err.contains("warning: 3 of 9 runs step past 0.25 of the rolling spring's")
+            && err.contains("rolling_friction=2_seed=3: 0.53 of it"),
         "{err}"
     );
 }

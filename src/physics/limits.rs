@@ -99,6 +99,12 @@ pub fn static_overlap_m(pp: &PairParams, r_star: f64, f: f64) -> f64 {
 /// and the check's margin; Hertz theory assumes small overlaps).
 pub const OVERLAP_LIMIT: f64 = 0.05;
 
+/// The step over the rolling spring's Verlet limit past which the angle is biased though the
+/// spring is stable: on the study's heap at mu_r = 10 (`repose tradeoff --knobs dt` against
+/// the study's 1e-6 s, 0.18 of the limit, 3 seeds) 0.33 of it gave +0.61 +- 0.27 deg and 0.65
+/// of it -2.34 +- 0.49 deg (docs/speed-accuracy.md); the study's sweeps keep 0.18.
+pub const ROLLING_ACCURATE: f64 = 0.25;
+
 /// Explicit Euler on the temperatures, T_i += dt s sum_j h_ij (T_j - T_i) / (m_i c_i),
 /// makes each new temperature a weighted mean of the old ones (so none leaves their range,
 /// the discrete maximum principle) exactly while dt s sum_j h_ij / (m_i c_i) <= 1; beyond,
@@ -251,12 +257,34 @@ impl Margins {
         })
     }
 
+    /// The step over the rolling spring's own Verlet limit, where rolling resistance is on.
+    pub fn rolling_fraction(&self) -> Option<f64> {
+        let c = &self.contact;
+        c.rolling_s.map(|r| self.verlet * c.step_s() / r)
+    }
+
     /// A warning where the step is past the contact's Verlet limit: the stiffest mode's
     /// spring is then unstable, and past it the heap comes out wrong before a run blows up
     /// (the rolling mode on the study's heap at 0.5 T_R and mu_r = 5-10: 8-26 deg low, with
     /// an energy gain in 3 of 30 runs; docs/speed-accuracy.md).
+    /// Inside it, a warning where the step is past [`ROLLING_ACCURATE`] of the rolling
+    /// spring's limit: stable, but biased.
     pub fn warning(&self) -> Option<String> {
         let c = &self.contact;
+        if let (true, Some(f), Some(r)) = (
+            self.verlet <= 1.0,
+            self.rolling_fraction().filter(|&f| f > ROLLING_ACCURATE),
+            c.rolling_s,
+        ) {
+            return Some(format!(
+                "warning: dt is {f:.2} of the Verlet limit of the contact's rolling mode \
+                 ({r:.3e} s at the fastest impact's peak overlap): stable, but the angle comes \
+                 out biased past about {ROLLING_ACCURATE} of it (on the study's heap at \
+                 mu_r = 10: 0.65 of it 2.3 deg low, 0.33 of it 0.6 deg high; \
+                 docs/speed-accuracy.md); use --set simulation.dt_s={:.2e} or less",
+                0.995 * ROLLING_ACCURATE * r
+            ));
+        }
         (self.verlet > 1.0).then(|| {
             format!(
                 "warning: dt is {:.2} of the Verlet limit of the contact's {} mode ({:.3e} s at \

@@ -26,6 +26,7 @@ pub use plan::{
 pub use results::{collect, merge, write_results, MergeSummary};
 
 use crate::output;
+use crate::physics::limits::ROLLING_ACCURATE;
 use crate::run::{self, Backend};
 use crate::scene;
 use lock::RunLock;
@@ -240,18 +241,34 @@ pub fn run_runs(scene: &Path, runs: &[RunSpec], opts: &SweepOptions) -> anyhow::
 
 /// Check every run's scene before starting any (a typo in a value fails at once), and its
 /// cost: one run past the limits is refused before any starts.
-/// Runs past the contact's Verlet limit (`Margins::warning`) are warned of, in one line.
+/// Runs past the contact's Verlet limit, and runs inside it whose step is past
+/// `ROLLING_ACCURATE` of the rolling spring's (`Margins::warning`), are warned of, a line each.
 pub fn check_runs(scene: &Path, all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<()> {
     let mut past: Vec<(f64, &str, &'static str)> = Vec::new();
+    let mut biased: Vec<(f64, &str)> = Vec::new();
     for r in all {
         let (_, p) = scene::load(scene, &r.sets).with_context(|| format!("run {}", r.key))?;
         let cost = crate::physics::cost::Cost::of(&p, opts.threads_per_job);
         if let Some(why) = cost.refusal().filter(|_| !opts.no_cost_limit) {
             bail!("run {}: {why}", r.key);
         }
-        if let Some(m) = crate::physics::limits::Margins::of(&p).filter(|m| m.verlet > 1.0) {
+        let Some(m) = crate::physics::limits::Margins::of(&p) else {
+            continue;
+        };
+        if m.verlet > 1.0 {
             past.push((m.verlet, &r.key, m.contact.binding_mode()));
+        } else if let Some(f) = m.rolling_fraction().filter(|&f| f > ROLLING_ACCURATE) {
+            biased.push((f, &r.key));
         }
+    }
+    if let Some((f, key)) = biased.iter().copied().max_by(|a, b| a.0.total_cmp(&b.0)) {
+        eprintln!(
+            "warning: {} of {} runs step past {ROLLING_ACCURATE} of the rolling spring's Verlet \
+             limit (the worst, {key}: {f:.2} of it): stable, but their angles may come out \
+             biased (repose check with the run's overrides says the step to use)",
+            biased.len(),
+            all.len()
+        );
     }
     if let Some((v, key, mode)) = past.iter().copied().max_by(|a, b| a.0.total_cmp(&b.0)) {
         eprintln!(
