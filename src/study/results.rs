@@ -21,6 +21,9 @@ pub struct RunRecord {
     pub angle_spread_deg: Option<f64>,
     /// The profile angle, deg.
     pub angle_profile_deg: Option<f64>,
+    /// The time step, s, and as a fraction of the Rayleigh time.
+    pub dt_s: Option<f64>,
+    pub dt_over_rayleigh: Option<f64>,
     pub particles_initial: Option<u64>,
     pub particles_final: Option<u64>,
     /// Heat was on in the scene.
@@ -130,6 +133,27 @@ impl SweepResults {
             dir: dir.to_path_buf(),
             plan,
             runs,
+        })
+    }
+
+    /// The time steps its finished runs took, in words: "dt 1.826e-5 s (0.50 T_R)", or the
+    /// range when they differ ("dt 3.286e-6-1.826e-5 s (0.09-0.50 T_R)"); None before a run.
+    pub fn steps(&self) -> Option<String> {
+        let range = |f: fn(&RunRecord) -> Option<f64>, show: fn(f64) -> String| {
+            let v: Vec<f64> = self.done().filter_map(|(_, r)| f(r)).collect();
+            let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+            let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            match v.is_empty() {
+                true => None,
+                false if hi <= lo * 1.001 => Some(show(lo)),
+                false => Some(format!("{}-{}", show(lo), show(hi))),
+            }
+        };
+        let dt = range(|r| r.dt_s, |x| format!("{x:.3e}"))?;
+        let tr = range(|r| r.dt_over_rayleigh, |x| format!("{x:.2}"));
+        Some(match tr {
+            Some(tr) => format!("dt {dt} s ({tr} T_R)"),
+            None => format!("dt {dt} s"),
         })
     }
 

@@ -3,7 +3,8 @@
 //! with our numbers, whether we reproduce it.
 //!
 //! The sections, in the order of index.md after the summary table: one per one-parameter
-//! sweep (`one.rs`), one per two-parameter sweep (`surface.rs`), the Table 2 validation and the
+//! sweep (`one.rs`), one per two-parameter sweep and the fitted surface over them
+//! (`surface.rs`), the Table 2 validation and the
 //! wheat heap's structure (`seeds.rs`), one per heat run (`heat.rs`). Each appends its text to
 //! the body and its findings to the summary.
 
@@ -39,6 +40,10 @@ struct Report {
     body: String,
     findings: Vec<Finding>,
     runs_used: Vec<String>,
+    /// The sliding-by-rolling-friction grids (as shown) and their runs (mu_s, mu_r, angle),
+    /// for the one fitted surface over them all.
+    friction_grids: Vec<String>,
+    friction_runs: Vec<(f64, f64, f64)>,
 }
 
 impl Report {
@@ -61,8 +66,9 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
         one::section(s, out, &mut rep)?;
     }
     for s in sweeps.iter().filter(|s| s.plan.sweep.parameters.len() == 2) {
-        surface::section(s, out, &mut rep)?;
+        surface::section(s, &mut rep)?;
     }
+    surface::fitted(out, &mut rep)?;
     seeds::sections(&runs, out, &mut rep)?;
     for r in runs.iter().filter(|r| r.dir.join("trace.csv").exists()) {
         if r.result.heat_on() {
@@ -72,6 +78,11 @@ pub fn report(inputs: &[PathBuf], out: &Path) -> anyhow::Result<PathBuf> {
     let index = out.join("index.md");
     output::write_atomic(&index, index_md(inputs, &rep)?.as_bytes())?;
     Ok(index)
+}
+
+/// ", at dt ..." for a sweep's runs line: the steps its runs took (`SweepResults::steps`).
+fn at_steps(s: &SweepResults) -> String {
+    s.steps().map(|t| format!(", at {t}")).unwrap_or_default()
 }
 
 /// index.md: the title, the inputs, the runs of each sweep, the findings' table, the body.

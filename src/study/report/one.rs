@@ -23,10 +23,11 @@ pub(super) fn section(s: &SweepResults, out: &Path, rep: &mut Report) -> anyhow:
     let name = plan.sweep.name().to_string();
     let done = s.done().count();
     rep.runs_used.push(format!(
-        "{name}: {done} of {} runs ({} values x {} seeds planned)",
+        "{name}: {done} of {} runs ({} values x {} seeds planned{})",
         s.runs.len(),
         p.values.len(),
-        plan.sweep.seeds.len()
+        plan.sweep.seeds.len(),
+        super::at_steps(s)
     ));
     writeln!(rep.body, "## {label}: `{}`\n", s.dir.display())?;
     if pts.is_empty() {

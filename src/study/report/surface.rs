@@ -1,8 +1,8 @@
-//! The report's section on a two-parameter sweep: the table of mean angles over the grid
-//! and, for sliding by rolling friction, eq. 13 fitted to our runs beside the study's
-//! surface (coefficients, the finding), the other forms (`study::forms`) with the one chosen
-//! by its held-out error, each cell's residuals, and the chart of the chosen form beside
-//! the study's.
+//! The report's section on a two-parameter sweep (the table of mean angles over the grid),
+//! and after every such section the fitted surface over all the sliding-by-rolling-friction
+//! grids' runs together: eq. 13 fitted to them beside the study's surface (coefficients, the
+//! finding), the other forms (`study::forms`) with the one chosen by its held-out error, each
+//! cell's residuals, and the chart of the chosen form beside the study's.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -16,23 +16,27 @@ use super::super::trend::{mean, Field};
 use super::Report;
 use crate::sweep::{self, Parameter};
 
-/// The section of the two-parameter sweep `s`, its chart into `out`.
-pub(super) fn section(s: &SweepResults, out: &Path, rep: &mut Report) -> anyhow::Result<()> {
+/// The section of the two-parameter sweep `s`; a friction grid's runs kept for `fitted`.
+pub(super) fn section(s: &SweepResults, rep: &mut Report) -> anyhow::Result<()> {
     let plan = &s.plan;
     let ps = &plan.sweep.parameters;
     let name = plan.sweep.name().to_string();
     let done = s.done().count();
     rep.runs_used.push(format!(
-        "{name}: {} of {} runs ({} x {} values x {} seeds planned)",
+        "{name}: {} of {} runs ({} x {} values x {} seeds planned{})",
         done,
         s.runs.len(),
         ps[0].values.len(),
         ps[1].values.len(),
-        plan.sweep.seeds.len()
+        plan.sweep.seeds.len(),
+        super::at_steps(s)
     ));
+    let label = |i: usize| ps[i].label.clone().unwrap_or_else(|| ps[i].path.clone());
     writeln!(
         rep.body,
-        "## Sliding by rolling friction: `{}`\n",
+        "## {} by {}: `{}`\n",
+        label(0),
+        label(1),
         s.dir.display()
     )?;
     let is_frictions = Field::of(&ps[0].path) == Field::SlidingFriction
@@ -43,9 +47,26 @@ pub(super) fn section(s: &SweepResults, out: &Path, rep: &mut Report) -> anyhow:
         .filter_map(|(v, r)| Some((v[0]?, v[1]?, r.angle_deg?)))
         .collect();
     grid_table(&mut rep.body, ps, &pts)?;
-    if !is_frictions {
+    if is_frictions {
+        rep.friction_grids.push(format!("`{}`", s.dir.display()));
+        rep.friction_runs.extend(pts);
+    }
+    Ok(())
+}
+
+/// The fitted surface over every friction grid's runs together (the sections above): eq. 13
+/// fitted beside the study's, the other forms with the one chosen, the residuals and the chart.
+pub(super) fn fitted(out: &Path, rep: &mut Report) -> anyhow::Result<()> {
+    if rep.friction_grids.is_empty() {
         return Ok(());
     }
+    let pts = std::mem::take(&mut rep.friction_runs);
+    writeln!(
+        rep.body,
+        "## The fitted surface\n\nOver the {} runs of {} together.\n",
+        pts.len(),
+        rep.friction_grids.join(" and ")
+    )?;
     match fit::fit(&pts) {
         Ok(ft) => {
             writeln!(rep.body, "Least-squares fit of eq. 13's form to our {} runs (RMS residual {:.2} deg, R^2 {:.3}):\n", ft.points, ft.rms_deg, ft.r2)?;
@@ -60,12 +81,19 @@ pub(super) fn section(s: &SweepResults, out: &Path, rep: &mut Report) -> anyhow:
                     ft.coefficients.0[i], STUDY.0[i]
                 )?;
             }
-            let (text, ok) = finding(ps, ft.coefficients, ft.rms_deg, &pts);
-            let png = format!("{name}.png");
+            let png = "fitted-surface.png";
+            let (mut text, ok) = finding(ft.coefficients, ft.rms_deg, &pts);
             match forms::choose(&pts) {
                 Ok((fits, best)) => {
                     forms_table(&mut rep.body, &fits, best, &pts)?;
-                    chart(&out.join(&png), ps, &fits[best], &pts)?;
+                    chart(&out.join(png), &fits[best], &pts)?;
+                    write!(
+                        text,
+                        "; by the held-out cells {} follows our runs best (held-out RMS {:.1} deg against eq. 13's form's {:.1})",
+                        fits[best].form.name(),
+                        fits[best].held_out_rms_deg,
+                        fits[0].held_out_rms_deg
+                    )?;
                 }
                 Err(e) => writeln!(rep.body, "\nNo other form fitted: {e:#}.")?,
             }
@@ -172,25 +200,24 @@ fn forms_table(
     Ok(())
 }
 
-/// The chosen form's surface beside the study's eq. 13, with the runs marked.
-fn chart(
-    path: &Path,
-    ps: &[Parameter],
-    ours: &FormFit,
-    pts: &[(f64, f64, f64)],
-) -> anyhow::Result<()> {
+/// The chosen form's surface beside the study's eq. 13, with the runs marked, over the
+/// runs' span of both frictions.
+fn chart(path: &Path, ours: &FormFit, pts: &[(f64, f64, f64)]) -> anyhow::Result<()> {
     let our_f = move |x: f64, y: f64| ours.eval(x, y);
     let study_f = |x: f64, y: f64| STUDY.eval(x, y);
     let title = format!("repose: {} fitted to our runs", ours.form.name());
-    let (s0, s1) = (ps[0].values[0], *ps[0].values.last().unwrap());
-    let (r0, r1) = (ps[1].values[0], *ps[1].values.last().unwrap());
+    let span = |f: fn(&(f64, f64, f64)) -> f64| {
+        let lo = pts.iter().map(f).fold(f64::INFINITY, f64::min);
+        let hi = pts.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi)
+    };
     let levels: Vec<f64> = (0..=16).map(|k| 5.0 * k as f64).collect();
     charts::contour_pair(
         path,
         [title.as_str(), "study: eq. 13 (constant +23)"],
         [&our_f, &study_f],
-        (s0, s1),
-        (r0, r1),
+        span(|p| p.0),
+        span(|p| p.1),
         "sliding friction mu_s",
         "rolling friction mu_r",
         "angle (deg)",
@@ -201,7 +228,7 @@ fn chart(
 
 /// The finding on the fitted surface: (text, reproduced?) from its values at Table 1 and
 /// at mu_s = 1 against the study's, and its worst residual.
-fn finding(ps: &[Parameter], ours: Eq13, rms_deg: f64, pts: &[(f64, f64, f64)]) -> (String, bool) {
+fn finding(ours: Eq13, rms_deg: f64, pts: &[(f64, f64, f64)]) -> (String, bool) {
     let (mu_s, mu_r) = table1_frictions();
     let at = |s: f64, r: f64| (ours.eval(s, r), STUDY.eval(s, r));
     let (o1, s1v) = at(mu_s, mu_r);
@@ -209,15 +236,14 @@ fn finding(ps: &[Parameter], ours: Eq13, rms_deg: f64, pts: &[(f64, f64, f64)]) 
     let worst = pts
         .iter()
         .map(|p| (p, p.2 - ours.eval(p.0, p.1)))
-        .max_by(|a, b| a.1.abs().partial_cmp(&b.1.abs()).unwrap())
-        .unwrap();
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .expect("a fit has points");
     let text = format!(
-        "our fitted surface gives {o1:.1} deg at Table 1 (study {s1v:.1}) and {o2:.1} deg at mu_s = 1 (study {s2v:.1}); RMS residual {:.1} deg, the largest {:+.1} deg at mu_s = {}, mu_r = {} (a cubic without cross terms cannot follow our jump from no rolling resistance to mu_r = {}: a finer mu_r grid below it is the next sweep)",
+        "eq. 13's form fitted to our runs gives {o1:.1} deg at Table 1 (study {s1v:.1}) and {o2:.1} deg at mu_s = 1 (study {s2v:.1}); RMS residual {:.1} deg, the largest {:+.1} deg at mu_s = {}, mu_r = {} (a cubic in each friction without cross terms cannot follow our jump from no rolling resistance to a heap)",
         rms_deg,
         worst.1,
         sweep::toml_number(worst.0 .0),
         sweep::toml_number(worst.0 .1),
-        sweep::toml_number(ps[1].values.get(1).copied().unwrap_or(0.0)),
     );
     let ok = (o1 - s1v).abs() < 5.0 && (o2 - s2v).abs() < 5.0;
     (text, ok)
