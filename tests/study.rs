@@ -663,5 +663,6 @@ fn the_surface_section_chooses_a_form_by_its_held_out_error() {
     );
     // eq. 13 misses its cells by degrees where the response bends.
     assert!(md.contains("| 1 | 0 | 2 | -12.6 |"), "{md}");
-    assert!(dir.join("report/friction-surface.png").exists());
+    assert!(dir.join("report/fitted-surface.png").exists());
+    assert!(dir.join("report/fitted-surface-low.png").exists());
 }

@@ -204,6 +204,10 @@ fn write_csv(path: &Path, vars: &[Variant]) -> anyhow::Result<()> {
 fn intro(md: &mut String, r: &Reference, vars: &[Variant]) {
     let (scene, seeds) = (r.scene.display().to_string(), r.seeds);
     let _ = writeln!(md, "# Speed against accuracy: {scene}\n");
+    if !r.sets.is_empty() {
+        let sets: Vec<String> = r.sets.iter().map(|s| format!("`{s}`")).collect();
+        let _ = writeln!(md, "With {} (`--set`).\n", sets.join(", "));
+    }
     let _ = writeln!(
         md,
         "`repose tradeoff` over {seeds} fill seeds a variant. Each variant changes one knob from the \

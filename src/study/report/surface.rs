@@ -16,6 +16,9 @@ use super::super::trend::{mean, Field};
 use super::Report;
 use crate::sweep::{self, Parameter};
 
+/// The rolling friction up to which the second chart shows the surfaces.
+const LOW_MU_R: f64 = 0.5;
+
 /// The section of the two-parameter sweep `s`; a friction grid's runs kept for `fitted`.
 pub(super) fn section(s: &SweepResults, rep: &mut Report) -> anyhow::Result<()> {
     let plan = &s.plan;
@@ -82,11 +85,13 @@ pub(super) fn fitted(out: &Path, rep: &mut Report) -> anyhow::Result<()> {
                 )?;
             }
             let png = "fitted-surface.png";
+            let low = "fitted-surface-low.png";
             let (mut text, ok) = finding(ft.coefficients, ft.rms_deg, &pts);
             match forms::choose(&pts) {
                 Ok((fits, best)) => {
                     forms_table(&mut rep.body, &fits, best, &pts)?;
-                    chart(&out.join(png), &fits[best], &pts)?;
+                    chart(&out.join(png), &fits[best], &pts, f64::INFINITY)?;
+                    chart(&out.join(low), &fits[best], &pts, LOW_MU_R)?;
                     write!(
                         text,
                         "; by the held-out cells {} follows our runs best (held-out RMS {:.1} deg against eq. 13's form's {:.1})",
@@ -94,10 +99,15 @@ pub(super) fn fitted(out: &Path, rep: &mut Report) -> anyhow::Result<()> {
                         fits[best].held_out_rms_deg,
                         fits[0].held_out_rms_deg
                     )?;
+                    writeln!(
+                        rep.body,
+                        "\n![fitted surfaces]({png})\n\nThe same below mu_r = {LOW_MU_R}, where \
+                         the angle rises from no rolling resistance to a heap:\n\n\
+                         ![fitted surfaces, low mu_r]({low})\n"
+                    )?;
                 }
-                Err(e) => writeln!(rep.body, "\nNo other form fitted: {e:#}.")?,
+                Err(e) => writeln!(rep.body, "\nNo other form fitted: {e:#}.\n")?,
             }
-            writeln!(rep.body, "\n![fitted surfaces]({png})\n")?;
             writeln!(rep.body, "Ours: {text}.\n")?;
             rep.finding("The fitted surface (eq. 13).", ok, text);
         }
@@ -201,23 +211,30 @@ fn forms_table(
 }
 
 /// The chosen form's surface beside the study's eq. 13, with the runs marked, over the
-/// runs' span of both frictions.
-fn chart(path: &Path, ours: &FormFit, pts: &[(f64, f64, f64)]) -> anyhow::Result<()> {
+/// runs' span of sliding friction and rolling friction up to `mu_r_max` (the whole span
+/// when that is past it).
+fn chart(
+    path: &Path,
+    ours: &FormFit,
+    pts: &[(f64, f64, f64)],
+    mu_r_max: f64,
+) -> anyhow::Result<()> {
     let our_f = move |x: f64, y: f64| ours.eval(x, y);
     let study_f = |x: f64, y: f64| STUDY.eval(x, y);
-    let title = format!("repose: {} fitted to our runs", ours.form.name());
+    let title = format!("repose: {}", ours.form.name());
     let span = |f: fn(&(f64, f64, f64)) -> f64| {
         let lo = pts.iter().map(f).fold(f64::INFINITY, f64::min);
         let hi = pts.iter().map(f).fold(f64::NEG_INFINITY, f64::max);
         (lo, hi)
     };
+    let (r0, r1) = span(|p| p.1);
     let levels: Vec<f64> = (0..=16).map(|k| 5.0 * k as f64).collect();
     charts::contour_pair(
         path,
         [title.as_str(), "study: eq. 13 (constant +23)"],
         [&our_f, &study_f],
         span(|p| p.0),
-        span(|p| p.1),
+        (r0, r1.min(mu_r_max)),
         "sliding friction mu_s",
         "rolling friction mu_r",
         "angle (deg)",
