@@ -2,8 +2,9 @@
 //!
 //! Built from the cell grid with a skin: every pair (a, b) with a < b (indices are in id
 //! order) whose surfaces are closer than `skin` gets a slot, owned by a. The list stays valid
-//! until some particle has moved more than skin / 2 since the build (or particles were
-//! removed); then it is rebuilt and each pair's history is carried over by id.
+//! until some particle has moved more than skin / 2 since the build; then it is rebuilt and
+//! each pair's history is carried over by id. Particles removed leave the list with their
+//! slots, without a rebuild.
 //!
 //! Each slot is evaluated once per step (in parallel over slots); each particle then gathers
 //! its slots, first those it owns (side a), then those where it is side b in owner order,
@@ -47,6 +48,8 @@ pub struct Neighbours {
     old_hist: Vec<Contact>,
     old_touching: Vec<bool>,
     fill: Vec<u32>,
+    /// [`Neighbours::retain`]'s new index of each old particle.
+    renumber: Vec<u32>,
 }
 
 impl Neighbours {
@@ -60,9 +63,12 @@ impl Neighbours {
     /// Whether the list must be rebuilt for `n` particles of which the farthest moved
     /// sqrt(`max_disp2`) m since the build (the drift measures it).
     pub fn stale(&self, n: usize, max_disp2: f64) -> bool {
-        self.ref_ids.len() != n
-            || self.start.len() != n + 1
-            || max_disp2 > (0.5 * self.skin).powi(2)
+        !self.built_for(n) || max_disp2 > (0.5 * self.skin).powi(2)
+    }
+
+    /// Whether the list was built (or retained) for `n` particles.
+    pub fn built_for(&self, n: usize) -> bool {
+        self.ref_ids.len() == n && self.start.len() == n + 1
     }
 
     /// Particle i's position at the build (None when the list is not built for it).
@@ -127,7 +133,6 @@ impl Neighbours {
                 self.start.push(self.partner.len() as u32);
             }
         }
-        let total = self.partner.len();
         // Histories carried over by id.
         self.owner.clear();
         self.hist.clear();
@@ -157,7 +162,71 @@ impl Neighbours {
                 }
             }
         }
-        // Reverse index: for each b, its slots in owner order.
+        self.index(n);
+        self.consts.clear();
+        self.consts.extend(
+            self.owner
+                .iter()
+                .zip(&self.partner)
+                .map(|(&a, &b)| PairConsts::of(&parts[a as usize], &parts[b as usize])),
+        );
+        self.ref_pos.clear();
+        self.ref_pos.extend(parts.iter().map(|p| p.pos));
+        self.ref_ids.clear();
+        self.ref_ids.extend(parts.iter().map(|p| p.id));
+        self.builds += 1;
+    }
+
+    /// Drop the particles `keep` says leave (the removal of fallen ones), with their slots,
+    /// without a search: the other slots stay in their order with their histories, their
+    /// particles renumbered, and the build's reference positions stay. The forces are a
+    /// rebuild's to the bit: the touching pairs are in both lists in the same order, and a
+    /// slot that does not touch adds +0.0 ([`Neighbours::sum_into`]). On the 160 mm heap,
+    /// whose run-off drops 18,000 spheres a few at a time, a rebuild per removal was most of
+    /// the rebuilds.
+    pub fn retain(&mut self, keep: &[bool]) {
+        let renumber = &mut self.renumber;
+        renumber.clear();
+        let mut next = 0u32;
+        for &k in keep {
+            renumber.push(next);
+            next += k as u32;
+        }
+        std::mem::swap(&mut self.start, &mut self.old_start);
+        self.start.clear();
+        self.start.push(0);
+        let mut w = 0;
+        for (a, &k) in keep.iter().enumerate() {
+            if !k {
+                continue;
+            }
+            for s in self.old_start[a] as usize..self.old_start[a + 1] as usize {
+                let b = self.partner[s] as usize;
+                if keep[b] {
+                    self.owner[w] = renumber[a];
+                    self.partner[w] = renumber[b];
+                    self.hist[w] = self.hist[s];
+                    self.touching[w] = self.touching[s];
+                    self.consts[w] = self.consts[s];
+                    w += 1;
+                }
+            }
+            self.start.push(w as u32);
+        }
+        self.owner.truncate(w);
+        self.partner.truncate(w);
+        self.hist.truncate(w);
+        self.touching.truncate(w);
+        self.consts.truncate(w);
+        super::retain_by(&mut self.ref_pos, keep);
+        super::retain_by(&mut self.ref_ids, keep);
+        self.index(next as usize);
+    }
+
+    /// The reverse index over `n` particles (for each b, its slots in owner order) and the
+    /// pair pass's per-slot buffers sized to the slots.
+    fn index(&mut self, n: usize) {
+        let total = self.partner.len();
         self.rev_start.clear();
         self.rev_start.resize(n + 1, 0);
         for &b in &self.partner {
@@ -178,18 +247,6 @@ impl Neighbours {
         self.out.resize(total, PairOut::default());
         self.touch.clear();
         self.touch.resize(total, 0);
-        self.consts.clear();
-        self.consts.extend(
-            self.owner
-                .iter()
-                .zip(&self.partner)
-                .map(|(&a, &b)| PairConsts::of(&parts[a as usize], &parts[b as usize])),
-        );
-        self.ref_pos.clear();
-        self.ref_pos.extend(parts.iter().map(|p| p.pos));
-        self.ref_ids.clear();
-        self.ref_ids.extend(parts.iter().map(|p| p.id));
-        self.builds += 1;
     }
 
     /// Add particle i's slots to `acc`: first those it owns (side a), then those where it

@@ -429,12 +429,13 @@ impl Solver {
             .reduce(Moved::default, Moved::merge)
     }
 
-    /// Passes 2 and 3: removal when a particle fell, the neighbour rebuild when stale.
+    /// Passes 2 and 3: removal when a particle fell (its slots leave the list), the
+    /// neighbour rebuild when stale.
     fn remove_and_rebuild(&mut self, moved: Moved) {
         if moved.fell {
             self.remove_fallen();
         }
-        if moved.fell || self.nb.stale(self.particles.len(), moved.max_disp2) {
+        if self.nb.stale(self.particles.len(), moved.max_disp2) {
             self.build_neighbours();
         }
     }
@@ -460,6 +461,9 @@ impl Solver {
         super::retain_by(&mut self.loads, keep);
         super::retain_by(&mut self.wall_contacts, keep);
         super::retain_by(&mut self.next_wall_contacts, keep);
+        if self.nb.built_for(before) {
+            self.nb.retain(keep);
+        }
         self.removed += before - self.particles.len();
     }
 
