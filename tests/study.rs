@@ -558,35 +558,40 @@ fn verdict_values_are_shown_without_float_noise() {
     assert!(text.contains("E (GPa) 0.3-1 "), "{text}");
 }
 
-/// The forms beside eq. 13 (`study::forms`) on the study's own friction-surface runs so far
-/// (docs/study/data/friction-surface.csv): eq. 13's cubic in mu_r cannot follow the jump
-/// from no rolling resistance to mu_r = 0.15 and predicts held-out cells badly; a form that
-/// levels off in mu_r predicts them several times better, and is chosen.
+/// The forms beside eq. 13 (`study::forms`) on the study's own friction grids, every
+/// planned run (docs/study/data/friction-surface.csv and rolling-friction-fine.csv, 144
+/// runs): eq. 13's cubic in mu_r cannot follow the jump from no rolling resistance to a heap
+/// and predicts held-out cells badly (13.4 deg); a form that levels off in mu_r predicts
+/// them about three times better (4.7), and is chosen.
 #[test]
 fn a_saturating_form_predicts_the_friction_surface_better_than_eq13() {
     use repose::study::forms::{self, Form};
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/study/data/friction-surface.csv");
-    let mut r = csv::Reader::from_path(&path).unwrap();
-    let h = r.headers().unwrap().clone();
-    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
-    let (s, m, st, a) = (
-        col("materials.particle.sliding_friction"),
-        col("materials.particle.rolling_friction"),
-        col("status"),
-        col("angle_deg"),
-    );
-    let pts: Vec<(f64, f64, f64)> = r
-        .records()
-        .map(|x| x.unwrap())
-        .filter(|x| &x[st] == "done")
-        .map(|x| {
-            (
-                x[s].parse().unwrap(),
-                x[m].parse().unwrap(),
-                x[a].parse().unwrap(),
-            )
-        })
-        .collect();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/study/data");
+    let mut pts: Vec<(f64, f64, f64)> = Vec::new();
+    for grid in ["friction-surface.csv", "rolling-friction-fine.csv"] {
+        let mut r = csv::Reader::from_path(data.join(grid)).unwrap();
+        let h = r.headers().unwrap().clone();
+        let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+        let (s, m, st, a) = (
+            col("materials.particle.sliding_friction"),
+            col("materials.particle.rolling_friction"),
+            col("status"),
+            col("angle_deg"),
+        );
+        pts.extend(
+            r.records()
+                .map(|x| x.unwrap())
+                .filter(|x| &x[st] == "done")
+                .map(|x| {
+                    (
+                        x[s].parse().unwrap(),
+                        x[m].parse().unwrap(),
+                        x[a].parse().unwrap(),
+                    )
+                }),
+        );
+    }
+    assert_eq!(pts.len(), 144, "the two grids' 72 runs each");
     let (fits, best) = forms::choose(&pts).unwrap();
     for f in &fits {
         eprintln!(
@@ -605,7 +610,7 @@ fn a_saturating_form_predicts_the_friction_surface_better_than_eq13() {
         fits[best].form
     );
     assert!(
-        fits[best].held_out_rms_deg < 0.5 * fits[0].held_out_rms_deg,
+        fits[best].held_out_rms_deg < 0.4 * fits[0].held_out_rms_deg,
         "{} against eq. 13's {}",
         fits[best].held_out_rms_deg,
         fits[0].held_out_rms_deg
