@@ -263,40 +263,52 @@ impl Margins {
         c.rolling_s.map(|r| self.verlet * c.step_s() / r)
     }
 
+    /// What is wrong with the step, if anything: past the contact's Verlet limit (the
+    /// stiffest mode's spring unstable), else past [`ROLLING_ACCURATE`] of the rolling
+    /// spring's limit (stable, but biased). `warning` and `repose sweep`'s count read it.
+    pub fn concern(&self) -> Option<StepConcern> {
+        if self.verlet > 1.0 {
+            return Some(StepConcern::PastLimit {
+                fraction: self.verlet,
+                mode: self.contact.binding_mode(),
+                limit_s: self.contact.step_s(),
+            });
+        }
+        let f = self.rolling_fraction().filter(|&f| f > ROLLING_ACCURATE)?;
+        Some(StepConcern::RollingBiased {
+            fraction: f,
+            limit_s: self.contact.rolling_s?,
+        })
+    }
+
     /// A warning where the step is past the contact's Verlet limit: the stiffest mode's
     /// spring is then unstable, and past it the heap comes out wrong before a run blows up
     /// (the rolling mode on the study's heap at 0.5 T_R and mu_r = 5-10: 8-26 deg low, with
-    /// an energy gain in 3 of 30 runs; docs/speed-accuracy.md).
-    /// Inside it, a warning where the step is past [`ROLLING_ACCURATE`] of the rolling
-    /// spring's limit: stable, but biased.
+    /// an energy gain in 3 of 30 runs; docs/speed-accuracy.md); inside it, where the step is
+    /// past [`ROLLING_ACCURATE`] of the rolling spring's limit (stable, but biased).
     pub fn warning(&self) -> Option<String> {
-        let c = &self.contact;
-        if let (true, Some(f), Some(r)) = (
-            self.verlet <= 1.0,
-            self.rolling_fraction().filter(|&f| f > ROLLING_ACCURATE),
-            c.rolling_s,
-        ) {
-            return Some(format!(
-                "warning: dt is {f:.2} of the Verlet limit of the contact's rolling mode \
-                 ({r:.3e} s at the fastest impact's peak overlap): stable, but the angle comes \
-                 out biased past about {ROLLING_ACCURATE} of it (on the study's heap at \
+        // The step to use, rounded down to its 3 digits.
+        let use_s = |s: f64| 0.995 * s;
+        Some(match self.concern()? {
+            StepConcern::PastLimit {
+                fraction,
+                mode,
+                limit_s,
+            } => format!(
+                "warning: dt is {fraction:.2} of the Verlet limit of the contact's {mode} mode \
+                 ({limit_s:.3e} s at the fastest impact's peak overlap): its spring is unstable \
+                 past it and the angle comes out wrong, often with nothing else to say so; use \
+                 --set simulation.dt_s={:.2e} or less",
+                use_s(limit_s)
+            ),
+            StepConcern::RollingBiased { fraction, limit_s } => format!(
+                "warning: dt is {fraction:.2} of the Verlet limit of the contact's rolling mode \
+                 ({limit_s:.3e} s at the fastest impact's peak overlap): stable, but the angle \
+                 comes out biased past about {ROLLING_ACCURATE} of it (on the study's heap at \
                  mu_r = 10: 0.65 of it 2.3 deg low, 0.33 of it 0.6 deg high; \
                  docs/speed-accuracy.md); use --set simulation.dt_s={:.2e} or less",
-                0.995 * ROLLING_ACCURATE * r
-            ));
-        }
-        (self.verlet > 1.0).then(|| {
-            format!(
-                "warning: dt is {:.2} of the Verlet limit of the contact's {} mode ({:.3e} s at \
-                 the fastest impact's peak overlap): its spring is unstable past it and the angle \
-                 comes out wrong, often with nothing else to say so; use --set \
-                 simulation.dt_s={:.2e} or less",
-                self.verlet,
-                c.binding_mode(),
-                c.step_s(),
-                // (Rounded down to its 3 digits.)
-                0.995 * c.step_s()
-            )
+                use_s(ROLLING_ACCURATE * limit_s)
+            ),
         })
     }
 
@@ -341,6 +353,20 @@ impl Margins {
         ));
         out
     }
+}
+
+/// What [`Margins::concern`] finds wrong with a step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum StepConcern {
+    /// Past the contact's Verlet limit: `fraction` of it, the binding mode's limit `limit_s`.
+    PastLimit {
+        fraction: f64,
+        mode: &'static str,
+        limit_s: f64,
+    },
+    /// Inside it, but `fraction` of the rolling spring's limit `limit_s`, past
+    /// [`ROLLING_ACCURATE`].
+    RollingBiased { fraction: f64, limit_s: f64 },
 }
 
 /// The smallest sphere in the scene: (material, radius m).

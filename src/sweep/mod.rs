@@ -26,7 +26,7 @@ pub use plan::{
 pub use results::{collect, merge, write_results, MergeSummary};
 
 use crate::output;
-use crate::physics::limits::ROLLING_ACCURATE;
+use crate::physics::limits::{StepConcern, ROLLING_ACCURATE};
 use crate::run::{self, Backend};
 use crate::scene;
 use lock::RunLock;
@@ -242,7 +242,7 @@ pub fn run_runs(scene: &Path, runs: &[RunSpec], opts: &SweepOptions) -> anyhow::
 /// Check every run's scene before starting any (a typo in a value fails at once), and its
 /// cost: one run past the limits is refused before any starts.
 /// Runs past the contact's Verlet limit, and runs inside it whose step is past
-/// `ROLLING_ACCURATE` of the rolling spring's (`Margins::warning`), are warned of, a line each.
+/// `ROLLING_ACCURATE` of the rolling spring's (`Margins::concern`), are warned of, a line each.
 pub fn check_runs(scene: &Path, all: &[RunSpec], opts: &SweepOptions) -> anyhow::Result<()> {
     let mut past: Vec<(f64, &str, &'static str)> = Vec::new();
     let mut biased: Vec<(f64, &str)> = Vec::new();
@@ -252,13 +252,12 @@ pub fn check_runs(scene: &Path, all: &[RunSpec], opts: &SweepOptions) -> anyhow:
         if let Some(why) = cost.refusal().filter(|_| !opts.no_cost_limit) {
             bail!("run {}: {why}", r.key);
         }
-        let Some(m) = crate::physics::limits::Margins::of(&p) else {
-            continue;
-        };
-        if m.verlet > 1.0 {
-            past.push((m.verlet, &r.key, m.contact.binding_mode()));
-        } else if let Some(f) = m.rolling_fraction().filter(|&f| f > ROLLING_ACCURATE) {
-            biased.push((f, &r.key));
+        match crate::physics::limits::Margins::of(&p).and_then(|m| m.concern()) {
+            Some(StepConcern::PastLimit { fraction, mode, .. }) => {
+                past.push((fraction, &r.key, mode))
+            }
+            Some(StepConcern::RollingBiased { fraction, .. }) => biased.push((fraction, &r.key)),
+            None => {}
         }
     }
     if let Some((f, key)) = biased.iter().copied().max_by(|a, b| a.0.total_cmp(&b.0)) {
