@@ -35,8 +35,19 @@ fn particles() -> Vec<Particle> {
         .collect()
 }
 
+/// Every third particle leaves, and the first and the last; then the masks at the ends:
+/// none leaves, one leaves, all leave.
 #[test]
 fn removal_from_the_list_is_a_fresh_build_over_the_kept_particles() {
+    let n = particles().len();
+    removal_is_a_fresh_build(&|i| i % 3 != 1 && i != 0 && i != n - 1, true);
+    removal_is_a_fresh_build(&|_| true, false);
+    removal_is_a_fresh_build(&|i| i != 200, true);
+    removal_is_a_fresh_build(&|_| false, true);
+}
+
+/// `keep(i)` says whether particle i stays; `drops_slots`: whether any slot must go.
+fn removal_is_a_fresh_build(keep: &dyn Fn(usize) -> bool, drops_slots: bool) {
     let parts = particles();
     let cell = 2.0 * RADIUS;
     let mut nb = Neighbours::new(SKIN);
@@ -58,10 +69,7 @@ fn removal_from_the_list_is_a_fresh_build_over_the_kept_particles() {
         before.len()
     );
 
-    // Every third particle leaves, and the first and the last.
-    let keep: Vec<bool> = (0..parts.len())
-        .map(|i| i % 3 != 1 && i != 0 && i != parts.len() - 1)
-        .collect();
+    let keep: Vec<bool> = (0..parts.len()).map(keep).collect();
     let kept: Vec<Particle> = parts
         .iter()
         .zip(&keep)
@@ -97,8 +105,9 @@ fn removal_from_the_list_is_a_fresh_build_over_the_kept_particles() {
         .collect();
     assert_eq!(got, expected);
     assert!(nb.touching.iter().all(|&t| t));
-    assert!(
-        expected.len() < before.len() && !expected.is_empty(),
+    assert_eq!(
+        expected.len() < before.len(),
+        drops_slots,
         "{} of {} slots kept",
         expected.len(),
         before.len()

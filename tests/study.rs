@@ -645,15 +645,28 @@ fn the_surface_section_chooses_a_form_by_its_held_out_error() {
         let angle = 4.0 + 30.0 * u + 8.0 * mu_s * u + 0.3 * jitter(r.index);
         let d = out.join("runs").join(&r.key);
         std::fs::create_dir_all(&d).unwrap();
+        // The steps as the sweep zips them: 0.5 T_R, 1e-6 s (0.0274 T_R) from mu_r = 5.
+        let (dt, tr) = if mu_r >= 5.0 {
+            (1e-6, 0.0274)
+        } else {
+            (1.826e-5, 0.5)
+        };
         let v = serde_json::json!({
             "angle_deg": angle, "angle_profile_deg": angle,
             "particles_initial": 1500, "particles_final": 140,
+            "dt_s": dt, "dt_over_rayleigh": tr,
         });
         std::fs::write(d.join("result.json"), v.to_string()).unwrap();
     }
     let index = report::report(std::slice::from_ref(&out), &dir.join("report")).unwrap();
     let md = std::fs::read_to_string(&index).unwrap();
-    assert!(md.contains("friction-surface: 48 of 48 runs"), "{md}");
+    assert!(
+        md.contains(
+            "friction-surface: 48 of 48 runs (4 x 6 values x 2 seeds planned, at dt \
+             1.000e-6-1.826e-5 s (0.03-0.50 T_R))"
+        ),
+        "{md}"
+    );
     assert!(md.contains("| form | terms | RMS residual (deg) | held-out RMS (deg) | AIC |"));
     let chosen = md
         .lines()
