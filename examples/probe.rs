@@ -19,7 +19,7 @@ fn main() -> anyhow::Result<()> {
         cpu.step()?;
     }
     let ct = t.elapsed().as_secs_f64();
-    let c = g.checkpoint("x")?;
+    let c = g.checkpoint(0, "x")?;
     println!(
         "gpu {:.3}s cpu {:.3}s; n {} active {}",
         gt,

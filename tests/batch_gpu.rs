@@ -36,7 +36,7 @@ fn step(g: &mut GpuSolver, n: u64) {
 
 /// Heap `h`'s state, in its own frame.
 fn state(g: &GpuSolver, h: usize) -> Checkpoint {
-    g.heap_checkpoint(h, "test")
+    g.checkpoint(h, "test")
         .unwrap_or_else(|e| panic!("{e:#}"))
 }
 
@@ -201,9 +201,9 @@ fn the_renderer_draws_one_heap_of_a_batch_from_the_shared_buffers() {
         let sil = r.silhouette(&g.ctx, &prep, 0.0, px).unwrap();
         (prep.stats.active as usize, sil.image.count())
     };
-    let (active, drawn) = covered(g.heap_render_source(1), &b.params);
+    let (active, drawn) = covered(g.render_source(1), &b.params);
     assert_eq!(active, 30);
-    let cp = g.heap_checkpoint(1, "upload").unwrap();
+    let cp = g.checkpoint(1, "upload").unwrap();
     let up = Uploaded::new(&g.ctx, &cp, &b.params).unwrap();
     let (_, alone) = covered(up.source(), &b.params);
     assert!(drawn > 0, "an empty silhouette");
@@ -211,7 +211,7 @@ fn the_renderer_draws_one_heap_of_a_batch_from_the_shared_buffers() {
         (drawn as f64 - alone as f64).abs() <= 0.01 * alone as f64,
         "heap 1 from the batch: {drawn} px, uploaded alone: {alone} px"
     );
-    let (active0, other) = covered(g.heap_render_source(0), &a.params);
+    let (active0, other) = covered(g.render_source(0), &a.params);
     assert_eq!(active0, 60);
     assert!(
         (other as f64 - drawn as f64).abs() > 0.1 * drawn as f64,

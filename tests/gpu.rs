@@ -1,4 +1,4 @@
-//! The GPU solver against the closed forms of SPEC section 5 (the same scenes and
+//! The GPU solver against the closed forms of docs/model.md 2 (the same scenes and
 //! tolerances as tests/physics.rs) and against the CPU reference. Runs on whatever Vulkan
 //! adapter is present; on machines without a GPU that is lavapipe (scripts/test installs
 //! it). A missing adapter fails these tests with the install hint: they are never skipped.
@@ -20,7 +20,7 @@ fn gpu(rel: &str, sets: &[&str]) -> GpuSolver {
 }
 
 fn particles(g: &GpuSolver) -> Vec<Particle> {
-    g.checkpoint("test").unwrap().particles
+    g.checkpoint(0, "test").unwrap().particles
 }
 
 /// Step one at a time until the contact (any overlap) has begun and ended; returns the
@@ -57,7 +57,7 @@ fn gpu_hertz_normal_impact_matches_theory() {
             steps += 1;
             if r > peak {
                 peak = r;
-                let c = g.checkpoint("peak").unwrap();
+                let c = g.checkpoint(0, "peak").unwrap();
                 peak_force = c.contacts[0].2.normal_n;
             }
         } else if touched {
@@ -343,7 +343,7 @@ fn gpu_short_horizon_trajectories_agree_with_cpu() {
     }
     let contacts = c.pair_contact_count();
     // The contacts the GPU reports (trace and checkpoints): the same pairs, the same overlaps.
-    let gc = g.checkpoint("gpu").unwrap().contacts;
+    let gc = g.checkpoint(0, "gpu").unwrap().contacts;
     let cc = c.nb.pairs(&c.particles);
     let gmap: std::collections::HashMap<(u32, u32), f64> =
         gc.iter().map(|(a, b, k)| ((*a, *b), k.overlap_m)).collect();
@@ -388,11 +388,11 @@ fn gpu_is_deterministic() {
     assert!(run() == run());
 }
 
-/// SPEC 1.5: a sphere creeping at 1 mm/s at x = 0.05 m with dt = 1e-6 s moves 1e-9 m a step,
-/// a quarter of an f32 ulp of 0.05 (3.7e-9 m). Plain f32 positions never move; the GPU's
-/// fixed-point positions (with the sub-unit remainder carried) move as the f64 CPU solver's,
-/// within 1e-6 of the 2e-5 m travelled in 20,000 steps (the f32 velocity and step product
-/// are good to about 1e-7).
+/// docs/model.md 1.5: a sphere creeping at 1 mm/s at x = 0.05 m with dt = 1e-6 s moves 1e-9 m
+/// a step, a quarter of an f32 ulp of 0.05 (3.7e-9 m). Plain f32 positions never move; the
+/// GPU's fixed-point positions (with the sub-unit remainder carried) move as the f64 CPU
+/// solver's, within 1e-6 of the 2e-5 m travelled in 20,000 steps (the f32 velocity and step
+/// product are good to about 1e-7).
 #[test]
 fn gpu_fixed_point_keeps_a_creep_that_f32_loses() {
     let scene = "scenes/verify/creep.toml";
@@ -494,10 +494,10 @@ fn gpu_reorder_compacts_without_changing_state() {
         guard += 1;
         assert!(guard < 200, "nothing ran off");
     }
-    let before = g.checkpoint("before").unwrap();
+    let before = g.checkpoint(0, "before").unwrap();
     let slots_before = g.slots_in_use();
     g.reorder().unwrap();
-    let after = g.checkpoint("after").unwrap();
+    let after = g.checkpoint(0, "after").unwrap();
     eprintln!(
         "reorder: {} -> {} particles in the buffers, {} removed",
         slots_before,

@@ -366,7 +366,7 @@ fn rendering_from_the_gpu_solvers_buffers() {
         GpuSolver::from_state(GpuContext::new().unwrap_or_else(|e| panic!("{e:#}")), &cpu).unwrap();
     let studio = Studio::new(Some(&g.ctx), &p).unwrap();
     let (m, _, _) = studio
-        .measure(State::Gpu(&g.ctx, g.render_source()), &p)
+        .measure(State::Gpu(&g.ctx, g.render_source(0)), &p)
         .unwrap()
         .unwrap();
     let (want, _, _) = repose::run::measure_spheres(&p, &g.spheres(0).unwrap())
@@ -382,9 +382,9 @@ fn rendering_from_the_gpu_solvers_buffers() {
     }
     let pic = studio.picture(ViewKind::ForceChains, (320, 240), 0.0, &p);
     let on_gpu = studio
-        .render(State::Gpu(&g.ctx, g.render_source()), &p, &pic)
+        .render(State::Gpu(&g.ctx, g.render_source(0)), &p, &pic)
         .unwrap();
-    let host = g.checkpoint("host").unwrap();
+    let host = g.checkpoint(0, "host").unwrap();
     let own = Studio::new(None, &p).unwrap();
     let uploaded = own.render(State::Host(&host), &p, &pic).unwrap();
     let (d, _) = canvas::diff(&on_gpu, &uploaded, THRESHOLD).unwrap();

@@ -246,7 +246,7 @@ enabled = false
         (gpu / cpu - 1.0).abs() < 1e-3,
         "the GPU raised the cylinder {gpu} m, the law says {cpu} m"
     );
-    let drawn = g.render_source().lift_m;
+    let drawn = g.render_source(0).lift_m;
     assert!(
         (drawn / cpu - 1.0).abs() < 1e-12,
         "drawn at {drawn} m, the law says {cpu} m"

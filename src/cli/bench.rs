@@ -17,7 +17,7 @@ use serde::Serialize;
 
 use crate::gpu::{GpuContext, GpuSolver};
 use crate::physics::Solver;
-use crate::run::Dem;
+use crate::run::{Dem, GpuHeap};
 use crate::scene;
 
 #[derive(Clone, Debug, Serialize)]
@@ -148,7 +148,10 @@ pub fn repeat(case: &Case, loaded: &Loaded, gpu: bool) -> anyhow::Result<Repeat>
     }
     let s = start(loaded)?;
     let mut sim: Box<dyn Dem> = if gpu {
-        Box::new(GpuSolver::from_state(GpuContext::new()?, &s)?)
+        Box::new(GpuHeap::alone(GpuSolver::from_state(
+            GpuContext::new()?,
+            &s,
+        )?))
     } else {
         Box::new(s)
     };
@@ -364,10 +367,10 @@ pub fn render_cases(
     push(
         "prepare (id map, extents, ranges)",
         time_ms(repeats, || {
-            r.prepare(ctx, g.render_source(), &params).map(|_| ())
+            r.prepare(ctx, g.render_source(0), &params).map(|_| ())
         })?,
     );
-    let prep = r.prepare(ctx, g.render_source(), &params)?;
+    let prep = r.prepare(ctx, g.render_source(0), &params)?;
     push(
         &format!(
             "silhouette {} mm, GPU pass + readback",

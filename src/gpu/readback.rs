@@ -243,14 +243,9 @@ impl GpuSolver {
         }
     }
 
-    /// The state on the host (active particles, in id order), as a checkpoint: a run
-    /// alone's (heap 0).
-    pub fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint> {
-        self.heap_checkpoint(0, stage)
-    }
-
-    /// Heap `h`'s state on the host, in its own frame and ids, as a checkpoint.
-    pub fn heap_checkpoint(&self, h: usize, stage: &str) -> anyhow::Result<Checkpoint> {
+    /// Heap `h`'s state on the host (active particles, in its own frame and id order), as a
+    /// checkpoint (a run alone's is heap 0's).
+    pub fn checkpoint(&self, h: usize, stage: &str) -> anyhow::Result<Checkpoint> {
         let heap = &self.heaps[h];
         let mut s = self.host_state(&self.host_copy()?, h);
         self.restore_overlaps(&mut s, &heap.params);
@@ -274,7 +269,7 @@ impl GpuSolver {
     /// Spheres [x, y, z, r] of heap `h`'s active particles (for the measurement).
     pub fn spheres(&self, h: usize) -> anyhow::Result<Vec<[f64; 4]>> {
         let c = self
-            .heap_checkpoint(h, "measure")
+            .checkpoint(h, "measure")
             .context("reading the state back")?;
         Ok(c.particles
             .iter()

@@ -382,14 +382,10 @@ impl GpuSolver {
         self.origin - heaps::shift_m(self.heaps[h].offset, self.unit_m)
     }
 
-    /// The solver's own buffers for the renderer (nothing is copied): a run alone's.
-    pub fn render_source(&self) -> StateBuffers<'_> {
-        self.heap_render_source(0)
-    }
-
-    /// The solver's own buffers for the renderer to draw heap `h` from, in its own frame
-    /// (the id map spans the whole domain's ids: slots name partners by them).
-    pub fn heap_render_source(&self, h: usize) -> StateBuffers<'_> {
+    /// The solver's own buffers for the renderer to draw heap `h` from (nothing is copied),
+    /// in its own frame (the id map spans the whole domain's ids: slots name partners by
+    /// them; a run alone draws heap 0).
+    pub fn render_source(&self, h: usize) -> StateBuffers<'_> {
         let heap = &self.heaps[h];
         let id_count = self.heaps.last().map_or(1, |l| l.id_base + l.id_count);
         StateBuffers {

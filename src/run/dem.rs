@@ -1,12 +1,15 @@
 //! What the stage machine needs of a solver, so that `run` drives the CPU reference and the
-//! GPU solver alike. The CPU solver steps one at a time; the GPU solver encodes a whole chunk
-//! of steps per call and reads back only its scalars. [`make_solver`] makes either for a
+//! GPU solver alike. The CPU solver steps one at a time; on the GPU a run is one heap of a
+//! GPU solver (`gpu_heap.rs`, a run alone a batch of one), which encodes a whole chunk of
+//! steps per call and reads back only its scalars. [`make_solver`] makes either for a
 //! [`Backend`].
 
 use crate::gpu::StateBuffers;
 use crate::gpu::{GpuContext, GpuSolver};
 use crate::output::Checkpoint;
-use crate::physics::Solver;
+use crate::physics::{Particle, Solver};
+
+use super::gpu_heap::GpuHeap;
 use crate::scene::SimParams;
 
 pub trait Dem: Send {
@@ -35,8 +38,13 @@ pub trait Dem: Send {
     fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint>;
     /// Spheres [x, y, z, r] for the measurement.
     fn spheres(&self) -> anyhow::Result<Vec<[f64; 4]>>;
-    /// Mean temperature of the particles, K.
-    fn mean_temperature_k(&self) -> anyhow::Result<f64>;
+    /// Mean temperature of the particles, K (from a checkpoint where the state is not on
+    /// the host).
+    fn mean_temperature_k(&self) -> anyhow::Result<f64> {
+        Ok(mean_temperature_k(
+            &self.checkpoint("temperature")?.particles,
+        ))
+    }
     /// Mean mass of the particles, kg (no state copy).
     fn mean_particle_mass(&self) -> f64;
     /// The mechanical energy, J (`physics::energy`); None where the backend does not tell
@@ -120,72 +128,16 @@ impl Dem for Solver {
             .collect())
     }
     fn mean_temperature_k(&self) -> anyhow::Result<f64> {
-        Ok(self.particles.iter().map(|q| q.temp).sum::<f64>() / self.particles.len().max(1) as f64)
+        Ok(mean_temperature_k(&self.particles))
     }
     fn mean_particle_mass(&self) -> f64 {
         self.particles.iter().map(|p| p.mass).sum::<f64>() / self.particles.len().max(1) as f64
     }
 }
 
-impl Dem for GpuSolver {
-    fn params(&self) -> &SimParams {
-        &self.params
-    }
-    fn backend(&self) -> String {
-        format!("gpu ({})", self.ctx.info.name)
-    }
-    fn advance(&mut self, steps: u64) -> anyhow::Result<()> {
-        GpuSolver::advance(self, steps)
-    }
-    fn time_s(&self) -> f64 {
-        self.heaps[0].time_s
-    }
-    fn steps(&self) -> u64 {
-        self.heaps[0].steps
-    }
-    fn particle_count(&self) -> usize {
-        self.active_count(0)
-    }
-    fn removed(&self) -> usize {
-        GpuSolver::removed(self, 0)
-    }
-    fn kinetic_energy(&self) -> f64 {
-        GpuSolver::kinetic_energy(self, 0)
-    }
-    fn translational_kinetic_energy(&self) -> f64 {
-        GpuSolver::translational_kinetic_energy(self, 0)
-    }
-    fn max_overlap_ratio(&self) -> f64 {
-        GpuSolver::max_overlap_ratio(self, 0)
-    }
-    fn peak_overlap_ratio(&self) -> f64 {
-        self.heaps[0].peak_overlap_ratio
-    }
-    fn hertz_time_s(&self, v: f64) -> f64 {
-        GpuSolver::hertz_time_s(self, 0, v)
-    }
-    fn release_cylinder(&mut self) {
-        GpuSolver::release_cylinder(self, 0)
-    }
-    fn set_heat(&mut self, on: bool) {
-        GpuSolver::set_heat(self, on)
-    }
-    fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint> {
-        GpuSolver::checkpoint(self, stage)
-    }
-    fn spheres(&self) -> anyhow::Result<Vec<[f64; 4]>> {
-        GpuSolver::spheres(self, 0)
-    }
-    fn mean_temperature_k(&self) -> anyhow::Result<f64> {
-        let c = GpuSolver::checkpoint(self, "temperature")?;
-        Ok(c.particles.iter().map(|q| q.temp).sum::<f64>() / c.particles.len().max(1) as f64)
-    }
-    fn mean_particle_mass(&self) -> f64 {
-        GpuSolver::mean_particle_mass(self, 0)
-    }
-    fn render_state(&self) -> Option<(&GpuContext, StateBuffers<'_>)> {
-        Some((&self.ctx, self.render_source()))
-    }
+/// The mean temperature of `particles`, K.
+fn mean_temperature_k(particles: &[Particle]) -> f64 {
+    particles.iter().map(|q| q.temp).sum::<f64>() / particles.len().max(1) as f64
 }
 
 /// Which solver runs the scene.
@@ -204,11 +156,14 @@ pub fn make_solver(params: SimParams, backend: Backend) -> anyhow::Result<Box<dy
             Solver::new(p).map_err(|e| anyhow::anyhow!("fill: {e}"))?,
         ))
     };
+    let gpu = |ctx, p| -> anyhow::Result<Box<dyn Dem>> {
+        Ok(Box::new(GpuHeap::alone(GpuSolver::new(ctx, p)?)))
+    };
     match backend {
         Backend::Cpu => cpu(params),
-        Backend::Gpu => Ok(Box::new(GpuSolver::new(GpuContext::new()?, params)?)),
+        Backend::Gpu => gpu(GpuContext::new()?, params),
         Backend::Auto => match GpuContext::new() {
-            Ok(ctx) => Ok(Box::new(GpuSolver::new(ctx, params)?)),
+            Ok(ctx) => gpu(ctx, params),
             Err(e) => {
                 eprintln!("note: {e:#}; running on the CPU");
                 cpu(params)

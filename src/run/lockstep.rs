@@ -1,6 +1,6 @@
 //! A batch on the GPU: the heaps of K runs in one solver's domain (`gpu::heaps`), stepped
 //! together. Each run goes through its stages on a thread of its own, as it would alone,
-//! but its solver is a [`HeapDem`]: a view of one heap of the shared solver. Its `advance`
+//! but its solver is a [`GpuHeap`]: a view of one heap of the shared solver. Its `advance`
 //! waits until no heap of the batch is busy on the host, then the batch takes the fewest
 //! steps any heap asked for, every heap that asked stepping and the rest frozen; a heap
 //! that has ended a stage waits frozen at [`Lockstep::stage_end`] until every heap has
@@ -12,11 +12,9 @@
 
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, OnceLock};
 
-use crate::gpu::{GpuContext, GpuSolver, StateBuffers};
-use crate::output::Checkpoint;
-use crate::scene::SimParams;
+use crate::gpu::{GpuContext, GpuSolver};
 
-use super::Dem;
+use super::gpu_heap::GpuHeap;
 
 /// Where a heap's thread is.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -31,9 +29,9 @@ enum Phase {
     Done,
 }
 
-struct Shared {
+pub(super) struct Shared {
     /// None once stepping has ended (the solver is then `Lockstep::ended`'s).
-    solver: Option<GpuSolver>,
+    pub(super) solver: Option<GpuSolver>,
     phase: Vec<Phase>,
     /// Why a heap's last `advance` stopped it, until that call takes it.
     stopped: Vec<Option<anyhow::Error>>,
@@ -44,12 +42,12 @@ struct Shared {
 /// The heaps of one GPU solver and where each heap's thread is.
 pub struct Lockstep {
     /// The solver's device (a clone: the same device), for each run's renderer.
-    ctx: GpuContext,
+    pub(super) ctx: GpuContext,
     shared: Mutex<Shared>,
     /// The solver after the last step: read without a lock, drawn from by the renderer.
-    ended: OnceLock<GpuSolver>,
+    pub(super) ended: OnceLock<GpuSolver>,
     cv: Condvar,
-    backend: String,
+    pub(super) backend: String,
 }
 
 impl Lockstep {
@@ -69,12 +67,12 @@ impl Lockstep {
         })
     }
 
-    fn lock(&self) -> MutexGuard<'_, Shared> {
+    pub(super) fn lock(&self) -> MutexGuard<'_, Shared> {
         self.shared.lock().unwrap_or_else(|e| e.into_inner())
     }
 
     /// `f` of the solver: under the lock while stepping, without one after.
-    fn with<R>(&self, f: impl FnOnce(&GpuSolver) -> R) -> R {
+    pub(super) fn with<R>(&self, f: impl FnOnce(&GpuSolver) -> R) -> R {
         match self.ended.get() {
             Some(s) => f(s),
             None => f(self.lock().solver.as_ref().expect("stepping")),
@@ -89,13 +87,8 @@ impl Lockstep {
     }
 
     /// Heap `h`'s view, a solver for its run.
-    pub fn heap(self: &Arc<Self>, h: usize) -> HeapDem {
-        let params = self.with(|s| s.heaps[h].params.clone());
-        HeapDem {
-            h,
-            params,
-            batch: self.clone(),
-        }
+    pub fn heap(self: &Arc<Self>, h: usize) -> GpuHeap {
+        GpuHeap::of_batch(self.clone(), h)
     }
 
     /// Heap `h` has ended a stage: wait, frozen, until every heap has.
@@ -117,7 +110,7 @@ impl Lockstep {
     }
 
     /// Step heap `h` (and whichever heaps ask too) `steps` steps.
-    fn advance(&self, h: usize, steps: u64) -> anyhow::Result<()> {
+    pub(super) fn advance(&self, h: usize, steps: u64) -> anyhow::Result<()> {
         let mut g = self.lock();
         if let Some(e) = &g.device {
             anyhow::bail!("{e}");
@@ -198,94 +191,5 @@ impl Lockstep {
             }
         }
         true
-    }
-}
-
-/// One heap of a batch's GPU solver, as the solver of its run.
-pub struct HeapDem {
-    h: usize,
-    params: SimParams,
-    batch: Arc<Lockstep>,
-}
-
-impl HeapDem {
-    fn with<R>(&self, f: impl FnOnce(&GpuSolver, usize) -> R) -> R {
-        self.batch.with(|s| f(s, self.h))
-    }
-
-    /// `f` of the solver while stepping (stage changes).
-    fn stepping(&self, f: impl FnOnce(&mut GpuSolver, usize)) {
-        if let Some(s) = self.batch.lock().solver.as_mut() {
-            f(s, self.h)
-        }
-    }
-}
-
-impl Dem for HeapDem {
-    fn params(&self) -> &SimParams {
-        &self.params
-    }
-    fn backend(&self) -> String {
-        self.batch.backend.clone()
-    }
-    fn advance(&mut self, steps: u64) -> anyhow::Result<()> {
-        self.batch.advance(self.h, steps)
-    }
-    fn time_s(&self) -> f64 {
-        self.with(|s, h| s.heaps[h].time_s)
-    }
-    fn steps(&self) -> u64 {
-        self.with(|s, h| s.heaps[h].steps)
-    }
-    fn particle_count(&self) -> usize {
-        self.with(|s, h| s.active_count(h))
-    }
-    fn removed(&self) -> usize {
-        self.with(|s, h| s.removed(h))
-    }
-    fn kinetic_energy(&self) -> f64 {
-        self.with(|s, h| s.kinetic_energy(h))
-    }
-    fn translational_kinetic_energy(&self) -> f64 {
-        self.with(|s, h| s.translational_kinetic_energy(h))
-    }
-    fn max_overlap_ratio(&self) -> f64 {
-        self.with(|s, h| s.max_overlap_ratio(h))
-    }
-    fn peak_overlap_ratio(&self) -> f64 {
-        self.with(|s, h| s.heaps[h].peak_overlap_ratio)
-    }
-    fn hertz_time_s(&self, v: f64) -> f64 {
-        self.with(|s, h| s.hertz_time_s(h, v))
-    }
-    fn release_cylinder(&mut self) {
-        self.stepping(|s, h| s.release_cylinder(h))
-    }
-    /// Heat is the batch's switch: every heap is at the same stage when it changes.
-    fn set_heat(&mut self, on: bool) {
-        self.params.heat = on;
-        self.stepping(|s, _| s.set_heat(on))
-    }
-    fn checkpoint(&self, stage: &str) -> anyhow::Result<Checkpoint> {
-        self.with(|s, h| s.heap_checkpoint(h, stage))
-    }
-    fn spheres(&self) -> anyhow::Result<Vec<[f64; 4]>> {
-        self.with(|s, h| s.spheres(h))
-    }
-    fn mean_temperature_k(&self) -> anyhow::Result<f64> {
-        let c = self.checkpoint("temperature")?;
-        Ok(c.particles.iter().map(|q| q.temp).sum::<f64>() / c.particles.len().max(1) as f64)
-    }
-    fn mean_particle_mass(&self) -> f64 {
-        self.with(|s, h| s.mean_particle_mass(h))
-    }
-    /// Once the batch has ended its steps, the renderer draws this heap from the shared
-    /// buffers (before, a picture is drawn from the heap's checkpoint).
-    fn render_state(&self) -> Option<(&GpuContext, StateBuffers<'_>)> {
-        let s = self.batch.ended.get()?;
-        Some((&s.ctx, s.heap_render_source(self.h)))
-    }
-    fn gpu_context(&self) -> Option<&GpuContext> {
-        Some(&self.batch.ctx)
     }
 }
