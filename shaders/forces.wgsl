@@ -1,6 +1,7 @@
-// forces.wgsl: contact detection with history, Hertz-Mindlin with the Coulomb limit, EPSD
-// rolling resistance, walls and conduction (SPEC section 1); mechanics applies
-// physics::contact::hertz_mindlin and physics::rolling::epsd as its CPU twin does.
+// forces.wgsl: contact detection with history and the contact law (docs/model.md 1): its
+// terms hertz_normal, mindlin_tangential, tangential_torque and epsd_rolling, composed by
+// mechanics, each under its CPU twin's name and in its order (physics::law); walls and
+// conduction.
 // One thread per particle gathers its own contacts (no float atomics): it walks its
 // neighbour list (grid.wgsl: build_list) in order; for each touching partner it finds the pair's previous
 // springs in its own old slot list by partner id, evaluates the pair in canonical
@@ -14,13 +15,44 @@
 //
 // CPU twin: forces -> physics::Solver::pairs
 // CPU twin: forces -> physics::Solver::gather
+// CPU twin: pair_loads -> physics::Solver::pairs
+// CPU twin: wall_loads -> physics::wall_pair
 // CPU twin: particle_pair -> physics::pair
 // CPU twin: wall_contact -> physics::walls::wall_contact
-// CPU twin: mechanics -> physics::mechanics
+// CPU twin: mechanics -> physics::law::mechanics
+// CPU twin: hertz_normal -> physics::contact::hertz_normal
+// CPU twin: mindlin_tangential -> physics::contact::mindlin_tangential
+// CPU twin: tangential_torque -> physics::contact::tangential_torque
+// CPU twin: epsd_rolling -> physics::rolling::epsd_rolling
 // CPU twin: conductance -> physics::heat::conductance
 // CPU twin: rotate_onto_plane -> physics::contact::rotate_onto_plane
 
-const C_DAMP: f32 = 1.8257418583505538; // 2 sqrt(5/6)
+const TSUJI_DAMPING: f32 = 1.8257418583505538; // 2 sqrt(5/6), contact::TSUJI_DAMPING
+const EPSD_STIFFNESS: f32 = 2.25; // k_r / (k_n mu_r^2 R*^2), rolling::EPSD_STIFFNESS
+
+// One contact seen from side a (law::Geometry): unit normal from b to a, overlap (m),
+// R* (m), m* (kg).
+struct Geometry {
+    n: vec3<f32>,
+    delta: f32,
+    r_star: f32,
+    m_star: f32,
+}
+
+// One side's motion at the contact (law::Side): velocity, spin, lever (radius; 0: a wall).
+struct Side {
+    vel: vec3<f32>,
+    omega: vec3<f32>,
+    lever: f32,
+}
+
+// The Hertz normal term (contact::Normal): contact radius, k_n, gamma_n, F_n . n.
+struct Normal {
+    contact_radius: f32,
+    k_n: f32,
+    gamma_n: f32,
+    f_n: f32,
+}
 
 struct Mech {
     force_a: vec3<f32>,
@@ -44,65 +76,82 @@ fn rotate_onto_plane(v: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
     return p * sqrt(len2 / plen2);
 }
 
-// Hertz-Mindlin + EPSD for one contact seen from side a (lever = radius; 0 for a wall).
-fn mechanics(pp: PairGpu, n: vec3<f32>, delta: f32, r_star: f32, m_star: f32,
-             va: vec3<f32>, wa: vec3<f32>, la: f32, vb: vec3<f32>, wb: vec3<f32>, lb: f32,
-             i_r: f32, xi_in: vec3<f32>, mk_in: vec3<f32>) -> Mech {
-    let dt = params.dt;
-    let a = sqrt(r_star * delta);
-    let s_n = 2.0 * pp.e_star * a;
-    let s_t = 8.0 * pp.g_star * a;
-    let k_n = (2.0 / 3.0) * s_n;
-    let gamma_n = -C_DAMP * pp.beta * sqrt(s_n * m_star);
-    let gamma_t = gamma_n * pp.shear_damping_ratio;
-    let v_r = va - vb;
-    let vn = dot(v_r, n);
-    let v_t = v_r - vn * n - cross(la * wa + lb * wb, n);
-    var fn_s = k_n * delta - gamma_n * vn;
-    if ((params.flags & FLAG_CLAMP) != 0u && fn_s < 0.0) {
-        fn_s = 0.0;
+fn hertz_normal(pp: PairGpu, g: Geometry, vn: f32) -> Normal {
+    var out: Normal;
+    out.contact_radius = sqrt(g.r_star * g.delta);
+    let s_n = 2.0 * pp.e_star * out.contact_radius;
+    out.k_n = (2.0 / 3.0) * s_n;
+    out.gamma_n = -TSUJI_DAMPING * pp.beta * sqrt(s_n * g.m_star);
+    out.f_n = out.k_n * g.delta - out.gamma_n * vn;
+    if ((params.flags & FLAG_CLAMP) != 0u && out.f_n < 0.0) {
+        out.f_n = 0.0;
     }
-    var xi = rotate_onto_plane(xi_in, n) + v_t * dt;
-    let f_max = pp.mu_s * max(fn_s, 0.0);
-    let spring = -s_t * xi;
+    return out;
+}
+
+// The Coulomb limit as on the CPU: the spring alone past mu |F_n| slides (cut back, no
+// damping), else spring plus damping capped; no friction without compression.
+fn mindlin_tangential(pp: PairGpu, g: Geometry, normal: Normal, v_t: vec3<f32>,
+                      xi: ptr<function, vec3<f32>>) -> vec3<f32> {
+    let s_t = 8.0 * pp.g_star * normal.contact_radius;
+    let gamma_t = normal.gamma_n * pp.shear_damping_ratio;
+    *xi = rotate_onto_plane(*xi, g.n) + v_t * params.dt;
+    let f_max = pp.mu_s * max(normal.f_n, 0.0);
+    let spring = -s_t * *xi;
     let spring_len = length(spring);
-    var f_t: vec3<f32>;
     if (spring_len > f_max) {
         let scale = f_max / spring_len;
-        xi = xi * scale;
-        f_t = spring * scale;
-    } else {
-        f_t = spring - gamma_t * v_t;
-        let len = length(f_t);
-        if (len > f_max) {
-            f_t = f_t * (f_max / len);
-        }
+        *xi = *xi * scale;
+        return spring * scale;
     }
+    let f_t = spring - gamma_t * v_t;
+    let len = length(f_t);
+    if (len > f_max) {
+        return f_t * (f_max / len);
+    }
+    return f_t;
+}
+
+fn tangential_torque(n: vec3<f32>, lever: f32, f_t: vec3<f32>) -> vec3<f32> {
+    return cross(-lever * n, f_t);
+}
+
+fn epsd_rolling(pp: PairGpu, g: Geometry, normal: Normal, i_r: f32, w_r: vec3<f32>,
+                mk: ptr<function, vec3<f32>>) -> vec3<f32> {
+    let w_rt = w_r - dot(w_r, g.n) * g.n;
+    let k_r = EPSD_STIFFNESS * normal.k_n * pp.mu_r * pp.mu_r * g.r_star * g.r_star;
+    *mk = rotate_onto_plane(*mk, g.n) - k_r * params.dt * w_rt;
+    let m_max = pp.mu_r * g.r_star * abs(normal.f_n);
+    let len = length(*mk);
+    if (len >= m_max) {
+        if (len > 0.0) {
+            *mk = *mk * (m_max / len);
+        } else {
+            *mk = vec3<f32>(0.0);
+        }
+        return *mk;
+    }
+    let c_r = pp.eta_r * 2.0 * sqrt(i_r * k_r);
+    return *mk - c_r * w_rt;
+}
+
+// The law of one contact from its springs so far, composed as law::mechanics does.
+fn mechanics(pp: PairGpu, g: Geometry, a: Side, b: Side, i_r: f32, xi_in: vec3<f32>,
+             mk_in: vec3<f32>) -> Mech {
+    let v_r = a.vel - b.vel;
+    let vn = dot(v_r, g.n);
+    let v_t = v_r - vn * g.n - cross(a.lever * a.omega + b.lever * b.omega, g.n);
+    let normal = hertz_normal(pp, g, vn);
+    var xi = xi_in;
+    let f_t = mindlin_tangential(pp, g, normal, v_t, &xi);
     var out: Mech;
-    out.force_a = fn_s * n + f_t;
-    out.torque_a = cross(-la * n, f_t);
-    out.torque_b = cross(-lb * n, f_t);
-    out.normal_n = abs(fn_s);
+    out.force_a = normal.f_n * g.n + f_t;
+    out.torque_a = tangential_torque(g.n, a.lever, f_t);
+    out.torque_b = tangential_torque(g.n, b.lever, f_t);
+    out.normal_n = abs(normal.f_n);
     var mk = mk_in;
     if ((params.flags & FLAG_ROLLING) != 0u) {
-        let w_r = wa - wb;
-        let w_rt = w_r - dot(w_r, n) * n;
-        let k_r = 2.25 * k_n * pp.mu_r * pp.mu_r * r_star * r_star;
-        mk = rotate_onto_plane(mk, n) - k_r * dt * w_rt;
-        let m_max = pp.mu_r * r_star * abs(fn_s);
-        let len = length(mk);
-        var m: vec3<f32>;
-        if (len >= m_max) {
-            if (len > 0.0) {
-                mk = mk * (m_max / len);
-            } else {
-                mk = vec3<f32>(0.0);
-            }
-            m = mk;
-        } else {
-            let c_r = pp.eta_r * 2.0 * sqrt(i_r * k_r);
-            m = mk - c_r * w_rt;
-        }
+        let m = epsd_rolling(pp, g, normal, i_r, a.omega - b.omega, &mk);
         out.torque_a += m;
         out.torque_b -= m;
     }
@@ -143,9 +192,11 @@ fn particle_pair(ia: u32, ib: u32, pair_base: u32, prev_xi: vec3<f32>, prev_mk: 
     let iia = pa.inertia + pa.mass * pa.radius * pa.radius;
     let iib = pb.inertia + pb.mass * pb.radius * pb.radius;
     let pp = pairs[pair_base + pa.material * params.n_materials + pb.material];
+    let g = Geometry(n, delta, r_star, m_star);
+    let a = Side(vel[ia].xyz, omega[ia].xyz, pa.radius);
+    let b = Side(vel[ib].xyz, omega[ib].xyz, pb.radius);
     var out: PairOut;
-    out.m = mechanics(pp, n, delta, r_star, m_star, vel[ia].xyz, omega[ia].xyz, pa.radius,
-                      vel[ib].xyz, omega[ib].xyz, pb.radius, iia * iib / (iia + iib), prev_xi, prev_mk);
+    out.m = mechanics(pp, g, a, b, iia * iib / (iia + iib), prev_xi, prev_mk);
     out.heat_a = 0.0;
     if ((params.flags & FLAG_HEAT) != 0u) {
         let x = (dist * dist + pa.radius * pa.radius - pb.radius * pb.radius) / (2.0 * dist);
@@ -212,41 +263,50 @@ fn wall_contact(w: WallGpu, i: u32, r: f32) -> WallHit {
     return out;
 }
 
-@compute @workgroup_size(64)
-fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
-    // build_list has run: the next kick_drift decides whether the list stays valid.
-    if (i == 0u) {
-        atomicStore(&status[2], 0u);
-    }
-    if (i >= params.n) {
-        return;
-    }
-    let base = i * K_SLOTS;
-    if ((pflags[i] & P_ACTIVE) == 0u) {
-        force[i] = vec4<f32>(0.0);
-        torque[i] = vec4<f32>(0.0);
-        slots_new[base].partner = EMPTY;
-        return;
-    }
-    let pi = props[i];
-    let hp = heaps[pi.heap];
-    if (hp.frozen != 0u) {
-        // Not stepped: its histories carried to the other parity unchanged, its loads kept.
-        for (var s = 0u; s < K_SLOTS; s++) {
-            slots_new[base + s] = slots_old[base + s];
-            if (slots_old[base + s].partner == EMPTY) {
-                break;
-            }
+// A particle's loads so far: force (N), torque (N m), heat rate (W), the largest overlap
+// ratio and how many particle contacts it has.
+struct Loads {
+    f: vec3<f32>,
+    t: vec3<f32>,
+    q: f32,
+    ratio: f32,
+    count: u32,
+}
+
+// A frozen heap's particle: its histories carried to the other parity unchanged.
+fn carry_frozen(base: u32) {
+    for (var s = 0u; s < K_SLOTS; s++) {
+        slots_new[base + s] = slots_old[base + s];
+        if (slots_old[base + s].partner == EMPTY) {
+            break;
         }
-        return;
     }
+}
+
+// The springs particle i kept with partner `id_j` (its old slot list at `base`), or none.
+fn old_springs(base: u32, id_j: u32) -> Slot {
+    var found: Slot;
+    found.xi = vec3<f32>(0.0);
+    found.mk = vec3<f32>(0.0);
+    for (var s = 0u; s < K_SLOTS; s++) {
+        let partner = slots_old[base + s].partner;
+        if (partner == EMPTY) {
+            break;
+        }
+        if (partner == id_j) {
+            return slots_old[base + s];
+        }
+    }
+    return found;
+}
+
+// Particle i's particle contacts, walked in its neighbour list's order: each touching pair
+// evaluated once in canonical orientation (no divergent branches around it), its new slot
+// written, its loads added.
+fn pair_loads(i: u32, pi: Props, hp: HeapGpu, start: Loads) -> Loads {
+    var l = start;
     let p = pos[i].xyz;
-    var f = pi.mass * params.gravity.xyz;
-    var t = vec3<f32>(0.0);
-    var q = 0.0;
-    var ratio = 0.0;
-    var count = 0u;
+    let base = i * K_SLOTS;
     let nb_base = i * NB_SLOTS;
     for (var e = 0u; e < NB_SLOTS; e++) {
         let j = nbr[nb_base + e];
@@ -262,47 +322,38 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
             continue;
         }
         let id_j = props[j].id;
-        var prev_xi = vec3<f32>(0.0);
-        var prev_mk = vec3<f32>(0.0);
-        for (var s2 = 0u; s2 < K_SLOTS; s2++) {
-            let partner = slots_old[base + s2].partner;
-            if (partner == EMPTY) {
-                break;
-            }
-            if (partner == id_j) {
-                prev_xi = slots_old[base + s2].xi;
-                prev_mk = slots_old[base + s2].mk;
-                break;
-            }
-        }
-        // One evaluation in canonical orientation (no divergent branches around it).
+        let old = old_springs(base, id_j);
         let i_is_a = pi.id < id_j;
         let out = particle_pair(select(j, i, i_is_a), select(i, j, i_is_a), hp.pair_base,
-                                prev_xi, prev_mk);
+                                old.xi, old.mk);
         let sign = select(-1.0, 1.0, i_is_a);
-        f += sign * out.m.force_a;
-        t += select(out.m.torque_b, out.m.torque_a, i_is_a);
-        q += sign * out.heat_a;
-        ratio = max(ratio, out.overlap_ratio);
-        if (count < K_SLOTS) {
+        l.f += sign * out.m.force_a;
+        l.t += select(out.m.torque_b, out.m.torque_a, i_is_a);
+        l.q += sign * out.heat_a;
+        l.ratio = max(l.ratio, out.overlap_ratio);
+        if (l.count < K_SLOTS) {
             var sl: Slot;
             sl.xi = out.m.xi;
             sl.partner = id_j;
             sl.mk = out.m.mk;
             sl.normal_n = out.m.normal_n;
-            slots_new[base + count] = sl;
+            slots_new[base + l.count] = sl;
         } else {
             atomicOr(&status[heap_word(pi.heap, 0u)], STATUS_OVERFLOW);
         }
-        count += 1u;
+        l.count += 1u;
     }
-    if (count < K_SLOTS) {
-        slots_new[base + count].partner = EMPTY;
+    if (l.count < K_SLOTS) {
+        slots_new[base + l.count].partner = EMPTY;
     }
-    atomicMax(&status[heap_word(pi.heap, 1u)], count);
+    return l;
+}
 
-    let v = vel[i].xyz;
-    let w = omega[i].xyz;
+// Particle i against each wall of its heap (one slot a wall), after its particle contacts.
+fn wall_loads(i: u32, pi: Props, hp: HeapGpu, start: Loads) -> Loads {
+    var l = start;
+    let a = Side(vel[i].xyz, omega[i].xyz, pi.radius);
+    let i_r = pi.inertia + pi.mass * pi.radius * pi.radius;
     for (var wi = 0u; wi < params.n_walls; wi++) {
         let wall = walls[hp.wall_base + wi];
         let ws = i * params.n_walls + wi;
@@ -323,16 +374,16 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
             prev_mk = old.mk;
         }
         let pp = pairs[hp.pair_base + pi.material * params.n_materials + wall.material];
-        let i_r = pi.inertia + pi.mass * pi.radius * pi.radius;
-        let m = mechanics(pp, hit.n, hit.delta, pi.radius, pi.mass, v, w, pi.radius,
-                          hit.wall_vel, vec3<f32>(0.0), 0.0, i_r, prev_xi, prev_mk);
-        f += m.force_a;
-        t += m.torque_a;
+        let g = Geometry(hit.n, hit.delta, pi.radius, pi.mass);
+        let b = Side(hit.wall_vel, vec3<f32>(0.0), 0.0);
+        let m = mechanics(pp, g, a, b, i_r, prev_xi, prev_mk);
+        l.f += m.force_a;
+        l.t += m.torque_a;
         if ((params.flags & FLAG_HEAT) != 0u && (wall.flags & W_FIXED_T) != 0u) {
             let lens2 = 2.0 * pi.radius * hit.delta - hit.delta * hit.delta;
-            q += conductance(pp, pi.radius, hit.delta, lens2) * (wall.dims.z - temp[i]);
+            l.q += conductance(pp, pi.radius, hit.delta, lens2) * (wall.dims.z - temp[i]);
         }
-        ratio = max(ratio, hit.delta / pi.radius);
+        l.ratio = max(l.ratio, hit.delta / pi.radius);
         var sl: Slot;
         sl.xi = m.xi;
         sl.partner = wi;
@@ -340,9 +391,39 @@ fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
         sl.normal_n = m.normal_n;
         wall_slots[ws] = sl;
     }
-    if (!(all(abs(f) < vec3<f32>(3.0e38)) && all(abs(t) < vec3<f32>(3.0e38)))) {
+    return l;
+}
+
+@compute @workgroup_size(64)
+fn forces(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let i = gid.x;
+    // build_list has run: the next kick_drift decides whether the list stays valid.
+    if (i == 0u) {
+        atomicStore(&status[2], 0u);
+    }
+    if (i >= params.n) {
+        return;
+    }
+    if ((pflags[i] & P_ACTIVE) == 0u) {
+        force[i] = vec4<f32>(0.0);
+        torque[i] = vec4<f32>(0.0);
+        slots_new[i * K_SLOTS].partner = EMPTY;
+        return;
+    }
+    let pi = props[i];
+    let hp = heaps[pi.heap];
+    if (hp.frozen != 0u) {
+        // Not stepped: its loads kept.
+        carry_frozen(i * K_SLOTS);
+        return;
+    }
+    var l = Loads(pi.mass * params.gravity.xyz, vec3<f32>(0.0), 0.0, 0.0, 0u);
+    l = pair_loads(i, pi, hp, l);
+    atomicMax(&status[heap_word(pi.heap, 1u)], l.count);
+    l = wall_loads(i, pi, hp, l);
+    if (!(all(abs(l.f) < vec3<f32>(3.0e38)) && all(abs(l.t) < vec3<f32>(3.0e38)))) {
         atomicOr(&status[heap_word(pi.heap, 0u)], STATUS_NONFINITE);
     }
-    force[i] = vec4<f32>(f, q);
-    torque[i] = vec4<f32>(t, ratio);
+    force[i] = vec4<f32>(l.f, l.q);
+    torque[i] = vec4<f32>(l.t, l.ratio);
 }

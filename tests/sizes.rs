@@ -1,5 +1,6 @@
 //! ARCHITECTURE.md's rule "a room a newcomer can read": no file under src/ or shaders/ over
-//! 600 lines, no function under src/ over 120 lines, no test file over 800 lines. A file or
+//! 600 lines, no function under src/ or shaders/ (Rust or WGSL) over 120 lines, no test file
+//! over 800 lines. A file or
 //! function that is over and known is listed in `KNOWN`, and the test fails when a listed
 //! one has come under (so the list only shrinks).
 
@@ -146,6 +147,13 @@ fn the_function_scan_finds_bodies_and_skips_strings() {
         long_functions(text, 3),
         vec![("a".to_string(), 6), ("c".to_string(), 4)]
     );
+    // WGSL: an entry point under its attributes, a helper, a struct (not a function).
+    let wgsl = "@compute @workgroup_size(64)\nfn k(@builtin(global_invocation_id) g: vec3<u32>) {\n\
+                // }\n    let x = 1u;\n}\nstruct S {\n    a: f32,\n\n\n}\nfn h() -> f32 {\n    return 1.0;\n}\n";
+    assert_eq!(
+        long_functions(wgsl, 2),
+        vec![("k".to_string(), 4), ("h".to_string(), 3)]
+    );
 }
 
 #[test]
@@ -166,7 +174,7 @@ fn no_room_is_over_its_size() {
             if n > limit {
                 over.push((rel(&f), format!("{n} lines (limit {limit})")));
             }
-            if dir == "src" {
+            if dir != "tests" {
                 for (name, len) in long_functions(&text, FN_LINES) {
                     over.push((
                         format!("{}::{name}", rel(&f)),

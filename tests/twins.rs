@@ -210,6 +210,34 @@ fn the_twin_checks_catch_a_wrong_line() {
 /// each step, in f32) stands where `physics::walls::cylinder_lift_m` puts it after the same
 /// time, to f32 rounding of the sum; and the renderer draws it there
 /// (`physics::walls::scene_cylinder_lift_m`).
+/// The value of `const NAME: f32 = value;` in a shader.
+fn wgsl_const(src: &str, name: &str) -> Option<f64> {
+    let at = src.find(&format!("const {name}: f32 = "))?;
+    let rest = &src[at..];
+    let value = &rest[rest.find('=')? + 1..rest.find(';')?];
+    value.trim().parse().ok()
+}
+
+/// The contact law's constants, once per language: each WGSL one equals its Rust twin (to
+/// f32, the precision the shader holds it in).
+#[test]
+fn the_law_constants_match_their_twins() {
+    use repose::physics::{contact, rolling};
+    let src = std::fs::read_to_string(root().join("shaders/forces.wgsl")).unwrap();
+    for (name, cpu) in [
+        ("TSUJI_DAMPING", contact::TSUJI_DAMPING),
+        ("EPSD_STIFFNESS", rolling::EPSD_STIFFNESS),
+    ] {
+        let gpu = wgsl_const(&src, name).unwrap_or_else(|| panic!("forces.wgsl has no {name}"));
+        assert_eq!(
+            gpu as f32, cpu as f32,
+            "{name}: WGSL {gpu} against the CPU's {cpu}"
+        );
+    }
+    assert_eq!(contact::TSUJI_DAMPING, 2.0 * (5.0f64 / 6.0).sqrt());
+    assert_eq!(wgsl_const("const X: f32 = 2.5; // x", "X"), Some(2.5));
+}
+
 #[test]
 fn gpu_cylinder_lift_matches_the_cpu_law() {
     use repose::gpu::{GpuContext, GpuSolver};

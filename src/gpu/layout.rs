@@ -6,6 +6,8 @@
 
 use bytemuck::{Pod, Zeroable};
 
+use crate::scene::PairParams;
+
 /// The 32-bit fixed-point position encoding shared by the solver and the render upload:
 /// units of `unit_m` = L / 2^30 around `origin`, L the power of two of at least four times
 /// the half extent (1 mm at the least), so the box and whatever leaves it stay in range.
@@ -114,6 +116,27 @@ pub struct PairGpu {
     pub pad0: f32,
     pub pad1: f32,
     pub pad2: f32,
+}
+
+impl From<&PairParams> for PairGpu {
+    /// A material pair's constants in f32, beside the layout so that a new constant is
+    /// one field here, in `PairParams` and in the WGSL `PairGpu`.
+    fn from(p: &PairParams) -> PairGpu {
+        PairGpu {
+            e_star: p.e_star as f32,
+            g_star: p.g_star as f32,
+            beta: p.beta as f32,
+            mu_s: p.mu_s as f32,
+            mu_r: p.mu_r as f32,
+            eta_r: p.eta_r as f32,
+            k_heat: p.k_heat as f32,
+            area_correction: p.area_correction as f32,
+            shear_damping_ratio: p.shear_damping_ratio as f32,
+            pad0: 0.0,
+            pad1: 0.0,
+            pad2: 0.0,
+        }
+    }
 }
 
 /// Constants of one particle. WGSL: `Props`.

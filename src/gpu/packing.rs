@@ -183,24 +183,7 @@ pub fn loads(loads: &[Load]) -> (Vec<[f32; 4]>, Vec<[f32; 4]>) {
 
 /// The constants of every material pair, in the scene's order.
 pub fn pairs(params: &SimParams) -> Vec<PairGpu> {
-    params
-        .pairs
-        .iter()
-        .map(|p| PairGpu {
-            e_star: p.e_star as f32,
-            g_star: p.g_star as f32,
-            beta: p.beta as f32,
-            mu_s: p.mu_s as f32,
-            mu_r: p.mu_r as f32,
-            eta_r: p.eta_r as f32,
-            k_heat: p.k_heat as f32,
-            area_correction: p.area_correction as f32,
-            shear_damping_ratio: p.shear_damping_ratio as f32,
-            pad0: 0.0,
-            pad1: 0.0,
-            pad2: 0.0,
-        })
-        .collect()
+    params.pairs.iter().map(PairGpu::from).collect()
 }
 
 /// The scene's walls with which of them act, at `time_s`: a cylinder the release started

@@ -1,12 +1,14 @@
 //! The mechanical energy of the state: kinetic (translation and spin), gravitational (from
 //! the removal height, so a particle that leaves takes only its kinetic energy with it) and
-//! elastic (the Hertz spring (8/15) E* sqrt(R*) delta^(5/2) and the tangential spring
-//! S_t |xi|^2 / 2 of every contact). With no wall moving, nothing adds energy: damping,
+//! elastic (`law::spring_energy`: every spring term's energy, each beside its force; the
+//! Hertz, Mindlin and rolling springs of every contact; `tests/energy.rs` finds a spring
+//! term whose energy is missing by an undamped contact that does not keep its energy). With no wall moving, nothing adds energy: damping,
 //! friction and rolling resistance only take it, so the sum never rises beyond Verlet's
 //! fluctuation. A rise beyond [`ENERGY_GAIN_TOLERANCE`] is the integrator making energy.
 
+use super::law::spring_energy;
 use super::Solver;
-use crate::scene::{PairParams, WallKind};
+use crate::scene::WallKind;
 
 /// A rise of the mechanical energy above its running minimum, as a share of the energy at
 /// the start, that counts as a gain: Verlet's energy error oscillates with the contacts'
@@ -16,15 +18,6 @@ use crate::scene::{PairParams, WallKind};
 /// 2.0e-9 at 0.7 and 9.1e-7 at 0.9 T_R; at 1.0 T_R its grains gain speed until the
 /// move-per-step check stops it.
 pub const ENERGY_GAIN_TOLERANCE: f64 = 1e-3;
-
-/// Elastic energy of a contact's normal and tangential springs, J.
-fn spring_energy(pp: &PairParams, r_star: f64, delta: f64, xi2: f64) -> f64 {
-    if delta <= 0.0 {
-        return 0.0;
-    }
-    let a = (r_star * delta).sqrt();
-    8.0 / 15.0 * pp.e_star * a * delta * delta + 0.5 * 8.0 * pp.g_star * a * xi2
-}
 
 impl Solver {
     /// The mechanical energy, J (summed in index order), or None while a wall moves (the
@@ -54,13 +47,13 @@ impl Solver {
             let c = &self.nb.hist[s];
             let pp = self.params.pair(a.material as usize, b.material as usize);
             let r_star = a.radius * b.radius / (a.radius + b.radius);
-            e += spring_energy(pp, r_star, c.overlap_m, c.xi.length_squared());
+            e += spring_energy(pp, self.params.rolling, r_star, c);
         }
         for (p, contacts) in self.particles.iter().zip(&self.wall_contacts) {
             for c in contacts {
                 let wall = &self.params.walls[c.partner as usize];
                 let pp = self.params.pair(p.material as usize, wall.material);
-                e += spring_energy(pp, p.radius, c.overlap_m, c.xi.length_squared());
+                e += spring_energy(pp, self.params.rolling, p.radius, c);
             }
         }
         Some(e)

@@ -223,3 +223,63 @@ impl V3 {
         }
     }
 }
+
+impl crate::physics::real::Real for F {
+    type Mask = M;
+    #[inline(always)]
+    fn splat(a: f64) -> F {
+        F::splat(a)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F {
+        F::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> F {
+        F::abs(self)
+    }
+    #[inline(always)]
+    fn positive_part(self) -> F {
+        F::positive_part(self)
+    }
+    #[inline(always)]
+    fn gt(self, o: F) -> M {
+        F::gt(self, o)
+    }
+    #[inline(always)]
+    fn ge(self, o: F) -> M {
+        F::ge(self, o)
+    }
+    #[inline(always)]
+    fn lt(self, o: F) -> M {
+        F::lt(self, o)
+    }
+    #[inline(always)]
+    fn eq(self, o: F) -> M {
+        F::eq(self, o)
+    }
+    #[inline(always)]
+    fn select(m: M, a: F, b: F) -> F {
+        F::select(m, a, b)
+    }
+}
+
+impl crate::physics::real::Vector for V3 {
+    type R = F;
+    #[inline(always)]
+    fn zero() -> V3 {
+        V3::zero()
+    }
+    #[inline(always)]
+    fn dot(self, o: V3) -> F {
+        V3::dot(self, o)
+    }
+    #[inline(always)]
+    fn cross(self, o: V3) -> V3 {
+        V3::cross(self, o)
+    }
+    #[inline(always)]
+    fn select(m: M, a: V3, b: V3) -> V3 {
+        V3::select(m, a, b)
+    }
+}

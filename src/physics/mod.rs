@@ -16,9 +16,11 @@ pub mod grid;
 pub mod heat;
 #[cfg(target_arch = "x86_64")]
 pub mod lanes;
+pub mod law;
 pub mod limits;
 pub mod neighbours;
 pub mod pair4;
+pub mod real;
 pub mod rolling;
 pub mod step;
 pub mod walls;
@@ -27,8 +29,8 @@ use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use crate::scene::{SimParams, WallKind};
-use contact::{Geometry, Side};
 pub use error::{StepError, BLOW_UP_OVERLAP, MAX_STEP_RADII};
+use law::{Geometry, Law, Side};
 
 /// One particle's state and constants.
 #[derive(Clone, Copy, Debug, Serialize, Deserialize)]
@@ -308,7 +310,8 @@ impl Solver {
         MAX_STEP_RADII * self.min_radius
     }
 
-    /// Hertz contact duration of two of the smallest particles meeting at `v` m/s (SPEC 1.5).
+    /// Hertz contact duration of two of the smallest particles meeting at `v` m/s
+    /// (docs/model.md 1.5).
     pub fn hertz_time_s(&self, v: f64) -> f64 {
         let Some(p) = self
             .particles
@@ -471,58 +474,38 @@ pub fn pair(
     (out, hist)
 }
 
-/// The mechanical part of a contact, shared by particle pairs and walls: Hertz-Mindlin,
-/// the tangential torques on both sides, EPSD rolling (rolling inertia `i_r`), and the
-/// updated history (`partner` left 0 for the caller).
+/// The mechanical part of a contact, shared by particle pairs and walls: the law
+/// (`law::mechanics`) on one contact from its history `prev` (rolling inertia `i_r`), as
+/// a [`PairOut`] and the updated history (`partner` left 0 for the caller).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 fn mechanics(
     params: &SimParams,
     pp: &crate::scene::PairParams,
-    geom: &Geometry,
-    sa: &Side,
-    sb: &Side,
+    geom: &Geometry<DVec3>,
+    sa: &Side<DVec3>,
+    sb: &Side<DVec3>,
     i_r: f64,
     prev: Option<&Contact>,
     dt: f64,
 ) -> (PairOut, Contact) {
-    let mut xi = prev.map_or(DVec3::ZERO, |c| c.xi);
-    let mut mk = prev.map_or(DVec3::ZERO, |c| c.mk);
-    let f = contact::hertz_mindlin(geom, sa, sb, pp, &mut xi, dt, params.clamp_normal);
-    let fn_mag = f.normal_scalar.abs();
-    let mut torque_a = contact::tangential_torque(geom.n, sa.lever, f.tangential);
-    let mut torque_b = contact::tangential_torque(geom.n, sb.lever, f.tangential);
-    if params.rolling {
-        let m = rolling::epsd(
-            geom.n,
-            f.k_n,
-            fn_mag,
-            geom.r_star,
-            i_r,
-            sa.omega,
-            sb.omega,
-            pp,
-            &mut mk,
-            dt,
-        );
-        torque_a += m;
-        torque_b -= m;
-    }
+    let springs = prev.map_or((DVec3::ZERO, DVec3::ZERO), |c| (c.xi, c.mk));
+    let m = law::mechanics(&Law::of(|f| f(pp), params), geom, sa, sb, i_r, springs, dt);
     (
         PairOut {
-            force_a: f.normal + f.tangential,
-            torque_a,
-            torque_b,
+            force_a: m.force_a,
+            torque_a: m.torque_a,
+            torque_b: m.torque_b,
             heat_a: 0.0,
             overlap_ratio: 0.0,
         },
         Contact {
             partner: 0,
-            xi,
-            mk,
+            xi: m.xi,
+            mk: m.mk,
             overlap_m: geom.delta,
-            normal_n: fn_mag,
-            tangential_n: f.tangential.length(),
+            normal_n: m.f_n.abs(),
+            tangential_n: m.f_t.length(),
         },
     )
 }

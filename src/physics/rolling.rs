@@ -1,43 +1,55 @@
-//! Elastic-plastic spring-dashpot rolling resistance (SPEC 1.2; Ai et al. 2011 type C;
-//! LIGGGHTS `rolling_friction epsd`). It stands in for particle shape.
+//! The elastic-plastic spring-dashpot rolling resistance term of the contact law
+//! (docs/model.md 1.2; Ai et al. 2011 type C; LIGGGHTS `rolling_friction epsd`), and its
+//! spring's energy. It stands in for particle shape. Written once on [`Real`]/[`Vector`];
+//! the WGSL twin of the same name is in `forces.wgsl`.
 
-use glam::DVec3;
-
-use super::contact::rotate_onto_plane;
-use crate::scene::PairParams;
+use super::contact::{rotate_onto_plane, Normal};
+use super::law::{Geometry, Law};
+use super::real::{Real, Vector};
 
 /// The rolling spring's stiffness over k_n mu_r^2 R*^2 (N m / rad over N/m m^2): k_r =
-/// 2.25 k_n mu_r^2 R*^2 (Ai et al. 2011, eq. 11; the WGSL twin writes its own 2.25).
+/// 2.25 k_n mu_r^2 R*^2 (Ai et al. 2011, eq. 11). The WGSL twin is `forces.wgsl`'s
+/// `EPSD_STIFFNESS` (`tests/twins.rs`).
 pub const EPSD_STIFFNESS: f64 = 2.25;
 
-/// Rolling torque on side a (b receives the opposite); updates the spring torque `mk` (N m).
-///
-/// `i_r` is the rolling inertia, 1/I_r = 1/(I_a + m_a R_a^2) + 1/(I_b + m_b R_b^2).
-#[allow(clippy::too_many_arguments)]
+/// The rolling torque on side a (b receives the opposite) at relative spin `w_r` (rad/s);
+/// updates the spring torque `mk` (N m). `i_r` is the rolling inertia, 1/I_r =
+/// 1/(I_a + m_a R_a^2) + 1/(I_b + m_b R_b^2) (kg m^2).
 #[inline(always)]
-pub fn epsd(
-    n: DVec3,
-    k_n: f64,
-    f_n: f64,
-    r_star: f64,
-    i_r: f64,
-    omega_a: DVec3,
-    omega_b: DVec3,
-    pp: &PairParams,
-    mk: &mut DVec3,
-    dt: f64,
-) -> DVec3 {
-    let w_r = omega_a - omega_b;
-    let w_rt = w_r - w_r.dot(n) * n;
-    let k_r = EPSD_STIFFNESS * k_n * pp.mu_r * pp.mu_r * r_star * r_star;
-    *mk = rotate_onto_plane(*mk, n) - k_r * dt * w_rt;
-    let m_max = pp.mu_r * r_star * f_n;
+pub fn epsd_rolling<V: Vector>(
+    law: &Law<V::R>,
+    g: &Geometry<V>,
+    normal: &Normal<V::R>,
+    i_r: V::R,
+    w_r: V,
+    mk: &mut V,
+    dt: V::R,
+) -> V {
+    let s = V::R::splat;
+    let w_rt = w_r - w_r.dot(g.n) * g.n;
+    let k_r = s(EPSD_STIFFNESS) * normal.k_n * law.mu_r * law.mu_r * g.r_star * g.r_star;
+    *mk = rotate_onto_plane(*mk, g.n) - (k_r * dt) * w_rt;
+    let m_max = law.mu_r * g.r_star * normal.f_n.abs();
     let len = mk.length();
-    if len >= m_max {
-        *mk *= if len > 0.0 { m_max / len } else { 0.0 };
-        *mk
+    let cap = len.ge(m_max);
+    let to_cap = V::R::select(len.gt(s(0.0)), m_max / len, s(0.0));
+    let c_r = law.eta_r * s(2.0) * (i_r * k_r).sqrt();
+    let m = V::select(cap, to_cap * *mk, *mk - c_r * w_rt);
+    *mk = V::select(cap, to_cap * *mk, *mk);
+    m
+}
+
+/// The rolling spring's elastic energy, J: |M_k|^2 / (2 k_r), with k_r from the overlap
+/// (none out of contact or without a spring).
+pub fn epsd_rolling_energy(e_star: f64, mu_r: f64, r_star: f64, delta: f64, mk2: f64) -> f64 {
+    if delta <= 0.0 {
+        return 0.0;
+    }
+    let k_n = 4.0 / 3.0 * e_star * (r_star * delta).sqrt();
+    let k_r = EPSD_STIFFNESS * k_n * mu_r * mu_r * r_star * r_star;
+    if k_r > 0.0 {
+        mk2 / (2.0 * k_r)
     } else {
-        let c_r = pp.eta_r * 2.0 * (i_r * k_r).sqrt();
-        *mk - c_r * w_rt
+        0.0
     }
 }

@@ -15,7 +15,7 @@ use super::Dem;
 /// Who holds the solver.
 enum Holder {
     /// A run alone: the solver is its own, heap 0 its heap.
-    Alone(GpuSolver),
+    Alone(Box<GpuSolver>),
     /// A batch's run: heap `h` of the batch's shared solver.
     Batch(Arc<Lockstep>),
 }
@@ -35,7 +35,7 @@ impl GpuHeap {
             h: 0,
             params: solver.heaps[0].params.clone(),
             backend: format!("gpu ({})", solver.ctx.info.name),
-            holder: Holder::Alone(solver),
+            holder: Holder::Alone(Box::new(solver)),
         }
     }
 
