@@ -36,8 +36,7 @@ fn step(g: &mut GpuSolver, n: u64) {
 
 /// Heap `h`'s state, in its own frame.
 fn state(g: &GpuSolver, h: usize) -> Checkpoint {
-    g.checkpoint(h, "test")
-        .unwrap_or_else(|e| panic!("{e:#}"))
+    g.checkpoint(h, "test").unwrap_or_else(|e| panic!("{e:#}"))
 }
 
 /// The two states' particles (positions, velocities, spins, temperatures) and contact

@@ -679,7 +679,7 @@ fn check_paper_default_prints_the_rayleigh_time() {
     assert!(o.status.success(), "{}", show(&o));
     let s = text(&o.stdout);
     assert!(s.contains("Rayleigh time"), "{s}");
-    // "Rayleigh time = 3.652e-5 s": the number is about 3.6e-5 (SPEC 1.5).
+    // "Rayleigh time = 3.652e-5 s": the number is about 3.6e-5 (docs/model.md 1.5).
     let after = s
         .split("Rayleigh time = ")
         .nth(1)

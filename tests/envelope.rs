@@ -1,6 +1,6 @@
 //! The stability envelope (issue 11 section 2): each method's limit as `physics::limits`
-//! predicts it, measured where the method fails on a small scene. docs/envelope.md has the
-//! figures these print (`cargo test --release --test envelope -- --nocapture`).
+//! predicts it, measured where the method fails on a small scene. docs/envelope/README.md has
+//! the figures these print (`cargo test --release --test envelope -- --nocapture`).
 
 mod common;
 
@@ -64,7 +64,7 @@ fn restitution_error_order_in_dt() {
     eprintln!("e = 1 error vs dt/T_R {elastic:?}: order {p_e:.2}");
     assert!((0.7..1.5).contains(&p_d), "damped order {p_d}");
     assert!((1.5..3.2).contains(&p_e), "elastic order {p_e}");
-    // At the study's step the error is small, at 0.2 T_R a few percent (SPEC's e = 0.3).
+    // At the study's step the error is small, at 0.2 T_R a few percent (Table 1's e = 0.3).
     assert!(damped[0].1 < 0.005 && damped[4].1 < 0.1, "{damped:?}");
     // The schema's default step, 0.2 T_R, reads a low restitution lower still (the README's
     // figure): e = 0.1 comes out some 17% low at 1 m/s, at 0.05 T_R within 5%.

@@ -24,7 +24,7 @@ const ROOMS: [(&str, u32); 13] = [
     ("cli", 9),
 ];
 
-/// Upward imports ARCHITECTURE.md names under "Known departures": (from, to).
+/// Upward imports ARCHITECTURE.md allows under "The rooms" (it allows none): (from, to).
 const DEPARTURES: [(&str, &str); 0] = [];
 
 fn rank(room: &str) -> Option<u32> {

@@ -1,4 +1,4 @@
-//! Tests of the silhouette measurement (SPEC section 3): equal-area angle, profile fits,
+//! Tests of the silhouette measurement (docs/procedure.md 2): equal-area angle, profile fits,
 //! the exact raster and aggregation over azimuths (the PNG path: tests/measure_png.rs).
 
 use std::f64::consts::PI;
@@ -118,8 +118,8 @@ fn truncated_cone_equal_area_and_profile_differ_as_computed() {
     assert!((m.profile_right_deg.unwrap() - want_prof).abs() < 0.5);
 }
 
-/// A 20 deg cone on a 4 mm slab (the monolayer effect of SPEC section 3): the profile sees only
-/// the slope, 20 deg; the equal-area angle is atan(tan 20 + 4 t / D) = 37.38 deg.
+/// A 20 deg cone on a 4 mm slab (the monolayer effect of docs/procedure.md 2): the profile
+/// sees only the slope, 20 deg; the equal-area angle is atan(tan 20 + 4 t / D) = 37.38 deg.
 #[test]
 fn cone_on_a_slab_profile_sees_slope_equal_area_sees_slab() {
     let (d, p, theta, t) = (40.0 * MM, 0.05 * MM, 20.0, 4.0 * MM);
@@ -466,7 +466,8 @@ fn hex_layer(d: f64, limit: f64, rot_deg: f64) -> Vec<[f64; 4]> {
     v
 }
 
-/// SPEC section 3: a flat monolayer of d = 4 mm on D = 40 mm reads atan(4 d / D) = 21.80 deg.
+/// docs/procedure.md 2: a flat monolayer of d = 4 mm on D = 40 mm reads atan(4 d / D) =
+/// 21.80 deg.
 /// Seen along a lattice direction the projected discs repeat every r and leave cusps at the
 /// top and bottom of the band; the band then holds a fraction sqrt(3)/4 + pi/6 = 0.9566 of
 /// d x D, i.e. atan(0.4 x 0.9566) = 20.94 deg.

@@ -1,4 +1,4 @@
-//! Closed-form checks (SPEC section 5) and invariants of the CPU reference solver.
+//! Closed-form checks (docs/model.md 2) and invariants of the CPU reference solver.
 //! Each test states its tolerance and why; the figures come from theory, not from our output.
 
 use glam::DVec3;
@@ -92,7 +92,7 @@ fn wall_restitution(e: f64, v: f64, clamp: bool) -> f64 {
     s.particles[0].vel.z / v
 }
 
-/// SPEC 1.1: the achieved restitution equals the input e at every speed (0.5%).
+/// docs/model.md 1.1: the achieved restitution equals the input e at every speed (0.5%).
 #[test]
 fn restitution_equals_input_sphere_sphere_and_wall() {
     for e in [0.1, 0.3, 0.5, 0.9] {
@@ -106,9 +106,10 @@ fn restitution_equals_input_sphere_sphere_and_wall() {
     }
 }
 
-/// With the normal force clamped at zero the achieved restitution rises (SPEC 1.1: e = 0.3
-/// becomes about 0.40). The figure expected is that of the 1-DOF reference (tests/common); the test
-/// states it and checks the solver within 0.5%, sphere-sphere and sphere-wall.
+/// With the normal force clamped at zero the achieved restitution rises (docs/model.md 1.1:
+/// e = 0.3 becomes about 0.40). The figure expected is that of the 1-DOF reference
+/// (tests/common); the test states it and checks the solver within 0.5%, sphere-sphere and
+/// sphere-wall.
 #[test]
 fn clamped_normal_force_raises_restitution() {
     let m = mass();
@@ -122,7 +123,7 @@ fn clamped_normal_force_raises_restitution() {
     assert!(rel_err(unclamped, 0.3) < 1e-3);
     assert!(
         (0.37..0.43).contains(&want_pair),
-        "SPEC says about 0.40, got {want_pair}"
+        "docs/model.md 1.1 says about 0.40, got {want_pair}"
     );
     for v in [0.5, 2.0] {
         let pair = pair_restitution(0.3, v, true);
@@ -153,7 +154,7 @@ fn oblique(sets: &[&str]) -> (f64, f64, f64) {
     (p.vel.x, p.omega.y, p.vel.z)
 }
 
-/// SPEC 5: gross sliding throughout when tan(angle) >= 3.5 mu (1 + e):
+/// docs/model.md 2: gross sliding throughout when tan(angle) >= 3.5 mu (1 + e):
 /// v_t' = v_t - mu (1 + e) v_n and w' = 2.5 mu (1 + e) v_n / R, within 1%.
 ///
 /// The friction limit follows the compressive normal force. With the normal force clamped
@@ -161,7 +162,7 @@ fn oblique(sets: &[&str]) -> (f64, f64, f64) {
 /// the closed form holds with e'. Unclamped, the end of the contact is slightly tensile
 /// (that is what makes the restitution exact) and the friction impulse is mu times the
 /// compressive impulse, (1 + e + a) m v_n, with a the tensile share from the 1-DOF
-/// reference; at e = 0.9 a is small and the SPEC formula itself holds within 1%.
+/// reference; at e = 0.9 a is small and the closed form itself holds within 1%.
 #[test]
 fn oblique_impact_gross_sliding() {
     let (mu, vn, vt) = (0.1, 1.0, 2.0);
@@ -180,13 +181,14 @@ fn oblique_impact_gross_sliding() {
             let w_want = 2.5 * mu * j * vn / R;
             eprintln!(
                 "e {e} clamp {clamp}: v_n' {vn2:.5} (ref {e_ach:.5}), v_t' {vt2:.5} vs {vt_want:.5}, \
-                 w' {w2:.3} vs {w_want:.3} (SPEC with input e: {:.3}), tensile share {tensile:.4}",
+                 w' {w2:.3} vs {w_want:.3} (closed form with input e: {:.3}), \
+                 tensile share {tensile:.4}",
                 2.5 * mu * (1.0 + e) * vn / R
             );
             assert!(rel_err(vn2, e_ach) < 0.005);
             assert!(rel_err(vt2, vt_want) < 0.01);
             assert!(rel_err(w2, w_want) < 0.01);
-            // The SPEC formula as written, with the input e.
+            // docs/model.md 2's formula as written, with the input e.
             assert!(rel_err(vt2, vt - mu * (1.0 + e) * vn) < 0.01);
             if e == 0.9 || clamp {
                 assert!(rel_err(w2, 2.5 * mu * (1.0 + e_ach) * vn / R) < 0.01);
@@ -233,7 +235,7 @@ fn oblique_impact_sticks_below_the_limit() {
     assert!(v_cp.abs() < 0.2 * 0.1, "residual {v_cp}");
 }
 
-/// SPEC 5: a rolling sphere with a fully mobilised rolling torque stops after
+/// docs/model.md 2: a rolling sphere with a fully mobilised rolling torque stops after
 /// s = 7 v0^2 / (10 mu_r g) at t = 7 v0 / (5 mu_r g), within 3%.
 #[test]
 fn rolling_sphere_stops_at_theory() {
@@ -258,10 +260,10 @@ fn incline(theta_deg: f64, mu_r: f64) -> Solver {
     solver("scenes/verify/rolling-incline.toml", &strs(&sets))
 }
 
-/// SPEC 5: at rest iff tan(theta) <= mu_r. Below: the sphere settles on its elastic rolling
-/// spring (it turns by M / k_r, here R m g sin(theta) / k_r, about 1 um at the centre) and
-/// then does not move: less than 1 nm between 0.05 and 0.1 s. Above: it rolls down at
-/// (5/7) g (sin - mu_r cos), measured between 0.02 and 0.1 s, within 3%.
+/// docs/model.md 2: at rest iff tan(theta) <= mu_r. Below: the sphere settles on its elastic
+/// rolling spring (it turns by M / k_r, here R m g sin(theta) / k_r, about 1 um at the
+/// centre) and then does not move: less than 1 nm between 0.05 and 0.1 s. Above: it rolls
+/// down at (5/7) g (sin - mu_r cos), measured between 0.02 and 0.1 s, within 3%.
 #[test]
 fn incline_rest_below_and_roll_above_mu_r() {
     let mu_r = 0.1;
@@ -301,8 +303,8 @@ fn incline_rest_below_and_roll_above_mu_r() {
     }
 }
 
-/// SPEC 5: two spheres in fixed contact: T1 - T2 decays as exp(-h (1/C1 + 1/C2) t), the mean
-/// stays; within 1% of the closed form after 40 ms (1.3 time constants).
+/// docs/model.md 2: two spheres in fixed contact: T1 - T2 decays as exp(-h (1/C1 + 1/C2) t),
+/// the mean stays; within 1% of the closed form after 40 ms (1.3 time constants).
 #[test]
 fn heat_pair_relaxes_with_closed_form_time_constant() {
     for (area, factor) in [
@@ -360,7 +362,7 @@ fn heat_time_scale_is_the_heat_capacity_over_the_scale() {
     assert!((ratio / 1000.0 - 1.0).abs() < 0.01, "{ratio}");
 }
 
-/// SPEC 1.4: with a reduced modulus the contact radius is corrected by
+/// docs/model.md 1.4: with a reduced modulus the contact radius is corrected by
 /// (E*_sim / E*_real)^(1/3): E_real = 100 E gives a rate 100^(-1/3) as fast (1%).
 #[test]
 fn heat_area_correction_for_reduced_modulus() {
@@ -423,7 +425,8 @@ fn pack_as(
     solver_str(&t)
 }
 
-/// SPEC 5: an insulated packing (adiabatic walls) conserves sum C_i T_i to 1e-9 relative.
+/// docs/model.md 2: an insulated packing (adiabatic walls) conserves sum C_i T_i to 1e-9
+/// relative.
 #[test]
 fn insulated_packing_conserves_heat() {
     let mut s = pack_as(64, -9.81, true, true, 0.3, 0.35, "lattice");

@@ -1,5 +1,6 @@
 //! Tests of the scene format (src/scene/): bad fields are named with their dotted path, allowed range and line, `--set` overrides reach the resolved
-//! parameters, and the derived constants (E*, G*, beta, fill count) follow SPEC 1 and 2.
+//! parameters, and the derived constants (E*, G*, beta, fill count) follow docs/model.md 1
+//! and docs/procedure.md 1.
 
 use std::f64::consts::PI;
 
@@ -489,7 +490,7 @@ fn set_of_the_wrong_type_names_the_field_the_value_and_the_type() {
 }
 
 // ---------------------------------------------------------------------------------------
-// Derived constants (SPEC 1 and 2)
+// Derived constants (docs/model.md 1, docs/procedure.md 1)
 
 #[test]
 fn pair_moduli_of_table_1() {
@@ -514,7 +515,7 @@ fn pair_moduli_of_table_1() {
             pp.g_star
         );
     }
-    // Shear modulus and Rayleigh time (SPEC 1.5), by hand.
+    // Shear modulus and Rayleigh time (docs/model.md 1.5), by hand.
     let m = &p.materials[mat(&p, "particle")];
     let g = e / (2.0 * (1.0 + nu));
     assert!(rel(m.shear_modulus_pa, g) < 1e-12);

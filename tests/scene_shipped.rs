@@ -1,7 +1,7 @@
 //! Tests of the shipped scenes (scenes/): every one loads and validates, and the study's
-//! heaps are what SPEC and the study's tables say (the default heap, the LIGGGHTS twin, the
-//! heat heap, the seed scenes of Table 2). The scene format's errors and overrides are in
-//! tests/scene.rs.
+//! heaps are what docs/procedure.md and the study's tables say (the default heap, the LIGGGHTS
+//! twin, the heat heap, the seed scenes of Table 2). The scene format's errors and overrides
+//! are in tests/scene.rs.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -70,7 +70,8 @@ fn paper_default_is_the_studys_heap() {
     let (_, p) = load(&scene::shipped("scenes/paper-default.toml"), &[]).unwrap();
     assert_eq!(p.fill.as_ref().unwrap().count, 1500);
     assert_eq!(p.dt_s, 1e-6);
-    // SPEC 1.5: about 3.6e-5 s for Table 1 (the study's 2.9e-5 uses E in place of G).
+    // docs/model.md 1.5: about 3.6e-5 s for Table 1 (the study prints 2.9e-5 s, from a formula
+    // with E in place of G that gives 2.3e-5 s).
     assert!(
         p.rayleigh_time_s > 3.4e-5 && p.rayleigh_time_s < 3.8e-5,
         "T_R = {}",
@@ -210,7 +211,7 @@ fn seed_scenes_follow_table_2() {
         assert_eq!(p.walls[p.cylinder_wall.unwrap()].material, mat(&p, "wall"));
         assert_eq!(sc.base.as_ref().unwrap().radius_m, r, "{seed}");
         assert_eq!(sc.cylinder.as_ref().unwrap().radius_m, Some(r), "{seed}");
-        // The count from the column height (SPEC section 2), not a given count.
+        // The count from the column height (docs/procedure.md 1), not a given count.
         let f = sc.fill.as_ref().unwrap();
         assert_eq!(f.count, None, "{seed}");
         assert_eq!(f.column_height_m, Some(0.07), "{seed}");

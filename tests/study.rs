@@ -70,7 +70,7 @@ fn eq13_fit_recovers_known_coefficients() {
 
 #[test]
 fn study_surface_with_the_corrected_constant() {
-    // SPEC section 4: +23 gives 21.4 deg at Table 1 and 40 deg at mu_s = 1.
+    // docs/procedure.md 3: +23 gives 21.3 deg at Table 1 and 40.1 deg at mu_s = 1.
     assert!(
         (STUDY.eval(0.35, 0.15) - 21.3).abs() < 0.1,
         "{}",

@@ -1,4 +1,4 @@
-//! Equal-area angle and flank profile fits of one silhouette (SPEC section 3).
+//! Equal-area angle and flank profile fits of one silhouette (docs/procedure.md 2).
 
 use super::{check_diameter, check_pixel, AzimuthMeasurement, MeasureError, Silhouette};
 
@@ -10,7 +10,7 @@ const EDGE_TOL_PX: f64 = 1e-9;
 const FIT_INNER: f64 = 0.2;
 const FIT_OUTER: f64 = 0.8;
 
-/// Equal-area angle and profile fits of one silhouette (SPEC section 3).
+/// Equal-area angle and profile fits of one silhouette (docs/procedure.md 2).
 ///
 /// `base_diameter_m` is D (m), `azimuth_deg` (degrees) is only copied into the result.
 ///

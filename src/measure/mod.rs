@@ -1,4 +1,4 @@
-//! Angle of repose from a heap's silhouette (SPEC section 3).
+//! Angle of repose from a heap's silhouette (docs/procedure.md 2).
 //!
 //! Pipeline: spheres -> [`rasterise`] (orthographic projection onto a vertical plane, exact
 //! pixel-centre coverage) -> [`Silhouette`] -> [`measure_silhouette`] (equal-area angle and
@@ -477,7 +477,7 @@ fn measure_views(
 /// the pixel (how far the pixel size still moves the angle).
 pub type MeasuredTwice = (HeapMeasurement, Vec<Silhouette>, HeapMeasurement);
 
-/// The one measurement driver (SPEC section 3), whatever makes the silhouettes (the CPU
+/// The one measurement driver (docs/procedure.md 2), whatever makes the silhouettes (the CPU
 /// raster or the GPU's render pass): `silhouettes(azimuths_deg, pixel_m)` gives one per
 /// azimuth, each is measured and the views aggregated, at `pixel_m` and at twice it.
 pub fn measure_twice<E: From<MeasureError>>(

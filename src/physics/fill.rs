@@ -1,5 +1,5 @@
 //! The fill: a seeded random loose packing without overlaps (random sequential addition),
-//! or a jittered simple-cubic lattice, in the cylinder or a box (SPEC section 2, step 1).
+//! or a jittered simple-cubic lattice, in the cylinder or a box (docs/procedure.md 1, step 1).
 
 use glam::DVec3;
 use rand::{Rng, SeedableRng};

@@ -1,4 +1,5 @@
-//! Contact heat conduction (SPEC 1.4; Kloss et al. 2012, LIGGGHTS `heat/gran/conduction`).
+//! Contact heat conduction (docs/model.md 1.4; Kloss et al. 2012, LIGGGHTS
+//! `heat/gran/conduction`).
 
 use super::{walls, Solver};
 use crate::scene::{HeatArea, PairParams};

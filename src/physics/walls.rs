@@ -1,5 +1,5 @@
-//! Wall geometry: the nearest point of each wall to a sphere (SPEC 1.3), and the lift law of
-//! the cylinder the release raises. Walls use the same contact laws as particles with
+//! Wall geometry: the nearest point of each wall to a sphere (docs/model.md 1.3), and the lift
+//! law of the cylinder the release raises. Walls use the same contact laws as particles with
 //! R_j -> inf, m_j -> inf.
 
 use glam::DVec3;

@@ -216,7 +216,7 @@ impl Studio {
         })
     }
 
-    /// The measurement on GPU silhouettes (SPEC section 3, `measure::measure_twice`): the
+    /// The measurement on GPU silhouettes (docs/procedure.md 2, `measure::measure_twice`): the
     /// scene's azimuths and pixel, and twice the pixel (the sensitivity). `None` without a
     /// base or with measuring off. No particle left: empty silhouettes, angle 0 (as the CPU
     /// raster).

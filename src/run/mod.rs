@@ -1,5 +1,5 @@
-//! `repose run`: the heap procedure as a stage machine (SPEC section 2) on a solver, then
-//! the measurement (SPEC section 3) and result.json. The stages are in `stages.rs`, what the
+//! `repose run`: the heap procedure as a stage machine (docs/procedure.md 1) on a solver, then
+//! the measurement (docs/procedure.md 2) and result.json. The stages are in `stages.rs`, what the
 //! stepping loop records in `log.rs`, result.json's fields in `result.rs`.
 
 use std::path::{Path, PathBuf};
@@ -22,8 +22,8 @@ mod result;
 mod stages;
 pub use check::{check, Check};
 pub use dem::Dem;
-pub use gpu_heap::GpuHeap;
 pub use dem::{make_solver, Backend};
+pub use gpu_heap::GpuHeap;
 use result::MeasuredFrom;
 pub use result::{BatchShare, RunResult, StageSummary, ANGLE_TARGETS, TARGETS};
 

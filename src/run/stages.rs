@@ -1,4 +1,4 @@
-//! One stage of the heap procedure (SPEC section 2) on a solver: a release (instant), a run
+//! One stage of the heap procedure (docs/procedure.md 1) on a solver: a release (instant), a run
 //! of a set duration, or a settle that ends when the heap holds still (or at its time cap).
 
 use std::time::Instant;

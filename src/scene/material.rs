@@ -1,6 +1,6 @@
 //! A material in SI units and the constants derived from it (the Rayleigh time) and from a
-//! pair of them (E*, G*, the damping's beta, the mixed friction and conductance): SPEC
-//! 1.1-1.5. `SimParams::resolve` makes them once; the solvers read them.
+//! pair of them (E*, G*, the damping's beta, the mixed friction and conductance):
+//! docs/model.md 1 and 1.5. `SimParams::resolve` makes them once; the solvers read them.
 
 use serde::Serialize;
 
@@ -23,7 +23,7 @@ pub struct MaterialParams {
     pub diameter_m: [f64; 2],
 }
 
-/// Contact constants of a material pair (SPEC 1.1-1.4). Mixed pairs take the mean of the
+/// Contact constants of a material pair (docs/model.md 1-1.4). Mixed pairs take the mean of the
 /// two restitutions and friction coefficients.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct PairParams {
@@ -86,7 +86,7 @@ pub fn beta_of(e: f64) -> f64 {
     }
 }
 
-/// Rayleigh time (SPEC 1.5): T_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766).
+/// Rayleigh time (docs/model.md 1.5): T_R = pi R sqrt(rho / G) / (0.1631 nu + 0.8766).
 pub fn rayleigh_time(m: &MaterialParams, radius: f64) -> f64 {
     std::f64::consts::PI * radius * (m.density_kg_m3 / m.shear_modulus_pa).sqrt()
         / (0.1631 * m.poisson_ratio + 0.8766)

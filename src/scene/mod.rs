@@ -1,7 +1,8 @@
 //! Scene files: TOML (serde, unknown fields rejected) -> validated [`SimParams`] in SI units.
 //!
 //! Every field carries its unit in its name (`_m`, `_s`, `_pa`, ...) and documents its default.
-//! Material defaults are the study's Table 1 (SPEC section 4), so a scene states only what differs.
+//! Material defaults are the study's Table 1 (docs/procedure.md 3), so a scene states only what
+//! differs.
 //! Errors name the file, the line (when it can be found), the field and the allowed range.
 
 mod bodies;

@@ -89,7 +89,8 @@ impl SimParams {
     }
 }
 
-/// The Rayleigh time (SPEC 1.5) over the particle materials in use, with the smallest radius.
+/// The Rayleigh time (docs/model.md 1.5) over the particle materials in use, with the smallest
+/// radius.
 fn smallest_rayleigh_time(
     materials: &[MaterialParams],
     explicit: &[ParticleInit],

@@ -104,7 +104,7 @@ pub enum FillRegion {
 /// up to T_R; beyond this a run says so.
 pub const DT_RAYLEIGH_CHARTED: f64 = 0.7;
 
-/// The heap measurement's setting (SPEC section 3), resolved once for both measurement paths.
+/// The heap measurement's setting (docs/procedure.md 2), resolved once for both measurement paths.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HeapSetup {
     /// The base disk's top centre, m.

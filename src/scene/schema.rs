@@ -68,7 +68,7 @@ pub struct Simulation {
     /// `dt_rayleigh` = [`DEFAULT_DT_RAYLEIGH`].
     #[serde(default)]
     pub dt_s: Option<f64>,
-    /// Time step as a fraction of the Rayleigh time T_R (SPEC 1.5, over the particle
+    /// Time step as a fraction of the Rayleigh time T_R (docs/model.md 1.5, over the particle
     /// materials in use at their smallest radius), in (0, 1); past 1 only with
     /// `dt_past_rayleigh`. Default [`DEFAULT_DT_RAYLEIGH`] when `dt_s` is not given.
     #[serde(default)]
@@ -124,10 +124,10 @@ impl Default for Simulation {
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Physics {
-    /// EPSD rolling resistance (SPEC 1.2). Default true.
+    /// EPSD rolling resistance (docs/model.md 1.2). Default true.
     #[serde(default = "yes")]
     pub rolling_resistance: bool,
-    /// Contact heat conduction (SPEC 1.4). Default false.
+    /// Contact heat conduction (docs/model.md 1.4). Default false.
     #[serde(default)]
     pub heat: bool,
     /// Clamp the normal force at zero: no tensile normal force (raises the achieved
@@ -192,8 +192,8 @@ pub struct Material {
     #[serde(default = "d_e")]
     pub youngs_modulus_pa: f64,
     /// The real material's Young's modulus when `youngs_modulus_pa` was reduced for speed:
-    /// corrects the conduction contact radius by (E*_sim / E*_real)^(1/3) (SPEC 1.4). Pa,
-    /// > 0. Default: none (no correction).
+    /// corrects the conduction contact radius by (E*_sim / E*_real)^(1/3) (docs/model.md
+    /// 1.4). Pa, > 0. Default: none (no correction).
     #[serde(default)]
     pub youngs_modulus_real_pa: Option<f64>,
     /// Poisson ratio, in [0, 0.5). Default 0.25.
@@ -242,7 +242,7 @@ impl Default for Material {
     }
 }
 
-// A material's defaults: the study's Table 1 (SPEC section 4), in the fields' units.
+// A material's defaults: the study's Table 1 (docs/procedure.md 3), in the fields' units.
 pub(super) fn d_e() -> f64 {
     1e8
 }
@@ -398,7 +398,7 @@ pub struct ParticleSpec {
     pub fixed: bool,
 }
 
-/// One stage of the procedure (SPEC section 2).
+/// One stage of the procedure (docs/procedure.md 1).
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Stage {

@@ -1,5 +1,5 @@
-//! The `[render]` table of a scene: which pictures, when, and how (SPEC: nothing renders
-//! that the scene did not ask for), with each default beside its field.
+//! The `[render]` table of a scene: which pictures, when, and how (the house rule: nothing
+//! renders that the scene did not ask for), with each default beside its field.
 
 use super::resolve::check_finite;
 use super::*;
@@ -68,8 +68,8 @@ pub enum ForceScale {
     Log,
 }
 
-/// What the renderer draws, when, and how (SPEC: nothing renders that the scene did not ask
-/// for). Stills are written at the end of the run, video frames every `frame_every_steps`.
+/// What the renderer draws, when, and how (the house rule: nothing renders that the scene
+/// did not ask for). Stills are written at the end of the run, video frames every `frame_every_steps`.
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Render {

@@ -13,8 +13,8 @@ pub struct Eq13(pub [f64; 7]);
 /// The names of the terms, in order.
 pub const TERMS: [&str; 7] = ["mu_s^3", "mu_r^3", "mu_s^2", "mu_r^2", "mu_s", "mu_r", "1"];
 
-/// The study's surface with its constant corrected from -23 to +23 (SPEC section 4: -23
-/// gives negative angles; +23 gives 21.4 deg at Table 1 and 40 deg at mu_s = 1).
+/// The study's surface with its constant corrected from -23 to +23 (docs/procedure.md 3: -23
+/// gives negative angles; +23 gives 21.3 deg at Table 1 and 40.1 deg at mu_s = 1).
 pub const STUDY: Eq13 = Eq13([-66.0, 0.003, 123.0, -0.03, -40.0, 0.726, 23.0]);
 
 fn terms(mu_s: f64, mu_r: f64) -> [f64; 7] {

@@ -1,7 +1,7 @@
-//! The study's heat findings (SPEC section 4, "Heat") read from a heat run: its trace.csv (the
-//! particles' temperatures and net heat rates) over its last heat-conducting stage, with the
-//! heap in layers one diameter high above the base and, in each layer, an edge and a centre
-//! part of equal area.
+//! The study's heat findings (docs/procedure.md 3, "Heat findings") read from a heat run: its
+//! trace.csv (the particles' temperatures and net heat rates) over its last heat-conducting
+//! stage, with the heap in layers one diameter high above the base and, in each layer, an
+//! edge and a centre part of equal area.
 //!
 //! - Edge particles heat faster than central ones at the same height: the mean temperature
 //!   rise of the outer and inner parts of each layer.
@@ -320,7 +320,7 @@ pub struct HeatFinding {
     pub ours: String,
 }
 
-/// The three heat findings (SPEC section 4) from an analysed heat stage.
+/// The three heat findings (docs/procedure.md 3) from an analysed heat stage.
 pub fn findings(a: &HeatAnalysis) -> anyhow::Result<Vec<HeatFinding>> {
     let rated = a.rated();
     if rated.len() < 2 {

@@ -10,7 +10,7 @@ pub fn table1_frictions() -> (f64, f64) {
     (m.sliding_friction, m.rolling_friction)
 }
 
-/// Table 2 (SPEC section 4): seed, experimental angle (deg), rolling friction.
+/// Table 2 (docs/procedure.md 3): seed, experimental angle (deg), rolling friction.
 pub const TABLE2: [(&str, f64, f64); 4] = [
     ("rapeseed", 26.0, 3.0),
     ("rye", 21.0, 1.5),

@@ -7,7 +7,7 @@ use super::results::SweepResults;
 use super::tables::table1_frictions;
 use crate::sweep;
 
-/// A swept scene field the study reports on (SPEC section 4), from its `--set` path.
+/// A swept scene field the study reports on (docs/procedure.md 3), from its `--set` path.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Field {
     /// `materials.<m>.youngs_modulus_pa`.
@@ -43,7 +43,7 @@ impl Field {
         }
     }
 
-    /// The study's trend along the field (SPEC section 4).
+    /// The study's trend along the field (docs/procedure.md 3).
     pub fn expectation(self) -> Option<Expect> {
         match self {
             Field::YoungsModulus | Field::Base => Some(Expect::None),

@@ -47,7 +47,7 @@ pub struct Tied {
 #[derive(Clone, Debug, Default, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct StudyTrend {
-    /// The study's finding in words (SPEC section 4).
+    /// The study's finding in words (docs/procedure.md 3).
     #[serde(default)]
     pub finding: String,
     /// Draw the study's fitted surface (eq. 13, corrected constant) along the parameter.
@@ -62,7 +62,7 @@ pub struct StudyTrend {
     pub trend: Option<Trend>,
 }
 
-/// What the study finds a parameter does to the angle (SPEC section 4), as a sweep's
+/// What the study finds a parameter does to the angle (docs/procedure.md 3), as a sweep's
 /// `[study] trend` writes it: `"none"`, `{ falls_under_deg = 3 }`,
 /// `{ rises_to_deg = 40 }` or `{ plateau_above = 7 }`.
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq)]

@@ -162,7 +162,7 @@ fn table1_level(pts: &[Point], rep: &mut Report) {
     };
     let study = STUDY.eval(mu_s, mu_r);
     let text = format!(
-        "{:.1} +- {:.1} deg ({} seed{}; +- {:.1} deg over azimuths), {:.1} deg above the study; SPEC section 3 reports 38-44 deg from LIGGGHTS for this heap too: on a 40 mm base the 3-4 layers that stay give a steep equal-area angle",
+        "{:.1} +- {:.1} deg ({} seed{}; +- {:.1} deg over azimuths), {:.1} deg above the study; docs/procedure.md 2 reports 38-44 deg from LIGGGHTS for this heap too: on a 40 mm base the 3-4 layers that stay give a steep equal-area angle",
         q.mean(),
         q.sd(),
         q.angles.len(),
@@ -186,7 +186,7 @@ fn base_note(p: &Parameter, pts: &[Point]) -> String {
         .collect();
     let kept = kept.join(", ");
     if p.with.is_empty() {
-        return format!("; the particles kept go {kept} with the same fill on every base: a wide base holds a thin layer, not a heap, so this sweep compares unlike heaps (the study's size study would scale the fill with the base, which SPEC does not specify)");
+        return format!("; the particles kept go {kept} with the same fill on every base: a wide base holds a thin layer, not a heap, so this sweep compares unlike heaps (the study's size study would scale the fill with the base, which the study does not specify)");
     }
     let tied: Vec<String> = p
         .with

@@ -97,7 +97,7 @@ fn validation(table2: &[SeedRun], out: &Path, rep: &mut Report) -> anyhow::Resul
         .map(|t| (t.angle - t.exp).abs())
         .fold(0.0, f64::max);
     let mut text = format!(
-        "{} of 4 seeds run at Table 2's mu_r; largest difference from the experiment {worst:.1} deg. Table 2's rolling friction (1.5-3.3) with SPEC 1.2's torque limit mu_r R* F_n holds the spheres from rolling altogether: the rolling-friction sweep saturates at 50-56 deg from mu_r = 1 up",
+        "{} of 4 seeds run at Table 2's mu_r; largest difference from the experiment {worst:.1} deg. Table 2's rolling friction (1.5-3.3) with docs/model.md 1.2's torque limit mu_r R* F_n holds the spheres from rolling altogether: the rolling-friction sweep saturates at 50-56 deg from mu_r = 1 up",
         standard.len()
     );
     let others: Vec<String> = table2
