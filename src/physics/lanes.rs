@@ -7,6 +7,8 @@
 use std::arch::x86_64::*;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
+use super::real::{Real, Vector};
+
 /// Lanes per group.
 pub const LANES: usize = 4;
 
@@ -48,10 +50,9 @@ impl Neg for F {
 }
 
 macro_rules! compare {
-    ($f:ident, $pred:ident, $what:literal) => {
-        #[doc = $what]
+    ($f:ident, $pred:ident) => {
         #[inline(always)]
-        pub fn $f(self, o: F) -> M {
+        fn $f(self, o: F) -> M {
             // SAFETY: as for the operators.
             M(unsafe { _mm256_cmp_pd::<$pred>(self.0, o.0) })
         }
@@ -59,12 +60,6 @@ macro_rules! compare {
 }
 
 impl F {
-    #[inline(always)]
-    pub fn splat(a: f64) -> F {
-        // SAFETY: as for the operators.
-        F(unsafe { _mm256_set1_pd(a) })
-    }
-
     /// Lane l from `v[l]`.
     #[inline(always)]
     pub fn new(v: [f64; LANES]) -> F {
@@ -80,45 +75,52 @@ impl F {
         a
     }
 
-    #[inline(always)]
-    pub fn sqrt(self) -> F {
-        // SAFETY: as for the operators.
-        F(unsafe { _mm256_sqrt_pd(self.0) })
-    }
-
-    /// The sign cleared (exactly `f64::abs`).
-    #[inline(always)]
-    pub fn abs(self) -> F {
-        // SAFETY: as for the operators.
-        F(unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0) })
-    }
-
-    /// `if a > 0 { a } else { 0 }` per lane (NaN gives +0): `maxpd` is exactly that.
-    #[inline(always)]
-    pub fn positive_part(self) -> F {
-        // SAFETY: as for the operators.
-        F(unsafe { _mm256_max_pd(self.0, _mm256_setzero_pd()) })
-    }
-
     /// `if a < b { a } else { b }` per lane: `minpd` is exactly that.
     #[inline(always)]
     pub fn min(self, o: F) -> F {
         // SAFETY: as for the operators.
         F(unsafe { _mm256_min_pd(self.0, o.0) })
     }
+}
 
-    compare!(
-        gt,
-        _CMP_GT_OQ,
-        "`a > b` per lane (false on NaN, as in Rust)."
-    );
-    compare!(ge, _CMP_GE_OQ, "`a >= b` per lane.");
-    compare!(lt, _CMP_LT_OQ, "`a < b` per lane.");
-    compare!(eq, _CMP_EQ_OQ, "`a == b` per lane.");
+/// Each operation one AVX instruction; the comparisons are ordered and quiet (false on NaN,
+/// as in Rust).
+impl Real for F {
+    type Mask = M;
 
-    /// `a` where `m` holds, else `b`.
     #[inline(always)]
-    pub fn select(m: M, a: F, b: F) -> F {
+    fn splat(a: f64) -> F {
+        // SAFETY: as for the operators.
+        F(unsafe { _mm256_set1_pd(a) })
+    }
+
+    #[inline(always)]
+    fn sqrt(self) -> F {
+        // SAFETY: as for the operators.
+        F(unsafe { _mm256_sqrt_pd(self.0) })
+    }
+
+    /// The sign cleared (exactly `f64::abs`).
+    #[inline(always)]
+    fn abs(self) -> F {
+        // SAFETY: as for the operators.
+        F(unsafe { _mm256_andnot_pd(_mm256_set1_pd(-0.0), self.0) })
+    }
+
+    /// `maxpd(a, 0)` is exactly `if a > 0 { a } else { 0 }` (NaN gives +0).
+    #[inline(always)]
+    fn positive_part(self) -> F {
+        // SAFETY: as for the operators.
+        F(unsafe { _mm256_max_pd(self.0, _mm256_setzero_pd()) })
+    }
+
+    compare!(gt, _CMP_GT_OQ);
+    compare!(ge, _CMP_GE_OQ);
+    compare!(lt, _CMP_LT_OQ);
+    compare!(eq, _CMP_EQ_OQ);
+
+    #[inline(always)]
+    fn select(m: M, a: F, b: F) -> F {
         // SAFETY: as for the operators.
         F(unsafe { _mm256_blendv_pd(b.0, a.0, m.0) })
     }
@@ -182,20 +184,23 @@ impl Mul<V3> for F {
     }
 }
 
-impl V3 {
+/// glam's order of operations: `dot` is `(x x' + y y') + z z'`, `cross` glam's.
+impl Vector for V3 {
+    type R = F;
+
     #[inline(always)]
-    pub fn zero() -> V3 {
+    fn zero() -> V3 {
         let z = F::splat(0.0);
         V3 { x: z, y: z, z }
     }
 
     #[inline(always)]
-    pub fn dot(self, o: V3) -> F {
+    fn dot(self, o: V3) -> F {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
 
     #[inline(always)]
-    pub fn cross(self, o: V3) -> V3 {
+    fn cross(self, o: V3) -> V3 {
         V3 {
             x: self.y * o.z - o.y * self.z,
             y: self.z * o.x - o.z * self.x,
@@ -204,82 +209,11 @@ impl V3 {
     }
 
     #[inline(always)]
-    pub fn length_squared(self) -> F {
-        self.dot(self)
-    }
-
-    #[inline(always)]
-    pub fn length(self) -> F {
-        self.dot(self).sqrt()
-    }
-
-    /// `a` where `m` holds, else `b`.
-    #[inline(always)]
-    pub fn select(m: M, a: V3, b: V3) -> V3 {
+    fn select(m: M, a: V3, b: V3) -> V3 {
         V3 {
             x: F::select(m, a.x, b.x),
             y: F::select(m, a.y, b.y),
             z: F::select(m, a.z, b.z),
         }
-    }
-}
-
-impl crate::physics::real::Real for F {
-    type Mask = M;
-    #[inline(always)]
-    fn splat(a: f64) -> F {
-        F::splat(a)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> F {
-        F::sqrt(self)
-    }
-    #[inline(always)]
-    fn abs(self) -> F {
-        F::abs(self)
-    }
-    #[inline(always)]
-    fn positive_part(self) -> F {
-        F::positive_part(self)
-    }
-    #[inline(always)]
-    fn gt(self, o: F) -> M {
-        F::gt(self, o)
-    }
-    #[inline(always)]
-    fn ge(self, o: F) -> M {
-        F::ge(self, o)
-    }
-    #[inline(always)]
-    fn lt(self, o: F) -> M {
-        F::lt(self, o)
-    }
-    #[inline(always)]
-    fn eq(self, o: F) -> M {
-        F::eq(self, o)
-    }
-    #[inline(always)]
-    fn select(m: M, a: F, b: F) -> F {
-        F::select(m, a, b)
-    }
-}
-
-impl crate::physics::real::Vector for V3 {
-    type R = F;
-    #[inline(always)]
-    fn zero() -> V3 {
-        V3::zero()
-    }
-    #[inline(always)]
-    fn dot(self, o: V3) -> F {
-        V3::dot(self, o)
-    }
-    #[inline(always)]
-    fn cross(self, o: V3) -> V3 {
-        V3::cross(self, o)
-    }
-    #[inline(always)]
-    fn select(m: M, a: V3, b: V3) -> V3 {
-        V3::select(m, a, b)
     }
 }

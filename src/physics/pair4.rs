@@ -1,7 +1,7 @@
 //! The pair pass four pairs at a time: [`super::pair`] on [`lanes`](super::lanes), the law
 //! itself the one `law::mechanics` (written on `real::Vector`, each branch a per-lane
-//! select of both sides), the geometry and conduction as in `pair`. So a group's results are, to the bit, those of four calls of `pair`
-//! (`tests/pair_lanes.rs` checks it on sticking, sliding, rolling-capped, fresh and
+//! select of both sides), the geometry and conduction as in `pair`. So a group's results
+//! are, to the bit, those of four calls of `pair` (`tests/pair_lanes.rs` checks it on sticking, sliding, rolling-capped, fresh and
 //! separating contacts), while the divides and roots of four pairs share one instruction.
 //!
 //! On x86_64 with AVX (detected at run time; every x86_64 CPU since 2011) the groups run four
@@ -13,6 +13,8 @@ use glam::DVec3;
 use super::lanes::{F, LANES, V3};
 #[cfg(target_arch = "x86_64")]
 use super::law::{mechanics, Geometry, Law, Side};
+#[cfg(target_arch = "x86_64")]
+use super::real::{Real, Vector};
 use super::{heat, Contact, PairConsts, PairOut, Particle};
 use crate::scene::SimParams;
 
