@@ -6,7 +6,7 @@
 //! impact, its contacts) are estimates stated where they are made.
 
 use super::contact::hertz_impact;
-use super::rolling::EPSD_STIFFNESS;
+use super::rolling::epsd_stiffness_at;
 use super::MAX_STEP_RADII;
 use crate::scene::{FillRegion, PairParams, SimParams, WallKind};
 
@@ -58,8 +58,7 @@ impl ContactLimits {
     /// contact turns the spheres alone, I / 2 for two equal spheres, I on a wall; a sticking
     /// one also moves them, which only slows the mode). None where mu_r is 0.
     pub fn with_rolling(mut self, pp: &PairParams, r_star: f64, spin_inertia: f64) -> Self {
-        let k_n = 4.0 / 3.0 * pp.e_star * (r_star * self.overlap_m).sqrt();
-        let k_r = EPSD_STIFFNESS * k_n * pp.mu_r * pp.mu_r * r_star * r_star;
+        let k_r = epsd_stiffness_at(pp.e_star, pp.mu_r, r_star, self.overlap_m);
         self.rolling_s = (pp.mu_r > 0.0).then(|| verlet_limit_s(k_r, spin_inertia));
         self
     }

@@ -12,6 +12,19 @@ use super::real::{Real, Vector};
 /// `EPSD_STIFFNESS` (`tests/twins.rs`).
 pub const EPSD_STIFFNESS: f64 = 2.25;
 
+/// The rolling spring's stiffness k_r = 2.25 k_n mu_r^2 R*^2, N m/rad, from the normal
+/// stiffness `k_n` (N/m): the law's, the energy's and the stability limit's.
+#[inline(always)]
+pub fn epsd_stiffness<R: Real>(k_n: R, mu_r: R, r_star: R) -> R {
+    R::splat(EPSD_STIFFNESS) * k_n * mu_r * mu_r * r_star * r_star
+}
+
+/// The rolling spring's stiffness at overlap `delta` (m) of a contact of E* `e_star` (Pa):
+/// with the law's secant Hertz stiffness k_n = 4/3 E* sqrt(R* delta).
+pub fn epsd_stiffness_at(e_star: f64, mu_r: f64, r_star: f64, delta: f64) -> f64 {
+    epsd_stiffness(4.0 / 3.0 * e_star * (r_star * delta).sqrt(), mu_r, r_star)
+}
+
 /// The rolling torque on side a (b receives the opposite) at relative spin `w_r` (rad/s);
 /// updates the spring torque `mk` (N m). `i_r` is the rolling inertia, 1/I_r =
 /// 1/(I_a + m_a R_a^2) + 1/(I_b + m_b R_b^2) (kg m^2).
@@ -27,7 +40,7 @@ pub fn epsd_rolling<V: Vector>(
 ) -> V {
     let s = V::R::splat;
     let w_rt = w_r - w_r.dot(g.n) * g.n;
-    let k_r = s(EPSD_STIFFNESS) * normal.k_n * law.mu_r * law.mu_r * g.r_star * g.r_star;
+    let k_r = epsd_stiffness(normal.k_n, law.mu_r, g.r_star);
     *mk = rotate_onto_plane(*mk, g.n) - (k_r * dt) * w_rt;
     let m_max = law.mu_r * g.r_star * normal.f_n.abs();
     let len = mk.length();
@@ -45,8 +58,7 @@ pub fn epsd_rolling_energy(e_star: f64, mu_r: f64, r_star: f64, delta: f64, mk2:
     if delta <= 0.0 {
         return 0.0;
     }
-    let k_n = 4.0 / 3.0 * e_star * (r_star * delta).sqrt();
-    let k_r = EPSD_STIFFNESS * k_n * mu_r * mu_r * r_star * r_star;
+    let k_r = epsd_stiffness_at(e_star, mu_r, r_star, delta);
     if k_r > 0.0 {
         mk2 / (2.0 * k_r)
     } else {
