@@ -11,6 +11,10 @@
 use std::collections::BTreeSet;
 use std::path::{Component, Path, PathBuf};
 
+mod common;
+use common::files::files_in;
+use common::rust_source::top_names;
+
 /// The two pages of the map, from the repository root.
 const PAGES: [&str; 2] = ["ARCHITECTURE.md", "docs/layout.md"];
 
@@ -37,28 +41,17 @@ fn read(rel: &str) -> String {
 /// Every file under the root's folder `dir`, recursively, as `/`-joined paths from the root,
 /// sorted. A folder that is not there has no files.
 fn files_under(dir: &str) -> Vec<String> {
-    let mut out = Vec::new();
-    let mut todo = vec![root().join(dir)];
-    while let Some(d) = todo.pop() {
-        let Ok(entries) = std::fs::read_dir(&d) else {
-            continue;
-        };
-        for e in entries {
-            let path = e.unwrap().path();
-            if path.is_dir() {
-                todo.push(path);
-            } else {
-                let rel = path.strip_prefix(root()).unwrap();
-                let parts: Vec<String> = rel
-                    .components()
-                    .map(|c| c.as_os_str().to_string_lossy().into_owned())
-                    .collect();
-                out.push(parts.join("/"));
-            }
-        }
-    }
-    out.sort();
-    out
+    files_in(&root().join(dir))
+        .iter()
+        .map(|path| {
+            let rel = path.strip_prefix(root()).unwrap();
+            let parts: Vec<String> = rel
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                .collect();
+            parts.join("/")
+        })
+        .collect()
 }
 
 /// The rooms: the folders of src/.
@@ -252,37 +245,6 @@ fn each_file_of_the_rooms_table_is_in_its_room() {
         "rows of the rooms table against rooms of src/"
     );
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
-}
-
-/// The rooms a path after `crate::` names: one (`run::x`) or each item of a braced list
-/// (`{run, scene::X, gpu::{a, b}}`), by its first segment.
-fn top_names(part: &str) -> Vec<String> {
-    let ident = |s: &str| -> String {
-        let s = s.trim_start();
-        s.chars()
-            .take_while(|c| c.is_alphanumeric() || *c == '_')
-            .collect()
-    };
-    let Some(inner) = part.strip_prefix('{') else {
-        return vec![ident(part)];
-    };
-    let (mut depth, mut items, mut start) = (0usize, Vec::new(), 0usize);
-    for (k, c) in inner.char_indices() {
-        match c {
-            '{' => depth += 1,
-            '}' if depth == 0 => {
-                items.push(ident(&inner[start..k]));
-                break;
-            }
-            '}' => depth -= 1,
-            ',' if depth == 0 => {
-                items.push(ident(&inner[start..k]));
-                start = k + 1;
-            }
-            _ => {}
-        }
-    }
-    items
 }
 
 /// The other rooms `room`'s code names through `crate::` (comment lines left out).

@@ -5,6 +5,7 @@ use std::path::Path;
 
 mod common;
 use common::files::files_with_ext;
+use common::rust_source::top_names;
 
 /// The rooms bottom to top (ARCHITECTURE.md, "The rooms"); rooms of equal rank may not
 /// import each other either unless listed in `DEPARTURES`.
@@ -29,37 +30,6 @@ const DEPARTURES: [(&str, &str); 0] = [];
 
 fn rank(room: &str) -> Option<u32> {
     ROOMS.iter().find(|r| r.0 == room).map(|r| r.1)
-}
-
-/// The rooms a path after `crate::` names: one (`run::x`) or a braced list
-/// (`{run, scene::X, gpu::{a, b}}`), each item's first segment.
-fn top_names(part: &str) -> Vec<String> {
-    let ident = |s: &str| -> String {
-        s.trim_start()
-            .chars()
-            .take_while(|c| c.is_alphanumeric() || *c == '_')
-            .collect()
-    };
-    let Some(inner) = part.strip_prefix('{') else {
-        return vec![ident(part)];
-    };
-    let (mut depth, mut items, mut start) = (0usize, Vec::new(), 0usize);
-    for (k, c) in inner.char_indices() {
-        match c {
-            '{' => depth += 1,
-            '}' if depth == 0 => {
-                items.push(ident(&inner[start..k]));
-                break;
-            }
-            '}' => depth -= 1,
-            ',' if depth == 0 => {
-                items.push(ident(&inner[start..k]));
-                start = k + 1;
-            }
-            _ => {}
-        }
-    }
-    items
 }
 
 #[test]

@@ -12,6 +12,9 @@
 
 use std::path::{Path, PathBuf};
 
+mod common;
+use common::files::files_in;
+
 /// This file: it spells out what it looks for.
 const SELF: &str = "tests/standalone.rs";
 
@@ -41,22 +44,13 @@ fn rel(path: &Path) -> String {
 }
 
 /// Every file under `dir`, recursively, sorted, less the skipped folders.
-fn files_under(dir: &Path, out: &mut Vec<PathBuf>) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
+fn files_under(dir: &Path) -> Vec<PathBuf> {
+    let skipped = |p: &PathBuf| {
+        SKIPPED_DIRS
+            .iter()
+            .any(|d| rel(p).starts_with(&format!("{d}/")))
     };
-    let mut paths: Vec<PathBuf> = entries.map(|e| e.unwrap().path()).collect();
-    paths.sort();
-    for p in paths {
-        if SKIPPED_DIRS.contains(&rel(&p).as_str()) {
-            continue;
-        }
-        if p.is_dir() {
-            files_under(&p, out);
-        } else if p.is_file() {
-            out.push(p);
-        }
-    }
+    files_in(dir).into_iter().filter(|p| !skipped(p)).collect()
 }
 
 /// The text of a file, or None for a binary one (a NUL byte, or not UTF-8).
@@ -72,7 +66,7 @@ fn text_of(path: &Path) -> Option<String> {
 fn texts(dirs: &[&str], files: &[&str]) -> Vec<(String, String)> {
     let mut paths = Vec::new();
     for d in dirs {
-        files_under(&root().join(d), &mut paths);
+        paths.extend(files_under(&root().join(d)));
     }
     paths.extend(files.iter().map(|f| root().join(f)));
     paths
@@ -211,10 +205,9 @@ fn broken_target(page: &Path, target: &str) -> Option<String> {
 /// README.md, ARCHITECTURE.md and every Markdown page under docs/.
 fn markdown_pages() -> Vec<PathBuf> {
     let mut pages: Vec<PathBuf> = SCANNED_FILES.iter().map(|f| root().join(f)).collect();
-    let mut docs = Vec::new();
-    files_under(&root().join("docs"), &mut docs);
     pages.extend(
-        docs.into_iter()
+        files_under(&root().join("docs"))
+            .into_iter()
             .filter(|p| p.extension().is_some_and(|e| e == "md")),
     );
     pages

@@ -75,21 +75,31 @@ pub fn dir_names(dir: &Path) -> Vec<String> {
     v
 }
 
-/// Every file under `dir` (recursively) whose extension is `ext`, sorted.
-pub fn files_with_ext(dir: &Path, ext: &str) -> Vec<PathBuf> {
-    fn walk(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) {
-        for e in std::fs::read_dir(dir).unwrap() {
+/// Every file under `dir` (recursively), sorted; none for a folder that is not there.
+pub fn files_in(dir: &Path) -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries {
             let p = e.unwrap().path();
             if p.is_dir() {
-                walk(&p, ext, out);
-            } else if p.extension().is_some_and(|x| x == ext) {
+                walk(&p, out);
+            } else if p.is_file() {
                 out.push(p);
             }
         }
     }
     let mut out = Vec::new();
-    walk(dir, ext, &mut out);
+    walk(dir, &mut out);
     out.sort();
+    out
+}
+
+/// Every file under `dir` (recursively) whose extension is `ext`, sorted.
+pub fn files_with_ext(dir: &Path, ext: &str) -> Vec<PathBuf> {
+    let mut out = files_in(dir);
+    out.retain(|p| p.extension().is_some_and(|x| x == ext));
     out
 }
 

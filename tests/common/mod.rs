@@ -8,6 +8,7 @@ pub mod heap_corpus;
 pub mod heap_photo;
 pub mod pixels;
 pub mod random_photo;
+pub mod rust_source;
 
 use repose::physics::Solver;
 use repose::scene::{self, beta_of};
