@@ -150,3 +150,97 @@ fn docs_scene_md_lists_every_field_the_schema_accepts() {
         "docs/scene.md does not list {missing:?}; regenerate it with {REGENERATE}"
     );
 }
+
+/// The generated rows: (field, default column, description).
+fn rows(markdown: &str) -> Vec<(String, String, String)> {
+    markdown
+        .lines()
+        .filter(|l| l.starts_with("| `"))
+        .filter_map(|l| {
+            let cells: Vec<&str> = l.trim_matches('|').split(" | ").collect();
+            (cells.len() == 4).then(|| {
+                let c = |i: usize| cells[i].trim().to_string();
+                (c(0), c(2), c(3))
+            })
+        })
+        .collect()
+}
+
+/// A description that says "Default X" (not "Default: ..." nor "Default `NAME` = ...") where
+/// the default column already gives X: the default is said twice and can drift.
+fn restated_default(default: &str, description: &str) -> bool {
+    default != "none"
+        && description.match_indices("Default ").any(|(at, m)| {
+            let rest = &description[at + m.len()..];
+            !rest.starts_with(':') && !rest.starts_with("`DEFAULT_")
+        })
+}
+
+#[test]
+fn no_description_restates_its_default() {
+    let now = reference::markdown();
+    let all = rows(&now);
+    assert!(
+        all.len() > 60,
+        "only {} rows read: is the parser right?",
+        all.len()
+    );
+    let twice: Vec<String> = all
+        .iter()
+        .filter(|(_, d, text)| restated_default(d, text))
+        .map(|(f, d, text)| format!("{f} (default column {d}): {text}"))
+        .collect();
+    assert!(
+        twice.is_empty(),
+        "descriptions that say their default again (the column gives it; drop it from the doc \
+         comment):\n{}",
+        twice.join("\n")
+    );
+    assert!(restated_default("0.3", "In [0, 1]. Default 0.3."));
+    assert!(!restated_default(
+        "none",
+        "Default `wall`, else `particle`."
+    ));
+    assert!(!restated_default("false", "Default: every stage."));
+}
+
+/// A limit or default a constant holds reaches the reference only through its constant (a
+/// doc comment's [`NAME`] link, written `NAME` = value): the value written out by hand would
+/// not follow the constant when it changes. Single digits (MIN_FOV_DEG's 1) are too common in
+/// prose to tell apart and are left out.
+#[test]
+fn constants_reach_the_reference_through_their_names() {
+    let now = reference::markdown();
+    let mut by_hand = Vec::new();
+    for (f, _, text) in rows(&now) {
+        for (name, value) in reference::CONSTANTS {
+            let linked = format!("`{name}` = {value}");
+            let rest = text.replace(&linked, "");
+            let mentions = [format!("{value}"), format!("{value:e}")];
+            if mentions[0].len() < 2 {
+                continue;
+            }
+            let hit = mentions.iter().find(|v| {
+                rest.match_indices(v.as_str()).any(|(at, m)| {
+                    let digit = |c: Option<char>| c.is_some_and(|c| c.is_ascii_digit() || c == '.');
+                    !digit(rest[..at].chars().next_back())
+                        && !digit(rest[at + m.len()..].chars().next())
+                })
+            });
+            if let Some(v) = hit {
+                by_hand.push(format!("{f}: {v} written by hand (it is {name})"));
+            }
+        }
+    }
+    // The links themselves made it through.
+    assert!(
+        now.contains("`MAX_TEMPERATURE_K` = 10000"),
+        "the constants' links are not expanded"
+    );
+    assert!(
+        by_hand.is_empty(),
+        "values of named constants written out in doc comments (link the constant \
+         instead, and list it in reference::CONSTANTS):\n{}",
+        by_hand.join("\n")
+    );
+}

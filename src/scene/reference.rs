@@ -11,7 +11,10 @@ use serde_json::{Map, Value};
 
 use super::{
     Base, Cylinder, Fill, Material, Measure, Output, ParticleSpec, Physics, Plane, Removal, Render,
-    Scene, Simulation, Stage, DEFAULT_DT_RAYLEIGH, DEFAULT_SKIN_DIAMETERS,
+    Scene, Simulation, Stage, DEFAULT_DIAMETER_M, DEFAULT_DT_RAYLEIGH, DEFAULT_SKIN_DIAMETERS,
+    MAX_AZIMUTHS, MAX_ELEVATION_DEG, MAX_FOV_DEG, MAX_FPS, MAX_LOOSE_PACKING_FRACTION,
+    MAX_PICTURE_PX, MAX_PIXELS_ACROSS_BASE, MAX_START_SPEED_M_S, MAX_TEMPERATURE_K, MIN_FOV_DEG,
+    MIN_PICTURE_PX,
 };
 
 /// The line before the generated part of `docs/scene.md`.
@@ -21,10 +24,23 @@ regenerate: UPDATE_DOCS=1 scripts/test --test scene_reference -->";
 /// The line after it.
 pub const END: &str = "<!-- END generated -->";
 
-/// Constants that doc comments name as rustdoc links, with their values for the reference.
-const CONSTANTS: [(&str, f64); 2] = [
+/// Constants that doc comments name as rustdoc links, with their values for the reference:
+/// a default or a limit the code holds is written in a doc comment only as its link.
+pub const CONSTANTS: [(&str, f64); 14] = [
     ("DEFAULT_DT_RAYLEIGH", DEFAULT_DT_RAYLEIGH),
     ("DEFAULT_SKIN_DIAMETERS", DEFAULT_SKIN_DIAMETERS),
+    ("DEFAULT_DIAMETER_M", DEFAULT_DIAMETER_M),
+    ("MAX_LOOSE_PACKING_FRACTION", MAX_LOOSE_PACKING_FRACTION),
+    ("MAX_START_SPEED_M_S", MAX_START_SPEED_M_S),
+    ("MAX_TEMPERATURE_K", MAX_TEMPERATURE_K),
+    ("MAX_PIXELS_ACROSS_BASE", MAX_PIXELS_ACROSS_BASE),
+    ("MAX_AZIMUTHS", MAX_AZIMUTHS as f64),
+    ("MIN_PICTURE_PX", MIN_PICTURE_PX as f64),
+    ("MAX_PICTURE_PX", MAX_PICTURE_PX as f64),
+    ("MAX_FPS", MAX_FPS),
+    ("MAX_ELEVATION_DEG", MAX_ELEVATION_DEG),
+    ("MIN_FOV_DEG", MIN_FOV_DEG),
+    ("MAX_FOV_DEG", MAX_FOV_DEG),
 ];
 
 /// The scene file's JSON schema (draft 2020-12), as schemars derives it from [`Scene`].

@@ -247,10 +247,10 @@ fn stages(s: &Scene, has_cylinder: bool) -> Res<Vec<Stage>> {
 /// `[measure]` and `[render]`: the azimuths, the pixel, the views (a base-stress or
 /// silhouette view needs a base).
 fn check_views(s: &Scene) -> Res<()> {
-    if s.measure.azimuths == 0 || s.measure.azimuths > 360 {
+    if s.measure.azimuths == 0 || s.measure.azimuths > MAX_AZIMUTHS {
         return bad(
             "measure.azimuths",
-            format!("{} is outside [1, 360]", s.measure.azimuths),
+            format!("{} is outside [1, {MAX_AZIMUTHS}]", s.measure.azimuths),
         );
     }
     check_pos("measure.pixel_mm", s.measure.pixel_mm)?;

@@ -60,7 +60,7 @@ pub(super) fn yes() -> bool {
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Simulation {
-    /// Gravity, m/s^2, finite. Default [0, 0, -9.81].
+    /// Gravity, m/s^2, finite.
     #[serde(default = "default_gravity")]
     pub gravity_m_s2: [f64; 3],
     /// Time step, s, > 0 and below the Rayleigh time T_R (unless `dt_past_rayleigh`). Give
@@ -73,7 +73,7 @@ pub struct Simulation {
     /// `dt_past_rayleigh`. Default [`DEFAULT_DT_RAYLEIGH`] when `dt_s` is not given.
     #[serde(default)]
     pub dt_rayleigh: Option<f64>,
-    /// Seed of every random choice (the fill). Default 1.
+    /// Seed of every random choice (the fill).
     #[serde(default = "one_u64")]
     pub seed: u64,
     /// Neighbour-list skin, m: pairs closer than this are listed, and the list is rebuilt
@@ -83,8 +83,8 @@ pub struct Simulation {
     #[serde(default)]
     pub neighbour_skin_m: Option<f64>,
     /// Let the time step reach or pass the Rayleigh time (and `dt_rayleigh` pass 1): for
-    /// stability-envelope runs that look for where the method fails. Default false: dt
-    /// must be below T_R.
+    /// stability-envelope runs that look for where the method fails. Off, dt must be below
+    /// T_R.
     #[serde(default)]
     pub dt_past_rayleigh: bool,
 }
@@ -124,14 +124,14 @@ impl Default for Simulation {
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Physics {
-    /// EPSD rolling resistance (docs/model.md 1.2). Default true.
+    /// EPSD rolling resistance (docs/model.md 1.2).
     #[serde(default = "yes")]
     pub rolling_resistance: bool,
-    /// Contact heat conduction (docs/model.md 1.4). Default false.
+    /// Contact heat conduction (docs/model.md 1.4).
     #[serde(default)]
     pub heat: bool,
     /// Clamp the normal force at zero: no tensile normal force (raises the achieved
-    /// restitution: 0.3 gives 0.397). Default false.
+    /// restitution: 0.3 gives 0.397).
     #[serde(default)]
     pub clamp_normal_force: bool,
     /// Contact area for conduction: `hertz` (A = pi R* delta, default), `geometric`
@@ -181,14 +181,14 @@ pub enum HeatArea {
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
-    /// Particle diameter, m, > 0. Default 0.004. Ignored for walls.
+    /// Particle diameter, m, > 0. Default [`DEFAULT_DIAMETER_M`]. Ignored for walls.
     #[serde(default)]
     pub diameter_m: Option<f64>,
     /// Size distribution: diameters uniform in [min, max], m, max >= min > 0. Give this or
     /// `diameter_m`, not both.
     #[serde(default)]
     pub diameter_range_m: Option<[f64; 2]>,
-    /// Young's modulus, Pa, > 0. Default 1e8.
+    /// Young's modulus, Pa, > 0.
     #[serde(default = "d_e")]
     pub youngs_modulus_pa: f64,
     /// The real material's Young's modulus when `youngs_modulus_pa` was reduced for speed:
@@ -196,28 +196,28 @@ pub struct Material {
     /// 1.4). Pa, > 0. Default: none (no correction).
     #[serde(default)]
     pub youngs_modulus_real_pa: Option<f64>,
-    /// Poisson ratio, in [0, 0.5). Default 0.25.
+    /// Poisson ratio, in [0, 0.5).
     #[serde(default = "d_nu")]
     pub poisson_ratio: f64,
-    /// Coefficient of restitution, in [0, 1]. Default 0.3.
+    /// Coefficient of restitution, in [0, 1].
     #[serde(default = "d_rest")]
     pub restitution: f64,
-    /// Density, kg/m^3, > 0. Default 1137.
+    /// Density, kg/m^3, > 0.
     #[serde(default = "d_rho")]
     pub density_kg_m3: f64,
-    /// Sliding (Coulomb) friction coefficient, >= 0. Default 0.35.
+    /// Sliding (Coulomb) friction coefficient, >= 0.
     #[serde(default = "d_mus")]
     pub sliding_friction: f64,
-    /// Rolling friction coefficient, >= 0. Default 0.15.
+    /// Rolling friction coefficient, >= 0.
     #[serde(default = "d_mur")]
     pub rolling_friction: f64,
-    /// EPSD rolling damping ratio, in [0, 1]. Default 0.3.
+    /// EPSD rolling damping ratio, in [0, 1].
     #[serde(default = "d_etar")]
     pub rolling_damping: f64,
-    /// Specific heat capacity, J/(kg K), > 0. Default 1260.
+    /// Specific heat capacity, J/(kg K), > 0.
     #[serde(default = "d_cp")]
     pub heat_capacity_j_kg_k: f64,
-    /// Thermal conductivity, W/(m K), >= 0. Default 3.0.
+    /// Thermal conductivity, W/(m K), >= 0.
     #[serde(default = "d_k")]
     pub conductivity_w_m_k: f64,
 }
@@ -276,13 +276,13 @@ pub(super) fn d_k() -> f64 {
 pub struct Base {
     /// Radius of the base disk, m, > 0.
     pub radius_m: f64,
-    /// Height of its top surface, m, finite. Default 0.
+    /// Height of its top surface, m, finite.
     #[serde(default)]
     pub z_m: f64,
     /// Material name. Default `wall`, else `particle`, else the first by name.
     #[serde(default)]
     pub material: Option<String>,
-    /// Fixed temperature, K, in (0, 1e4]: holds the base at it (heat on). Default: none (adiabatic).
+    /// Fixed temperature, K, in (0, [`MAX_TEMPERATURE_K`]]: holds the base at it (heat on). Default: none (adiabatic).
     #[serde(default)]
     pub temperature_k: Option<f64>,
 }
@@ -299,7 +299,7 @@ pub struct Cylinder {
     #[serde(default)]
     pub material: Option<String>,
     /// At the `release` stage: 0 removes the cylinder at once (the study), a positive speed
-    /// lifts it, m/s, >= 0. Default 0.
+    /// lifts it, m/s, >= 0.
     #[serde(default)]
     pub lift_speed_m_s: f64,
 }
@@ -314,7 +314,7 @@ pub struct Plane {
     /// Material name. Default `wall`, else `particle`, else the first by name.
     #[serde(default)]
     pub material: Option<String>,
-    /// Fixed temperature, K, in (0, 1e4]. Default: none (adiabatic).
+    /// Fixed temperature, K, in (0, [`MAX_TEMPERATURE_K`]]. Default: none (adiabatic).
     #[serde(default)]
     pub temperature_k: Option<f64>,
 }
@@ -340,19 +340,19 @@ pub struct Fill {
     /// box's floor) to this height at a packing fraction of 0.6.
     #[serde(default)]
     pub column_height_m: Option<f64>,
-    /// Material name. Default `particle`.
+    /// Material name.
     #[serde(default = "d_particle")]
     pub material: String,
     /// Fill seed. Default: `simulation.seed`.
     #[serde(default)]
     pub seed: Option<u64>,
-    /// Initial temperature, K, in (0, 1e4]. Default 300.
+    /// Initial temperature, K, in (0, [`MAX_TEMPERATURE_K`]].
     #[serde(default = "d_t0")]
     pub temperature_k: f64,
     /// `loose` (default) or `lattice`.
     #[serde(default)]
     pub packing: Packing,
-    /// Packing fraction of the loose fill, in (0, 0.35]. Default 0.3.
+    /// Packing fraction of the loose fill, in (0, [`MAX_LOOSE_PACKING_FRACTION`]].
     #[serde(default = "d_phi")]
     pub loose_packing_fraction: f64,
     /// Fill a box [min, max] (m; max > min on every axis) instead of the cylinder. Default:
@@ -377,17 +377,17 @@ pub(super) fn d_phi() -> f64 {
 pub struct ParticleSpec {
     /// Centre, m, finite.
     pub position_m: [f64; 3],
-    /// Velocity, m/s, of length at most 1000. Default 0.
+    /// Velocity, m/s, of length at most [`MAX_START_SPEED_M_S`].
     #[serde(default)]
     pub velocity_m_s: [f64; 3],
-    /// Angular velocity, rad/s, with a surface speed (|omega| d/2) of at most 1000 m/s.
-    /// Default 0.
+    /// Angular velocity, rad/s, with a surface speed (|omega| d/2) of at most
+    /// [`MAX_START_SPEED_M_S`] m/s.
     #[serde(default)]
     pub angular_velocity_rad_s: [f64; 3],
-    /// Temperature, K, in (0, 1e4]. Default 300.
+    /// Temperature, K, in (0, [`MAX_TEMPERATURE_K`]].
     #[serde(default = "d_t0")]
     pub temperature_k: f64,
-    /// Material name. Default `particle`.
+    /// Material name.
     #[serde(default = "d_particle")]
     pub material: String,
     /// Diameter, m, > 0. Default: the material's (the smaller end of a range).
@@ -406,16 +406,16 @@ pub enum Stage {
     /// at least `min_time_s`, at most `max_time_s`.
     Settle {
         /// The stage's name (for `physics.heat_stages`, `output.trace_stages` and
-        /// `checkpoint_<name>.json`). Default `settle`.
+        /// `checkpoint_<name>.json`).
         #[serde(default = "d_settle")]
         name: String,
-        /// Time cap, s, > 0. Default 2.
+        /// Time cap, s, > 0.
         #[serde(default = "d_max_t")]
         max_time_s: f64,
-        /// Earliest stop, s, >= 0. Default 0.05.
+        /// Earliest stop, s, >= 0.
         #[serde(default = "d_min_t")]
         min_time_s: f64,
-        /// How long the heap must stay still, s, >= 0. Default 0.02.
+        /// How long the heap must stay still, s, >= 0.
         #[serde(default = "d_hold")]
         hold_s: f64,
         /// Threshold of mean translational kinetic energy per particle, J (spin about a
@@ -423,7 +423,7 @@ pub enum Stage {
         /// Default: that of the mean particle moving at `still_speed_m_s` (0.5 m v^2).
         #[serde(default)]
         ke_per_particle_j: Option<f64>,
-        /// Speed defining the default threshold, m/s, > 0. Default 0.005.
+        /// Speed defining the default threshold, m/s, > 0.
         #[serde(default = "d_still_v")]
         still_speed_m_s: f64,
     },
@@ -434,7 +434,7 @@ pub enum Stage {
     /// Run for a fixed time.
     Run {
         /// The stage's name (for `physics.heat_stages`, `output.trace_stages` and
-        /// `checkpoint_<name>.json`). Default `run`.
+        /// `checkpoint_<name>.json`).
         #[serde(default = "d_run")]
         name: String,
         /// Duration, s, > 0.
@@ -491,16 +491,20 @@ impl Default for Removal {
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Measure {
-    /// Measure the angle of repose at the end (needs a base). Default true.
+    /// Measure the angle of repose at the end (needs a base).
     #[serde(default = "yes")]
     pub enabled: bool,
-    /// Number of view azimuths, spread over [0, 180) degrees, in [1, 360]. Default 4.
+    /// Number of view azimuths, spread over [0, 180) degrees, in [1, [`MAX_AZIMUTHS`]].
     #[serde(default = "d_az")]
     pub azimuths: usize,
-    /// Silhouette pixel edge, mm, > 0, with at most 16384 pixels across the base. Default 0.1.
+    /// Silhouette pixel edge, mm, > 0, with at most
+    /// [`MAX_PIXELS_ACROSS_BASE`] pixels across the base.
     #[serde(default = "d_px")]
     pub pixel_mm: f64,
 }
+
+/// The most view azimuths a measurement takes (one a half degree).
+pub const MAX_AZIMUTHS: usize = 360;
 
 /// The most silhouette pixels across the base diameter (a silhouette is about as tall as it
 /// is wide: 16384^2 is the 2^28 pixels the measurement allocates at most).
@@ -540,29 +544,29 @@ impl Default for Measure {
 #[derive(Clone, Debug, Deserialize, Serialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Output {
-    /// Write trace.csv every N steps (0: no trace). Default 0.
+    /// Write trace.csv every N steps (0: no trace).
     #[serde(default)]
     pub trace_every_steps: u64,
     /// Particle ids to trace (ids are creation order, from 0: explicit particles first, then
     /// the fill), each below the particle count. Default: all when tracing.
     #[serde(default)]
     pub trace_particles: Option<Vec<u32>>,
-    /// Also trace the contacts of the traced particles. Default true.
+    /// Also trace the contacts of the traced particles.
     #[serde(default = "yes")]
     pub trace_contacts: bool,
     /// The stages (by name, each a stage of the scene) the trace records in, each from its
     /// first step. Default: every stage, from t = 0.
     #[serde(default)]
     pub trace_stages: Option<Vec<String>>,
-    /// Write `checkpoint_<stage>.json` at the end of every stage. Default true.
+    /// Write `checkpoint_<stage>.json` at the end of every stage.
     #[serde(default = "yes")]
     pub checkpoints: bool,
-    /// Write the measured silhouettes as PNG (`silhouette_azNNN.png`). Default true.
+    /// Write the measured silhouettes as PNG (`silhouette_azNNN.png`).
     #[serde(default = "yes")]
     pub silhouettes: bool,
     /// Write ParaView files (`vtk/`: particles, contacts and walls as VTK XML PolyData, and
     /// `run.pvd`, the collection that plays them in time) every N steps, at the start and at
-    /// each stage's end (0: none). Default 0.
+    /// each stage's end (0: none).
     #[serde(default)]
     pub vtk_every_steps: u64,
 }

@@ -5,6 +5,20 @@ use super::resolve::check_finite;
 use super::*;
 use schemars::JsonSchema;
 
+/// A picture's width and height, pixels: at least this (a caption needs room)...
+pub const MIN_PICTURE_PX: u32 = 16;
+/// ...and at most this (the GPU's largest 2D texture every adapter offers).
+pub const MAX_PICTURE_PX: u32 = 8192;
+/// The animated PNG's playback rate, frames per second, at most.
+pub const MAX_FPS: f64 = 100.0;
+/// The camera's elevation above the horizontal, degrees, at most (and at least minus it):
+/// straight down the view direction and the up vector would be parallel.
+pub const MAX_ELEVATION_DEG: f64 = 89.0;
+/// The perspective camera's vertical field of view, degrees: [`MIN_FOV_DEG`, `MAX_FOV_DEG`].
+pub const MIN_FOV_DEG: f64 = 1.0;
+/// The widest field of view, degrees.
+pub const MAX_FOV_DEG: f64 = 120.0;
+
 /// A picture the renderer makes (scene `render.stills`, `render.video`, `repose render --view`).
 #[derive(
     Clone, Copy, Debug, Deserialize, Serialize, JsonSchema, PartialEq, Eq, Hash, PartialOrd, Ord,
@@ -82,53 +96,54 @@ pub struct Render {
     /// Default: none.
     #[serde(default)]
     pub video: Vec<ViewKind>,
-    /// Steps between video frames, >= 1. Default 10,000 (10 ms at the study's step).
+    /// Steps between video frames, >= 1 (10,000 are 10 ms at the study's step).
     #[serde(default = "d_frame_every")]
     pub frame_every_steps: u64,
-    /// Playback rate of the animated PNG, frames per second, in (0, 100]. Default 20.
+    /// Playback rate of the animated PNG, frames per second, in (0, [`MAX_FPS`]].
     #[serde(default = "d_fps")]
     pub fps: f64,
-    /// Still width, pixels, in [16, 8192]. Default 960.
+    /// Still width, pixels, in [[`MIN_PICTURE_PX`], [`MAX_PICTURE_PX`]].
     #[serde(default = "d_width")]
     pub width: u32,
-    /// Still height, pixels, in [16, 8192]. Default 720.
+    /// Still height, pixels, in [[`MIN_PICTURE_PX`], [`MAX_PICTURE_PX`]].
     #[serde(default = "d_height")]
     pub height: u32,
-    /// Video frame width, pixels, in [16, 8192]. Default 480.
+    /// Video frame width, pixels, in [[`MIN_PICTURE_PX`], [`MAX_PICTURE_PX`]].
     #[serde(default = "d_video_width")]
     pub video_width: u32,
-    /// Video frame height, pixels, in [16, 8192]. Default 360.
+    /// Video frame height, pixels, in [[`MIN_PICTURE_PX`], [`MAX_PICTURE_PX`]].
     #[serde(default = "d_video_height")]
     pub video_height: u32,
     /// Camera projection: `perspective` or `orthographic`, framed on the heap (video: once
-    /// per stage). Default perspective.
+    /// per stage).
     #[serde(default = "d_camera")]
     pub camera: CameraKind,
     /// Camera azimuth, degrees, finite: 0 looks along +y, as the silhouette at azimuth 0
-    /// does. Default 30.
+    /// does.
     #[serde(default = "d_cam_az")]
     pub azimuth_deg: f64,
-    /// Camera elevation above the horizontal, degrees, in [-89, 89]. Default 20.
+    /// Camera elevation above the horizontal, degrees, within +- [`MAX_ELEVATION_DEG`].
     #[serde(default = "d_cam_el")]
     pub elevation_deg: f64,
-    /// Vertical field of view of the perspective camera, degrees in [1, 120]. Default 30.
+    /// Vertical field of view of the perspective camera, degrees, in
+    /// [[`MIN_FOV_DEG`], [`MAX_FOV_DEG`]].
     #[serde(default = "d_fov")]
     pub fov_deg: f64,
     /// Colour of the shaded view: material, speed or height (the last two with a colour
-    /// bar). Default material.
+    /// bar).
     #[serde(default = "d_colour_by")]
     pub colour_by: ColourBy,
-    /// Force-chain colour and width scale: linear or log in the normal force. Default linear.
+    /// Force-chain colour and width scale: linear or log in the normal force.
     #[serde(default = "d_force_scale")]
     pub force_scale: ForceScale,
     /// Temperature view: leave out the half of the heap in front of the vertical plane
-    /// through the base centre, to show the inside. Default false.
+    /// through the base centre, to show the inside.
     #[serde(default)]
     pub section_cut: bool,
-    /// Azimuth of the silhouette still, degrees, finite. Default 0.
+    /// Azimuth of the silhouette still, degrees, finite.
     #[serde(default)]
     pub silhouette_azimuth_deg: f64,
-    /// Draw the caption, scale bar and colour bar. Default true.
+    /// Draw the caption, scale bar and colour bar.
     #[serde(default = "yes")]
     pub labels: bool,
 }
@@ -166,8 +181,9 @@ impl Render {
             ("render.video_width", self.video_width),
             ("render.video_height", self.video_height),
         ] {
-            if !(16..=8192).contains(&v) {
-                return Err((f.into(), format!("{v} is outside [16, 8192]")));
+            if !(MIN_PICTURE_PX..=MAX_PICTURE_PX).contains(&v) {
+                let range = format!("[{MIN_PICTURE_PX}, {MAX_PICTURE_PX}]");
+                return Err((f.into(), format!("{v} is outside {range}")));
             }
         }
         if self.frame_every_steps == 0 {
@@ -185,15 +201,21 @@ impl Render {
                 Err((f.to_string(), format!("{v} is outside {open}{lo}, {hi}]")))
             }
         };
-        in_range("render.fps", self.fps, 0.0, 100.0, true)?;
+        in_range("render.fps", self.fps, 0.0, MAX_FPS, true)?;
         in_range(
             "render.elevation_deg",
             self.elevation_deg,
-            -89.0,
-            89.0,
+            -MAX_ELEVATION_DEG,
+            MAX_ELEVATION_DEG,
             false,
         )?;
-        in_range("render.fov_deg", self.fov_deg, 1.0, 120.0, false)?;
+        in_range(
+            "render.fov_deg",
+            self.fov_deg,
+            MIN_FOV_DEG,
+            MAX_FOV_DEG,
+            false,
+        )?;
         check_finite("render.azimuth_deg", self.azimuth_deg)?;
         check_finite("render.silhouette_azimuth_deg", self.silhouette_azimuth_deg)?;
         Ok(())
