@@ -380,3 +380,72 @@ fn no_path_leads_outside_the_repository() {
         out.join("\n")
     );
 }
+
+/// The `file.rs::path::name` spans of a page (backquoted), as (file under src/, name).
+fn item_mentions(text: &str) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for (i, span) in text.split('`').enumerate() {
+        if i % 2 == 0 {
+            continue;
+        }
+        let Some((file, path)) = span.split_once(".rs::") else {
+            continue;
+        };
+        let name = path.rsplit("::").next().unwrap_or("");
+        let plain = |s: &str| {
+            s.chars()
+                .all(|c| c.is_alphanumeric() || c == '_' || c == '/')
+        };
+        if !name.is_empty() && plain(file) && plain(name) {
+            out.push((format!("{file}.rs"), name.to_string()));
+        }
+    }
+    out
+}
+
+/// docs/model.md and the other pages name the code of each law as `physics/law.rs::mechanics`:
+/// each such file exists under src/ and defines the item named last.
+#[test]
+fn every_named_item_is_defined_where_the_docs_say() {
+    let mut pages = vec![root().join("ARCHITECTURE.md")];
+    pages.extend(files_in(&root().join("docs")).into_iter().filter(|p| {
+        p.extension().is_some_and(|e| e == "md")
+            && p.parent() == Some(root().join("docs").as_path())
+    }));
+    let (mut seen, mut missing) = (0, Vec::new());
+    for page in pages {
+        let text = std::fs::read_to_string(&page).unwrap();
+        for (file, name) in item_mentions(&text) {
+            seen += 1;
+            let src = std::fs::read_to_string(root().join("src").join(&file)).unwrap_or_default();
+            let defined = ["fn", "struct", "enum", "const", "trait", "type", "static"]
+                .iter()
+                .any(|k| {
+                    src.match_indices(&format!("{k} {name}")).any(|(at, m)| {
+                        let next = src[at + m.len()..].chars().next();
+                        !next.is_some_and(|c| c.is_alphanumeric() || c == '_')
+                    })
+                });
+            if !defined {
+                let page = page.strip_prefix(root()).unwrap().display().to_string();
+                missing.push(format!("{page}: `{file}::..::{name}`"));
+            }
+        }
+    }
+    assert!(
+        seen >= 30,
+        "only {seen} `file.rs::item` names found: is the scan right?"
+    );
+    assert!(
+        missing.is_empty(),
+        "names the docs give that the file does not define:\n{}",
+        missing.join("\n")
+    );
+    assert_eq!(
+        item_mentions("a `physics/law.rs::Law::of` b `x` c `gpu/domain.rs::Domain` d"),
+        [
+            ("physics/law.rs".to_string(), "of".to_string()),
+            ("gpu/domain.rs".into(), "Domain".into())
+        ]
+    );
+}

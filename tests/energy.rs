@@ -12,18 +12,8 @@ use repose::physics::rolling::epsd_rolling_energy;
 use repose::physics::{Contact, Solver};
 use repose::scene;
 
-/// The materials of every case (written out: the static overlaps are computed from them).
-const E_PA: f64 = 1e8;
-const NU: f64 = 0.25;
-const RHO: f64 = 1137.0;
-const R: f64 = 0.002;
-
-/// The Hertz overlap (m) that carries `load_n` on a contact of effective radius `r_star`
-/// between two bodies of this material: load = 4/3 E* sqrt(R*) delta^(3/2).
-fn static_overlap(load_n: f64, r_star: f64) -> f64 {
-    let e_star = E_PA / (2.0 * (1.0 - NU * NU));
-    (3.0 * load_n / (4.0 * e_star * r_star.sqrt())).powf(2.0 / 3.0)
-}
+mod common;
+use common::{mass, static_overlap, R};
 
 /// A scene of `spheres` ([x, y, z], velocity, spin) on a plane, with rolling friction
 /// `mu_r`, over 0.002 s at dt = 2.5e-8 s.
@@ -31,7 +21,6 @@ fn scene(mu_r: f64, spheres: &[([f64; 3], [f64; 3], [f64; 3])]) -> Solver {
     let mut text = format!(
         "name = \"energy-springs\"\n[simulation]\ndt_s = 2.5e-8\n[physics]\n\
          rolling_resistance = true\n[materials.particle]\ndiameter_m = {}\n\
-         youngs_modulus_pa = {E_PA}\npoisson_ratio = {NU}\ndensity_kg_m3 = {RHO}\n\
          restitution = 1.0\nsliding_friction = 10.0\nrolling_friction = {mu_r}\n\
          rolling_damping = 0.0\n[[planes]]\npoint_m = [0.0, 0.0, 0.0]\n\
          normal = [0.0, 0.0, 1.0]\nmaterial = \"particle\"\n",
@@ -110,7 +99,7 @@ const TOLERANCE: f64 = 1e-5;
 
 #[test]
 fn a_sphere_on_a_plane_keeps_its_energy_with_every_spring_term() {
-    let m = RHO * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
+    let m = mass();
     let z = R - static_overlap(m * 9.81, R);
     for (mu_r, v, w) in [(1.0, 3e-4, -0.1), (0.3, 2e-4, 0.3), (3.0, -3e-4, 0.05)] {
         let s = scene(mu_r, &[([0.0, 0.0, z], [v, 0.0, 0.0], [0.0, w, 0.0])]);
@@ -120,7 +109,7 @@ fn a_sphere_on_a_plane_keeps_its_energy_with_every_spring_term() {
 
 #[test]
 fn a_sphere_on_a_sphere_keeps_its_energy_with_every_spring_term() {
-    let m = RHO * 4.0 / 3.0 * std::f64::consts::PI * R.powi(3);
+    let m = mass();
     let z1 = R - static_overlap(2.0 * m * 9.81, R);
     let z2 = z1 + 2.0 * R - static_overlap(m * 9.81, 0.5 * R);
     let s = scene(

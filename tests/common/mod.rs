@@ -65,13 +65,19 @@ pub fn wall_impact_sets(e: f64, v: f64, clamp: bool) -> Vec<String> {
     ]
 }
 
+/// The Hertz overlap (m) that carries `load_n` on a contact of effective radius `r_star`
+/// (m) between Table 1 bodies: load = 4/3 E* sqrt(R*) delta^(3/2).
+pub fn static_overlap(load_n: f64, r_star: f64) -> f64 {
+    (3.0 * load_n / (4.0 * e_star_table1() * r_star.sqrt())).powf(2.0 / 3.0)
+}
+
 /// scenes/verify/rolling-incline.toml tilted by `theta_deg`, the sphere placed at its static
 /// Hertz overlap under m g cos(theta).
 pub fn incline_sets(theta_deg: f64, mu_r: f64) -> Vec<String> {
     let th = theta_deg.to_radians();
     let n = glam::DVec3::new(-th.sin(), 0.0, th.cos());
     let f = mass() * 9.81 * th.cos();
-    let delta = (3.0 * f / (4.0 * e_star_table1() * R.sqrt())).powf(2.0 / 3.0);
+    let delta = static_overlap(f, R);
     let c = n * (R - delta);
     vec![
         format!("planes.0.normal=[{},{},{}]", n.x, n.y, n.z),
