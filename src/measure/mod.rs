@@ -27,6 +27,7 @@ pub mod base;
 pub mod blur;
 pub mod body;
 pub mod checks;
+pub mod drum;
 pub mod ground;
 pub mod overlay;
 pub mod photo;
