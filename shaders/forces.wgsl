@@ -19,6 +19,7 @@
 // CPU twin: wall_loads -> physics::wall_pair
 // CPU twin: particle_pair -> physics::pair
 // CPU twin: wall_contact -> physics::walls::wall_contact
+// CPU twin: drum_spin_rad_s -> physics::walls::drum_spin_rad_s
 // CPU twin: mechanics -> physics::law::mechanics
 // CPU twin: hertz_normal -> physics::contact::hertz_normal
 // CPU twin: mindlin_tangential -> physics::contact::mindlin_tangential
@@ -212,13 +213,38 @@ struct WallHit {
     n: vec3<f32>,
     delta: f32,
     wall_vel: vec3<f32>,
+    wall_spin: vec3<f32>,
 }
 
-// Nearest point of wall w to particle i (CPU twin: walls::wall_contact).
+// The spin-up law: a drum's angular speed `since_s` after the release, turning up linearly
+// from rest to `omega` (rad/s) over `spin_up_s`.
+fn drum_spin_rad_s(omega: f32, spin_up_s: f32, since_s: f32) -> f32 {
+    if (since_s >= spin_up_s) {
+        return omega;
+    }
+    return omega * since_s / spin_up_s;
+}
+
+// Nearest point of wall w to particle i, and a turning wall's velocity there and its spin
+// (CPU twin: walls::wall_contact).
 fn wall_contact(w: WallGpu, i: u32, r: f32) -> WallHit {
+    var out = still_wall_contact(w, i, r);
+    if (out.hit && (w.flags & W_SPINNING) != 0u) {
+        // The contact point relative to the wall's point, which lies on the axis.
+        let rel = vec3<f32>(pos[i].xyz - w.point.xyz) * params.unit_m;
+        let p = rel - (r - out.delta) * out.n;
+        out.wall_spin = vec3<f32>(0.0, drum_spin_rad_s(w.normal.w, w.spin_up_s, w.dims.w), 0.0);
+        out.wall_vel += cross(out.wall_spin, p);
+    }
+    return out;
+}
+
+// wall_contact of the wall's shape alone (a turning wall's velocity not yet added).
+fn still_wall_contact(w: WallGpu, i: u32, r: f32) -> WallHit {
     var out: WallHit;
     out.hit = false;
     out.wall_vel = vec3<f32>(0.0);
+    out.wall_spin = vec3<f32>(0.0);
     let rel = vec3<f32>(pos[i].xyz - w.point.xyz) * params.unit_m;
     if (w.kind == WALL_PLANE) {
         let s = dot(rel, w.normal.xyz);
@@ -232,7 +258,16 @@ fn wall_contact(w: WallGpu, i: u32, r: f32) -> WallHit {
     let radius = w.dims.x;
     let rxy = length(rel.xy);
     var p: vec3<f32>;
-    if (w.kind == WALL_DISK) {
+    if (w.kind == WALL_DRUM) {
+        // The inside of a shell about the y axis, w.dims.y either side of the centre.
+        let rxz = length(rel.xz);
+        let half = w.dims.y;
+        if (radius - rxz >= r || rxz == 0.0 || abs(rel.y) > half + r) {
+            return out;
+        }
+        let s = radius / rxz;
+        p = vec3<f32>(rel.x * s, clamp(rel.y, -half, half), rel.z * s);
+    } else if (w.kind == WALL_DISK) {
         if (abs(rel.z) >= r) {
             return out;
         }
@@ -375,7 +410,7 @@ fn wall_loads(i: u32, pi: Props, hp: HeapGpu, start: Loads) -> Loads {
         }
         let pp = pairs[hp.pair_base + pi.material * params.n_materials + wall.material];
         let g = Geometry(hit.n, hit.delta, pi.radius, pi.mass);
-        let b = Side(hit.wall_vel, vec3<f32>(0.0), 0.0);
+        let b = Side(hit.wall_vel, hit.wall_spin, 0.0);
         let m = mechanics(pp, g, a, b, i_r, prev_xi, prev_mk);
         l.f += m.force_a;
         l.t += m.torque_a;

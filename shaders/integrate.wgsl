@@ -7,7 +7,7 @@
 //             one that moved farther in one step than a contact can resolve sets
 //             STATUS_TOO_FAST.
 //             Thread w (< n_walls n_heaps) raises a lifting cylinder by
-//             cylinder_lift_m(speed, dt).
+//             cylinder_lift_m(speed, dt) and moves a turning wall's clock on by dt.
 //             A frozen heap's particles and walls are not moved.
 // kick_heat:  v += dt/2 F/m, w += dt/2 T/I; T += dt Q / C when heat is on.
 // Inputs: force, torque, props, pflags; outputs: pos, vel, omega, temp, pflags.
@@ -31,6 +31,11 @@ fn kick_drift(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (i < params.n_walls * params.n_heaps && (walls[i].flags & W_LIFTING) != 0u
         && heaps[i / params.n_walls].frozen == 0u) {
         walls[i].dims.w += cylinder_lift_m(walls[i].normal.w, params.dt);
+    }
+    // A turning wall's clock since the release (its spin-up reads it), likewise.
+    if (i < params.n_walls * params.n_heaps && (walls[i].flags & W_SPINNING) != 0u
+        && heaps[i / params.n_walls].frozen == 0u) {
+        walls[i].dims.w += params.dt;
     }
     if (i >= params.n) {
         return;

@@ -104,7 +104,7 @@ fn shared_structs_match_rust_layout() {
     check!(
         &m,
         WallGpu,
-        [kind, material, flags, pad0, point, normal, dims]
+        [kind, material, flags, spin_up_s, point, normal, dims]
     );
     check!(
         &m,
@@ -145,9 +145,11 @@ fn shared_constants_match_rust() {
         ("WALL_DISK", WALL_DISK),
         ("WALL_CYLINDER", WALL_CYLINDER),
         ("WALL_PLANE", WALL_PLANE),
+        ("WALL_DRUM", WALL_DRUM),
         ("W_ACTIVE", W_ACTIVE),
         ("W_FIXED_T", W_FIXED_T),
         ("W_LIFTING", W_LIFTING),
+        ("W_SPINNING", W_SPINNING),
         ("K_SLOTS", K_SLOTS),
         ("NB_SLOTS", NB_SLOTS),
         ("STATUS_NB_OVERFLOW", STATUS_NB_OVERFLOW),

@@ -206,8 +206,9 @@ fn no_description_restates_its_default() {
 
 /// A limit or default a constant holds reaches the reference only through its constant (a
 /// doc comment's [`NAME`] link, written `NAME` = value): the value written out by hand would
-/// not follow the constant when it changes. Single digits (MIN_FOV_DEG's 1) are too common in
-/// prose to tell apart and are left out.
+/// not follow the constant when it changes. Single digits (MIN_FOV_DEG's 1) and a half
+/// (MAX_DRUM_FILL_FRACTION's 0.5; the Poisson ratio's bound and the 1/2 of a kinetic energy
+/// are written 0.5 too) are too common in prose to tell apart and are left out.
 #[test]
 fn constants_reach_the_reference_through_their_names() {
     let now = reference::markdown();
@@ -217,7 +218,7 @@ fn constants_reach_the_reference_through_their_names() {
             let linked = format!("`{name}` = {value}");
             let rest = text.replace(&linked, "");
             let mentions = [format!("{value}"), format!("{value:e}")];
-            if mentions[0].len() < 2 {
+            if mentions[0].len() < 2 || value == 0.5 {
                 continue;
             }
             let hit = mentions.iter().find(|v| {

@@ -9,9 +9,11 @@ const P_FIXED: u32 = 2u;
 const WALL_DISK: u32 = 0u;
 const WALL_CYLINDER: u32 = 1u;
 const WALL_PLANE: u32 = 2u;
+const WALL_DRUM: u32 = 3u;
 const W_ACTIVE: u32 = 1u;
 const W_FIXED_T: u32 = 2u;
 const W_LIFTING: u32 = 4u;
+const W_SPINNING: u32 = 8u;
 const K_SLOTS: u32 = 16u;
 const NB_SLOTS: u32 = 32u;
 const EMPTY: u32 = 0xffffffffu;
@@ -79,7 +81,7 @@ struct WallGpu {
     kind: u32,
     material: u32,
     flags: u32,
-    pad0: u32,
+    spin_up_s: f32,
     point: vec4<i32>,
     normal: vec4<f32>,
     dims: vec4<f32>,

@@ -61,6 +61,16 @@ impl Bounds {
                     lo = lo.min(c - DVec3::new(r, r, 0.0));
                     hi = hi.max(c + DVec3::new(r, r, 0.0));
                 }
+                WallKind::Drum {
+                    centre,
+                    radius,
+                    half_length,
+                } => {
+                    let c = DVec3::from(centre);
+                    let r = DVec3::new(radius, half_length, radius) + DVec3::splat(d_max);
+                    lo = lo.min(c - r);
+                    hi = hi.max(c + r);
+                }
                 WallKind::Plane { .. } => {}
             }
         }

@@ -46,12 +46,16 @@ pub const P_FIXED: u32 = 2;
 pub const WALL_DISK: u32 = 0;
 pub const WALL_CYLINDER: u32 = 1;
 pub const WALL_PLANE: u32 = 2;
+pub const WALL_DRUM: u32 = 3;
 
 /// Wall flags.
 pub const W_ACTIVE: u32 = 1;
 pub const W_FIXED_T: u32 = 2;
 /// The cylinder is being lifted: its bottom rises by `normal.w` (m/s) each step.
 pub const W_LIFTING: u32 = 4;
+/// The wall turns with the drum about the y axis through its `point`: `dims.w` (s since the
+/// release) grows by dt each step, its spin is `drum_spin_rad_s(normal.w, spin_up_s, dims.w)`.
+pub const W_SPINNING: u32 = 8;
 
 /// Contact slots per particle (fixed; overflow is detected and stops the run).
 pub const K_SLOTS: u32 = 16;
@@ -196,12 +200,16 @@ pub struct WallGpu {
     pub material: u32,
     /// W_* bits.
     pub flags: u32,
-    pub pad0: u32,
-    /// Disk or cylinder centre (bottom), or a point on the plane, in position units.
+    /// A turning wall's spin-up time, s.
+    pub spin_up_s: f32,
+    /// Disk or cylinder centre (bottom), the drum's centre, or a point on the plane (on the
+    /// axis for a turning plane), in position units.
     pub point: [i32; 4],
-    /// Plane normal (xyz); for the cylinder, its lift speed in w (m/s).
+    /// Plane normal (xyz); in w the cylinder's lift speed (m/s) or a turning wall's speed
+    /// once spun up (rad/s).
     pub normal: [f32; 4],
-    /// Radius (m), cylinder height (m), temperature (K), lift: bottom raised by (m).
+    /// Radius (m), cylinder height or drum half length (m), temperature (K); in w the lift
+    /// (the cylinder's bottom raised by, m) or the time since a turning wall's release (s).
     pub dims: [f32; 4],
 }
 

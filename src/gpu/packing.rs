@@ -230,12 +230,32 @@ pub fn walls(
                 let n = [normal[0] as f32, normal[1] as f32, normal[2] as f32, 0.0];
                 (WALL_PLANE, point, n, [0.0, 0.0, t, 0.0])
             }
+            WallKind::Drum {
+                centre,
+                radius,
+                half_length,
+            } => (
+                WALL_DRUM,
+                centre,
+                [0.0, 1.0, 0.0, 0.0],
+                [radius as f32, half_length as f32, t, 0.0],
+            ),
         };
+        let (mut normal, mut dims, mut spin_up_s) = (normal, dims, 0.0);
+        if let Some(spin) = &w.spin {
+            // Turning already (a restored state): how long since the release.
+            normal[3] = spin.omega_rad_s as f32;
+            spin_up_s = spin.spin_up_s as f32;
+            if let Some(t0) = lift_start_s {
+                flags |= W_SPINNING;
+                dims[3] = (time_s - t0) as f32;
+            }
+        }
         WallGpu {
             kind,
             material: w.material as u32,
             flags,
-            pad0: 0,
+            spin_up_s,
             point: fixed.to_units(DVec3::from(point)),
             normal,
             dims,

@@ -235,7 +235,7 @@ impl GpuSolver {
         for (p, ws) in particles.iter().zip(s.wall_contacts.iter_mut()) {
             for c in ws.iter_mut() {
                 let w = &params.walls[c.partner as usize];
-                if let Some(hit) = wall_contact(&w.kind, p.pos, p.radius, None) {
+                if let Some(hit) = wall_contact(w, p.pos, p.radius, None) {
                     c.overlap_m = hit.delta;
                     c.tangential_n = shear(p, w.material, p.radius, hit.delta, c.xi);
                 }

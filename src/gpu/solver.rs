@@ -261,9 +261,23 @@ impl GpuSolver {
         self.write_params();
     }
 
-    /// Remove heap `h`'s cylinder, or start lifting it (a wall flag; the buffer is 64 bytes
-    /// a wall; while lifting, the GPU raises it each step the heap is not frozen).
+    /// Remove heap `h`'s cylinder, or start lifting it, or start turning its drum (a wall
+    /// flag; the buffer is 64 bytes a wall; while lifting or turning, the GPU moves it on
+    /// each step the heap is not frozen).
     pub fn release_cylinder(&mut self, h: usize) {
+        if let Some(drum) = self.params.drum {
+            self.heaps[h].lift_start_s = Some(self.heaps[h].time_s);
+            for w in drum.walls {
+                let c = h * self.params.walls.len() + w;
+                self.walls[c].flags |= W_SPINNING;
+                let off = self.bufs.sizes.wall_offset(c);
+                self.ctx.queue.write_buffer(
+                    &self.bufs.walls,
+                    off,
+                    bytemuck::bytes_of(&self.walls[c]),
+                );
+            }
+        }
         if let Some(c) = self.params.cylinder_wall {
             let c = h * self.params.walls.len() + c;
             let w = &mut self.walls[c];

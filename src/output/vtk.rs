@@ -226,6 +226,24 @@ fn walls(c: &Checkpoint, params: &SimParams) -> Vtk {
                     wall.push(w as i32);
                 }
             }
+            WallKind::Drum {
+                centre,
+                radius,
+                half_length,
+            } => {
+                // The shell as quads around the axis (along y); its end walls are planes.
+                let c0 = DVec3::from(centre);
+                let at = |k: usize, y: f64| {
+                    let a = std::f64::consts::TAU * k as f64 / CIRCLE_SEGMENTS as f64;
+                    c0 + DVec3::new(radius * a.cos(), y, radius * a.sin())
+                };
+                for k in 0..CIRCLE_SEGMENTS {
+                    let (y0, y1) = (-half_length, half_length);
+                    points.extend([at(k, y0), at(k + 1, y0), at(k + 1, y1), at(k, y1)]);
+                    sizes.push(4);
+                    wall.push(w as i32);
+                }
+            }
             WallKind::Plane { point, normal } => {
                 let n = DVec3::from(normal);
                 let (u, v) = n.any_orthonormal_pair();

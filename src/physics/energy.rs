@@ -21,12 +21,12 @@ pub const ENERGY_GAIN_TOLERANCE: f64 = 1e-3;
 
 impl Solver {
     /// The mechanical energy, J (summed in index order), or None while a wall moves (the
-    /// lifting cylinder does work on the heap).
+    /// lifting cylinder or the turning drum does work on the bed).
     pub fn mechanical_energy(&self) -> Option<f64> {
         let moving = self.params.walls.iter().enumerate().any(|(w, wall)| {
-            self.wall_active[w]
-                && matches!(wall.kind, WallKind::Cylinder { lift_speed, .. } if lift_speed > 0.0)
-                && self.lift_start_s.is_some()
+            let lifts =
+                matches!(wall.kind, WallKind::Cylinder { lift_speed, .. } if lift_speed > 0.0);
+            self.wall_active[w] && (lifts || wall.spin.is_some()) && self.lift_start_s.is_some()
         });
         if moving {
             return None;

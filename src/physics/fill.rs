@@ -55,6 +55,11 @@ impl Region<'_> {
             FillRegion::Box { min, max } => {
                 (max[0] - min[0] - 2.0 * r_max) * (max[1] - min[1] - 2.0 * r_max)
             }
+            FillRegion::Drum {
+                radius,
+                half_length,
+                ..
+            } => 4.0 * (radius - r_max) * (half_length - r_max),
         }
     }
 
@@ -63,10 +68,12 @@ impl Region<'_> {
         match self.region {
             FillRegion::Cylinder { centre, .. } => centre[2],
             FillRegion::Box { min, .. } => min[2],
+            FillRegion::Drum { centre, radius, .. } => centre[2] - radius,
         }
     }
 
-    /// A sphere of radius `r` at `q` is inside the walls (with the gap), horizontally.
+    /// A sphere of radius `r` at `q` is inside the walls (with the gap): horizontally for a
+    /// cylinder or a box (the column's height is the generator's), wholly for a drum.
     fn inside(&self, q: DVec3, r: f64) -> bool {
         match self.region {
             FillRegion::Cylinder { centre, radius } => {
@@ -76,6 +83,16 @@ impl Region<'_> {
             }
             FillRegion::Box { min, max } => {
                 (0..2).all(|k| q[k] >= min[k] + r * GAP && q[k] <= max[k] - r * GAP)
+            }
+            FillRegion::Drum {
+                centre,
+                radius,
+                half_length,
+            } => {
+                let dx = q.x - centre[0];
+                let dz = q.z - centre[2];
+                (dx * dx + dz * dz).sqrt() <= radius - r * GAP
+                    && (q.y - centre[1]).abs() <= half_length - r * GAP
             }
         }
     }
@@ -93,6 +110,10 @@ impl Region<'_> {
             FillRegion::Box { min, max } => {
                 (rng.gen_range(min[0]..max[0]), rng.gen_range(min[1]..max[1]))
             }
+            FillRegion::Drum { .. } => {
+                let ([x0, y0], [x1, y1]) = self.bounds_xy();
+                (rng.gen_range(x0..x1), rng.gen_range(y0..y1))
+            }
         }
     }
 
@@ -104,6 +125,14 @@ impl Region<'_> {
                 [centre[0] + radius, centre[1] + radius],
             ),
             FillRegion::Box { min, max } => ([min[0], min[1]], [max[0], max[1]]),
+            FillRegion::Drum {
+                centre,
+                radius,
+                half_length,
+            } => (
+                [centre[0] - radius, centre[1] - half_length],
+                [centre[0] + radius, centre[1] + half_length],
+            ),
         }
     }
 }

@@ -72,7 +72,7 @@ impl Solver {
             if !self.wall_active[w] || wall.temperature_k.is_none() {
                 continue;
             }
-            if let Some(hit) = walls::wall_contact(&wall.kind, p.pos, p.radius, lift) {
+            if let Some(hit) = walls::wall_contact(wall, p.pos, p.radius, lift) {
                 let pp = self.params.pair(p.material as usize, wall.material);
                 let lens = 2.0 * p.radius * hit.delta - hit.delta * hit.delta;
                 sum += conductance(pp, area, p.radius, hit.delta, lens);

@@ -399,18 +399,20 @@ fn highest_start(p: &SimParams) -> f64 {
                 centre[2]
                     + volume / (f.loose_packing_fraction * std::f64::consts::PI * radius * radius)
             }
+            FillRegion::Drum { centre, radius, .. } => centre[2] + radius,
         };
         top = top.max(z);
     }
     top
 }
 
-/// The lowest horizontal wall, m (a disk's top or a level plane's height).
+/// The lowest horizontal wall, m (a disk's top, a level plane's height or a drum's bottom).
 fn lowest_wall(p: &SimParams) -> Option<f64> {
     p.walls
         .iter()
         .filter_map(|w| match &w.kind {
             WallKind::Disk { centre, .. } => Some(centre[2]),
+            WallKind::Drum { centre, radius, .. } => Some(centre[2] - radius),
             WallKind::Plane { point, normal } if normal[0] == 0.0 && normal[1] == 0.0 => {
                 Some(point[2])
             }
@@ -445,7 +447,7 @@ pub fn start_overlap(p: &SimParams) -> Option<String> {
     for (i, a) in e.iter().enumerate() {
         for (w, wall) in p.walls.iter().enumerate() {
             let x = DVec3::from(a.position);
-            let Some(hit) = super::walls::wall_contact(&wall.kind, x, a.radius, None) else {
+            let Some(hit) = super::walls::wall_contact(wall, x, a.radius, None) else {
                 continue;
             };
             if hit.delta > OVERLAP_LIMIT * a.radius {

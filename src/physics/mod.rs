@@ -104,7 +104,7 @@ pub struct Solver {
     pub steps: u64,
     /// Walls that take part (the cylinder drops out when released instantly).
     pub wall_active: Vec<bool>,
-    /// Time the cylinder started lifting.
+    /// When the release started lifting the cylinder or turning the drum.
     pub lift_start_s: Option<f64>,
     pub removed: usize,
     /// Of `removed`, those that left with their centre over the base disk: through it (the
@@ -287,6 +287,9 @@ impl Solver {
     }
 
     pub fn release_cylinder(&mut self) {
+        if self.params.drum.is_some() {
+            self.lift_start_s = Some(self.time_s);
+        }
         if let Some(c) = self.params.cylinder_wall {
             match self.params.walls[c].kind {
                 WallKind::Cylinder { lift_speed, .. } if lift_speed > 0.0 => {
@@ -533,9 +536,10 @@ pub fn wall_pair(
         omega: p.omega,
         lever: p.radius,
     };
+    // A turning wall's own spin: the rolling law sees the sphere's spin relative to it.
     let sb = Side {
         vel: hit.wall_vel,
-        omega: DVec3::ZERO,
+        omega: hit.wall_spin,
         lever: 0.0,
     };
     let i_r = p.inertia + p.mass * p.radius * p.radius;

@@ -199,7 +199,7 @@ fn gather_chunk(
             if !g.wall_active[w] {
                 continue;
             }
-            let Some(hit) = walls::wall_contact(&wall.kind, p.pos, p.radius, g.lift_dt) else {
+            let Some(hit) = walls::wall_contact(wall, p.pos, p.radius, g.lift_dt) else {
                 continue;
             };
             let prev = g.old_w[i].iter().find(|c| c.partner == w as u32);

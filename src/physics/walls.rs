@@ -1,10 +1,10 @@
 //! Wall geometry: the nearest point of each wall to a sphere (docs/model.md 1.3), and the lift
-//! law of the cylinder the release raises. Walls use the same contact laws as particles with
+//! law of the cylinder the release raises and the spin-up law of the drum it turns. Walls use the same contact laws as particles with
 //! R_j -> inf, m_j -> inf.
 
 use glam::DVec3;
 
-use crate::scene::{SimParams, WallKind};
+use crate::scene::{SimParams, WallKind, WallParams, WallSpin};
 
 /// The lift law: how far a cylinder lifting at `lift_speed` (m/s) has risen `since_s`
 /// seconds after the release started lifting it, m (its bottom is that far above `centre`).
@@ -29,18 +29,72 @@ pub fn scene_cylinder_lift_m(params: &SimParams, lift_start_s: Option<f64>, time
     lift_start_s.map_or(0.0, |t0| cylinder_lift_m(speed, (time_s - t0).max(0.0)))
 }
 
-/// A wall contact: unit normal (wall to particle), overlap (m), wall velocity at the point.
+/// The spin-up law: the angular speed of a drum turning up linearly from rest to `omega`
+/// (rad/s) over `spin_up_s`, `since_s` seconds after the release, rad/s. The one place of the
+/// law: the contacts here and the GPU solver's upload call it; `shaders/forces.wgsl` has its
+/// twin of the same name (`tests/twins.rs` compares the two).
+#[inline(always)]
+pub fn drum_spin_rad_s(omega: f64, spin_up_s: f64, since_s: f64) -> f64 {
+    if since_s >= spin_up_s {
+        omega
+    } else {
+        omega * since_s / spin_up_s
+    }
+}
+
+/// A turning wall's angular velocity `since_release_s` after the release (zero before it),
+/// rad/s: about +y.
+#[inline(always)]
+pub fn wall_spin_now(spin: &WallSpin, since_release_s: Option<f64>) -> DVec3 {
+    since_release_s.map_or(DVec3::ZERO, |t| {
+        DVec3::new(
+            0.0,
+            drum_spin_rad_s(spin.omega_rad_s, spin.spin_up_s, t.max(0.0)),
+            0.0,
+        )
+    })
+}
+
+/// A wall contact: unit normal (wall to particle), overlap (m), the wall's velocity at the
+/// contact point (m/s) and its angular velocity (rad/s, for the rolling law).
 #[derive(Clone, Copy, Debug)]
 pub struct WallHit {
     pub n: DVec3,
     pub delta: f64,
     pub wall_vel: DVec3,
+    pub wall_spin: DVec3,
 }
 
-/// The contact of a sphere (centre `x`, radius `r`) with a wall, where a lifting cylinder
-/// started lifting `lift_dt` seconds ago (None: not lifting). None when they do not touch.
+/// The contact of a sphere (centre `x`, radius `r`) with a wall, `since_release_s` seconds
+/// after the release started lifting the cylinder or turning the drum (None: before it).
+/// None when they do not touch.
 #[inline(always)]
-pub fn wall_contact(kind: &WallKind, x: DVec3, r: f64, lift_dt: Option<f64>) -> Option<WallHit> {
+pub fn wall_contact(
+    wall: &WallParams,
+    x: DVec3,
+    r: f64,
+    since_release_s: Option<f64>,
+) -> Option<WallHit> {
+    let mut hit = still_wall_contact(&wall.kind, x, r, since_release_s)?;
+    if let Some(spin) = &wall.spin {
+        let w = wall_spin_now(spin, since_release_s);
+        // The contact point on the wall, and the wall's velocity there.
+        let p = x - (r - hit.delta) * hit.n;
+        hit.wall_vel += w.cross(p - DVec3::from(spin.axis_point));
+        hit.wall_spin = w;
+    }
+    Some(hit)
+}
+
+/// [`wall_contact`] of the wall's shape alone (a turning wall's velocity not yet added).
+#[inline(always)]
+fn still_wall_contact(
+    kind: &WallKind,
+    x: DVec3,
+    r: f64,
+    since_release_s: Option<f64>,
+) -> Option<WallHit> {
+    let lift_dt = since_release_s;
     let (nearest, wall_vel) = match *kind {
         WallKind::Plane { point, normal } => {
             let n = DVec3::from(normal);
@@ -52,7 +106,32 @@ pub fn wall_contact(kind: &WallKind, x: DVec3, r: f64, lift_dt: Option<f64>) -> 
                 n,
                 delta: r - s,
                 wall_vel: DVec3::ZERO,
+                wall_spin: DVec3::ZERO,
             });
+        }
+        WallKind::Drum {
+            centre,
+            radius,
+            half_length,
+        } => {
+            let c = DVec3::from(centre);
+            let rel = x - c;
+            let rxz2 = rel.x * rel.x + rel.z * rel.z;
+            // Most spheres are well inside: as the cylinder's test below.
+            let clear = radius - r;
+            if clear > 1e-3 * radius && rxz2 < clear * clear * (1.0 - 1e-9) {
+                return None;
+            }
+            let rxz = rxz2.sqrt();
+            if radius - rxz >= r || rxz == 0.0 || rel.y.abs() > half_length + r {
+                return None;
+            }
+            let s = radius / rxz;
+            let y = rel.y.clamp(-half_length, half_length);
+            (
+                DVec3::new(c.x + rel.x * s, c.y + y, c.z + rel.z * s),
+                DVec3::ZERO,
+            )
         }
         WallKind::Disk { centre, radius } => {
             let c = DVec3::from(centre);
@@ -108,5 +187,6 @@ pub fn wall_contact(kind: &WallKind, x: DVec3, r: f64, lift_dt: Option<f64>) -> 
         n: d / dist,
         delta: r - dist,
         wall_vel,
+        wall_spin: DVec3::ZERO,
     })
 }

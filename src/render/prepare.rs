@@ -19,10 +19,14 @@ pub struct Prepared<'a> {
     pub(super) src: Source<'a>,
     _id_map: wgpu::Buffer,
     pub(super) group: wgpu::BindGroup,
-    /// The view's anchor: the base's top centre (or the state's centre without a base), m.
+    /// The view's anchor: the base's top centre, the drum's lowest inner point, or the
+    /// state's centre without either, m.
     pub anchor: DVec3,
     /// The base wall: its index and radius (m).
     pub(super) base: Option<(usize, f64)>,
+    /// The half width of the silhouettes' frame from the anchor: the base's radius or the
+    /// drum's, m.
+    pub(super) frame_radius: Option<f64>,
     /// The active cylinder (from the anchor), drawn.
     pub(super) cylinder: Option<Cylinder>,
     n_walls: u32,
@@ -103,10 +107,12 @@ impl Renderer {
     ) -> anyhow::Result<Prepared<'a>> {
         let dev = &ctx.device;
         let base = base_disk(params);
-        let anchor = match base {
-            Some((_, c, _)) => c,
-            None => src.origin,
+        let anchor = match (base, params.drum) {
+            (Some((_, c, _)), _) => c,
+            (None, Some(d)) => DVec3::from(d.bottom()),
+            (None, None) => src.origin,
         };
+        let frame_radius = base.map(|b| b.2).or(params.drum.map(|d| d.radius_m));
         let n_walls = src.wall_slots_per_particle;
         let cylinder = active_cylinder(params, &src, anchor);
         let mut v = anchor_view(&src, anchor);
@@ -149,6 +155,7 @@ impl Renderer {
             group,
             anchor,
             base: base.map(|(w, _, r)| (w, r)),
+            frame_radius,
             cylinder,
             n_walls,
             stats,

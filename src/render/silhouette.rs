@@ -22,7 +22,8 @@ const GREY: Format = Format {
 
 impl Renderer {
     /// The binary silhouette at `azimuth_deg` with pixel `pixel_m` (m): the frame of the
-    /// exact CPU raster (`measure::frame`) and its coverage rule.
+    /// exact CPU raster (`measure::frame`) and its coverage rule, from the base's top centre
+    /// (a heap) or the drum's lowest inner point (a drum's axial view, at azimuth 0).
     pub fn silhouette(
         &self,
         ctx: &GpuContext,
@@ -30,8 +31,8 @@ impl Renderer {
         azimuth_deg: f64,
         pixel_m: f64,
     ) -> anyhow::Result<Silhouette> {
-        let Some((_, radius)) = p.base else {
-            bail!("the silhouette needs a base disk");
+        let Some(radius) = p.frame_radius else {
+            bail!("the silhouette needs a base disk or a drum");
         };
         // The f32 extents as the shortest decimals that give the same f32 (a radius of
         // 0.002 m, not 0.0020000000949), so the frame is the CPU raster's, whose size steps

@@ -237,4 +237,17 @@ impl Studio {
             .map(Some)
         })
     }
+
+    /// The drum's axial silhouette on the GPU (looking along its axis, azimuth 0, from its
+    /// lowest inner point) at pixel `pixel_m` (m): what the dynamic angle is measured on.
+    pub fn drum_silhouette(
+        &self,
+        state: State<'_>,
+        params: &SimParams,
+        pixel_m: f64,
+    ) -> anyhow::Result<measure::Silhouette> {
+        self.with_state(state, params, |ctx, r, p| {
+            r.silhouette(ctx, p, 0.0, pixel_m)
+        })
+    }
 }

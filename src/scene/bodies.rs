@@ -209,6 +209,7 @@ pub(super) fn walls(s: &Scene, materials: &[MaterialParams]) -> Res<Walls> {
             },
             material: wall_material(materials, "base.material", &b.material)?,
             temperature_k: b.temperature_k,
+            spin: None,
         });
     }
     if let Some(c) = &s.cylinder {
@@ -236,6 +237,7 @@ pub(super) fn walls(s: &Scene, materials: &[MaterialParams]) -> Res<Walls> {
             },
             material: wall_material(materials, "cylinder.material", &c.material)?,
             temperature_k: None,
+            spin: None,
         });
     }
     for (i, p) in s.planes.iter().enumerate() {
@@ -257,9 +259,44 @@ pub(super) fn walls(s: &Scene, materials: &[MaterialParams]) -> Res<Walls> {
             },
             material: wall_material(materials, &format!("planes.{i}.material"), &p.material)?,
             temperature_k: p.temperature_k,
+            spin: None,
         });
     }
     Ok(w)
+}
+
+/// The `[drum]`'s walls appended to `list` and the drum resolved (None without one). A
+/// drum is a scene of its own: no base or cylinder beside it.
+pub(super) fn drum(
+    s: &Scene,
+    materials: &[MaterialParams],
+    explicit: &[ParticleInit],
+    list: &mut Vec<WallParams>,
+) -> Res<Option<DrumParams>> {
+    let Some(d) = &s.drum else {
+        return Ok(None);
+    };
+    if s.base.is_some() || s.cylinder.is_some() {
+        return bad(
+            "drum",
+            "a drum scene has no [base] or [cylinder] (the drum holds its bed); remove them \
+             or the [drum]"
+                .into(),
+        );
+    }
+    let material = wall_material(materials, "drum.material", &d.material)?;
+    let fill_d = s.fill.as_ref().and_then(|f| {
+        find(materials, "fill.material", &f.material)
+            .ok()
+            .map(|m| materials[m].diameter_m[1])
+    });
+    let d_max = explicit
+        .iter()
+        .map(|p| 2.0 * p.radius)
+        .chain(fill_d)
+        .fold(0.0, f64::max);
+    let g = glam::DVec3::from(s.simulation.gravity_m_s2).length();
+    super::drum::walls(d, material, d_max, g, list).map(Some)
 }
 
 /// The `[[particles]]`, each checked.
@@ -321,6 +358,7 @@ pub(super) fn fill(
     seed: u64,
     materials: &[MaterialParams],
     cylinder_region: Option<([f64; 3], f64, f64)>,
+    drum: Option<(&Drum, &DrumParams)>,
 ) -> Res<FillParams> {
     let material = find(materials, "fill.material", &f.material)?;
     check_temperature("fill.temperature_k", f.temperature_k)?;
@@ -333,26 +371,43 @@ pub(super) fn fill(
             ),
         );
     }
-    let region = match (&f.box_m, cylinder_region) {
-        (Some([lo, hi]), _) => {
+    let region = match (&f.box_m, cylinder_region, drum) {
+        (None, _, Some((_, d))) => {
+            if f.packing == Packing::Lattice {
+                return bad(
+                    "fill.packing",
+                    "a lattice does not fit a drum's round inside: use `loose`".into(),
+                );
+            }
+            FillRegion::Drum {
+                centre: d.centre,
+                radius: d.radius_m,
+                half_length: 0.5 * d.length_m,
+            }
+        }
+        (Some([lo, hi]), _, _) => {
             if (0..3).any(|k| hi[k] <= lo[k] || !(hi[k] - lo[k]).is_finite()) {
                 return bad("fill.box_m", "need max > min on every axis".into());
             }
             FillRegion::Box { min: *lo, max: *hi }
         }
-        (None, Some((c, r, _))) => FillRegion::Cylinder {
+        (None, Some((c, r, _)), None) => FillRegion::Cylinder {
             centre: c,
             radius: r,
         },
-        (None, None) => {
+        (None, None, None) => {
             return bad(
                 "fill",
-                "a fill needs a [cylinder] to fill or a fill.box_m".into(),
+                "a fill needs a [cylinder] or a [drum] to fill, or a fill.box_m".into(),
             )
         }
     };
     let dm = materials[material].diameter_m;
-    let count = fill_count(f, &region, dm)?;
+    let count = fill_count(f, &region, dm, drum.map(|d| d.0))?;
+    if let (FillRegion::Drum { .. }, Some((_, d))) = (&region, drum) {
+        let (phi, vp) = (f.loose_packing_fraction, mean_volume(dm));
+        super::drum::check_fill_fits(d, count, vp, phi, dm[1])?;
+    }
     if let (FillRegion::Cylinder { radius, .. }, Some((_, _, height))) = (&region, cylinder_region)
     {
         check_fill_fits(f, count, *radius, height, dm)?;
@@ -379,11 +434,33 @@ pub(super) fn fill(
     })
 }
 
+/// The mean volume of spheres of diameters uniform in `[lo, hi]` (m), m^3.
+fn mean_volume([lo, hi]: [f64; 2]) -> f64 {
+    // The mean of d^3 for diameters uniform in [lo, hi].
+    let d3 = if hi > lo {
+        (hi.powi(4) - lo.powi(4)) / (4.0 * (hi - lo))
+    } else {
+        lo.powi(3)
+    };
+    std::f64::consts::PI / 6.0 * d3
+}
+
 /// `fill.count`, or the count of a column `fill.column_height_m` high over the region.
-fn fill_count(f: &Fill, region: &FillRegion, dm: [f64; 2]) -> Res<usize> {
+fn fill_count(f: &Fill, region: &FillRegion, dm: [f64; 2], drum: Option<&Drum>) -> Res<usize> {
     let d_mean = 0.5 * (dm[0] + dm[1]);
     let vp = std::f64::consts::PI / 6.0 * d_mean.powi(3);
+    let from_drum = match drum {
+        Some(d) => super::drum::fill_count(d, mean_volume(dm))?,
+        None => None,
+    };
     let count = match (f.count, f.column_height_m) {
+        (None, None) if from_drum.is_some() => from_drum.unwrap_or_default(),
+        (Some(_), _) if from_drum.is_some() => {
+            return bad(
+                "fill.count",
+                "give fill.count or drum.fill_fraction, not both".into(),
+            )
+        }
         (Some(_), Some(_)) => {
             return bad(
                 "fill.count",
@@ -396,8 +473,17 @@ fn fill_count(f: &Fill, region: &FillRegion, dm: [f64; 2]) -> Res<usize> {
             let area = match region {
                 FillRegion::Cylinder { radius, .. } => std::f64::consts::PI * radius * radius,
                 FillRegion::Box { min, max } => (max[0] - min[0]) * (max[1] - min[1]),
+                FillRegion::Drum { .. } => {
+                    return bad(
+                        "fill.column_height_m",
+                        "a drum's fill is given by drum.fill_fraction or fill.count".into(),
+                    )
+                }
             };
             (COLUMN_PACKING_FRACTION * area * h / vp).round() as usize
+        }
+        (None, None) if matches!(region, FillRegion::Drum { .. }) => {
+            return bad("fill.count", "give fill.count or drum.fill_fraction".into())
         }
         (None, None) => return bad("fill.count", "give count or column_height_m".into()),
     };
@@ -411,14 +497,8 @@ fn fill_count(f: &Fill, region: &FillRegion, dm: [f64; 2]) -> Res<usize> {
 /// lattice's pi/6, over the cross-section its centres may take), stands no higher than the
 /// cylinder: above it the fill would spill over the top.
 fn check_fill_fits(f: &Fill, count: usize, radius: f64, height: f64, dm: [f64; 2]) -> Res<()> {
-    let [lo, hi] = dm;
-    // The mean of d^3 for diameters uniform in [lo, hi].
-    let d3 = if hi > lo {
-        (hi.powi(4) - lo.powi(4)) / (4.0 * (hi - lo))
-    } else {
-        lo.powi(3)
-    };
-    let vp = std::f64::consts::PI / 6.0 * d3;
+    let hi = dm[1];
+    let vp = mean_volume(dm);
     let phi = match f.packing {
         Packing::Loose => f.loose_packing_fraction,
         Packing::Lattice => std::f64::consts::PI / 6.0,

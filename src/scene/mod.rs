@@ -6,6 +6,7 @@
 //! Errors name the file, the line (when it can be found), the field and the allowed range.
 
 mod bodies;
+mod drum;
 mod identity;
 mod material;
 mod overrides;
@@ -18,6 +19,7 @@ pub use bodies::{
     COLUMN_PACKING_FRACTION, DEFAULT_DIAMETER_M, MAX_FILL_COUNT, MAX_LOOSE_PACKING_FRACTION,
     MAX_START_SPEED_M_S, MAX_TEMPERATURE_K,
 };
+pub use drum::{Drum, MAX_DRUM_FILL_FRACTION, MAX_DRUM_FROUDE, MIN_DRUM_DIAMETERS};
 pub use identity::{SceneIdentity, NOT_PHYSICS};
 pub use material::{beta_of, rayleigh_time, MaterialParams, PairParams};
 pub use overrides::apply_set;

@@ -10,11 +10,12 @@ use serde::de::DeserializeOwned;
 use serde_json::{Map, Value};
 
 use super::{
-    Base, Cylinder, Fill, Material, Measure, Output, ParticleSpec, Physics, Plane, Removal, Render,
-    Scene, Simulation, Stage, DEFAULT_DIAMETER_M, DEFAULT_DT_RAYLEIGH, DEFAULT_SKIN_DIAMETERS,
-    MAX_AZIMUTHS, MAX_ELEVATION_DEG, MAX_FOV_DEG, MAX_FPS, MAX_LOOSE_PACKING_FRACTION,
-    MAX_PICTURE_PX, MAX_PIXELS_ACROSS_BASE, MAX_START_SPEED_M_S, MAX_TEMPERATURE_K, MIN_FOV_DEG,
-    MIN_PICTURE_PX,
+    Base, Cylinder, Drum, Fill, Material, Measure, Output, ParticleSpec, Physics, Plane, Removal,
+    Render, Scene, Simulation, Stage, COLUMN_PACKING_FRACTION, DEFAULT_DIAMETER_M,
+    DEFAULT_DT_RAYLEIGH, DEFAULT_SKIN_DIAMETERS, MAX_AZIMUTHS, MAX_DRUM_FILL_FRACTION,
+    MAX_DRUM_FROUDE, MAX_ELEVATION_DEG, MAX_FOV_DEG, MAX_FPS, MAX_LOOSE_PACKING_FRACTION,
+    MAX_PICTURE_PX, MAX_PIXELS_ACROSS_BASE, MAX_START_SPEED_M_S, MAX_TEMPERATURE_K,
+    MIN_DRUM_DIAMETERS, MIN_FOV_DEG, MIN_PICTURE_PX,
 };
 
 /// The line before the generated part of `docs/scene.md`.
@@ -26,7 +27,7 @@ pub const END: &str = "<!-- END generated -->";
 
 /// Constants that doc comments name as rustdoc links, with their values for the reference:
 /// a default or a limit the code holds is written in a doc comment only as its link.
-pub const CONSTANTS: [(&str, f64); 14] = [
+pub const CONSTANTS: [(&str, f64); 18] = [
     ("DEFAULT_DT_RAYLEIGH", DEFAULT_DT_RAYLEIGH),
     ("DEFAULT_SKIN_DIAMETERS", DEFAULT_SKIN_DIAMETERS),
     ("DEFAULT_DIAMETER_M", DEFAULT_DIAMETER_M),
@@ -41,6 +42,10 @@ pub const CONSTANTS: [(&str, f64); 14] = [
     ("MAX_ELEVATION_DEG", MAX_ELEVATION_DEG),
     ("MIN_FOV_DEG", MIN_FOV_DEG),
     ("MAX_FOV_DEG", MAX_FOV_DEG),
+    ("COLUMN_PACKING_FRACTION", COLUMN_PACKING_FRACTION),
+    ("MAX_DRUM_FILL_FRACTION", MAX_DRUM_FILL_FRACTION),
+    ("MIN_DRUM_DIAMETERS", MIN_DRUM_DIAMETERS),
+    ("MAX_DRUM_FROUDE", MAX_DRUM_FROUDE),
 ];
 
 /// The scene file's JSON schema (draft 2020-12), as schemars derives it from [`Scene`].
@@ -439,6 +444,7 @@ fn field_order(def: &str, kind: Option<&str>) -> Option<Vec<String>> {
         "Material" => order::<Material>(kind),
         "Base" => order::<Base>(kind),
         "Cylinder" => order::<Cylinder>(kind),
+        "Drum" => order::<Drum>(kind),
         "Plane" => order::<Plane>(kind),
         "Fill" => order::<Fill>(kind),
         "ParticleSpec" => order::<ParticleSpec>(kind),

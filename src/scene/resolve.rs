@@ -26,8 +26,9 @@ impl SimParams {
     pub fn resolve(s: &Scene) -> Res<Self> {
         let materials = bodies::materials(s)?;
         let pairs = bodies::pairs(&materials);
-        let walls = bodies::walls(s, &materials)?;
+        let mut walls = bodies::walls(s, &materials)?;
         let explicit = bodies::particles(s, &materials)?;
+        let drum = bodies::drum(s, &materials, &explicit, &mut walls.list)?;
         let fill = match &s.fill {
             None => None,
             Some(f) => Some(bodies::fill(
@@ -35,6 +36,7 @@ impl SimParams {
                 s.simulation.seed,
                 &materials,
                 walls.cylinder_region,
+                s.drum.as_ref().zip(drum.as_ref()),
             )?),
         };
         bodies::check_used(&materials, &walls.list, &explicit, fill.as_ref())?;
@@ -46,7 +48,7 @@ impl SimParams {
         }
         let rayleigh = smallest_rayleigh_time(&materials, &explicit, fill.as_ref());
         let dt_s = time_step(&s.simulation, rayleigh)?;
-        let stages = stages(s, walls.cylinder.is_some())?;
+        let stages = stages(s, walls.cylinder.is_some() || drum.is_some())?;
         check_views(s)?;
         let mut p = SimParams {
             name: s.name.clone().unwrap_or_else(|| "scene".into()),
@@ -66,6 +68,7 @@ impl SimParams {
             walls: walls.list,
             base_wall: walls.base,
             cylinder_wall: walls.cylinder,
+            drum,
             explicit,
             fill,
             stages,
@@ -153,9 +156,9 @@ fn time_step(sim: &Simulation, rayleigh: f64) -> Res<f64> {
     Ok(dt_s)
 }
 
-/// `[[stages]]` checked (a release needs a cylinder), or the default stage; the heat time
+/// `[[stages]]` checked (a release needs a cylinder to release or a drum to turn: `releasable`), or the default stage; the heat time
 /// scale; and every stage named by `physics.heat_stages` and `output.trace_stages` exists.
-fn stages(s: &Scene, has_cylinder: bool) -> Res<Vec<Stage>> {
+fn stages(s: &Scene, releasable: bool) -> Res<Vec<Stage>> {
     for (i, st) in s.stages.iter().enumerate() {
         let f = |x: &str| format!("stages.{i}.{x}");
         match st {
@@ -187,8 +190,11 @@ fn stages(s: &Scene, has_cylinder: bool) -> Res<Vec<Stage>> {
                 }
             }
             Stage::Release {} => {
-                if !has_cylinder {
-                    return bad(&f("kind"), "`release` needs a [cylinder]".into());
+                if !releasable {
+                    return bad(
+                        &f("kind"),
+                        "`release` needs a [cylinder] to release or a [drum] to turn".into(),
+                    );
                 }
             }
             Stage::Run { duration_s, .. } => check_pos(&f("duration_s"), *duration_s)?,
@@ -199,19 +205,25 @@ fn stages(s: &Scene, has_cylinder: bool) -> Res<Vec<Stage>> {
     } else {
         s.stages.clone()
     };
-    // An angle measured on a column still standing in its cylinder is no angle of repose.
-    let measured = s.measure.enabled && s.base.is_some();
-    if has_cylinder && measured && !stages.iter().any(|st| matches!(st, Stage::Release {})) {
+    // An angle measured on a column still standing in its cylinder is no angle of repose,
+    // and a drum that never turns has no dynamic angle.
+    let measured = s.measure.enabled && (s.base.is_some() || s.drum.is_some());
+    if releasable && measured && !stages.iter().any(|st| matches!(st, Stage::Release {})) {
         let given = if s.stages.is_empty() {
             "no [[stages]] are given (the default is one 0.1 s run)"
         } else {
             "no stage has kind = \"release\""
         };
+        let what = if s.drum.is_some() {
+            "the [drum] never turns but its dynamic angle is measured"
+        } else {
+            "the [cylinder] is never released but the heap is measured"
+        };
         return bad(
             "stages",
             format!(
-                "the [cylinder] is never released but the heap is measured: {given}; add a \
-                 `release` stage after the fill settles, or set measure.enabled = false"
+                "{what}: {given}; add a `release` stage after the fill settles, or set \
+                 measure.enabled = false"
             ),
         );
     }

@@ -23,6 +23,24 @@ pub enum WallKind {
         point: [f64; 3],
         normal: [f64; 3],
     },
+    /// The inside of a horizontal drum's shell: a cylinder of `radius` about the axis through
+    /// `centre` along y, from `centre.y - half_length` to `centre.y + half_length` (its end
+    /// walls are planes of their own).
+    Drum {
+        centre: [f64; 3],
+        radius: f64,
+        half_length: f64,
+    },
+}
+
+/// A wall that turns with the drum from the release on, about the axis through `axis_point`
+/// along +y (right-handed), spun up linearly over `spin_up_s` to `omega_rad_s`
+/// (`physics::walls::drum_spin_rad_s`).
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct WallSpin {
+    pub axis_point: [f64; 3],
+    pub omega_rad_s: f64,
+    pub spin_up_s: f64,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -30,6 +48,8 @@ pub struct WallParams {
     pub kind: WallKind,
     pub material: usize,
     pub temperature_k: Option<f64>,
+    /// Turning with the drum (None: the wall stands still, or only lifts).
+    pub spin: Option<WallSpin>,
 }
 
 /// One particle's initial state.
@@ -70,6 +90,8 @@ pub struct SimParams {
     pub walls: Vec<WallParams>,
     pub base_wall: Option<usize>,
     pub cylinder_wall: Option<usize>,
+    /// The rotating drum (`[drum]`), whose walls are `walls[drum.walls]`.
+    pub drum: Option<DrumParams>,
     pub explicit: Vec<ParticleInit>,
     pub fill: Option<FillParams>,
     pub stages: Vec<Stage>,
@@ -78,6 +100,33 @@ pub struct SimParams {
     pub measure: Measure,
     pub output: Output,
     pub render: Render,
+}
+
+/// The rotating drum resolved: its geometry, speed and the dynamic angle's cadence.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct DrumParams {
+    /// A point on the axis, midway between the end walls, m.
+    pub centre: [f64; 3],
+    /// Inner radius, m.
+    pub radius_m: f64,
+    /// Inner length between the end walls, m.
+    pub length_m: f64,
+    /// Angular speed once spun up, about +y, rad/s.
+    pub omega_rad_s: f64,
+    /// The linear spin-up from rest after the release, s.
+    pub spin_up_s: f64,
+    /// Simulated time between axial silhouettes while the drum turns, s.
+    pub frame_every_s: f64,
+    /// The shell and its two end walls in `SimParams::walls`.
+    pub walls: [usize; 3],
+}
+
+impl DrumParams {
+    /// The drum's lowest inner point: the origin of its axial silhouettes, m.
+    pub fn bottom(&self) -> [f64; 3] {
+        let c = self.centre;
+        [c[0], c[1], c[2] - self.radius_m]
+    }
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -94,8 +143,20 @@ pub struct FillParams {
 
 #[derive(Clone, Debug, Serialize)]
 pub enum FillRegion {
-    Cylinder { centre: [f64; 3], radius: f64 },
-    Box { min: [f64; 3], max: [f64; 3] },
+    Cylinder {
+        centre: [f64; 3],
+        radius: f64,
+    },
+    Box {
+        min: [f64; 3],
+        max: [f64; 3],
+    },
+    /// The inside of the drum: axis through `centre` along y.
+    Drum {
+        centre: [f64; 3],
+        radius: f64,
+        half_length: f64,
+    },
 }
 
 /// The largest time step, as a fraction of the Rayleigh time, at which the study's heap was

@@ -25,6 +25,9 @@ pub struct Scene {
     /// The vertical cylinder that holds the fill until it is released.
     #[serde(default)]
     pub cylinder: Option<Cylinder>,
+    /// A horizontal rotating drum (its shell and end walls), instead of a base and cylinder.
+    #[serde(default)]
+    pub drum: Option<Drum>,
     /// Infinite planes (verification scenes, boxes).
     #[serde(default)]
     pub planes: Vec<Plane>,
