@@ -390,14 +390,29 @@ fn run_in_pool(a: RunArgs) -> anyhow::Result<()> {
         },
     )?;
     println!("scene            {} (backend {})", r.scene_name, r.backend);
-    match (r.angle_deg, r.angle_spread_deg) {
-        (Some(m), Some(s)) => println!(
+    match (r.angle_deg, r.angle_spread_deg, &r.drum) {
+        (Some(m), Some(s), Some(d)) => {
+            let a = &d.dynamic;
+            println!(
+                "dynamic angle    {m:.2} +- {s:.2} deg (sd over {} steady frames from t = {:.2} s, pixel {} mm)",
+                a.frames, a.steady_from_s, r.pixel_mm
+            );
+            println!(
+                "interface        sd {:.3} mm, cohesive index {:.4}; regime {} (Froude {:.2e} at {:.3} rpm)",
+                1e3 * a.interface_sd_m,
+                a.cohesive_index,
+                d.regime,
+                d.froude,
+                d.rpm
+            );
+        }
+        (Some(m), Some(s), None) => println!(
             "angle of repose  {m:.2} +- {s:.2} deg (equal-area, {} azimuths, pixel {} mm)",
             r.azimuths.len(),
             r.pixel_mm
         ),
         _ => println!(
-            "angle of repose  (not measured: the scene has no base or measure.enabled = false)"
+            "angle of repose  (not measured: the scene has no base or drum, or measure.enabled = false)"
         ),
     }
     if let Some(p) = r.angle_profile_deg {

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use super::drum::DrumLog;
 use super::Dem;
 use crate::output::trace::Trace;
 use crate::output::vtk::VtkSeries;
@@ -51,6 +52,8 @@ pub(super) struct Log {
     pub energy: EnergyWatch,
     /// The step of the last energy sample.
     energy_at: u64,
+    /// The drum's axial silhouettes (None: no drum, or not measured).
+    pub drum: Option<DrumLog>,
 }
 
 impl Log {
@@ -60,7 +63,8 @@ impl Log {
     pub fn open(s: &dyn Dem, out: &Path, progress: bool) -> anyhow::Result<Log> {
         let p = s.params();
         let rc = &p.render;
-        let gpu_measure = s.gpu_context().is_some() && p.heap_setup().is_some();
+        let measured = p.heap_setup().is_some() || p.drum.is_some() && p.measure.enabled;
+        let gpu_measure = s.gpu_context().is_some() && measured;
         let studio = if !rc.stills.is_empty() || !rc.video.is_empty() || gpu_measure {
             Some(Studio::new(s.gpu_context(), p)?)
         } else {
@@ -115,6 +119,7 @@ impl Log {
             heat_scene: p.heat,
             energy: EnergyWatch::default(),
             energy_at: 0,
+            drum: DrumLog::open(s, out)?,
         };
         // The energy at the start, which every rise is measured from.
         log.energy.sample(s.mechanical_energy());
@@ -145,13 +150,18 @@ impl Log {
         Ok(())
     }
 
-    /// Steps to the next stop: at most `limit`, and not past the next trace record or video
-    /// frame.
+    /// Steps to the next stop: at most `limit`, and not past the next trace record, video
+    /// frame, ParaView frame or drum silhouette.
     pub fn next_chunk(&self, steps: u64, limit: u64) -> u64 {
         next_chunk(
             steps,
             limit,
-            &[self.trace_every, self.frame_every, self.vtk_every],
+            &[
+                self.trace_every,
+                self.frame_every,
+                self.vtk_every,
+                self.drum.as_ref().map_or(0, |d| d.every),
+            ],
         )
     }
 
@@ -224,6 +234,9 @@ pub(super) fn advance_chunk(
     }
     if log.vtk_every > 0 && s.steps().is_multiple_of(log.vtk_every) {
         log.vtk_frame(s)?;
+    }
+    if let Some(d) = log.drum.as_mut() {
+        d.frame(s, log.studio.as_ref())?;
     }
     if log.last.elapsed().as_secs_f64() > 0.25 {
         log.last = Instant::now();

@@ -14,6 +14,7 @@ use crate::scene::{Scene, SimParams};
 pub mod batch;
 mod check;
 mod dem;
+pub mod drum;
 pub mod folder;
 mod gpu_heap;
 mod lockstep;
@@ -185,6 +186,10 @@ impl Running {
             return Err(e);
         }
         let (renders, measured) = pictures_and_measurement(s, log, out)?;
+        let drum = match &log.drum {
+            Some(d) => Some(d.finish(out, s.params().gravity)?),
+            None => None,
+        };
         let mut res = RunResult::new(
             &self.scene,
             s,
@@ -195,6 +200,13 @@ impl Running {
             renders,
             measured,
         )?;
+        if let Some(d) = drum {
+            // The drum's dynamic angle is the run's angle: what a calibration aims at.
+            res.angle_deg = Some(d.dynamic.angle_deg);
+            res.angle_spread_deg = Some(d.dynamic.sd_frames_deg);
+            res.silhouettes_from = Some(d.silhouettes_from.clone());
+            res.drum = Some(d);
+        }
         if let Some(b) = batch {
             // Its share of the batch's stepping, and its own pictures and measurement.
             res.wall_s = b.batch_wall_s * b.share + finishing.elapsed().as_secs_f64();

@@ -89,6 +89,10 @@ pub struct RunResult {
     /// `particle_steps_per_s` the batch's rate.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub batch: Option<BatchShare>,
+    /// A drum's dynamic angle (docs/drum.md); then `angle_deg` is its angle and
+    /// `angle_spread_deg` its standard deviation over the steady frames.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub drum: Option<super::drum::DrumResult>,
     pub scene: Scene,
 }
 
@@ -200,6 +204,7 @@ impl RunResult {
             renders,
             video_frames: log.frames,
             batch: None,
+            drum: None,
             scene: scene.clone(),
         })
     }

@@ -48,6 +48,9 @@ pub(super) fn run_stage(
     let ended = match stage {
         Stage::Release {} => {
             s.release_cylinder();
+            if let Some(d) = log.drum.as_mut() {
+                d.released(s.time_s());
+            }
             Ok(Ok((
                 "release".to_string(),
                 "release",
