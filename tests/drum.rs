@@ -237,3 +237,112 @@ fn the_shipped_drum_is_in_the_rolling_regime() {
     let fr = froude(d.omega_rad_s, d.radius_m, 9.81);
     assert_eq!(regime(fr), Regime::Rolling, "Froude {fr}");
 }
+
+/// A bed tilted at `tilt_deg` in the shipped drum (R = 40 mm, L = 24 mm, 4 mm spheres): a
+/// square grid of spheres 3 mm apart in each of 8 layers along the axis, each layer shifted,
+/// inside the drum and below the line through the axis' foot at a third of the height.
+fn tilted_bed(tilt_deg: f64) -> Vec<[f64; 4]> {
+    let (r, big) = (0.002, 0.04);
+    let slope = tilt_deg.to_radians().tan();
+    let mut out = Vec::new();
+    for layer in 0..8 {
+        let y = -0.009 + 0.0026 * layer as f64;
+        let shift = 0.0011 * layer as f64;
+        for i in -14..=14 {
+            for k in 0..30 {
+                let x = i as f64 * 0.003 + shift;
+                let z = 0.002 + k as f64 * 0.003 + 0.4 * shift;
+                let inside = x * x + (z - big).powi(2) <= (big - r).powi(2);
+                if inside && z + r <= 0.03 - slope * x {
+                    out.push([x, y, z, r]);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// One `dump custom` text frame of `spheres` at `step`, as LIGGGHTS writes it.
+fn dump(step: u64, spheres: &[[f64; 4]]) -> String {
+    let mut s = format!(
+        "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS ff ff ff\n\
+         -0.05 0.05\n-0.02 0.02\n-0.01 0.09\nITEM: ATOMS id x y z radius \n",
+        spheres.len()
+    );
+    for (i, p) in spheres.iter().enumerate() {
+        s += &format!("{} {} {} {} {} \n", i + 1, p[0], p[1], p[2], p[3]);
+    }
+    s
+}
+
+fn measure_drum(args: &[&str]) -> std::process::Output {
+    let root = env!("CARGO_MANIFEST_DIR");
+    std::process::Command::new(env!("CARGO_BIN_EXE_repose"))
+        .current_dir(root)
+        .arg("measure-drum")
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+/// `repose measure-drum` reads another code's frames and measures them as a run measures
+/// its own: 24 frames of a bed tilted at 35 deg read 35 deg (within the surface fit's 0.5
+/// deg a frame, tests/drum_measure.rs), the frames before `--from-step` left out; a frame
+/// cut short or without a radius column is refused with its file and line.
+#[test]
+fn measure_drum_reads_liggghts_frames() {
+    let dir = std::env::temp_dir().join(format!("repose-measure-drum-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut files = Vec::new();
+    for k in 0..26u64 {
+        // Two frames of a flat bed first: before --from-step.
+        let tilt = if k < 2 { 0.0 } else { 35.0 };
+        let f = dir.join(format!("drum.{}.txt", 1000 + 100 * k));
+        std::fs::write(&f, dump(1000 + 100 * k, &tilted_bed(tilt))).unwrap();
+        files.push(f.display().to_string());
+    }
+    let csv = dir.join("frames.csv");
+    let mut args = vec![
+        "--scene",
+        "scenes/drum.toml",
+        "--from-step",
+        "1200",
+        "--out",
+    ];
+    let csv_s = csv.display().to_string();
+    args.push(&csv_s);
+    args.extend(files.iter().map(String::as_str));
+    let o = measure_drum(&args);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(csv.with_extension("json")).unwrap())
+            .unwrap();
+    let angle = json["dynamic"]["angle_deg"].as_f64().unwrap();
+    assert_eq!(json["frames"], 24, "{text}");
+    assert!(
+        (angle - 35.0).abs() < 0.5,
+        "read {angle} deg of a 35 deg bed"
+    );
+    assert_eq!(std::fs::read_to_string(&csv).unwrap().lines().count(), 25);
+    // Refusals name the file and the line.
+    let cut = dir.join("cut.txt");
+    let whole = dump(5, &tilted_bed(35.0));
+    std::fs::write(&cut, &whole[..whole.len() / 2]).unwrap();
+    let no_r = dir.join("no_radius.txt");
+    std::fs::write(&no_r, whole.replace("x y z radius", "x y z vx")).unwrap();
+    for (f, says) in [(&cut, "rows follow"), (&no_r, "lack radius or diameter")] {
+        let o = measure_drum(&["--scene", "scenes/drum.toml", &f.display().to_string()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            !o.status.success() && err.contains(says) && err.contains("line "),
+            "{err}"
+        );
+        assert!(err.contains(&f.display().to_string()), "{err}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -28,6 +28,7 @@ pub fn main(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Run(a)) => run_cmd(a),
         Some(Command::Check(a)) => check_cmd(a),
         Some(Command::Measure(a)) => super::measure::measure_cmd(a),
+        Some(Command::MeasureDrum(a)) => super::drum::measure_drum_cmd(a),
         Some(Command::Bench(a)) => bench_cmd(a),
         Some(Command::Render(a)) => render_cmd(a),
         Some(Command::Export(a)) => export_cmd(a),

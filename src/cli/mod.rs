@@ -3,6 +3,7 @@
 pub mod app;
 pub mod bench;
 pub mod calibrate;
+pub mod drum;
 pub mod measure;
 
 use std::path::PathBuf;
@@ -27,6 +28,9 @@ pub enum Command {
     Check(SceneArgs),
     /// Measure the angle of repose of any binarised image (a photograph of a heap included).
     Measure(MeasureArgs),
+    /// Measure a drum's dynamic angle on another code's frames (LAMMPS or LIGGGHTS `dump
+    /// custom` files of x y z radius), as `repose run` measures its own.
+    MeasureDrum(drum::MeasureDrumArgs),
     /// Particle-steps per second at 1 and all threads: the settled column, 20k and 200k boxes.
     Bench(BenchArgs),
     /// Render a checkpoint written by a run: one view into one PNG.

@@ -4,13 +4,13 @@
 //! (`measure::drum::surface`); at the end the steady window's angle, the regime from the
 //! Froude number, `drum_frames.csv` and result.json's `drum`.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
 use super::log::with_state;
 use super::Dem;
+use crate::measure::drum_series::DrumSeries;
 use crate::measure::{self, drum as dm, Silhouette};
 use crate::output;
 use crate::render::Studio;
@@ -24,7 +24,7 @@ pub(super) struct DrumLog {
     /// When the release started the drum turning, s.
     turning_since: Option<f64>,
     /// Each frame's time (s) and its surface, or why it has none.
-    frames: Vec<(f64, Result<dm::SurfaceFit, String>)>,
+    series: DrumSeries,
     /// Where the silhouettes go (`output.silhouettes`), numbered from 0.
     dir: Option<PathBuf>,
     /// One particle diameter, m: the gap bridged under particles in flight.
@@ -76,7 +76,7 @@ impl DrumLog {
             drum,
             every: ((drum.frame_every_s / p.dt_s).round() as u64).max(1),
             turning_since: None,
-            frames: Vec::new(),
+            series: DrumSeries::default(),
             dir,
             gap_m: p.max_diameter(),
             pixel_m: p.measure.pixel_m(),
@@ -103,11 +103,10 @@ impl DrumLog {
         }
         let sil = self.silhouette(s, studio)?;
         if let Some(d) = &self.dir {
-            let path = d.join(format!("drum_{:04}.png", self.frames.len()));
+            let path = d.join(format!("drum_{:04}.png", self.series.frames.len()));
             measure::write_png(&sil.image, &path)?;
         }
-        let fit = dm::surface(&sil, self.gap_m).map_err(|e| e.to_string());
-        self.frames.push((s.time_s(), fit));
+        self.series.push(s.time_s(), &sil, self.gap_m);
         Ok(())
     }
 
@@ -132,36 +131,13 @@ impl DrumLog {
     /// The dynamic angle over the steady frames, with `drum_frames.csv` written into `out`
     /// first (whole), so a run whose angle did not settle leaves its series to look at.
     pub fn finish(&self, out: &Path, gravity: [f64; 3]) -> anyhow::Result<DrumResult> {
-        let mut csv = String::from(
-            "time_s,angle_deg,tilt_deg,height_at_axis_m,residual_rms_m,curvature_per_m,why_none\n",
-        );
-        for (t, f) in &self.frames {
-            match f {
-                Ok(f) => writeln!(
-                    csv,
-                    "{t},{},{},{},{},{},",
-                    f.angle_deg,
-                    f.tilt_deg,
-                    f.height_at_axis_m,
-                    f.residual_rms_m,
-                    f.curvature_per_m
-                ),
-                Err(e) => writeln!(csv, "{t},,,,,,\"{}\"", e.replace('"', "'")),
-            }?;
-        }
-        output::write_atomic(&out.join(FRAMES_CSV), csv.as_bytes())?;
-        let (times, fits): (Vec<f64>, Vec<dm::SurfaceFit>) = self
-            .frames
-            .iter()
-            .filter_map(|(t, f)| f.as_ref().ok().map(|f| (*t, f.clone())))
-            .unzip();
+        output::write_atomic(&out.join(FRAMES_CSV), self.series.csv().as_bytes())?;
         let d = &self.drum;
-        let dynamic = dm::dynamic_angle(&fits, &times, d.radius_m).map_err(|e| {
+        let (taken, none) = (self.series.frames.len(), self.series.without_surface());
+        let dynamic = self.series.dynamic_angle(d.radius_m).map_err(|e| {
             anyhow::anyhow!(
-                "the drum's dynamic angle: {e} ({} frames taken after the spin-up, {} without a \
-                 surface; the series is in {FRAMES_CSV})",
-                self.frames.len(),
-                self.frames.len() - fits.len()
+                "the drum's dynamic angle: {e} ({taken} frames taken after the spin-up, {none} \
+                 without a surface; the series is in {FRAMES_CSV})"
             )
         })?;
         let g = glam::DVec3::from(gravity).length();
@@ -171,8 +147,8 @@ impl DrumLog {
             froude,
             regime: dm::regime(froude),
             dynamic,
-            frames_taken: self.frames.len(),
-            frames_without_surface: self.frames.len() - fits.len(),
+            frames_taken: taken,
+            frames_without_surface: none,
             silhouettes_from: self.from.to_string(),
             frames_csv: FRAMES_CSV.to_string(),
         })
