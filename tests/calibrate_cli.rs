@@ -58,6 +58,41 @@ fn record(out: &Path) -> Value {
     serde_json::from_str(&std::fs::read_to_string(out.join("calibration.json")).unwrap()).unwrap()
 }
 
+/// `--emit toml` and `--emit liggghts` wrote the scene's materials at the answer `mu`: the
+/// particle's sliding friction in material.toml, and in material.liggghts the friction
+/// matrix of the LIGGGHTS block over the scene's types (particle-particle mu, a mixed pair
+/// the mean with the other material's).
+fn emitted_the_answer(out: &Path, mu: f64) {
+    let t: toml::Value =
+        toml::from_str(&std::fs::read_to_string(out.join("material.toml")).unwrap()).unwrap();
+    let got = t["materials"]["particle"]["sliding_friction"]
+        .as_float()
+        .unwrap();
+    assert_eq!(got, mu, "material.toml: {t}");
+    let (_, p) = repose::scene::load(Path::new(SCENE), &[format!("{FRICTION}={mu}")]).unwrap();
+    let block = std::fs::read_to_string(out.join("material.liggghts")).unwrap();
+    let line = block
+        .lines()
+        .find(|l| l.contains(" coefficientFriction peratomtypepair "))
+        .unwrap_or_else(|| panic!("no friction in {block}"));
+    let n = p.materials.len();
+    let values: Vec<f64> = line
+        .split_whitespace()
+        .skip(7)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(values.len(), n * n, "{line}");
+    let k = p
+        .materials
+        .iter()
+        .position(|m| m.name == "particle")
+        .unwrap();
+    for (j, m) in p.materials.iter().enumerate() {
+        let want = 0.5 * (mu + m.sliding_friction);
+        assert_eq!(values[k * n + j], want, "{line}");
+    }
+}
+
 #[test]
 fn a_known_friction_is_found_again_from_the_angle_it_gives() {
     let dir = temp_dir("calibrate");
@@ -72,11 +107,16 @@ fn a_known_friction_is_found_again_from_the_angle_it_gives() {
         FRICTION,
         "--range",
         "0.05..0.5",
+        "--emit",
+        "toml",
+        "--emit",
+        "liggghts",
     ];
     let o = calibrate(&out, &args);
     assert!(o.status.success(), "{}", show(&o));
     let rec = record(&out);
     assert_eq!(rec["status"], "done");
+    emitted_the_answer(&out, rec["answer"]["value"][0].as_f64().unwrap());
     let a = &rec["answer"];
     let [lo, hi] = [0, 1].map(|k| a["interval_95"][0][k].as_f64().unwrap());
     assert!(
@@ -347,4 +387,48 @@ fn a_photos_measured_angle_is_the_target() {
         ],
     );
     assert!(text(&o.stderr).contains("give --photo IMG"), "{}", show(&o));
+}
+
+/// The `fix property/global` values of a LIGGGHTS deck by property name (the numbers after
+/// `peratomtype`, `peratomtypepair N` or `scalar`); a `${VAR}` is left out.
+fn liggghts_properties(deck: &str) -> std::collections::BTreeMap<String, Vec<f64>> {
+    let mut out = std::collections::BTreeMap::new();
+    for l in deck.lines().filter(|l| l.starts_with("fix ")) {
+        let w: Vec<&str> = l.split_whitespace().collect();
+        if w.len() < 6 || w[3] != "property/global" {
+            continue;
+        }
+        let skip = if w[5] == "peratomtypepair" { 7 } else { 6 };
+        let v: Option<Vec<f64>> = w.iter().skip(skip).map(|x| x.parse().ok()).collect();
+        if let Some(v) = v {
+            out.insert(w[4].to_string(), v);
+        }
+    }
+    out
+}
+
+/// `--emit liggghts`'s block for the default heap (one material for particles and walls
+/// there, two types here of equal values) carries the values the hand-written LIGGGHTS deck
+/// of the same heap (bench/liggghts/in.heap) gives its one type: modulus, Poisson ratio,
+/// restitution, rolling friction, rolling damping and the EPSD stiffness.
+#[test]
+fn the_liggghts_block_carries_the_decks_values() {
+    let (_, p) = repose::scene::load(Path::new("scenes/paper-default.toml"), &[]).unwrap();
+    let ours = liggghts_properties(&repose::output::liggghts::property_block(&p, "test"));
+    let deck = liggghts_properties(&std::fs::read_to_string("bench/liggghts/in.heap").unwrap());
+    let mut compared = 0;
+    for (name, theirs) in &deck {
+        let Some(mine) = ours.get(name) else {
+            continue;
+        };
+        for v in mine {
+            assert_eq!(
+                *v, theirs[0],
+                "{name}: {mine:?} against the deck's {theirs:?}"
+            );
+        }
+        compared += 1;
+    }
+    assert_eq!(compared, 6, "compared {compared} of {ours:?} with {deck:?}");
+    assert_eq!(ours["coefficientFriction"], vec![0.35; 4]);
 }

@@ -78,6 +78,61 @@ pub struct CalibrateArgs {
     /// Keep the scene's stills and video (a calibration renders only its silhouettes).
     #[arg(long)]
     pub pictures: bool,
+    /// Write the calibrated materials for use elsewhere, once converged: `toml` (the
+    /// scene's `[materials]` tables, material.toml) or `liggghts` (a `fix property/global`
+    /// block for the same contact model, material.liggghts); repeatable.
+    #[arg(long, value_enum)]
+    pub emit: Vec<Emit>,
+}
+
+/// A calibrated material's file for another use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Emit {
+    /// The `[materials]` tables of the scene at the answer (material.toml).
+    Toml,
+    /// A LIGGGHTS 3.8 `fix property/global` block (material.liggghts).
+    Liggghts,
+}
+
+/// The calibrated materials written into `out` as `emit` asks: the scene at the answer.
+fn emit_materials(
+    c: &Calibration,
+    value: &[f64],
+    emit: &[Emit],
+    out: &std::path::Path,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let mut sets = c.sets.clone();
+    sets.extend(
+        c.vary
+            .iter()
+            .zip(value)
+            .map(|(v, x)| format!("{}={x}", v.path)),
+    );
+    let (scene, params) = crate::scene::load(&c.scene, &sets)?;
+    let origin = format!("{} calibrated: {}", c.scene.display(), sets.join(" "));
+    let mut written = Vec::new();
+    for e in emit {
+        let (name, text) = match e {
+            Emit::Toml => {
+                #[derive(serde::Serialize)]
+                struct Materials<'a> {
+                    materials: &'a std::collections::BTreeMap<String, crate::scene::Material>,
+                }
+                let t = toml::to_string_pretty(&Materials {
+                    materials: &scene.materials,
+                })?;
+                ("material.toml", format!("# repose: {origin}\n{t}"))
+            }
+            Emit::Liggghts => (
+                "material.liggghts",
+                crate::output::liggghts::property_block(&params, &origin),
+            ),
+        };
+        let path = out.join(name);
+        crate::output::write_atomic(&path, text.as_bytes())?;
+        written.push(path);
+    }
+    Ok(written)
 }
 
 /// `LO..HI`.
@@ -294,6 +349,18 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
         o.ran,
         start.elapsed().as_secs_f64()
     );
+    if !a.emit.is_empty() {
+        if ans.converged {
+            for path in emit_materials(&c, &ans.value, &a.emit, &out)? {
+                println!("{:<16} {}", "material", path.display());
+            }
+        } else {
+            println!(
+                "{:<16} not written: the search did not converge",
+                "material"
+            );
+        }
+    }
     println!(
         "{:<16} {}",
         "calibration",

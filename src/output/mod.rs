@@ -1,6 +1,7 @@
 //! Output files: written whole or not at all (through `image::atomic`, a temporary file in
 //! the same folder, then a rename), JSON for results and checkpoints, CSV for traces.
 
+pub mod liggghts;
 pub mod trace;
 pub mod vtk;
 

@@ -31,6 +31,8 @@ pub struct PairParams {
     pub e_star: f64,
     /// G*, Pa.
     pub g_star: f64,
+    /// The pair's restitution e, in [0, 1].
+    pub restitution: f64,
     /// beta = ln e / sqrt(ln^2 e + pi^2), in [-1, 0].
     pub beta: f64,
     pub mu_s: f64,
@@ -61,6 +63,7 @@ impl PairParams {
         PairParams {
             e_star,
             g_star,
+            restitution: e,
             beta: beta_of(e),
             mu_s: 0.5 * (a.sliding_friction + b.sliding_friction),
             mu_r: 0.5 * (a.rolling_friction + b.rolling_friction),
