@@ -318,6 +318,17 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
     );
     let start = std::time::Instant::now();
     let o = calibrate::calibrate(&c, &opts, &mut |line| eprintln!("{line}"))?;
+    report(&c, &a, &o, &out, start)
+}
+
+/// What a finished calibration prints (and `--emit` writes).
+fn report(
+    c: &Calibration,
+    a: &CalibrateArgs,
+    o: &calibrate::Outcome,
+    out: &std::path::Path,
+    start: std::time::Instant,
+) -> anyhow::Result<()> {
     let ans = &o.answer;
     for (i, v) in c.vary.iter().enumerate() {
         let [lo, hi] = ans.interval_95[i];
@@ -351,7 +362,7 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
     );
     if !a.emit.is_empty() {
         if ans.converged {
-            for path in emit_materials(&c, &ans.value, &a.emit, &out)? {
+            for path in emit_materials(c, &ans.value, &a.emit, out)? {
                 println!("{:<16} {}", "material", path.display());
             }
         } else {
