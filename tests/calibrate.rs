@@ -356,6 +356,7 @@ fn question(vary: usize, targets: usize) -> Calibration {
                 value: 1.0,
                 var: 0.0,
                 from: "given".into(),
+                scene: None,
             })
             .collect(),
         seeds: vec![1, 2, 3],

@@ -432,3 +432,99 @@ fn the_liggghts_block_carries_the_decks_values() {
     assert_eq!(compared, 6, "compared {compared} of {ours:?} with {deck:?}");
     assert_eq!(ours["coefficientFriction"], vec![0.35; 4]);
 }
+
+/// Two tests in one calibration (`--test SCENE --target-angle DEG`, twice, two fields): each
+/// probe runs both scenes over the seeds (the second test's runs keyed by its scene's
+/// name), each target is read off its own test's runs, the question records the tests, and
+/// a resumed calibration runs nothing again. The tiny drum is too noisy for the 8-run budget
+/// to converge; this holds the machinery, not an answer. Unequal counts of --test and
+/// --target-angle are refused.
+#[test]
+fn two_tests_run_both_scenes_and_read_each_target_off_its_own() {
+    let dir = temp_dir("calibrate-two-tests");
+    let out = dir.join("cal");
+    let args = |out: &Path| -> Vec<String> {
+        [
+            "calibrate",
+            "--test",
+            SCENE,
+            "--target-angle",
+            "44",
+            "--test",
+            "tests/data/tiny-drum.toml",
+            "--target-angle",
+            "30",
+            "--vary",
+            FRICTION,
+            "--range",
+            "0.1..0.5",
+            "--vary",
+            "materials.particle.rolling_friction",
+            "--range",
+            "0.05..0.3",
+            "--seeds",
+            "2",
+            "--max-runs",
+            "8",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let a = args(&out);
+    let o = repose(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", show(&o));
+    let rec = record(&out);
+    let targets = rec["calibration"]["targets"].as_array().unwrap();
+    assert_eq!(targets[1]["scene"], "tests/data/tiny-drum.toml", "{rec}");
+    let q: Value = serde_json::from_str(&text_of(&out.join("question.json"))).unwrap();
+    assert_eq!(q["tests"][1], "tests/data/tiny-drum.toml", "{q}");
+    let runs: Vec<String> = std::fs::read_dir(out.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let drum = runs.iter().filter(|k| k.starts_with("tiny-drum_")).count();
+    assert_eq!((runs.len(), drum), (16, 8), "{runs:?}");
+    // Each target's column is its own test's angle.
+    let csv = text_of(&out.join("probes.csv"));
+    let row: Vec<&str> = csv.lines().nth(1).unwrap().split(',').collect();
+    let key = format!(
+        "sliding_friction={}_rolling_friction={}_seed={}",
+        row[1], row[2], row[3]
+    );
+    let angle = |k: &str| -> f64 {
+        let r: Value =
+            serde_json::from_str(&text_of(&out.join("runs").join(k).join("result.json"))).unwrap();
+        r["angle_deg"].as_f64().unwrap()
+    };
+    assert_eq!(row[4].parse::<f64>().unwrap(), angle(&key), "{csv}");
+    assert_eq!(
+        row[5].parse::<f64>().unwrap(),
+        angle(&format!("tiny-drum_{key}")),
+        "{csv}"
+    );
+    assert!(angle(&format!("tiny-drum_{key}")) != angle(&key));
+    // Again: nothing runs.
+    let o = repose(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(
+        String::from_utf8_lossy(&o.stdout).contains("(0 run now)"),
+        "{}",
+        show(&o)
+    );
+    // A test without its angle.
+    let mut b = args(&dir.join("other"));
+    let at = b.iter().position(|x| x == "30").unwrap();
+    b.drain(at - 1..=at);
+    let o = repose(&b.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("2 --test and 1 --target-angle"),
+        "{err}"
+    );
+}
+
+fn text_of(p: &Path) -> String {
+    std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}

@@ -43,6 +43,10 @@ pub struct Target {
     pub var: f64,
     /// Where it came from (`given`, or the photo measured).
     pub from: String,
+    /// The test it is measured on, when not the calibration's scene (a second test: the
+    /// drum beside the heap).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene: Option<PathBuf>,
 }
 
 /// The question.
@@ -83,6 +87,26 @@ struct Record<'a> {
 }
 
 impl Calibration {
+    /// The tests a probe runs: the calibration's scene, then each other scene a target is
+    /// measured on, in order.
+    pub fn tests(&self) -> Vec<PathBuf> {
+        let mut v = vec![self.scene.clone()];
+        for s in self.targets.iter().filter_map(|t| t.scene.clone()) {
+            if !v.contains(&s) {
+                v.push(s);
+            }
+        }
+        v
+    }
+
+    /// The test target `t` is measured on (an index of [`Calibration::tests`]).
+    fn test_of(&self, t: &Target) -> usize {
+        t.scene
+            .as_ref()
+            .and_then(|s| self.tests().iter().position(|x| x == s))
+            .unwrap_or(0)
+    }
+
     /// One target per varied field (one or two), ranges lo < hi, two seeds or more, room for
     /// the probes a search needs.
     pub fn check(&self) -> anyhow::Result<()> {
@@ -117,7 +141,10 @@ impl Calibration {
                 self.vary[0].path
             );
         }
-        if self.targets.len() == 2 && self.targets[0].field == self.targets[1].field {
+        if self.targets.len() == 2
+            && self.targets[0].field == self.targets[1].field
+            && self.test_of(&self.targets[0]) == self.test_of(&self.targets[1])
+        {
             bail!(
                 "two targets of one field ({}: {} and {}): give one, or two different fields",
                 self.targets[0].field,
@@ -173,8 +200,15 @@ impl Calibration {
         Ok(())
     }
 
-    /// The runs of one probe at `at`, numbered from `index`.
-    pub fn runs_at(&self, at: &[f64], index: usize) -> Vec<RunSpec> {
+    /// The runs of one probe at `at` on test `test` (of [`Calibration::tests`]), numbered
+    /// from `index`; a second test's keys begin with its scene's name.
+    pub fn runs_at(&self, at: &[f64], index: usize, test: usize) -> Vec<RunSpec> {
+        let prefix = if test == 0 {
+            String::new()
+        } else {
+            let s = &self.tests()[test];
+            format!("{}_", s.file_stem().unwrap_or_default().to_string_lossy())
+        };
         let paths: Vec<&str> = self.vary.iter().map(|v| v.path.as_str()).collect();
         let short = sweep::short_names(&paths);
         let mut sets = self.sets.clone();
@@ -195,7 +229,7 @@ impl Calibration {
                 sets.push(format!("simulation.seed={seed}"));
                 RunSpec {
                     index: index + i,
-                    key: sweep::run_key(&short, at, seed),
+                    key: format!("{prefix}{}", sweep::run_key(&short, at, seed)),
                     values: at.to_vec(),
                     seed,
                     sets,
@@ -250,24 +284,32 @@ pub fn calibrate(
     loop {
         match c.step(&probes) {
             Step::Probe(points) => {
-                let specs: Vec<RunSpec> = points
-                    .iter()
-                    .enumerate()
-                    .flat_map(|(i, at)| c.runs_at(at, runs + i * c.seeds.len()))
-                    .collect();
-                check_folder(out, &specs)?;
-                sweep::check_runs(&c.scene, &specs, opts)?;
-                let done = sweep::run_runs(&c.scene, &specs, opts)?;
-                ensure!(
-                    done.held.is_empty(),
-                    "runs held by another live process: {} (is this calibration running \
-                     elsewhere? remove runs/<key>/running.lock if that process is gone)",
-                    done.held.join(", ")
-                );
-                runs += specs.len();
-                ran += done.ran;
-                for (at, chunk) in points.iter().zip(specs.chunks(c.seeds.len())) {
-                    let p = read_probe(c, out, at, chunk)?;
+                // Each test's runs of every point, one test after the other.
+                let mut by_test = Vec::new();
+                for (k, scene) in c.tests().iter().enumerate() {
+                    let specs: Vec<RunSpec> = points
+                        .iter()
+                        .enumerate()
+                        .flat_map(|(i, at)| c.runs_at(at, runs + i * c.seeds.len(), k))
+                        .collect();
+                    check_folder(out, &specs)?;
+                    sweep::check_runs(scene, &specs, opts)?;
+                    let done = sweep::run_runs(scene, &specs, opts)?;
+                    ensure!(
+                        done.held.is_empty(),
+                        "runs held by another live process: {} (is this calibration running \
+                         elsewhere? remove runs/<key>/running.lock if that process is gone)",
+                        done.held.join(", ")
+                    );
+                    runs += specs.len();
+                    ran += done.ran;
+                    by_test.push(specs);
+                }
+                for (i, at) in points.iter().enumerate() {
+                    let n = c.seeds.len();
+                    let chunks: Vec<&[RunSpec]> =
+                        by_test.iter().map(|s| &s[i * n..(i + 1) * n]).collect();
+                    let p = read_probe(c, out, at, &chunks)?;
                     say(probe_line(c, probes.len() + 1, &p));
                     probes.push(p);
                 }
@@ -308,8 +350,10 @@ pub fn calibrate(
 /// folder first (a photo's overlay) calls it before.
 pub fn prepare(c: &Calibration, opts: &SweepOptions) -> anyhow::Result<()> {
     c.check()?;
-    for corner in corners(&c.vary) {
-        sweep::check_runs(&c.scene, &c.runs_at(&corner, 0), opts)?;
+    for (k, scene) in c.tests().iter().enumerate() {
+        for corner in corners(&c.vary) {
+            sweep::check_runs(scene, &c.runs_at(&corner, 0, k), opts)?;
+        }
     }
     let out = &opts.out_dir;
     check_question(out, c)?;
@@ -338,13 +382,27 @@ fn corners(vary: &[Varied]) -> Vec<Vec<f64>> {
 const QUESTION: &str = "question.json";
 
 fn question(c: &Calibration) -> serde_json::Value {
-    serde_json::json!({
+    let mut q = serde_json::json!({
         "scene": c.scene,
         "sets": c.sets,
         "vary": c.vary,
-        "targets": c.targets.iter().map(|t| serde_json::json!({"field": t.field, "value": t.value})).collect::<Vec<_>>(),
+        "targets": c.targets.iter().map(target_question).collect::<Vec<_>>(),
         "seeds": c.seeds,
-    })
+    });
+    // A second test is part of the question (a one-test folder's question is as before).
+    if c.tests().len() > 1 {
+        q["tests"] = serde_json::json!(c.tests());
+    }
+    q
+}
+
+/// A target in the question: its field and value, and its test when not the scene.
+fn target_question(t: &Target) -> serde_json::Value {
+    let mut q = serde_json::json!({"field": t.field, "value": t.value});
+    if let Some(s) = &t.scene {
+        q["scene"] = serde_json::json!(s);
+    }
+    q
 }
 
 /// A folder that holds another question's calibration is refused (its answer would be
@@ -394,10 +452,15 @@ fn check_folder(out: &Path, specs: &[RunSpec]) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The probe at `at` from its runs' result.json.
-fn read_probe(c: &Calibration, out: &Path, at: &[f64], runs: &[RunSpec]) -> anyhow::Result<Probe> {
+/// The probe at `at` from its runs' result.json, `runs[k]` those on test k.
+fn read_probe(
+    c: &Calibration,
+    out: &Path,
+    at: &[f64],
+    runs: &[&[RunSpec]],
+) -> anyhow::Result<Probe> {
     let mut values = vec![Vec::new(); c.targets.len()];
-    for r in runs {
+    for r in runs.iter().flat_map(|s| s.iter()) {
         let dir = out.join("runs").join(&r.key);
         let failed = dir.join(sweep::FAILED);
         if failed.exists() {
@@ -416,7 +479,11 @@ fn read_probe(c: &Calibration, out: &Path, at: &[f64], runs: &[RunSpec]) -> anyh
                 .with_context(|| format!("cannot read {}", path.display()))?,
         )
         .with_context(|| format!("{}: not a result", path.display()))?;
+        let test = runs.iter().position(|s| s.iter().any(|x| x.key == r.key));
         for (t, target) in c.targets.iter().enumerate() {
+            if test != Some(c.test_of(target)) {
+                continue;
+            }
             let x = v
                 .get(&target.field)
                 .and_then(|x| x.as_f64())

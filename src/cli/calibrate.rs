@@ -34,9 +34,15 @@ impl Estimate {
 pub struct CalibrateArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
-    /// The angle of repose to meet, deg (compared with --estimate's angle).
+    /// The angle of repose to meet, deg (compared with --estimate's angle); with --test,
+    /// one a test, in order (a drum's is its dynamic angle).
     #[arg(long)]
-    pub target_angle: Option<f64>,
+    pub target_angle: Vec<f64>,
+    /// A test scene the calibration runs (instead of SCENE), each with its --target-angle
+    /// in order: `--test heap.toml --target-angle 38 --test drum.toml --target-angle 42`
+    /// with two --vary (docs/drum.md).
+    #[arg(long = "test")]
+    pub tests: Vec<PathBuf>,
     /// A photograph of the lab's heap: the target is its measured angle (with --base-mm,
     /// and --pixel-mm, --invert, --threshold as for `repose measure`).
     #[arg(long)]
@@ -161,17 +167,34 @@ fn targets(
         a.target_sd
     );
     anyhow::ensure!(
-        a.target_sd == 0.0 || a.target_angle.is_some() || a.photo.is_some(),
+        a.target_sd == 0.0 || !a.target_angle.is_empty() || a.photo.is_some(),
         "--target-sd is the uncertainty of --target-angle or --photo's angle; a --target \
          FIELD=VALUE takes none"
     );
     let mut t = Vec::new();
-    if let Some(deg) = a.target_angle {
+    if a.tests.is_empty() {
+        anyhow::ensure!(
+            a.target_angle.len() <= 1,
+            "{} --target-angle of one scene: give one, or each with its --test SCENE",
+            a.target_angle.len()
+        );
+    } else {
+        anyhow::ensure!(
+            a.tests.len() == a.target_angle.len() && a.photo.is_none(),
+            "{} --test and {} --target-angle: each test with its angle, in order (a photo \
+             as a test is not yet supported)",
+            a.tests.len(),
+            a.target_angle.len()
+        );
+    }
+    for (k, &deg) in a.target_angle.iter().enumerate() {
         t.push(Target {
             field: a.estimate.field().into(),
             value: deg,
             var: a.target_sd.powi(2),
             from: "given".into(),
+            // The first test is the calibration's scene.
+            scene: a.tests.get(k).filter(|_| k > 0).cloned(),
         });
     }
     let mut overlay = None;
@@ -198,6 +221,7 @@ fn targets(
             field: f.trim().into(),
             value,
             var: 0.0,
+            scene: None,
             from: "given".into(),
         });
     }
@@ -239,6 +263,7 @@ fn photo_target(
             value,
             var: a.target_sd.powi(2),
             from: format!("photo {}", photo.display()),
+            scene: None,
         },
         Overlay { path, img },
     ))
@@ -257,8 +282,9 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
         a.seeds
     );
     let stem = a
-        .scene
-        .scene
+        .tests
+        .first()
+        .unwrap_or(&a.scene.scene)
         .file_stem()
         .unwrap_or_default()
         .to_string_lossy()
@@ -281,7 +307,7 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     let c = Calibration {
-        scene: a.scene.scene.clone(),
+        scene: a.tests.first().unwrap_or(&a.scene.scene).clone(),
         sets: a.scene.sets.clone(),
         vary,
         targets: Vec::new(),
