@@ -27,6 +27,8 @@ for s in range(1, seeds + 1):
     tag = f"s{s}-rpm{rpm}-mu{mus}"
     r = angle(os.path.join(root, "renders/bench/repose-drum", tag, "result.json"), "drum")
     l = angle(os.path.join(root, "renders/bench/liggghts-drum", tag, "frames.json"), "dynamic")
+    if l is None:  # a run kept in results/ (README)
+        l = angle(os.path.join(root, "bench/liggghts/drum/results", tag + ".json"), "dynamic")
     rows.append((s, r, l))
 
 
