@@ -20,6 +20,7 @@
 // CPU twin: particle_pair -> physics::pair
 // CPU twin: wall_contact -> physics::walls::wall_contact
 // CPU twin: drum_spin_rad_s -> physics::walls::drum_spin_rad_s
+// CPU twin: shell_point -> physics::walls::shell_point
 // CPU twin: mechanics -> physics::law::mechanics
 // CPU twin: hertz_normal -> physics::contact::hertz_normal
 // CPU twin: mindlin_tangential -> physics::contact::mindlin_tangential
@@ -239,6 +240,19 @@ fn wall_contact(w: WallGpu, i: u32, r: f32) -> WallHit {
     return out;
 }
 
+// The nearest point of the inside of a cylindrical shell of `radius` to a sphere of radius
+// r whose centre is (a, b) across the axis and h along it, the shell from h_lo to h_hi along
+// it: (a, b) moved onto the shell, h clamped, and w = 1; w = 0 when the sphere cannot reach
+// it (CPU twin: walls::shell_point).
+fn shell_point(a: f32, b: f32, h: f32, radius: f32, r: f32, h_lo: f32, h_hi: f32) -> vec4<f32> {
+    let rho = length(vec2<f32>(a, b));
+    if (radius - rho >= r || rho == 0.0 || h < h_lo - r || h > h_hi + r) {
+        return vec4<f32>(0.0);
+    }
+    let s = radius / rho;
+    return vec4<f32>(a * s, b * s, clamp(h, h_lo, max(h_hi, h_lo)), 1.0);
+}
+
 // wall_contact of the wall's shape alone (a turning wall's velocity not yet added).
 fn still_wall_contact(w: WallGpu, i: u32, r: f32) -> WallHit {
     var out: WallHit;
@@ -256,18 +270,16 @@ fn still_wall_contact(w: WallGpu, i: u32, r: f32) -> WallHit {
         return out;
     }
     let radius = w.dims.x;
-    let rxy = length(rel.xy);
     var p: vec3<f32>;
     if (w.kind == WALL_DRUM) {
-        // The inside of a shell about the y axis, w.dims.y either side of the centre.
-        let rxz = length(rel.xz);
-        let half = w.dims.y;
-        if (radius - rxz >= r || rxz == 0.0 || abs(rel.y) > half + r) {
+        // The shell about the y axis, w.dims.y either side of the centre.
+        let q = shell_point(rel.x, rel.z, rel.y, radius, r, -w.dims.y, w.dims.y);
+        if (q.w == 0.0) {
             return out;
         }
-        let s = radius / rxz;
-        p = vec3<f32>(rel.x * s, clamp(rel.y, -half, half), rel.z * s);
+        p = q.xzy;
     } else if (w.kind == WALL_DISK) {
+        let rxy = length(rel.xy);
         if (abs(rel.z) >= r) {
             return out;
         }
@@ -277,15 +289,15 @@ fn still_wall_contact(w: WallGpu, i: u32, r: f32) -> WallHit {
             p = vec3<f32>(rel.xy * (radius / rxy), 0.0);
         }
     } else {
-        let z_bottom = w.dims.w;
         if ((w.flags & W_LIFTING) != 0u) {
             out.wall_vel = vec3<f32>(0.0, 0.0, w.normal.w);
         }
-        let z_top = w.dims.y;
-        if (radius - rxy >= r || rxy == 0.0 || rel.z < z_bottom - r || rel.z > z_top + r) {
+        // From the bottom (raised by w.dims.w) to the top, w.dims.y above the centre.
+        let q = shell_point(rel.x, rel.y, rel.z, radius, r, w.dims.w, w.dims.y);
+        if (q.w == 0.0) {
             return out;
         }
-        p = vec3<f32>(rel.xy * (radius / rxy), clamp(rel.z, z_bottom, max(z_top, z_bottom)));
+        p = q.xyz;
     }
     let d = rel - p;
     let dist = length(d);

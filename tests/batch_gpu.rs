@@ -107,7 +107,7 @@ fn heaps_alike_step_alike_beside_another_and_a_frozen_heap_waits_unchanged() {
     assert_same_bits(&state(&g, 0), &state(&g, 2), "heap 2 caught up");
     // Heap 0's cylinder lifted alone: its heap spreads over the base, heap 2's stays held.
     g.set_frozen(0, false);
-    g.release_cylinder(0);
+    g.release(0);
     step(&mut g, 15000);
     let (spread, held) = (rho(&state(&g, 0)), rho(&state(&g, 2)));
     assert!(held < 0.012, "heap 2 still in its cylinder: {held}");

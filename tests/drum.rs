@@ -124,7 +124,7 @@ fn rolls_at(
 /// `every` steps for a second.
 fn on_cpu(p: SimParams, before: u64, every: u64) -> Vec<Particle> {
     let mut s = Solver::new(p).unwrap();
-    s.release_cylinder();
+    s.release();
     s.advance(before).unwrap();
     (0..100)
         .map(|_| {
@@ -145,7 +145,7 @@ fn a_single_sphere_rolls_at_the_closed_form_angle_on_the_cpu() {
 fn on_gpu(p: SimParams, before: u64, every: u64) -> Vec<Particle> {
     let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"));
     let mut g = GpuSolver::new(ctx, p).unwrap_or_else(|e| panic!("{e:#}"));
-    g.release_cylinder(0);
+    g.release(0);
     g.advance(before).unwrap();
     (0..100)
         .map(|_| {
@@ -204,7 +204,7 @@ fn turns_as_a_solid_body(run: impl FnOnce(SimParams, u64, u64) -> Vec<Particle>)
 fn settle_then_turn_cpu(p: SimParams, settle: u64, turn: u64) -> Vec<Particle> {
     let mut s = Solver::new(p).unwrap();
     s.advance(settle).unwrap();
-    s.release_cylinder();
+    s.release();
     s.advance(turn).unwrap();
     s.particles.clone()
 }
@@ -213,7 +213,7 @@ fn settle_then_turn_gpu(p: SimParams, settle: u64, turn: u64) -> Vec<Particle> {
     let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"));
     let mut g = GpuSolver::new(ctx, p).unwrap_or_else(|e| panic!("{e:#}"));
     g.advance(settle).unwrap();
-    g.release_cylinder(0);
+    g.release(0);
     g.advance(turn).unwrap();
     g.checkpoint(0, "test").unwrap().particles
 }

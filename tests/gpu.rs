@@ -487,7 +487,7 @@ fn gpu_reorder_compacts_without_changing_state() {
     // A loose fill dropped on the base with no cylinder: some particles run off the edge.
     let sets = ["fill.count=300", "simulation.dt_s=9e-6"];
     let mut g = gpu("scenes/paper-default.toml", &sets);
-    g.release_cylinder(0);
+    g.release(0);
     let mut guard = 0;
     while g.removed(0) < 5 {
         g.advance(500).unwrap();
@@ -562,8 +562,8 @@ enabled = false
     let (_, p) = repose::scene::load_str(text, "lift.toml", &[]).unwrap();
     let mut c = repose::physics::Solver::new(p.clone()).unwrap();
     let mut g = GpuSolver::new(GpuContext::new().unwrap_or_else(|e| panic!("{e:#}")), p).unwrap();
-    c.release_cylinder();
-    g.release_cylinder(0);
+    c.release();
+    g.release(0);
     for _ in 0..10_000 {
         c.step().unwrap();
     }

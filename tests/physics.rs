@@ -582,7 +582,7 @@ fn advance_matches_single_steps_bit_for_bit() {
                 ],
             );
             // The column collapses at once; those outside the smaller base fall off.
-            s.release_cylinder();
+            s.release();
             for &c in chunks {
                 s.advance(c).unwrap();
             }
@@ -631,7 +631,7 @@ fn fallen_particles_are_removed_and_counted() {
         s.removed, 0,
         "nothing leaves while the cylinder holds the fill"
     );
-    s.release_cylinder();
+    s.release();
     run(&mut s, 100_000, |s| s.removed > 20);
     assert!(s.removed > 20);
     assert_eq!(s.particles.len() + s.removed, n0);
@@ -730,7 +730,7 @@ fn neighbour_skin_changes_no_bit() {
             sets.push(format!("simulation.neighbour_skin_m={m:?}"));
         }
         let mut s = solver("scenes/paper-default.toml", &strs(&sets));
-        s.release_cylinder();
+        s.release();
         s.advance(8_000).unwrap();
         let bits: Vec<u64> = s
             .particles

@@ -265,7 +265,7 @@ enabled = false
     let ctx = GpuContext::new().unwrap_or_else(|e| panic!("{e:#}"));
     let mut g = GpuSolver::new(ctx, p).unwrap_or_else(|e| panic!("{e:#}"));
     assert_eq!(g.cylinder_lift_m(0).unwrap(), Some(0.0), "not lifting yet");
-    g.release_cylinder(0);
+    g.release(0);
     let steps = 2_000;
     g.advance(steps).unwrap();
     let gpu = g.cylinder_lift_m(0).unwrap().unwrap();

@@ -264,7 +264,7 @@ impl GpuSolver {
     /// Remove heap `h`'s cylinder, or start lifting it, or start turning its drum (a wall
     /// flag; the buffer is 64 bytes a wall; while lifting or turning, the GPU moves it on
     /// each step the heap is not frozen).
-    pub fn release_cylinder(&mut self, h: usize) {
+    pub fn release(&mut self, h: usize) {
         if let Some(drum) = self.params.drum {
             self.heaps[h].lift_start_s = Some(self.heaps[h].time_s);
             for w in drum.walls {

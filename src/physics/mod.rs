@@ -279,14 +279,15 @@ impl Solver {
         Ok(())
     }
 
-    /// Release the cylinder: remove it at once, or start lifting it.
     /// Conduct heat from now on, or stop (`physics.heat_stages`); no-op when the scene has
     /// heat off.
     pub fn set_heat(&mut self, on: bool) {
         self.params.heat = on;
     }
 
-    pub fn release_cylinder(&mut self) {
+    /// The `release` stage: remove the cylinder at once or start lifting it, or start the
+    /// drum turning (`lift_start_s` is when, for the lift and the spin-up alike).
+    pub fn release(&mut self) {
         if self.params.drum.is_some() {
             self.lift_start_s = Some(self.time_s);
         }

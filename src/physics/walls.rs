@@ -86,6 +86,37 @@ pub fn wall_contact(
     Some(hit)
 }
 
+/// The nearest point of the inside of a cylindrical shell of `radius` (m) to a sphere of
+/// radius `r` whose centre is `(a, b)` across the axis (from it) and `h` along it, the shell
+/// running from `h_lo` to `h_hi` along the axis: `(a, b)` moved onto the shell and `h`
+/// clamped to it; None when the sphere cannot reach it. The vertical cylinder and the
+/// drum's shell both.
+#[inline(always)]
+fn shell_point(
+    a: f64,
+    b: f64,
+    h: f64,
+    radius: f64,
+    r: f64,
+    h_lo: f64,
+    h_hi: f64,
+) -> Option<(f64, f64, f64)> {
+    let rho2 = a * a + b * b;
+    // Most spheres are well inside: tell them without the root. The margin (a relative
+    // 1e-9 of the squared clearance, far above rounding) keeps this a strict subset of the
+    // exact test below, so no result changes.
+    let clear = radius - r;
+    if clear > 1e-3 * radius && rho2 < clear * clear * (1.0 - 1e-9) {
+        return None;
+    }
+    let rho = rho2.sqrt();
+    if radius - rho >= r || rho == 0.0 || h < h_lo - r || h > h_hi + r {
+        return None;
+    }
+    let s = radius / rho;
+    Some((a * s, b * s, h.clamp(h_lo, h_hi.max(h_lo))))
+}
+
 /// [`wall_contact`] of the wall's shape alone (a turning wall's velocity not yet added).
 #[inline(always)]
 fn still_wall_contact(
@@ -94,7 +125,6 @@ fn still_wall_contact(
     r: f64,
     since_release_s: Option<f64>,
 ) -> Option<WallHit> {
-    let lift_dt = since_release_s;
     let (nearest, wall_vel) = match *kind {
         WallKind::Plane { point, normal } => {
             let n = DVec3::from(normal);
@@ -114,24 +144,11 @@ fn still_wall_contact(
             radius,
             half_length,
         } => {
+            // The shell about the y axis: across it x and z, along it y.
             let c = DVec3::from(centre);
             let rel = x - c;
-            let rxz2 = rel.x * rel.x + rel.z * rel.z;
-            // Most spheres are well inside: as the cylinder's test below.
-            let clear = radius - r;
-            if clear > 1e-3 * radius && rxz2 < clear * clear * (1.0 - 1e-9) {
-                return None;
-            }
-            let rxz = rxz2.sqrt();
-            if radius - rxz >= r || rxz == 0.0 || rel.y.abs() > half_length + r {
-                return None;
-            }
-            let s = radius / rxz;
-            let y = rel.y.clamp(-half_length, half_length);
-            (
-                DVec3::new(c.x + rel.x * s, c.y + y, c.z + rel.z * s),
-                DVec3::ZERO,
-            )
+            let (a, b, y) = shell_point(rel.x, rel.z, rel.y, radius, r, -half_length, half_length)?;
+            (DVec3::new(c.x + a, c.y + y, c.z + b), DVec3::ZERO)
         }
         WallKind::Disk { centre, radius } => {
             let c = DVec3::from(centre);
@@ -155,27 +172,15 @@ fn still_wall_contact(
             lift_speed,
         } => {
             let c = DVec3::from(centre);
-            let z_bottom = c.z + cylinder_lift_m(lift_speed, lift_dt.unwrap_or(0.0));
+            let z_bottom = c.z + cylinder_lift_m(lift_speed, since_release_s.unwrap_or(0.0));
             let rel = x - c;
-            let rxy2 = rel.x * rel.x + rel.y * rel.y;
-            // Most spheres are well inside: tell them without the root. The margin (a
-            // relative 1e-9 of the squared clearance, far above rounding) keeps this a
-            // strict subset of the exact test below, so no result changes.
-            let clear = radius - r;
-            if clear > 1e-3 * radius && rxy2 < clear * clear * (1.0 - 1e-9) {
-                return None;
-            }
-            let rxy = rxy2.sqrt();
-            if radius - rxy >= r || rxy == 0.0 || x.z < z_bottom - r || x.z > z_top + r {
-                return None;
-            }
-            let s = radius / rxy;
-            let z = x.z.clamp(z_bottom, z_top.max(z_bottom));
-            let vz = if lift_dt.is_some() { lift_speed } else { 0.0 };
-            (
-                DVec3::new(c.x + rel.x * s, c.y + rel.y * s, z),
-                DVec3::new(0.0, 0.0, vz),
-            )
+            let (a, b, z) = shell_point(rel.x, rel.y, x.z, radius, r, z_bottom, z_top)?;
+            let vz = if since_release_s.is_some() {
+                lift_speed
+            } else {
+                0.0
+            };
+            (DVec3::new(c.x + a, c.y + b, z), DVec3::new(0.0, 0.0, vz))
         }
     };
     let d = x - nearest;

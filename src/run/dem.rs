@@ -31,7 +31,8 @@ pub trait Dem: Send {
     /// batch's last step on the GPU (which reads back only then).
     fn peak_overlap_ratio(&self) -> f64;
     fn hertz_time_s(&self, v: f64) -> f64;
-    fn release_cylinder(&mut self);
+    /// The `release` stage: the cylinder removed or lifting, or the drum turning.
+    fn release(&mut self);
     /// Conduct heat, or stop, from now on (`physics.heat_stages`).
     fn set_heat(&mut self, on: bool);
     /// The full state on the host (a copy from the GPU).
@@ -111,8 +112,8 @@ impl Dem for Solver {
     fn hertz_time_s(&self, v: f64) -> f64 {
         Solver::hertz_time_s(self, v)
     }
-    fn release_cylinder(&mut self) {
-        Solver::release_cylinder(self)
+    fn release(&mut self) {
+        Solver::release(self)
     }
     fn set_heat(&mut self, on: bool) {
         Solver::set_heat(self, on)

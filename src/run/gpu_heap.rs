@@ -109,8 +109,8 @@ impl Dem for GpuHeap {
     fn hertz_time_s(&self, v: f64) -> f64 {
         self.with(|s, h| s.hertz_time_s(h, v))
     }
-    fn release_cylinder(&mut self) {
-        self.stepping(|s, h| s.release_cylinder(h))
+    fn release(&mut self) {
+        self.stepping(|s, h| s.release(h))
     }
     /// Heat is the solver's switch: in a batch every heap is at the same stage when it
     /// changes.

@@ -47,7 +47,7 @@ pub(super) fn run_stage(
     let t0 = Instant::now();
     let ended = match stage {
         Stage::Release {} => {
-            s.release_cylinder();
+            s.release();
             if let Some(d) = log.drum.as_mut() {
                 d.released(s.time_s());
             }
