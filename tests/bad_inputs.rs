@@ -187,6 +187,11 @@ const CASES: &[Case] = &[
     case(CALIBRATE, &["calibrate", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "no target"),
     case(CALIBRATE, &["calibrate", "--photo", "{d}/white.png", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "--photo needs --base-mm"),
     case(CALIBRATE, &["calibrate", "--photo", "{d}/white.png", "--base-mm", "40", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "white.png"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction,materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "--vary materials.particle.sliding_friction given twice"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction,", "--out", "{d}/cal", "--range", "0.1..1"], "no empty names"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction,materials.wall.sliding_fiction", "--out", "{d}/cal", "--range", "0.1..1"], "sliding_fiction"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--target-sd", "0.5", "--target-sd", "0.4", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "2 --target-sd for 1 target angles"),
+    case(CALIBRATE, &["calibrate", "--target-angle", "35", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1", "--predict", "{d}/nosuch.toml"], "nosuch.toml"),
     case(CALIBRATE, &["calibrate", "--target-angle", "35", "--base-mm", "40", "--vary", "materials.particle.sliding_friction", "--out", "{d}/cal", "--range", "0.1..1"], "give --photo IMG"),
 ];
 

@@ -346,6 +346,7 @@ fn question(vary: usize, targets: usize) -> Calibration {
         vary: (0..vary)
             .map(|i| Varied {
                 path: format!("materials.particle.f{i}"),
+                also: Vec::new(),
                 lo: 0.1,
                 hi: 1.0,
             })

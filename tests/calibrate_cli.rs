@@ -372,6 +372,26 @@ fn a_photos_measured_angle_is_the_target() {
     assert!(t["from"].as_str().unwrap().starts_with("photo "), "{t}");
     assert!(out.join("lab-heap.measured.png").exists());
     assert_eq!(rec["status"], "done");
+    // The photo as the target of a --test: the same question, so nothing runs again.
+    let o = repose(&[
+        "calibrate",
+        "--test",
+        SCENE,
+        "--photo",
+        photo.to_str().unwrap(),
+        "--base-mm",
+        "40",
+        "--vary",
+        FRICTION,
+        "--range",
+        "0.05..0.5",
+        "--out",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", show(&o));
+    assert!(text(&o.stdout).contains("(0 run now)"), "{}", show(&o));
+    assert_eq!(record(&out)["answer"], rec["answer"]);
     // The photo's own flags without a photo are refused.
     let o = calibrate(
         &out,
@@ -520,9 +540,98 @@ fn two_tests_run_both_scenes_and_read_each_target_off_its_own() {
     let o = repose(&b.iter().map(String::as_str).collect::<Vec<_>>());
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        !o.status.success() && err.contains("2 --test and 1 --target-angle"),
+        !o.status.success() && err.contains("2 --test and 1 target angles"),
         "{err}"
     );
+    // A photo is the first test's angle: with two --target-angle it is one too many.
+    let mut c = args(&dir.join("other"));
+    c.extend(["--photo", "lab.png", "--base-mm", "40"].map(String::from));
+    let o = repose(&c.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("2 --test and 3 target angles"),
+        "{err}"
+    );
+    assert!(!dir.join("other").exists());
+}
+
+const WALL: &str = "materials.wall.sliding_friction";
+
+/// `--vary A,B` sets B to A's value in every run (the wall's friction with the particle's,
+/// one material), and `--predict` runs a test at the converged answer: the heap predicted
+/// from its own calibration meets the target it was calibrated to within the prediction's
+/// 95% interval, through a slope of the response's sign (the angle rises with friction).
+#[test]
+fn a_tied_field_moves_with_its_own_and_the_answer_predicts_a_test() {
+    let dir = temp_dir("calibrate-predict");
+    let at = |mu: f64| vec![format!("{FRICTION}={mu}"), format!("{WALL}={mu}")];
+    let target = means_at(&at(0.2), &["angle_deg"], &dir)[0];
+    let out = dir.join("cal");
+    let (t, tied) = (format!("{target}"), format!("{FRICTION},{WALL}"));
+    let args = [
+        "--target-angle",
+        &t,
+        "--vary",
+        &tied,
+        "--range",
+        "0.05..0.5",
+        "--predict",
+        SCENE,
+    ];
+    let o = calibrate(&out, &args);
+    assert!(o.status.success(), "{}", show(&o));
+    let rec = record(&out);
+    assert_eq!(rec["calibration"]["vary"][0]["also"][0], WALL, "{rec}");
+    let a = &rec["answer"];
+    assert_eq!(a["converged"], true, "{a}");
+    // Every run set the wall's friction to the particle's.
+    let mut runs = 0;
+    for e in std::fs::read_dir(out.join("runs")).unwrap() {
+        let spec: Value =
+            serde_json::from_str(&text_of(&e.unwrap().path().join("run.json"))).unwrap();
+        let sets: Vec<&str> = spec["sets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_str().unwrap())
+            .collect();
+        let value = |f: &str| {
+            sets.iter()
+                .find_map(|s| s.strip_prefix(&format!("{f}=")))
+                .unwrap_or_else(|| panic!("no {f} in {sets:?}"))
+                .to_string()
+        };
+        assert_eq!(value(FRICTION), value(WALL), "{sets:?}");
+        runs += 1;
+    }
+    let p: Value = serde_json::from_str(&text_of(&out.join("prediction.json"))).unwrap();
+    let p = &p[0];
+    let num = |v: &Value| v.as_f64().unwrap_or_else(|| panic!("{p}"));
+    let (value, u) = (num(&p["value"]), num(&p["standard_uncertainty"]));
+    assert_eq!(num(&p["at"][0]), {
+        let x = num(&a["value"][0]);
+        (x * 1e4).round() / 1e4
+    });
+    assert!(
+        (value - target).abs() <= 1.96 * u,
+        "predicted {value} +- {u} for the target {target}: {p}"
+    );
+    assert!(num(&p["slopes"][0]["per_unit"]) > 0.0, "{p}");
+    assert!(
+        num(&p["from_answer"]) > 0.0 && u > num(&p["seed_se"]),
+        "{p}"
+    );
+    // The answer, a tenth of the range either side: three points of three seeds.
+    let predicted = std::fs::read_dir(out.join("runs"))
+        .unwrap()
+        .filter(|e| {
+            let name = e.as_ref().unwrap().file_name();
+            name.to_string_lossy().starts_with("predict-tiny-heap_")
+        })
+        .count();
+    assert_eq!(predicted, 9);
+    assert!(runs > 9);
+    assert!(text(&o.stdout).contains("predicted "), "{}", show(&o));
 }
 
 fn text_of(p: &Path) -> String {

@@ -9,7 +9,9 @@
 pub mod chart;
 pub mod confirm_at;
 pub mod fit;
+mod folder;
 pub mod plane;
+pub mod predict;
 pub mod probe;
 pub mod search;
 
@@ -21,6 +23,7 @@ use serde::Serialize;
 use crate::output;
 use crate::run::{ANGLE_TARGETS, TARGETS};
 use crate::sweep::{self, RunSpec, SweepOptions};
+use folder::{check_folder, check_question, read_result, write_question};
 pub use probe::Probe;
 pub use search::{Answer, Step};
 
@@ -29,6 +32,10 @@ pub use search::{Answer, Step};
 pub struct Varied {
     /// The field, as for `--set`.
     pub path: String,
+    /// Fields tied to it, set to the same value in every run (a sweep's `also`: the wall's
+    /// friction with the particle's, when the user's material is one material).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub also: Vec<String>,
     pub lo: f64,
     pub hi: f64,
 }
@@ -134,12 +141,17 @@ impl Calibration {
                 v.path
             );
         }
-        if self.vary.len() == 2 {
+        let mut all: Vec<&str> = Vec::new();
+        for path in self
+            .vary
+            .iter()
+            .flat_map(|v| std::iter::once(&v.path).chain(&v.also))
+        {
             ensure!(
-                self.vary[0].path != self.vary[1].path,
-                "--vary {} given twice",
-                self.vary[0].path
+                !all.contains(&path.as_str()),
+                "--vary {path} given twice (a field is varied, or tied to one, once)"
             );
+            all.push(path);
         }
         if self.targets.len() == 2
             && self.targets[0].field == self.targets[1].field
@@ -209,6 +221,23 @@ impl Calibration {
             let s = &self.tests()[test];
             format!("{}_", s.file_stem().unwrap_or_default().to_string_lossy())
         };
+        self.runs_keyed(at, index, &prefix)
+    }
+
+    /// The `--set`s of the varied fields at `at`, each tied field with its field's value.
+    pub fn varied_sets(&self, at: &[f64]) -> Vec<String> {
+        let mut sets = Vec::new();
+        for (v, x) in self.vary.iter().zip(at) {
+            for path in std::iter::once(&v.path).chain(&v.also) {
+                sets.push(format!("{path}={}", sweep::toml_number(*x)));
+            }
+        }
+        sets
+    }
+
+    /// The runs of one probe at `at`, numbered from `index`, their keys beginning with
+    /// `prefix`.
+    pub fn runs_keyed(&self, at: &[f64], index: usize, prefix: &str) -> Vec<RunSpec> {
         let paths: Vec<&str> = self.vary.iter().map(|v| v.path.as_str()).collect();
         let short = sweep::short_names(&paths);
         let mut sets = self.sets.clone();
@@ -218,9 +247,7 @@ impl Calibration {
                 "render.video=[]".to_string(),
             ]);
         }
-        for (v, x) in self.vary.iter().zip(at) {
-            sets.push(format!("{}={}", v.path, sweep::toml_number(*x)));
-        }
+        sets.extend(self.varied_sets(at));
         self.seeds
             .iter()
             .enumerate()
@@ -341,9 +368,6 @@ pub fn calibrate(
     }
 }
 
-/// A folder's runs must be this calibration's: a run already there under a key must have
-/// been made with the same overrides (another scene's --set, another seed list is another
-/// calibration: refused, not mixed).
 /// Before any run: the question checked, every corner of the ranges a scene that loads and
 /// may run, the folder free of another question's work; then the folder made with the
 /// question written in it. [`calibrate`] begins with it; a caller that writes into the
@@ -376,82 +400,6 @@ fn corners(vary: &[Varied]) -> Vec<Vec<f64>> {
     })
 }
 
-/// `question.json`: what a calibration folder answers (the scene, its overrides, the varied
-/// fields and ranges, the targets and the seeds; not the run limit, which a resumed
-/// calibration may raise).
-const QUESTION: &str = "question.json";
-
-fn question(c: &Calibration) -> serde_json::Value {
-    let mut q = serde_json::json!({
-        "scene": c.scene,
-        "sets": c.sets,
-        "vary": c.vary,
-        "targets": c.targets.iter().map(target_question).collect::<Vec<_>>(),
-        "seeds": c.seeds,
-    });
-    // A second test is part of the question (a one-test folder's question is as before).
-    if c.tests().len() > 1 {
-        q["tests"] = serde_json::json!(c.tests());
-    }
-    q
-}
-
-/// A target in the question: its field and value, and its test when not the scene.
-fn target_question(t: &Target) -> serde_json::Value {
-    let mut q = serde_json::json!({"field": t.field, "value": t.value});
-    if let Some(s) = &t.scene {
-        q["scene"] = serde_json::json!(s);
-    }
-    q
-}
-
-/// A folder that holds another question's calibration is refused (its answer would be
-/// replaced and its runs mixed with this one's).
-fn check_question(out: &Path, c: &Calibration) -> anyhow::Result<()> {
-    let path = out.join(QUESTION);
-    let old = match std::fs::read_to_string(&path) {
-        Ok(text) => serde_json::from_str::<serde_json::Value>(&text)
-            .with_context(|| format!("{}: not a calibration's question", path.display()))?,
-        Err(_) if out.join("calibration.json").exists() || out.join("runs").exists() => bail!(
-            "{} holds runs or a calibration of no recorded question: give this one another \
-             --out",
-            out.display()
-        ),
-        Err(_) => return Ok(()),
-    };
-    ensure!(
-        old == question(c),
-        "{} holds another calibration ({}): its answer would be lost; give this one another \
-         --out (or delete that folder)",
-        out.display(),
-        old
-    );
-    Ok(())
-}
-
-fn write_question(out: &Path, c: &Calibration) -> anyhow::Result<()> {
-    output::write_json(&out.join(QUESTION), &question(c))
-}
-
-fn check_folder(out: &Path, specs: &[RunSpec]) -> anyhow::Result<()> {
-    for r in specs {
-        let path = out.join("runs").join(&r.key).join("run.json");
-        let Ok(text) = std::fs::read_to_string(&path) else {
-            continue;
-        };
-        let old: RunSpec = serde_json::from_str(&text)
-            .with_context(|| format!("{}: not a run of a calibration", path.display()))?;
-        ensure!(
-            old.sets == r.sets,
-            "{} holds another calibration: run {} was made with other settings; give this \
-             one another --out",
-            out.display(),
-            r.key
-        );
-    }
-    Ok(())
-}
-
 /// The probe at `at` from its runs' result.json, `runs[k]` those on test k.
 fn read_probe(
     c: &Calibration,
@@ -461,24 +409,7 @@ fn read_probe(
 ) -> anyhow::Result<Probe> {
     let mut values = vec![Vec::new(); c.targets.len()];
     for r in runs.iter().flat_map(|s| s.iter()) {
-        let dir = out.join("runs").join(&r.key);
-        let failed = dir.join(sweep::FAILED);
-        if failed.exists() {
-            let why = std::fs::read_to_string(&failed).unwrap_or_default();
-            bail!(
-                "run {} failed: {}; the calibration stops (narrow --range past the values that \
-                 fail, or mend the scene; delete {} to run it again)",
-                r.key,
-                why.trim(),
-                failed.display()
-            );
-        }
-        let path = dir.join(sweep::RESULT);
-        let v: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(&path)
-                .with_context(|| format!("cannot read {}", path.display()))?,
-        )
-        .with_context(|| format!("{}: not a result", path.display()))?;
+        let v = read_result(out, r)?;
         let test = runs.iter().position(|s| s.iter().any(|x| x.key == r.key));
         for (t, target) in c.targets.iter().enumerate() {
             if test != Some(c.test_of(target)) {

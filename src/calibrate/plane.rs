@@ -244,6 +244,7 @@ fn answer(s: &Search2, probes: &[Probe], m: usize, stop: &str, met: bool) -> Ste
         } else {
             format!("{stop}; the answer lies outside the ranges")
         },
+        covariance: vec![[cov[(0, 0)], cov[(0, 1)]], [cov[(1, 0)], cov[(1, 1)]]],
         line: None,
     })
 }

@@ -56,6 +56,8 @@ pub struct Search1 {
 
 /// What to do next.
 #[derive(Clone, Debug)]
+// One Step is made per probe (minutes of runs): its size is no cost worth a Box.
+#[allow(clippy::large_enum_variant)]
 pub enum Step {
     /// Run these points (each a value per varied parameter), all seeds each.
     Probe(Vec<Vec<f64>>),
@@ -78,6 +80,10 @@ pub struct Answer {
     pub converged: bool,
     /// Why the search stopped.
     pub stop: String,
+    /// Two parameters: the covariance of the two values, row by row (their standard
+    /// uncertainties are the roots of its diagonal); empty for one.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub covariance: Vec<[f64; 2]>,
     /// One parameter: the local line the answer is read from.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub line: Option<LineReport>,
@@ -284,6 +290,7 @@ fn finish(
         interval_95: vec![[value - half, value + half]],
         converged,
         stop,
+        covariance: Vec::new(),
         line: Some(LineReport {
             slope: line.slope,
             slope_se: line.slope_se(),

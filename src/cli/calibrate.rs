@@ -54,9 +54,10 @@ pub struct CalibrateArgs {
     #[command(flatten)]
     pub picture: PictureArgs,
     /// The standard uncertainty of the target angle, deg (e.g. the lab repeats' sd over the
-    /// root of their count): carried into the answer's uncertainty. Default 0.
-    #[arg(long, default_value_t = 0.0)]
-    pub target_sd: f64,
+    /// root of their count): carried into the answer's uncertainty. One for every target
+    /// angle, or one each in order (with --test). Default 0.
+    #[arg(long)]
+    pub target_sd: Vec<f64>,
     /// Any number of result.json to meet, FIELD=VALUE (e.g. particles_final=140); with two
     /// --vary, two targets.
     #[arg(long = "target", value_name = "FIELD=VALUE")]
@@ -65,6 +66,8 @@ pub struct CalibrateArgs {
     #[arg(long, value_enum, default_value_t = Estimate::EqualArea)]
     pub estimate: Estimate,
     /// The scene field to vary (as for --set); twice for two fields against two targets.
+    /// `A,B,...`: the fields after the first are tied to it, set to its value in every run
+    /// (e.g. the wall's friction with the particle's, for one material).
     #[arg(long, required = true)]
     pub vary: Vec<String>,
     /// LO..HI for each --vary, in order (negative ends too: --range -0.5..0.5).
@@ -84,6 +87,11 @@ pub struct CalibrateArgs {
     /// Keep the scene's stills and video (a calibration renders only its silhouettes).
     #[arg(long)]
     pub pictures: bool,
+    /// A test to predict once converged: the scene run at the answer over the seeds, and a
+    /// tenth of each range either side for its local slope; its angle printed with the
+    /// answer's uncertainty carried through that slope (prediction.json). Repeatable.
+    #[arg(long)]
+    pub predict: Vec<PathBuf>,
     /// Write the calibrated materials for use elsewhere, once converged: `toml` (the
     /// scene's `[materials]` tables, material.toml) or `liggghts` (a `fix property/global`
     /// block for the same contact model, material.liggghts); repeatable.
@@ -108,12 +116,7 @@ fn emit_materials(
     out: &std::path::Path,
 ) -> anyhow::Result<Vec<PathBuf>> {
     let mut sets = c.sets.clone();
-    sets.extend(
-        c.vary
-            .iter()
-            .zip(value)
-            .map(|(v, x)| format!("{}={x}", v.path)),
-    );
+    sets.extend(c.varied_sets(value));
     let (scene, params) = crate::scene::load(&c.scene, &sets)?;
     let origin = format!("{} calibrated: {}", c.scene.display(), sets.join(" "));
     let mut written = Vec::new();
@@ -161,51 +164,66 @@ fn targets(
     a: &CalibrateArgs,
     out: &std::path::Path,
 ) -> anyhow::Result<(Vec<Target>, Option<Overlay>)> {
+    let angles = a.target_angle.len() + usize::from(a.photo.is_some());
+    for &sd in &a.target_sd {
+        anyhow::ensure!(
+            sd.is_finite() && sd >= 0.0,
+            "--target-sd {sd}: a standard uncertainty in deg, finite and >= 0"
+        );
+    }
     anyhow::ensure!(
-        a.target_sd.is_finite() && a.target_sd >= 0.0,
-        "--target-sd {}: a standard uncertainty in deg, finite and >= 0",
-        a.target_sd
-    );
-    anyhow::ensure!(
-        a.target_sd == 0.0 || !a.target_angle.is_empty() || a.photo.is_some(),
+        a.target_sd.is_empty() || angles > 0,
         "--target-sd is the uncertainty of --target-angle or --photo's angle; a --target \
          FIELD=VALUE takes none"
     );
+    anyhow::ensure!(
+        a.target_sd.len() <= 1 || a.target_sd.len() == angles,
+        "{} --target-sd for {angles} target angles: give one for all, or one each in order",
+        a.target_sd.len()
+    );
+    // The k-th target angle's variance (the photo's is the first).
+    let var = |k: usize| {
+        let sd = a.target_sd.get(k).or(a.target_sd.first()).unwrap_or(&0.0);
+        sd * sd
+    };
     let mut t = Vec::new();
     if a.tests.is_empty() {
         anyhow::ensure!(
-            a.target_angle.len() <= 1,
-            "{} --target-angle of one scene: give one, or each with its --test SCENE",
-            a.target_angle.len()
+            angles <= 1,
+            "{angles} target angles of one scene (--target-angle, --photo): give one, or each \
+             with its --test SCENE"
         );
     } else {
         anyhow::ensure!(
-            a.tests.len() == a.target_angle.len() && a.photo.is_none(),
-            "{} --test and {} --target-angle: each test with its angle, in order (a photo \
-             as a test is not yet supported)",
-            a.tests.len(),
-            a.target_angle.len()
+            a.tests.len() == angles,
+            "{} --test and {angles} target angles: each test with its --target-angle, in \
+             order (a --photo is the first test's)",
+            a.tests.len()
         );
     }
-    for (k, &deg) in a.target_angle.iter().enumerate() {
+    let mut overlay = None;
+    if let Some(photo) = &a.photo {
+        let (mut target, o) = photo_target(a, photo, out)?;
+        target.var = var(0);
+        t.push(target);
+        overlay = Some(o);
+    }
+    for &deg in &a.target_angle {
+        let k = t.len();
         t.push(Target {
             field: a.estimate.field().into(),
             value: deg,
-            var: a.target_sd.powi(2),
+            var: var(k),
             from: "given".into(),
             // The first test is the calibration's scene.
             scene: a.tests.get(k).filter(|_| k > 0).cloned(),
         });
     }
-    let mut overlay = None;
-    if let Some(photo) = &a.photo {
-        let (target, o) = photo_target(a, photo, out)?;
-        t.push(target);
-        overlay = Some(o);
-    } else if a.base_mm.is_some()
-        || a.picture.pixel_mm.is_some()
-        || a.picture.invert
-        || a.picture.threshold.is_some()
+    if a.photo.is_none()
+        && (a.base_mm.is_some()
+            || a.picture.pixel_mm.is_some()
+            || a.picture.invert
+            || a.picture.threshold.is_some())
     {
         bail!("--base-mm, --pixel-mm, --invert and --threshold are the photo's: give --photo IMG");
     }
@@ -261,7 +279,7 @@ fn photo_target(
         Target {
             field: a.estimate.field().into(),
             value,
-            var: a.target_sd.powi(2),
+            var: 0.0,
             from: format!("photo {}", photo.display()),
             scene: None,
         },
@@ -299,11 +317,14 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
         .zip(&a.range)
         .map(|(p, r)| {
             let (lo, hi) = parse_range(r)?;
-            Ok(Varied {
-                path: p.clone(),
-                lo,
-                hi,
-            })
+            let mut fields = p.split(',').map(|f| f.trim().to_string());
+            let path = fields.next().unwrap_or_default();
+            let also: Vec<String> = fields.collect();
+            anyhow::ensure!(
+                !path.is_empty() && also.iter().all(|f| !f.is_empty()),
+                "--vary {p}: a field, or fields tied to the first as A,B (no empty names)"
+            );
+            Ok(Varied { path, also, lo, hi })
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     let c = Calibration {
@@ -330,6 +351,9 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
         batch: 1,
     };
     // Nothing is written before the question is found sound (and the folder free).
+    for scene in &a.predict {
+        calibrate::predict::check(&c, scene, &opts)?;
+    }
     calibrate::prepare(&c, &opts)?;
     if let Some(o) = overlay {
         crate::image::write_png(&o.path, &o.img)?;
@@ -344,7 +368,53 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
     );
     let start = std::time::Instant::now();
     let o = calibrate::calibrate(&c, &opts, &mut |line| eprintln!("{line}"))?;
-    report(&c, &a, &o, &out, start)
+    report(&c, &a, &o, &out, start)?;
+    predictions(&c, &a, &o.answer, &opts)
+}
+
+/// `--predict`: each test run at a converged answer and its angle printed with the
+/// answer's uncertainty carried into it; prediction.json written whole.
+fn predictions(
+    c: &Calibration,
+    a: &CalibrateArgs,
+    answer: &calibrate::Answer,
+    opts: &sweep::SweepOptions,
+) -> anyhow::Result<()> {
+    if a.predict.is_empty() {
+        return Ok(());
+    }
+    if !answer.converged {
+        println!("{:<16} not run: the search did not converge", "predicted");
+        return Ok(());
+    }
+    let mut all = Vec::new();
+    for scene in &a.predict {
+        let p = calibrate::predict::predict(c, answer, scene, opts, &mut |l| eprintln!("{l}"))?;
+        let through: Vec<String> = p
+            .slopes
+            .iter()
+            .map(|s| format!("{:.2} +- {:.2} per unit of {}", s.per_unit, s.se, s.field))
+            .collect();
+        println!(
+            "{:<16} {} {} = {:.3} +- {:.3} (standard; 95%: {:.3} to {:.3}): the seeds {:.3}, \
+             the answer's uncertainty {:.3} through {}",
+            "predicted",
+            p.scene.display(),
+            p.field,
+            p.value,
+            p.standard_uncertainty,
+            p.interval_95[0],
+            p.interval_95[1],
+            p.seed_se,
+            p.from_answer,
+            through.join(", ")
+        );
+        all.push(p);
+    }
+    let path = opts.out_dir.join("prediction.json");
+    crate::output::write_json(&path, &all)?;
+    println!("{:<16} {}", "prediction", path.display());
+    Ok(())
 }
 
 /// What a finished calibration prints (and `--emit` writes).
