@@ -262,6 +262,60 @@ fn s_shaped(kappa_per_m: f64) -> Box<Surface> {
     })
 }
 
+/// A bed flat above the axis' height toward -u and falling at 30 deg toward +u from `u = 0`,
+/// 1 mm above the axis there: the concave surface of a LIGGGHTS frame at the end of the
+/// spin-up (flat 41-42 mm high on the upper half, steep below), which an earlier wall trim
+/// cut at the knee, reading 1 deg for 14 (issue 28).
+fn knee() -> Box<Surface> {
+    let b = -tan_d(30.0);
+    Box::new(
+        move |u: f64| {
+            if u < 0.0 {
+                (MM, 0.0)
+            } else {
+                (MM + b * u, b)
+            }
+        },
+    )
+}
+
+#[test]
+fn a_surface_bent_down_toward_its_falling_end_keeps_its_steep_part() {
+    for seed in 0..3 {
+        let sil = view(&bed(&*knee(), seed));
+        let fit = surface(&sil, GAP).expect("a surface");
+        // The steep part meets the wall near u = 35 mm (z = 1 mm - 0.577 u on the circle).
+        assert!(
+            fit.chord_to_m > 30.0 * MM,
+            "bed {seed}: the chord stops at {:.1} mm, short of the falling end",
+            fit.chord_to_m / MM
+        );
+        // The line the window's columns would give on the surface itself, a radius under it.
+        let pts: Vec<(f64, f64)> = fit.u_m.iter().map(|&u| (u, knee()(u).0)).collect();
+        let n = pts.len() as f64;
+        let (mu, mz) = (
+            pts.iter().map(|p| p.0).sum::<f64>() / n,
+            pts.iter().map(|p| p.1).sum::<f64>() / n,
+        );
+        let b = pts.iter().map(|p| (p.0 - mu) * (p.1 - mz)).sum::<f64>()
+            / pts.iter().map(|p| (p.0 - mu).powi(2)).sum::<f64>();
+        let want = (-b).atan().to_degrees();
+        eprintln!(
+            "knee bed {seed}: {:.2} deg against {want:.2} over [{:.1}, {:.1}] mm",
+            fit.tilt_deg,
+            fit.u_m[0] / MM,
+            fit.u_m[fit.u_m.len() - 1] / MM
+        );
+        assert!(want > 8.0, "{want}");
+        // The corner rounds the packing's tops off over a diameter: 1 deg.
+        assert!(
+            (fit.tilt_deg - want).abs() < 1.0,
+            "bed {seed}: {} for {want}",
+            fit.tilt_deg
+        );
+    }
+}
+
 #[test]
 fn middle_half_fit_ignores_bent_ends_where_whole_chord_does_not() {
     // The S flattens by 40 /m * (|u| - 21 mm)^2: 6 mm of bend 12 mm beyond the bend.

@@ -159,10 +159,11 @@ pub struct SurfaceFit {
 ///
 /// The chord is the longest run of consecutive columns with bed (a flyer beyond the bed's
 /// ends, empty columns between, does not stretch it), less the wall: where the surface meets
-/// the wall above the axis' height (its upper end, in a drum filled to half or more), the
-/// bed fills the columns beyond up to the wall's arc, which falls away from the surface; the
-/// outer columns fallen more than `gap_m` below it are cut off (`trim_wall`) and the line
-/// refitted. See [`surface_in_window`] for the fits.
+/// the wall above the axis' height (its upper end, in a drum filled to half), the bed fills
+/// the columns beyond up to the wall's arc, which falls away from the surface; the outer
+/// columns fallen more than `gap_m` below it are cut off (`trim_wall`) and the line refitted.
+/// A bed filled past half is not measured right (its falling end meets the wall above the
+/// axis too); scenes are held to half (`MAX_DRUM_FILL_FRACTION`). See [`surface_in_window`] for the fits.
 ///
 /// Errors: the silhouette's own checks ([`MeasureError`]), a bad `gap_m`, or fewer than
 /// [`MIN_FIT_COLUMNS`] columns in the window.
@@ -270,16 +271,19 @@ fn window_fit(chord: &[(f64, f64)], fraction: f64, pixel_m: f64) -> Result<Windo
 }
 
 /// The part of `bed` (consecutive columns' `(u, z)`, m) that is free surface, given the line
-/// `(a, b)` fitted last and its window's middle `mid_m` (m): the ends where the bed fills its
-/// columns up to the drum's wall are cut off. At the rising end (toward `-u` when `b < 0`)
+/// `(a, b)` fitted last and its window's middle `mid_m` (m): the end where the bed fills its
+/// columns up to the drum's wall is cut off. At the rising end (toward `-u` when `b < 0`)
 /// the wall's arc falls away from the peak where it meets the surface: the outer run of
-/// columns more than `drop_m` below the highest top between them and the middle is cut. At
-/// the falling end (a wall there only in a drum filled far past half) the arc falls below the
-/// line: the outer run more than `drop_m` below the line is cut. A surface rough by less
-/// than `drop_m` loses nothing.
+/// columns more than `drop_m` below the highest top between them and the middle is cut. A
+/// surface rough by less than `drop_m` loses nothing. The falling end is never cut: in a
+/// drum filled to half or less (`MAX_DRUM_FILL_FRACTION`) the surface meets the wall there
+/// below the axis, with no wall above it, and a surface that bends down toward it (the
+/// concave surface of a spin-up or an avalanche) is surface. An earlier rule also cut the
+/// falling end's columns more than `drop_m` below the line: on a bed flat above and steep
+/// below it cut the steep half away and read 1 deg for 14 (LIGGGHTS frames, issue 28).
 fn trim_wall(
     bed: &[(f64, f64)],
-    (a, b): (f64, f64),
+    (_, b): (f64, f64),
     drop_m: f64,
     mid_m: f64,
 ) -> std::ops::Range<usize> {
@@ -298,21 +302,11 @@ fn trim_wall(
         }
         run
     };
-    // Columns from the end inward that lie more than `drop_m` below the line.
-    let below = |order: &mut dyn Iterator<Item = usize>| {
-        order
-            .take_while(|&i| bed[i].1 < a + b * bed[i].0 - drop_m)
-            .count()
-    };
-    let (lo, hi) = if b < 0.0 {
-        (
-            fallen(&mut (0..=centre).rev()),
-            below(&mut (centre..n).rev()),
-        )
+    if b < 0.0 {
+        fallen(&mut (0..=centre).rev())..n
     } else {
-        (below(&mut (0..centre)), fallen(&mut (centre..n)))
-    };
-    lo..n.saturating_sub(hi).max(lo)
+        0..n - fallen(&mut (centre..n))
+    }
 }
 
 /// The silhouette checks: pixel, image, base row, centre.
