@@ -73,7 +73,7 @@ fn main() -> anyhow::Result<()> {
                 }
             }
             series.push(Series {
-                label: format!("{code}, mu_s = {mu} (mean +- standard error, 5 seeds)"),
+                label: format!("{code}, mu_s = {mu} (mean +- standard error over seeds)"),
                 style: Style::ErrorBars,
                 points: pts,
             });
