@@ -352,31 +352,7 @@ fn a_photos_measured_angle_is_the_target() {
     let photo = dir.join("lab-heap.png");
     img.save(&photo).unwrap();
     let out = dir.join("cal");
-    let o = calibrate(
-        &out,
-        &[
-            "--photo",
-            photo.to_str().unwrap(),
-            "--base-mm",
-            "40",
-            "--vary",
-            FRICTION,
-            "--range",
-            "0.05..0.5",
-        ],
-    );
-    assert!(o.status.success(), "{}", show(&o));
-    let rec = record(&out);
-    let t = &rec["calibration"]["targets"][0];
-    assert!((t["value"].as_f64().unwrap() - 44.0).abs() < 0.5, "{t}");
-    assert!(t["from"].as_str().unwrap().starts_with("photo "), "{t}");
-    assert!(out.join("lab-heap.measured.png").exists());
-    assert_eq!(rec["status"], "done");
-    // The photo as the target of a --test: the same question, so nothing runs again.
-    let o = repose(&[
-        "calibrate",
-        "--test",
-        SCENE,
+    let question = [
         "--photo",
         photo.to_str().unwrap(),
         "--base-mm",
@@ -385,10 +361,26 @@ fn a_photos_measured_angle_is_the_target() {
         FRICTION,
         "--range",
         "0.05..0.5",
+    ];
+    let o = calibrate(&out, &question);
+    assert!(o.status.success(), "{}", show(&o));
+    let rec = record(&out);
+    let t = &rec["calibration"]["targets"][0];
+    assert!((t["value"].as_f64().unwrap() - 44.0).abs() < 0.5, "{t}");
+    assert!(t["from"].as_str().unwrap().starts_with("photo "), "{t}");
+    assert!(out.join("lab-heap.measured.png").exists());
+    assert_eq!(rec["status"], "done");
+    // The photo as the target of a --test: the same question, so nothing runs again.
+    let mut as_test = vec![
+        "calibrate",
+        "--test",
+        SCENE,
         "--out",
         out.to_str().unwrap(),
         "--quiet",
-    ]);
+    ];
+    as_test.extend(question);
+    let o = repose(&as_test);
     assert!(o.status.success(), "{}", show(&o));
     assert!(text(&o.stdout).contains("(0 run now)"), "{}", show(&o));
     assert_eq!(record(&out)["answer"], rec["answer"]);

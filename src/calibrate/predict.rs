@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use super::fit::fit_line;
 use super::probe::Grid;
-use super::{check_folder, read_result, Answer, Calibration};
+use super::{check_folder, read_result, Answer, Calibration, Probe};
 use crate::sweep::{self, RunSpec, SweepOptions};
 
 /// The step either side of the answer for a predicted test's slope, as a fraction of each
@@ -134,8 +134,8 @@ pub fn predict(
         "runs held by another live process: {}",
         done.held.join(", ")
     );
-    let mut values = Vec::with_capacity(pts.len());
-    for chunk in specs.chunks(n) {
+    let mut probes = Vec::with_capacity(pts.len());
+    for (at, chunk) in pts.iter().zip(specs.chunks(n)) {
         let mut v = Vec::with_capacity(n);
         for r in chunk {
             let x = read_result(out, r)?
@@ -146,36 +146,31 @@ pub fn predict(
                 })?;
             v.push(x);
         }
-        values.push(v);
+        probes.push(Probe {
+            at: at.clone(),
+            values: vec![v],
+        });
     }
-    Ok(combine(c, answer, scene, &pts, &values))
+    Ok(combine(c, answer, scene, &probes))
 }
 
-/// The prediction from each point's seed values (`values[k]` those at `pts[k]`).
-fn combine(
-    c: &Calibration,
-    answer: &Answer,
-    scene: &Path,
-    pts: &[Vec<f64>],
-    values: &[Vec<f64>],
-) -> Prediction {
-    let here = &values[0];
-    let n = here.len() as f64;
-    let value = here.iter().sum::<f64>() / n;
-    let var = here.iter().map(|x| (x - value).powi(2)).sum::<f64>() / (n - 1.0);
-    let seed_se = (var / n).sqrt();
+/// The prediction from the probes of [`points`] (one result each: the predicted angle), the
+/// first at the answer.
+fn combine(c: &Calibration, answer: &Answer, scene: &Path, probes: &[Probe]) -> Prediction {
+    let here = &probes[0];
+    let (value, seed_se) = (here.mean(0), here.se(0));
     let mut slopes = Vec::new();
     for (i, v) in c.vary.iter().enumerate() {
-        // The answer and the points that moved field i.
-        let along: Vec<usize> = (0..pts.len())
-            .filter(|&k| k == 0 || pts[k][i] != pts[0][i])
-            .collect();
-        let xy: Vec<(f64, f64)> = along
+        // The answer and the probes that moved field i.
+        let along: Vec<&Probe> = probes
             .iter()
-            .flat_map(|&k| values[k].iter().map(move |&y| (pts[k][i], y)))
+            .enumerate()
+            .filter(|(k, p)| *k == 0 || p.at[i] != here.at[i])
+            .map(|(_, p)| p)
             .collect();
+        let xy: Vec<(f64, f64)> = along.iter().flat_map(|p| p.points(i, 0)).collect();
         let line = fit_line(&xy);
-        let xs: Vec<f64> = along.iter().map(|&k| pts[k][i]).collect();
+        let xs: Vec<f64> = along.iter().map(|p| p.at[i]).collect();
         let lo = xs.iter().cloned().fold(f64::INFINITY, f64::min);
         let hi = xs.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
         slopes.push(Slope {
@@ -201,8 +196,8 @@ fn combine(
     Prediction {
         scene: scene.to_path_buf(),
         field: PREDICTED.into(),
-        at: pts[0].clone(),
-        values: here.clone(),
+        at: here.at.clone(),
+        values: here.values[0].clone(),
         value,
         seed_se,
         slopes,
@@ -246,6 +241,16 @@ mod tests {
         }
     }
 
+    /// A probe at each point: `f` there with seed offsets -1, 0, +1.
+    fn probes_of(pts: &[Vec<f64>], f: impl Fn(&[f64]) -> f64) -> Vec<Probe> {
+        pts.iter()
+            .map(|p| Probe {
+                at: p.clone(),
+                values: vec![[-1.0, 0.0, 1.0].map(|e| f(p) + e).to_vec()],
+            })
+            .collect()
+    }
+
     #[test]
     fn points_step_a_tenth_of_the_range_and_stay_inside_it() {
         let c = cal();
@@ -265,15 +270,8 @@ mod tests {
         let c = cal();
         let a = answer(0.15, 0.01);
         let pts = points(&c, &a);
-        let values: Vec<Vec<f64>> = pts
-            .iter()
-            .map(|p| {
-                [-1.0, 0.0, 1.0]
-                    .map(|e| 40.0 + 50.0 * (p[0] - 0.15) + e)
-                    .to_vec()
-            })
-            .collect();
-        let p = combine(&c, &a, Path::new("drum.toml"), &pts, &values);
+        let probes = probes_of(&pts, |p| 40.0 + 50.0 * (p[0] - 0.15));
+        let p = combine(&c, &a, Path::new("drum.toml"), &probes);
         assert!((p.value - 40.0).abs() < 1e-9, "{}", p.value);
         assert!((p.slopes[0].per_unit - 50.0).abs() < 1e-6, "{:?}", p.slopes);
         let seed_se = (1.0f64 / 3.0).sqrt();
@@ -309,15 +307,8 @@ mod tests {
         a.covariance = vec![[1e-4, -1.8e-4], [-1.8e-4, 4e-4]];
         let pts = points(&c, &a);
         assert_eq!(pts.len(), 5);
-        let values: Vec<Vec<f64>> = pts
-            .iter()
-            .map(|p| {
-                [-1.0, 0.0, 1.0]
-                    .map(|e| 40.0 + 50.0 * (p[0] - 0.15) + 25.0 * (p[1] - 0.4) + e)
-                    .to_vec()
-            })
-            .collect();
-        let p = combine(&c, &a, Path::new("drum.toml"), &pts, &values);
+        let probes = probes_of(&pts, |p| 40.0 + 50.0 * (p[0] - 0.15) + 25.0 * (p[1] - 0.4));
+        let p = combine(&c, &a, Path::new("drum.toml"), &probes);
         assert!((p.slopes[1].per_unit - 25.0).abs() < 1e-6, "{:?}", p.slopes);
         let g = [50.0, 25.0];
         let m = &a.covariance;

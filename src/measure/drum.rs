@@ -208,7 +208,7 @@ pub fn surface_in_window(
     let mut fit = window_fit(&bed, fit_fraction, p).map_err(|n| too_few(n, bed.len()))?;
     for _ in 0..TRIM_PASSES {
         let mid_m = 0.5 * (fit.from_m + fit.to_m);
-        let trimmed = trim_wall(&bed, fit.line, gap_m, mid_m);
+        let trimmed = trim_wall(&bed, fit.line.1, gap_m, mid_m);
         if trimmed == span {
             break;
         }
@@ -270,8 +270,8 @@ fn window_fit(chord: &[(f64, f64)], fraction: f64, pixel_m: f64) -> Result<Windo
     }
 }
 
-/// The part of `bed` (consecutive columns' `(u, z)`, m) that is free surface, given the line
-/// `(a, b)` fitted last and its window's middle `mid_m` (m): the end where the bed fills its
+/// The part of `bed` (consecutive columns' `(u, z)`, m) that is free surface, given the slope
+/// `b` of the line `z = a + b u` fitted last and its window's middle `mid_m` (m): the end where the bed fills its
 /// columns up to the drum's wall is cut off. At the rising end (toward `-u` when `b < 0`)
 /// the wall's arc falls away from the peak where it meets the surface: the outer run of
 /// columns more than `drop_m` below the highest top between them and the middle is cut. A
@@ -281,12 +281,7 @@ fn window_fit(chord: &[(f64, f64)], fraction: f64, pixel_m: f64) -> Result<Windo
 /// concave surface of a spin-up or an avalanche) is surface. An earlier rule also cut the
 /// falling end's columns more than `drop_m` below the line: on a bed flat above and steep
 /// below it cut the steep half away and read 1 deg for 14 (LIGGGHTS frames, issue 28).
-fn trim_wall(
-    bed: &[(f64, f64)],
-    (_, b): (f64, f64),
-    drop_m: f64,
-    mid_m: f64,
-) -> std::ops::Range<usize> {
+fn trim_wall(bed: &[(f64, f64)], b: f64, drop_m: f64, mid_m: f64) -> std::ops::Range<usize> {
     let n = bed.len();
     if n == 0 {
         return 0..0;
