@@ -2,9 +2,11 @@
 //! bit, every output written, resume, a changed tradeoff refused, a knob added later; the
 //! measurement knobs re-measuring the reference's final states to the bit, their errors
 //! paired); the statistics in `tradeoff/stats.rs`, the settle, hold and backend knobs in
-//! `tradeoff/knobs.rs`, the size knobs in `tradeoff/size.rs`.
+//! `tradeoff/knobs.rs`, the size knobs in `tradeoff/size.rs`, a drum's in `tradeoff/drum.rs`.
 
 mod common;
+#[path = "tradeoff/drum.rs"]
+mod drum;
 #[path = "tradeoff/knobs.rs"]
 mod knobs;
 #[path = "tradeoff/size.rs"]

@@ -237,17 +237,22 @@ fn tradeoff_cmd(a: TradeoffArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     let vars = tradeoff::analysis::analyse(&out)?;
-    let w = tradeoff::report::write(&out, &tradeoff::read_reference(&out)?, &vars)?;
+    let reference = tradeoff::read_reference(&out)?;
+    let w = tradeoff::report::write(&out, &reference, &vars)?;
     for v in &vars {
+        let errors: Vec<String> = tradeoff::estimates::of(&reference)
+            .iter()
+            .map(|k| {
+                let e = (k.pick)(v);
+                format!("{} {:+6.2} +- {:4.2}", k.name, e.error, e.standard_error)
+            })
+            .collect();
         println!(
-            "{:<9} {:<12} {:>7.1} s  equal-area {:+6.2} +- {:4.2}  profile {:+6.2} +- {:4.2}  {:?}",
+            "{:<9} {:<12} {:>7.1} s  {}  {:?}",
             v.knob,
             format!("{:.4}", v.value),
             v.wall_s,
-            v.equal_area.error,
-            v.equal_area.standard_error,
-            v.profile.error,
-            v.profile.standard_error,
+            errors.join("  "),
             v.verdict
         );
     }

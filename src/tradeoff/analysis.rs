@@ -11,7 +11,7 @@ use serde::Serialize;
 use serde_json::Value;
 
 use super::stats::{estimate_of, mean_sd};
-use super::{pareto, remeasure, Knob, SeKind, REFERENCE};
+use super::{estimates, pareto, remeasure, Knob, SeKind, REFERENCE};
 use crate::sweep;
 
 pub use super::stats::{estimate, paired_estimate, Estimate};
@@ -110,12 +110,12 @@ pub struct Variant {
     pub pareto_profile: bool,
 }
 
-/// The verdict from the estimates and what went wrong.
-pub fn verdict(equal_area: &Estimate, profile: &Estimate, health: &Health) -> Verdict {
+/// The verdict from the scene's estimates (a heap's two, a drum's one) and what went wrong.
+pub fn verdict(estimates: &[Estimate], health: &Health) -> Verdict {
     let within = |e: &Estimate| e.error.abs() <= ACCURATE_WITHIN_SE * e.standard_error;
     if health.failure().is_some() {
         Verdict::Failed
-    } else if within(equal_area) && within(profile) {
+    } else if estimates.iter().all(within) {
         Verdict::Accurate
     } else {
         Verdict::Biased
@@ -202,25 +202,19 @@ pub(super) fn health(rows: &[Value], failed: usize, done: usize) -> Health {
 }
 
 /// Mark the Pareto front of each estimate among the variants that did not fail.
-fn mark_fronts(vars: &mut [Variant]) {
+fn mark_fronts(vars: &mut [Variant], kinds: &[estimates::Kind]) {
     // (A size knob's variants are other heaps, not other methods: off the fronts.)
     let alive: Vec<usize> = (0..vars.len())
         .filter(|&i| vars[i].verdict != Verdict::Failed)
         .filter(|&i| !Knob::from_name(&vars[i].knob).is_some_and(Knob::sizes))
         .collect();
-    for (pick, mark) in [
-        (
-            (|v: &Variant| v.equal_area.error) as fn(&Variant) -> f64,
-            (|v: &mut Variant| v.pareto_equal_area = true) as fn(&mut Variant),
-        ),
-        (|v| v.profile.error, |v| v.pareto_profile = true),
-    ] {
+    for kind in kinds {
         let points: Vec<(f64, f64)> = alive
             .iter()
-            .map(|&i| (vars[i].wall_s, pick(&vars[i])))
+            .map(|&i| (vars[i].wall_s, (kind.pick)(&vars[i]).error))
             .collect();
         for k in pareto::front(&points) {
-            mark(&mut vars[alive[k]]);
+            (kind.mark_front)(&mut vars[alive[k]]);
         }
     }
 }
@@ -237,6 +231,7 @@ pub fn reference_runs(dir: &Path) -> anyhow::Result<usize> {
 pub fn analyse(dir: &Path) -> anyhow::Result<Vec<Variant>> {
     let r = super::read_reference(dir)?;
     let knobs = &r.knobs;
+    let kinds = estimates::of(&r);
     let reference = groups(&dir.join(REFERENCE))?;
     let ref_rows: Vec<Value> = reference.into_iter().flat_map(|g| g.rows).collect();
     let ref_eq = seeded(&ref_rows, "angle_deg");
@@ -279,7 +274,7 @@ pub fn analyse(dir: &Path) -> anyhow::Result<Vec<Variant>> {
                 .first()
                 .and_then(|r| r["error"].as_str())
                 .map(|s| s.lines().next().unwrap_or("").to_string());
-            out.push(Variant {
+            let mut v = Variant {
                 knob: knob.clone(),
                 value: r.value_of(Knob::from_name(&knob), g.value),
                 swept: g.value,
@@ -297,13 +292,16 @@ pub fn analyse(dir: &Path) -> anyhow::Result<Vec<Variant>> {
                 peak_overlap_ratio: h.peak_overlap_ratio,
                 energy_gain: h.energy_gain,
                 lost_through_walls: h.lost_through_walls,
-                verdict: verdict(&eq, &pr, &h),
+                verdict: Verdict::Failed,
                 failure: run_error.or_else(|| h.failure()),
                 pareto_equal_area: false,
                 pareto_profile: false,
-            });
+            };
+            let es: Vec<Estimate> = kinds.iter().map(|k| (k.pick)(&v)).collect();
+            v.verdict = verdict(&es, &h);
+            out.push(v);
         }
     }
-    mark_fronts(&mut out);
+    mark_fronts(&mut out, kinds);
     Ok(out)
 }

@@ -1,11 +1,11 @@
-//! A tradeoff's charts: wall time against each estimate's error (a series per knob, the
+//! A tradeoff's charts: wall time against each estimate's error (`super::estimates`) (a series per knob, the
 //! reference's noise as a band, the Pareto front as a line), and each knob's angles against
 //! its value with the failed variants as dots.
 
 use std::path::Path;
 
 use super::analysis::{Estimate, Variant, Verdict};
-use super::{Knob, Reference, REFERENCE};
+use super::{estimates, Knob, Reference, REFERENCE};
 use crate::study::charts::{self, Series, Style};
 
 /// The knobs of `vars` in their order, the reference first.
@@ -19,26 +19,14 @@ pub fn knob_names(vars: &[Variant]) -> Vec<&str> {
     knobs
 }
 
-/// The error charts, one per estimate; returns the file names.
-pub fn error_charts(dir: &Path, vars: &[Variant]) -> anyhow::Result<Vec<String>> {
-    type Pick = fn(&Variant) -> Estimate;
-    type OnFront = fn(&Variant) -> bool;
+/// The error charts, one per estimate of the tradeoff `r`; returns the file names.
+pub fn error_charts(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Vec<String>> {
     let reference = vars.iter().find(|v| v.knob == REFERENCE);
     let mut files = Vec::new();
-    for (name, title, pick, on_front) in [
-        (
-            "tradeoff_equal_area.png",
-            "Equal-area angle: error against cost",
-            (|v: &Variant| v.equal_area) as Pick,
-            (|v: &Variant| v.pareto_equal_area) as OnFront,
-        ),
-        (
-            "tradeoff_profile.png",
-            "Profile angle: error against cost",
-            |v: &Variant| v.profile,
-            |v: &Variant| v.pareto_profile,
-        ),
-    ] {
+    for kind in estimates::of(r) {
+        let (pick, on_front) = (kind.pick, kind.on_front);
+        let name = estimates::chart_file(kind);
+        let title = format!("{} angle: error against cost", capitalised(kind.name));
         let mut series = Vec::new();
         for k in knob_names(vars) {
             let points = vars
@@ -87,16 +75,23 @@ pub fn error_charts(dir: &Path, vars: &[Variant]) -> anyhow::Result<Vec<String>>
             });
         }
         charts::xy_chart(
-            &dir.join(name),
-            title,
+            &dir.join(&name),
+            &title,
             "wall time per run (s, one thread)",
             "error of the seed mean against the reference (deg)",
             &series,
             true,
         )?;
-        files.push(name.to_string());
+        files.push(name);
     }
     Ok(files)
+}
+
+/// "equal-area" as a title begins it.
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map_or(String::new(), |f| f.to_uppercase().chain(c).collect())
 }
 
 /// Each knob's angles against its value, the reference among them (at its own value of the
@@ -122,28 +117,20 @@ pub fn knob_charts(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Resul
                 })
                 .collect()
         };
-        let series = [
-            Series {
-                label: "equal-area (mean +- sd)".into(),
+        let kinds = estimates::of(r);
+        let mut series: Vec<Series> = kinds
+            .iter()
+            .map(|e| Series {
+                label: format!("{} (mean +- sd)", e.name),
                 style: Style::ErrorBars,
-                points: of(|v| v.equal_area, false),
-            },
-            Series {
-                label: "profile (mean +- sd)".into(),
-                style: Style::ErrorBars,
-                points: of(|v| v.profile, false),
-            },
-            Series {
-                label: "failed (equal-area)".into(),
-                style: Style::Dots,
-                points: of(|v| v.equal_area, true),
-            },
-            Series {
-                label: "failed (profile)".into(),
-                style: Style::Dots,
-                points: of(|v| v.profile, true),
-            },
-        ];
+                points: of(e.pick, false),
+            })
+            .collect();
+        series.extend(kinds.iter().map(|e| Series {
+            label: format!("failed ({})", e.name),
+            style: Style::Dots,
+            points: of(e.pick, true),
+        }));
         let name = format!("knob_{k}.png");
         // Factors and counts spread over decades: a log axis.
         let log_x = knob.log_axis();

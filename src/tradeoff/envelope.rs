@@ -167,7 +167,7 @@ pub fn cells(sweep_dir: &Path, reference_dir: &Path) -> anyhow::Result<Envelope>
                 equal_area: eq,
                 profile: pr,
                 peak_overlap_ratio: h.peak_overlap_ratio,
-                verdict: verdict(&eq, &pr, &h),
+                verdict: verdict(&[eq, pr], &h),
                 failure: run_error.or_else(|| h.failure()),
                 unstable: !failed.is_empty()
                     || h.energy_gain == Some(true)

@@ -6,7 +6,8 @@
 //! in [`Knob`]; [`settle`] builds the settle criteria's sweeps, [`backend`] puts the backend
 //! knob's on the GPU. [`analysis`] sets each variant's angles against the reference's with
 //! their standard errors ([`stats`]: paired for the knobs that keep the reference's heaps)
-//! and gives a verdict, [`pareto`] finds the variants nothing beats on both cost and error;
+//! over the scene's angle estimates ([`estimates`]: a heap's two, a drum's one) and gives a
+//! verdict, [`pareto`] finds the variants nothing beats on both cost and error;
 //! [`report`] writes the table and `index.md`, [`charts`] the charts.
 
 pub mod analysis;
@@ -14,6 +15,7 @@ pub mod backend;
 pub mod charts;
 pub mod convergence;
 pub mod envelope;
+pub mod estimates;
 mod knob;
 pub mod pareto;
 pub mod remeasure;
@@ -86,6 +88,10 @@ pub struct Reference {
     /// no base (or a tradeoff.json from before the size knobs; [`run`] fills it in).
     #[serde(default)]
     pub base_radius_m: Option<f64>,
+    /// The scene is a rotating drum: its one estimate is the dynamic angle ([`estimates`]).
+    /// Absent from a tradeoff.json written before the drum (a heap's).
+    #[serde(default)]
+    pub drum: bool,
 }
 
 impl Reference {
@@ -172,6 +178,7 @@ pub fn plan(
         still_speed_m_s: settle::reference_still_speed(&p),
         hold_s: settle::reference_hold(&p),
         base_radius_m: sc.base.as_ref().map(|b| b.radius_m),
+        drum: p.drum.is_some(),
     };
     let mut sweeps = vec![(REFERENCE.to_string(), sweep(REFERENCE, own_dt(&p)))];
     let remeasures: Vec<Knob> = knobs.iter().copied().filter(|k| k.remeasures()).collect();
@@ -311,6 +318,8 @@ pub fn run(plan: &Plan, o: &Options) -> anyhow::Result<Vec<(String, sweep::Sweep
         before.hold_s = before.hold_s.or(plan.reference.hold_s);
         // Nor one from before the size knobs the base.
         before.base_radius_m = before.base_radius_m.or(plan.reference.base_radius_m);
+        // Nor one from before the drum whether the scene is one.
+        before.drum |= plan.reference.drum;
         let same = Reference {
             knobs: before.knobs.clone(),
             ..plan.reference.clone()

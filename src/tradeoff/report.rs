@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::analysis::{Estimate, Variant, Verdict};
-use super::{charts, convergence, Knob, Reference, SeKind, REFERENCE};
+use super::{charts, convergence, estimates, Knob, Reference, SeKind, REFERENCE};
 use crate::output;
 
 /// What `write` produced, relative to the folder.
@@ -96,7 +96,7 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
     files.push("results.json".to_string());
     write_csv(&dir.join("results.csv"), vars)?;
     files.push("results.csv".to_string());
-    files.extend(charts::error_charts(dir, vars)?);
+    files.extend(charts::error_charts(dir, r, vars)?);
     files.extend(charts::knob_charts(dir, r, vars)?);
     files.extend(convergence::charts(dir, vars)?);
     // (A size knob's heap is another heap, not a cheaper method: `convergence`.)
@@ -107,10 +107,17 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
         .min_by(|a, b| a.wall_s.total_cmp(&b.wall_s))
         .cloned();
     let mut md = String::new();
+    let kinds = estimates::of(r);
     intro(&mut md, r, vars);
-    table(&mut md, vars);
+    table(&mut md, kinds, vars);
     if let Some(reference) = vars.iter().find(|v| v.knob == REFERENCE) {
-        seeds_note(&mut md, r.azimuths.unwrap_or(0) as f64, reference, vars);
+        seeds_note(
+            &mut md,
+            kinds,
+            r.azimuths.unwrap_or(0) as f64,
+            reference,
+            vars,
+        );
     }
     measuring_note(&mut md, vars);
     if let Some(c) = &cheapest {
@@ -121,12 +128,12 @@ pub fn write(dir: &Path, r: &Reference, vars: &[Variant]) -> anyhow::Result<Writ
             c.knob, c.value, c.wall_s, c.speedup
         );
     }
-    fronts(&mut md, vars);
+    fronts(&mut md, kinds, vars);
     convergence::section(&mut md, vars);
-    let _ = writeln!(
-        md,
-        "\n![equal-area](tradeoff_equal_area.png)\n![profile](tradeoff_profile.png)"
-    );
+    let _ = writeln!(md);
+    for k in kinds {
+        let _ = writeln!(md, "![{}]({})", k.name, estimates::chart_file(k));
+    }
     output::write_atomic(&dir.join("index.md"), md.as_bytes())?;
     files.push("index.md".to_string());
     Ok(Written { files, cheapest })
@@ -213,30 +220,35 @@ fn intro(md: &mut String, r: &Reference, vars: &[Variant]) {
         "`repose tradeoff` over {seeds} fill seeds a variant. Each variant changes one knob from the \
          reference (the scene as given); its error is its seed mean minus the reference's. {} \
          Verdicts: **accurate** within {} \
-         standard errors on both estimates, **biased** beyond, **failed** when a run stopped, \
+         standard errors on {}, **biased** beyond, **failed** when a run stopped, \
          an overlap passed {}% of a radius, mechanical energy rose or a particle went through a \
          wall (\"-\": the runs do not record it). Wall time per run on one thread.{}\n",
         se_note(vars),
         super::analysis::ACCURATE_WITHIN_SE,
+        if r.drum {
+            "the drum's dynamic angle (its one estimate)"
+        } else {
+            "both estimates (equal-area and profile)"
+        },
         100.0 * super::analysis::FAILED_OVERLAP,
         values_note(vars)
     );
 }
 
-/// The table: a row per variant.
-fn table(md: &mut String, vars: &[Variant]) {
-    let _ = writeln!(
-        md,
-        "| knob | value | runs | wall s | speed-up | equal-area mean +- sd | error +- se | profile mean +- sd | error +- se | se | peak overlap | energy gain | lost through a wall | verdict |"
-    );
-    let _ = writeln!(
-        md,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
-    );
+/// The table: a row per variant, two columns per estimate.
+fn table(md: &mut String, kinds: &[estimates::Kind], vars: &[Variant]) {
+    let mut head = "| knob | value | runs | wall s | speed-up |".to_string();
+    for k in kinds {
+        head += &format!(" {} mean +- sd | error +- se |", k.name);
+    }
+    head += " se | peak overlap | energy gain | lost through a wall | verdict |";
+    let columns = head.matches('|').count() - 1;
+    let _ = writeln!(md, "{head}\n{}|", "|---".repeat(columns));
     for v in vars {
+        let cells: Vec<String> = kinds.iter().map(|k| estimate_cells(&(k.pick)(v))).collect();
         let _ = writeln!(
             md,
-            "| {} | {:.4} | {}{} | {:.1} | {:.2} | {} | {} | {} | {:.4} | {} | {} | {:?}{} |",
+            "| {} | {:.4} | {}{} | {:.1} | {:.2} | {} | {} | {:.4} | {} | {} | {:?}{} |",
             v.knob,
             v.value,
             v.runs_done,
@@ -247,8 +259,7 @@ fn table(md: &mut String, vars: &[Variant]) {
             },
             v.wall_s,
             v.speedup,
-            estimate_cells(&v.equal_area),
-            estimate_cells(&v.profile),
+            cells.join(" | "),
             v.standard_error_kind.name(),
             v.peak_overlap_ratio,
             energy_cell(v.energy_gain),
@@ -264,16 +275,27 @@ fn table(md: &mut String, vars: &[Variant]) {
 /// What the reference's seeds detect, and what more views leave of the seeds a variant
 /// takes.
 /// `r` is the reference's variant, `ref_views` its number of views.
-fn seeds_note(md: &mut String, ref_views: f64, r: &Variant, vars: &[Variant]) {
+fn seeds_note(
+    md: &mut String,
+    kinds: &[estimates::Kind],
+    ref_views: f64,
+    r: &Variant,
+    vars: &[Variant],
+) {
+    let each = |f: &dyn Fn(Estimate) -> String| -> String {
+        let parts: Vec<String> = kinds
+            .iter()
+            .map(|k| format!("{} ({})", f((k.pick)(r)), k.name))
+            .collect();
+        parts.join(" and ")
+    };
     let _ = writeln!(
         md,
-        "\nWith {} reference seeds the smallest bias this detects is {:.2} deg (equal-area) \
-             and {:.2} deg (profile); detecting 0.5 deg takes about {} and {} seeds a variant.",
+        "\nWith {} reference seeds the smallest bias this detects is {}; detecting 0.5 deg takes \
+         about {} seeds a variant.",
         r.runs_done,
-        r.equal_area.detectable,
-        r.profile.detectable,
-        r.equal_area.seeds_for_half_degree,
-        r.profile.seeds_for_half_degree
+        each(&|e| format!("{:.2} deg", e.detectable)),
+        each(&|e| e.seeds_for_half_degree.to_string()),
     );
     // Views against seeds: the most views the azimuths knob measured, and what their
     // seed spread leaves of the seeds 0.5 deg takes (two independent sets, as above:
@@ -327,15 +349,14 @@ fn measuring_note(md: &mut String, vars: &[Variant]) {
 }
 
 /// The Pareto fronts, one per estimate, cheapest first.
-fn fronts(md: &mut String, vars: &[Variant]) {
-    for (estimate, on, pick) in [
-        (
-            "equal-area",
-            (|v: &Variant| v.pareto_equal_area) as fn(&Variant) -> bool,
-            (|v: &Variant| v.equal_area) as fn(&Variant) -> Estimate,
-        ),
-        ("profile", |v| v.pareto_profile, |v| v.profile),
-    ] {
+fn fronts(md: &mut String, kinds: &[estimates::Kind], vars: &[Variant]) {
+    for &estimates::Kind {
+        name: estimate,
+        pick,
+        on_front: on,
+        ..
+    } in kinds
+    {
         let mut front: Vec<&Variant> = vars.iter().filter(|v| on(v)).collect();
         front.sort_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
         let list: Vec<String> = front

@@ -26,20 +26,23 @@ fn errors_and_verdicts_from_the_seed_spread() {
         f(&mut h);
         h
     };
-    assert_eq!(verdict(&far, &same, &fine), Verdict::Biased);
-    assert_eq!(verdict(&near, &same, &fine), Verdict::Accurate);
-    assert_eq!(verdict(&near, &far, &fine), Verdict::Biased);
+    assert_eq!(verdict(&[far, same], &fine), Verdict::Biased);
+    assert_eq!(verdict(&[near, same], &fine), Verdict::Accurate);
+    assert_eq!(verdict(&[near, far], &fine), Verdict::Biased);
+    // A drum's one estimate (the dynamic angle) decides alone.
+    assert_eq!(verdict(&[near], &fine), Verdict::Accurate);
+    assert_eq!(verdict(&[far], &fine), Verdict::Biased);
     let stopped = with(|h| h.runs_failed = true);
-    assert_eq!(verdict(&near, &same, &stopped), Verdict::Failed);
+    assert_eq!(verdict(&[near, same], &stopped), Verdict::Failed);
     let overlap = with(|h| h.peak_overlap_ratio = 0.06);
-    assert_eq!(verdict(&near, &same, &overlap), Verdict::Failed);
+    assert_eq!(verdict(&[near, same], &overlap), Verdict::Failed);
     // Energy gained or a particle through a wall fails it, whatever the angles; not knowing
     // (an older result.json) does not.
     let gain = with(|h| h.energy_gain = Some(true));
-    assert_eq!(verdict(&near, &same, &gain), Verdict::Failed);
+    assert_eq!(verdict(&[near, same], &gain), Verdict::Failed);
     assert_eq!(gain.failure().as_deref(), Some("mechanical energy rose"));
     let lost = with(|h| h.lost_through_walls = Some(2));
-    assert_eq!(verdict(&near, &same, &lost), Verdict::Failed);
+    assert_eq!(verdict(&[near, same], &lost), Verdict::Failed);
     assert_eq!(
         lost.failure().as_deref(),
         Some("2 particles lost through a wall")
@@ -48,7 +51,7 @@ fn errors_and_verdicts_from_the_seed_spread() {
         h.energy_gain = Some(false);
         h.lost_through_walls = Some(0);
     });
-    assert_eq!(verdict(&near, &same, &known_clean), Verdict::Accurate);
+    assert_eq!(verdict(&[near, same], &known_clean), Verdict::Accurate);
     assert_eq!(fine.failure(), None);
 }
 
@@ -98,8 +101,8 @@ fn paired_errors_from_the_per_seed_differences() {
     assert!(i.standard_error > 0.8, "{i:?}");
     let same = estimate(&[40.0, 41.0, 42.0], &[40.0, 41.0, 42.0]);
     let fine = Health::default();
-    assert_eq!(verdict(&p, &same, &fine), Verdict::Biased);
-    assert_eq!(verdict(&i, &same, &fine), Verdict::Accurate);
+    assert_eq!(verdict(&[p, same], &fine), Verdict::Biased);
+    assert_eq!(verdict(&[i, same], &fine), Verdict::Accurate);
 
     // Only the seeds both have pair: seed 2 missing from the variant.
     let gap = paired_estimate(&[(1, 40.5), (3, 42.1)], &r);
@@ -122,14 +125,14 @@ fn paired_differences_all_zero_are_accurate_not_nan() {
         assert!(x.is_finite(), "{z:?}");
     }
     let fine = Health::default();
-    assert_eq!(verdict(&z, &z, &fine), Verdict::Accurate);
+    assert_eq!(verdict(&[z, z], &fine), Verdict::Accurate);
     let mut moved = r;
     moved[2].1 += 0.01;
     let m = paired_estimate(&moved, &r);
     assert!((m.error - 0.002).abs() < 1e-12, "{m:?}");
     // sd of (0, 0, 0.01, 0, 0) = 0.01 / sqrt 5; over sqrt 5: 0.002, the error: within two.
     assert!((m.standard_error - 0.002).abs() < 1e-12, "{m:?}");
-    assert_eq!(verdict(&m, &z, &fine), Verdict::Accurate);
+    assert_eq!(verdict(&[m, z], &fine), Verdict::Accurate);
     // No seed in common: unknown, not 0.
     let none = paired_estimate(&[(9, 40.0)], &r);
     assert!(

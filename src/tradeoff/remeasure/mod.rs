@@ -44,6 +44,14 @@ pub fn check_scene(p: &SimParams) -> Result<(), String> {
     if !p.measure.enabled {
         return Err("the scene does not measure (measure.enabled = false)".into());
     }
+    if p.drum.is_some() {
+        return Err(
+            "a drum's dynamic angle is measured over the frames of its turn while it \
+                    runs, and a re-measure has only a run's last state: for the drum's pixel, \
+                    sweep measure.pixel_mm with `repose sweep` (each value a run)"
+                .into(),
+        );
+    }
     if p.base_disk().is_none() {
         return Err("the scene has no base to measure the heap on".into());
     }
