@@ -463,6 +463,7 @@ fn gpu_small_heap_angle_within_cpu_seed_spread() {
                 progress: false,
                 backend,
                 stage_lines: false,
+                control: None,
             },
         )
         .unwrap();

@@ -448,6 +448,7 @@ fn gpu_backend_run_measures_on_gpu_silhouettes() {
             backend: repose::run::Backend::Gpu,
             progress: false,
             stage_lines: false,
+            control: None,
         },
     )
     .unwrap_or_else(|e| panic!("{e:#}"));

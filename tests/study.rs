@@ -455,6 +455,7 @@ fn heat_stages_trace_stages_and_the_heat_report() {
             backend: repose::run::Backend::Cpu,
             progress: false,
             stage_lines: false,
+            control: None,
         },
     )
     .unwrap();

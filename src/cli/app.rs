@@ -345,20 +345,9 @@ fn parse_size(s: &str) -> anyhow::Result<(u32, u32)> {
 
 /// Run `f` on a pool of `n` threads (default: all cores), so that the solver steps on a
 /// pool thread: with one thread it steps serially, with more it keeps the pool hot.
-fn in_pool<R: Send>(n: Option<usize>, f: impl FnOnce() -> R + Send) -> anyhow::Result<R> {
-    let mut b = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = n {
-        anyhow::ensure!(n >= 1, "--threads must be at least 1");
-        b = b.num_threads(n);
-    }
-    Ok(b.build()
-        .context("cannot start the thread pool")?
-        .install(f))
-}
-
 fn run_cmd(a: RunArgs) -> anyhow::Result<()> {
     let threads = a.threads;
-    in_pool(threads, move || run_in_pool(a))?
+    run::in_pool(threads, move || run_in_pool(a))?
 }
 
 fn run_in_pool(a: RunArgs) -> anyhow::Result<()> {
@@ -393,6 +382,7 @@ fn run_in_pool(a: RunArgs) -> anyhow::Result<()> {
             progress: !a.quiet,
             backend: a.backend.into(),
             stage_lines: true,
+            control: None,
         },
     )?;
     println!("scene            {} (backend {})", r.scene_name, r.backend);
@@ -509,7 +499,7 @@ fn bench_cmd(a: BenchArgs) -> anyhow::Result<()> {
             let mut failed = None;
             'rounds: for _ in 0..a.repeats.max(1) {
                 for (k, &t) in counts.iter().enumerate() {
-                    match in_pool(Some(t), || bench::repeat(case, &loaded, gpu))? {
+                    match run::in_pool(Some(t), || bench::repeat(case, &loaded, gpu))? {
                         Ok(r) => runs[k].push(r),
                         Err(e) => {
                             failed = Some(e);

@@ -58,9 +58,7 @@ pub fn measure_picture(
     base_mm: f64,
 ) -> anyhow::Result<measure::Inspection> {
     let i = inspect(path, p, base_mm)?;
-    if let Some(why) = &i.verdict.reason {
-        anyhow::bail!("{}: not a heap to measure: {why}", path.display());
-    }
+    refusal(path, &i)?;
     for w in &i.verdict.warnings {
         eprintln!("warning: {}: {w}", path.display());
     }
@@ -114,11 +112,32 @@ pub fn overlay(i: &measure::Inspection) -> anyhow::Result<crate::image::Rgba> {
 
 /// What `repose measure` prints: the measurement (when there is one) and its verdict.
 #[derive(Serialize)]
-struct Printed<'a> {
+pub struct Printed<'a> {
     #[serde(flatten)]
     measurement: Option<&'a measure::HeapMeasurement>,
     #[serde(flatten)]
     verdict: &'a measure::Verdict,
+}
+
+impl<'a> Printed<'a> {
+    /// The measurement of `i` when it was not refused, and its verdict.
+    pub fn of(i: &'a measure::Inspection) -> Self {
+        Printed {
+            measurement: i
+                .measurement
+                .as_ref()
+                .filter(|_| i.verdict.reason.is_none()),
+            verdict: &i.verdict,
+        }
+    }
+}
+
+/// The refusal of `i` as `repose measure` ends with it.
+pub fn refusal(image: &Path, i: &measure::Inspection) -> anyhow::Result<()> {
+    match &i.verdict.reason {
+        Some(why) => anyhow::bail!("{}: not a heap to measure: {why}", image.display()),
+        None => Ok(()),
+    }
 }
 
 pub fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
@@ -147,16 +166,6 @@ pub fn measure_cmd(a: MeasureArgs) -> anyhow::Result<()> {
     for w in &i.verdict.warnings {
         eprintln!("warning: {w}");
     }
-    let printed = Printed {
-        measurement: i
-            .measurement
-            .as_ref()
-            .filter(|_| i.verdict.reason.is_none()),
-        verdict: &i.verdict,
-    };
-    println!("{}", serde_json::to_string_pretty(&printed)?);
-    if let Some(why) = &i.verdict.reason {
-        anyhow::bail!("{}: not a heap to measure: {why}", a.image.display());
-    }
-    Ok(())
+    println!("{}", serde_json::to_string_pretty(&Printed::of(&i))?);
+    refusal(&a.image, &i)
 }

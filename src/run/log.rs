@@ -3,10 +3,12 @@
 //! chunk of steps with them.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use super::control::{Control, Interrupted, Progress, INTERRUPTED_CHECKPOINT};
 use super::drum::DrumLog;
 use super::Dem;
 use crate::output::trace::Trace;
@@ -54,13 +56,22 @@ pub(super) struct Log {
     energy_at: u64,
     /// The drum's axial silhouettes (None: no drum, or not measured).
     pub drum: Option<DrumLog>,
+    /// Watched and stopped from another thread (`RunOptions::control`).
+    pub control: Option<Arc<Control>>,
+    /// The stage under way, its place in the scene's list.
+    pub stage_index: usize,
 }
 
 impl Log {
     /// The records of a run into `out`: the renderer when anything is to be rendered or
     /// measured on the GPU (on the GPU solver's device, or on one of its own for the CPU
     /// backend), the trace with its first record, the progress bar, the first video frame.
-    pub fn open(s: &dyn Dem, out: &Path, progress: bool) -> anyhow::Result<Log> {
+    pub fn open(
+        s: &dyn Dem,
+        out: &Path,
+        progress: bool,
+        control: Option<Arc<Control>>,
+    ) -> anyhow::Result<Log> {
         let p = s.params();
         let rc = &p.render;
         let measured = p.heap_setup().is_some() || p.drum.is_some() && p.measure.enabled;
@@ -120,6 +131,8 @@ impl Log {
             energy: EnergyWatch::default(),
             energy_at: 0,
             drum: DrumLog::open(s, out)?,
+            control,
+            stage_index: 0,
         };
         // The energy at the start, which every rise is measured from.
         log.energy.sample(s.mechanical_energy());
@@ -241,14 +254,36 @@ pub(super) fn advance_chunk(
     if log.last.elapsed().as_secs_f64() > 0.25 {
         log.last = Instant::now();
         let rate = (s.steps() - steps0) as f64 / t0.elapsed().as_secs_f64().max(1e-9);
+        let ke = s.kinetic_energy();
         log.pb.set_message(format!(
             "stage {stage} | t = {:.4} s | {:.0} steps/s | {} particles | KE {:.3e} J",
             s.time_s(),
             rate,
             s.particle_count(),
-            s.kinetic_energy()
+            ke
         ));
         log.pb.tick();
+        if let Some(c) = &log.control {
+            c.publish(Progress {
+                stage: stage.to_string(),
+                stage_index: log.stage_index,
+                stages: s.params().stages.len(),
+                time_s: s.time_s(),
+                steps: s.steps(),
+                particles: s.particle_count(),
+                kinetic_energy_j: ke,
+                steps_per_s: rate,
+            });
+        }
+    }
+    // Asked to stop: the run ends here as a blow-up would, its state kept (`finish`).
+    if log.control.as_ref().is_some_and(|c| c.stopped()) {
+        return Ok(Err(Interrupted {
+            stage: stage.to_string(),
+            time_s: s.time_s(),
+            checkpoint: log.out.join(INTERRUPTED_CHECKPOINT),
+        }
+        .into()));
     }
     Ok(Ok(()))
 }

@@ -13,6 +13,7 @@ use crate::scene::{Scene, SimParams};
 
 pub mod batch;
 mod check;
+mod control;
 mod dem;
 pub mod drum;
 pub mod folder;
@@ -22,6 +23,7 @@ mod log;
 mod result;
 mod stages;
 pub use check::{check, Check};
+pub use control::{Control, Interrupted, Progress, INTERRUPTED_CHECKPOINT};
 pub use dem::Dem;
 pub use dem::{make_solver, Backend};
 pub use gpu_heap::GpuHeap;
@@ -38,6 +40,20 @@ pub struct RunOptions {
     pub progress: bool,
     /// Print a line on stderr as each stage ends.
     pub stage_lines: bool,
+    /// Watched and stopped from another thread ([`Control`]); None: runs to its end.
+    pub control: Option<std::sync::Arc<Control>>,
+}
+
+/// Call `f` in a thread pool of `n` threads (None: one a core), as `--threads` asks.
+pub fn in_pool<R: Send>(n: Option<usize>, f: impl FnOnce() -> R + Send) -> anyhow::Result<R> {
+    let mut b = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = n {
+        anyhow::ensure!(n >= 1, "--threads must be at least 1");
+        b = b.num_threads(n);
+    }
+    Ok(b.build()
+        .context("cannot start the thread pool")?
+        .install(f))
 }
 
 /// Run every stage, measure, write the outputs into `opts.out_dir`.
@@ -110,7 +126,7 @@ impl Running {
         // The scene as run (overrides applied), for `repose render` of the checkpoints.
         let scene_toml = toml::to_string_pretty(scene).context("cannot write the scene as TOML")?;
         output::write_atomic(&out.join("scene.toml"), scene_toml.as_bytes())?;
-        let log = Log::open(s.as_ref(), &out, opts.progress)?;
+        let log = Log::open(s.as_ref(), &out, opts.progress, opts.control.clone())?;
         let stage_list = s.params().stages.clone();
         Ok(Running {
             scene: scene.clone(),
@@ -177,12 +193,15 @@ impl Running {
             t.finish()?;
         }
         if let Some(e) = self.failed {
-            // The video up to the blow-up and the state just before it are kept for diagnosis.
+            // The video up to the blow-up (or the stop) and the state then are kept.
             if let Some(st) = &log.studio {
                 st.finish_videos(s.params(), out)?;
             }
-            s.checkpoint("failed")?
-                .save(&out.join("checkpoint_failed.json"), &self.identity)?;
+            let (stage, file) = match e.downcast_ref::<Interrupted>() {
+                Some(_) => ("interrupted", INTERRUPTED_CHECKPOINT),
+                None => ("failed", "checkpoint_failed.json"),
+            };
+            s.checkpoint(stage)?.save(&out.join(file), &self.identity)?;
             return Err(e);
         }
         let (renders, measured) = pictures_and_measurement(s, log, out)?;

@@ -39,6 +39,7 @@ pub(super) fn run_stage(
         }
     }
     log.trace_on = trace_on;
+    log.stage_index = k;
     if let Some(st) = log.studio.as_mut().filter(|_| k > 0) {
         st.reframe();
     }

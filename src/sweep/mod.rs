@@ -383,6 +383,7 @@ fn run_options(out_dir: PathBuf, backend: Backend) -> run::RunOptions {
         backend,
         progress: false,
         stage_lines: false,
+        control: None,
     }
 }
 

@@ -1,0 +1,93 @@
+//! The crate's files as numpy arrays, each built in Rust and handed over whole (one array
+//! per quantity, no Python object per particle): a checkpoint's state, a PNG's grey samples.
+
+use std::path::PathBuf;
+
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use repose::output::Checkpoint;
+
+use crate::errors;
+
+/// A Vec of `n * k` values as an (n, k) array (its memory moved into numpy, not copied).
+fn matrix<'py, T: numpy::Element>(
+    py: Python<'py>,
+    v: Vec<T>,
+    k: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let n = v.len() / k;
+    Ok(PyArray1::from_vec(py, v).reshape([n, k])?.into_any())
+}
+
+/// A checkpoint (`checkpoint_<stage>.json`) as arrays: `positions`, `velocities`, `spins`
+/// ((n, 3) float64: m, m/s, rad/s), `radii` (m), `masses` (kg), `temperatures` (K) (n,
+/// float64), `ids` and `materials` (n, uint32), `fixed` (n, bool), with the stage, the time
+/// (s), the steps and the ids of the particles left out as not finite.
+#[pyfunction]
+pub fn load_state<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+    let cp = py
+        .detach(|| Checkpoint::load(&path))
+        .map_err(errors::to_py)?;
+    let ps = &cp.particles;
+    let n = ps.len();
+    let vec3 = |f: fn(&repose::physics::Particle) -> glam::DVec3| -> Vec<f64> {
+        let mut v = Vec::with_capacity(3 * n);
+        for p in ps {
+            v.extend_from_slice(&f(p).to_array());
+        }
+        v
+    };
+    let d = PyDict::new(py);
+    d.set_item("positions", matrix(py, vec3(|p| p.pos), 3)?)?;
+    d.set_item("velocities", matrix(py, vec3(|p| p.vel), 3)?)?;
+    d.set_item("spins", matrix(py, vec3(|p| p.omega), 3)?)?;
+    let column =
+        |f: fn(&repose::physics::Particle) -> f64| -> Vec<f64> { ps.iter().map(f).collect() };
+    d.set_item("radii", PyArray1::from_vec(py, column(|p| p.radius)))?;
+    d.set_item("masses", PyArray1::from_vec(py, column(|p| p.mass)))?;
+    d.set_item("temperatures", PyArray1::from_vec(py, column(|p| p.temp)))?;
+    let ids: Vec<u32> = ps.iter().map(|p| p.id).collect();
+    d.set_item("ids", PyArray1::from_vec(py, ids))?;
+    let materials: Vec<u32> = ps.iter().map(|p| p.material).collect();
+    d.set_item("materials", PyArray1::from_vec(py, materials))?;
+    let fixed: Vec<bool> = ps.iter().map(|p| p.fixed).collect();
+    d.set_item("fixed", PyArray1::from_vec(py, fixed))?;
+    d.set_item("stage", &cp.stage)?;
+    d.set_item("time_s", cp.time_s)?;
+    d.set_item("steps", cp.steps)?;
+    d.set_item("removed", cp.removed)?;
+    let non_finite: Vec<u32> = cp.non_finite.iter().map(|p| p.id).collect();
+    d.set_item("non_finite_ids", non_finite)?;
+    Ok(d)
+}
+
+/// A PNG's first channel (the grey of a silhouette) as an (height, width) uint8 array.
+#[pyfunction]
+pub fn read_grey_png<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>> {
+    let img = py
+        .detach(|| repose::image::read_png(&path))
+        .map_err(errors::to_py)?;
+    let grey: Vec<u8> = img.data.chunks_exact(4).map(|px| px[0]).collect();
+    let (h, w) = (img.height as usize, img.width as usize);
+    Ok(PyArray1::from_vec(py, grey).reshape([h, w])?.into_any())
+}
+
+/// Write an (height, width) uint8 array as a grey PNG (what `repose.measure` measures an
+/// array through).
+#[pyfunction]
+pub fn write_grey_png(
+    py: Python<'_>,
+    path: PathBuf,
+    grey: numpy::PyReadonlyArray2<'_, u8>,
+) -> PyResult<()> {
+    let a = grey.as_array();
+    let (h, w) = a.dim();
+    let data: Vec<u8> = a.iter().copied().collect();
+    py.detach(|| -> anyhow::Result<()> {
+        let png = repose::image::png_io::encode_grey(w as u32, h as u32, &data)?;
+        Ok(repose::image::write_atomic(&path, &png)?)
+    })
+    .map_err(errors::to_py)
+}

@@ -1,0 +1,136 @@
+//! `repose.run`: one run of a scene, as `repose run` does it, on a thread of its own. The
+//! calling thread waits with the GIL released (other Python threads run meanwhile) and every
+//! tenth of a second takes it back to run Python's signal handlers (Ctrl-C asks the run to
+//! stop through `run::Control`; it ends after its current chunk of steps with its state in
+//! checkpoint_interrupted.json and raises KeyboardInterrupt) and to hand the progress to the
+//! caller's function.
+
+use std::path::PathBuf;
+use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use repose::run::{self as runs, Backend, Control, Progress, RunOptions};
+
+use crate::errors;
+use crate::scene::Scene;
+
+/// How often the waiting thread looks at signals and progress.
+const WATCH_EVERY: Duration = Duration::from_millis(100);
+
+fn backend(name: &str) -> PyResult<Backend> {
+    match name {
+        "cpu" => Ok(Backend::Cpu),
+        "gpu" => Ok(Backend::Gpu),
+        "auto" => Ok(Backend::Auto),
+        other => Err(pyo3::exceptions::PyValueError::new_err(format!(
+            "backend={other:?}: one of \"cpu\", \"gpu\", \"auto\""
+        ))),
+    }
+}
+
+/// Run `scene` into `out` (default: renders/<the file's stem>/, as `repose run`); the result
+/// as result.json's text and the folder. `bar`: the crate's own progress bar on stderr (a
+/// terminal); `on_progress`: called with a dict of the run's progress a few times a second.
+#[pyfunction]
+#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (scene, backend = "cpu", threads = None, out = None, bar = false, on_progress = None, no_cost_limit = false))]
+pub fn run(
+    py: Python<'_>,
+    scene: &Scene,
+    backend: &str,
+    threads: Option<usize>,
+    out: Option<PathBuf>,
+    bar: bool,
+    on_progress: Option<Py<PyAny>>,
+    no_cost_limit: bool,
+) -> PyResult<(String, PathBuf)> {
+    let backend = self::backend(backend)?;
+    if threads == Some(0) {
+        return Err(errors::ReposeError::new_err("--threads must be at least 1"));
+    }
+    let (sc, params) = scene.resolve().map_err(errors::scene)?;
+    let out = out.unwrap_or_else(|| match scene.file_path() {
+        Some(p) => runs::default_out_dir(p),
+        None => PathBuf::from("renders").join(&params.name),
+    });
+    let control = Arc::new(Control::default());
+    let opts = RunOptions {
+        out_dir: out.clone(),
+        backend,
+        progress: bar,
+        stage_lines: bar,
+        control: Some(control.clone()),
+    };
+    let (tx, rx) = mpsc::channel();
+    let worker = std::thread::spawn(move || {
+        let r = runs::in_pool(threads, || {
+            let cost = repose::physics::cost::Cost::of(&params, rayon::current_num_threads());
+            if let Some(why) = cost.refusal().filter(|_| !no_cost_limit) {
+                anyhow::bail!("{}: {why}", params.name);
+            }
+            runs::run(&sc, params, &opts)
+        });
+        let _ = tx.send(r.and_then(|r| r));
+    });
+    // (Behind a lock so that the released thread may wait on it.)
+    let rx = Mutex::new(rx);
+    let mut interrupted: Option<PyErr> = None;
+    let mut shown = Progress::default();
+    let result = loop {
+        match py.detach(|| {
+            rx.lock()
+                .map(|r| r.recv_timeout(WATCH_EVERY))
+                .map_err(|_| ())
+        }) {
+            Err(_) => break Err(anyhow::anyhow!("the run's channel was poisoned")),
+            Ok(got) => match got {
+                Ok(r) => break r,
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    break Err(anyhow::anyhow!("the run's thread ended without a result"))
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => {}
+            },
+        }
+        if interrupted.is_none() {
+            if let Err(e) = py.check_signals() {
+                control.stop();
+                interrupted = Some(e);
+            }
+        }
+        let now = control.progress();
+        if let Some(f) = on_progress.as_ref().filter(|_| now != shown) {
+            f.call1(py, (progress_dict(py, &now)?,))?;
+            shown = now;
+        }
+    };
+    let _ = py.detach(|| worker.join());
+    match (result, interrupted) {
+        (Ok(r), None) => {
+            let text = serde_json::to_string(&r)
+                .map_err(|e| errors::ReposeError::new_err(e.to_string()))?;
+            Ok((text, out))
+        }
+        // Stopped by Ctrl-C: the run's own message (where its state is) on the interrupt.
+        (Err(e), Some(_)) => Err(errors::to_py(e)),
+        // A signal handler's own exception (not KeyboardInterrupt) after a finished run.
+        (Ok(_), Some(e)) => Err(e),
+        (Err(e), None) => Err(errors::to_py(e)),
+    }
+}
+
+fn progress_dict<'py>(py: Python<'py>, p: &Progress) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("stage", &p.stage)?;
+    d.set_item("stage_index", p.stage_index)?;
+    d.set_item("stages", p.stages)?;
+    d.set_item("time_s", p.time_s)?;
+    d.set_item("steps", p.steps)?;
+    d.set_item("particles", p.particles)?;
+    d.set_item("kinetic_energy_j", p.kinetic_energy_j)?;
+    d.set_item("steps_per_s", p.steps_per_s)?;
+    Ok(d)
+}

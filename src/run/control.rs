@@ -1,0 +1,67 @@
+//! A run watched and stopped from another thread: the stepping loop publishes where it is
+//! (stage, simulated time, steps) a few times a second and looks at the stop flag after
+//! every chunk of steps; a stopped run ends as a blow-up does, its state kept as
+//! `checkpoint_interrupted.json` and no result.json written. The Python package's `run`
+//! steps on a thread of its own and stops it this way on Ctrl-C.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
+
+/// Where a run is, as its progress bar says it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Progress {
+    /// The stage under way and its place in the scene's list (from 0) of `stages`.
+    pub stage: String,
+    pub stage_index: usize,
+    pub stages: usize,
+    /// Simulated time, s, and steps taken since the start.
+    pub time_s: f64,
+    pub steps: u64,
+    pub particles: usize,
+    pub kinetic_energy_j: f64,
+    /// Steps a second over the stage so far.
+    pub steps_per_s: f64,
+}
+
+/// The stop flag and the last progress of one run (or of every run that shares it).
+#[derive(Debug, Default)]
+pub struct Control {
+    stop: AtomicBool,
+    progress: Mutex<Progress>,
+}
+
+impl Control {
+    /// Ask the run to stop after its current chunk of steps.
+    pub fn stop(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+
+    pub fn stopped(&self) -> bool {
+        self.stop.load(Ordering::Relaxed)
+    }
+
+    /// The last progress published.
+    pub fn progress(&self) -> Progress {
+        self.progress
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .clone()
+    }
+
+    pub(super) fn publish(&self, p: Progress) {
+        *self.progress.lock().unwrap_or_else(|e| e.into_inner()) = p;
+    }
+}
+
+/// The run was stopped through its [`Control`]; its state at the stop is in `checkpoint`.
+#[derive(Debug, thiserror::Error)]
+#[error("interrupted in stage {stage} at t = {time_s:.4} s; the state then is {}", checkpoint.display())]
+pub struct Interrupted {
+    pub stage: String,
+    pub time_s: f64,
+    pub checkpoint: PathBuf,
+}
+
+/// The checkpoint an interrupted run leaves.
+pub const INTERRUPTED_CHECKPOINT: &str = "checkpoint_interrupted.json";
