@@ -29,6 +29,7 @@ from typing import Any, Callable, Dict, List, Optional, Union
 
 from . import _repose
 from ._repose import BlowUp, MeasureError, ReposeError, SceneError
+from .commands import Calibration, calibrate, sweep, tradeoff
 
 __version__ = _repose.__version__
 
@@ -40,6 +41,10 @@ __all__ = [
     "run",
     "measure",
     "load_state",
+    "sweep",
+    "calibrate",
+    "tradeoff",
+    "Calibration",
     "ReposeError",
     "SceneError",
     "BlowUp",
@@ -164,7 +169,7 @@ class State:
 def load_state(path: PathLike) -> State:
     """A checkpoint file (``checkpoint_<stage>.json``) as a :class:`State`."""
     p = Path(path)
-    return State(_repose.load_state(os.fspath(p)), p)
+    return State(_repose.read_checkpoint(os.fspath(p)).arrays(), p)
 
 
 class _Record:

@@ -21,46 +21,65 @@ fn matrix<'py, T: numpy::Element>(
     Ok(PyArray1::from_vec(py, v).reshape([n, k])?.into_any())
 }
 
-/// A checkpoint (`checkpoint_<stage>.json`) as arrays: `positions`, `velocities`, `spins`
-/// ((n, 3) float64: m, m/s, rad/s), `radii` (m), `masses` (kg), `temperatures` (K) (n,
-/// float64), `ids` and `materials` (n, uint32), `fixed` (n, bool), with the stage, the time
-/// (s), the steps and the ids of the particles left out as not finite.
+/// A checkpoint file read (`checkpoint_<stage>.json`), held in Rust until its arrays are
+/// asked for: reading (JSON) and handing over (numpy) are timed apart by the benchmark.
+#[pyclass(module = "repose._repose", name = "Checkpoint", frozen)]
+pub struct PyCheckpoint(Checkpoint);
+
 #[pyfunction]
-pub fn load_state<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyDict>> {
+pub fn read_checkpoint(py: Python<'_>, path: PathBuf) -> PyResult<PyCheckpoint> {
     let cp = py
         .detach(|| Checkpoint::load(&path))
         .map_err(errors::to_py)?;
-    let ps = &cp.particles;
-    let n = ps.len();
-    let vec3 = |f: fn(&repose::physics::Particle) -> glam::DVec3| -> Vec<f64> {
-        let mut v = Vec::with_capacity(3 * n);
-        for p in ps {
-            v.extend_from_slice(&f(p).to_array());
-        }
-        v
-    };
-    let d = PyDict::new(py);
-    d.set_item("positions", matrix(py, vec3(|p| p.pos), 3)?)?;
-    d.set_item("velocities", matrix(py, vec3(|p| p.vel), 3)?)?;
-    d.set_item("spins", matrix(py, vec3(|p| p.omega), 3)?)?;
-    let column =
-        |f: fn(&repose::physics::Particle) -> f64| -> Vec<f64> { ps.iter().map(f).collect() };
-    d.set_item("radii", PyArray1::from_vec(py, column(|p| p.radius)))?;
-    d.set_item("masses", PyArray1::from_vec(py, column(|p| p.mass)))?;
-    d.set_item("temperatures", PyArray1::from_vec(py, column(|p| p.temp)))?;
-    let ids: Vec<u32> = ps.iter().map(|p| p.id).collect();
-    d.set_item("ids", PyArray1::from_vec(py, ids))?;
-    let materials: Vec<u32> = ps.iter().map(|p| p.material).collect();
-    d.set_item("materials", PyArray1::from_vec(py, materials))?;
-    let fixed: Vec<bool> = ps.iter().map(|p| p.fixed).collect();
-    d.set_item("fixed", PyArray1::from_vec(py, fixed))?;
-    d.set_item("stage", &cp.stage)?;
-    d.set_item("time_s", cp.time_s)?;
-    d.set_item("steps", cp.steps)?;
-    d.set_item("removed", cp.removed)?;
-    let non_finite: Vec<u32> = cp.non_finite.iter().map(|p| p.id).collect();
-    d.set_item("non_finite_ids", non_finite)?;
-    Ok(d)
+    Ok(PyCheckpoint(cp))
+}
+
+#[pymethods]
+impl PyCheckpoint {
+    #[getter]
+    fn particles(&self) -> usize {
+        self.0.particles.len()
+    }
+
+    /// The state as arrays: `positions`, `velocities`, `spins` ((n, 3) float64: m, m/s,
+    /// rad/s), `radii` (m), `masses` (kg), `temperatures` (K) (n, float64), `ids` and
+    /// `materials` (n, uint32), `fixed` (n, bool), with the stage, the time (s), the steps,
+    /// the particles removed and the ids of those left out as not finite.
+    fn arrays<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let cp = &self.0;
+        let ps = &cp.particles;
+        let n = ps.len();
+        let vec3 = |f: fn(&repose::physics::Particle) -> glam::DVec3| -> Vec<f64> {
+            let mut v = Vec::with_capacity(3 * n);
+            for p in ps {
+                v.extend_from_slice(&f(p).to_array());
+            }
+            v
+        };
+        let column = |f: fn(&repose::physics::Particle) -> f64| -> Vec<f64> {
+            ps.iter().map(f).collect()
+        };
+        let d = PyDict::new(py);
+        d.set_item("positions", matrix(py, vec3(|p| p.pos), 3)?)?;
+        d.set_item("velocities", matrix(py, vec3(|p| p.vel), 3)?)?;
+        d.set_item("spins", matrix(py, vec3(|p| p.omega), 3)?)?;
+        d.set_item("radii", PyArray1::from_vec(py, column(|p| p.radius)))?;
+        d.set_item("masses", PyArray1::from_vec(py, column(|p| p.mass)))?;
+        d.set_item("temperatures", PyArray1::from_vec(py, column(|p| p.temp)))?;
+        let ids: Vec<u32> = ps.iter().map(|p| p.id).collect();
+        d.set_item("ids", PyArray1::from_vec(py, ids))?;
+        let materials: Vec<u32> = ps.iter().map(|p| p.material).collect();
+        d.set_item("materials", PyArray1::from_vec(py, materials))?;
+        let fixed: Vec<bool> = ps.iter().map(|p| p.fixed).collect();
+        d.set_item("fixed", PyArray1::from_vec(py, fixed))?;
+        d.set_item("stage", &cp.stage)?;
+        d.set_item("time_s", cp.time_s)?;
+        d.set_item("steps", cp.steps)?;
+        d.set_item("removed", cp.removed)?;
+        let non_finite: Vec<u32> = cp.non_finite.iter().map(|p| p.id).collect();
+        d.set_item("non_finite_ids", non_finite)?;
+        Ok(d)
+    }
 }
 
 /// A PNG's first channel (the grey of a silhouette) as an (height, width) uint8 array.

@@ -1,14 +1,11 @@
-//! `repose.run`: one run of a scene, as `repose run` does it, on a thread of its own. The
-//! calling thread waits with the GIL released (other Python threads run meanwhile) and every
-//! tenth of a second takes it back to run Python's signal handlers (Ctrl-C asks the run to
-//! stop through `run::Control`; it ends after its current chunk of steps with its state in
-//! checkpoint_interrupted.json and raises KeyboardInterrupt) and to hand the progress to the
+//! `repose.run`: one run of a scene, as `repose run` does it, on a thread of its own
+//! ([`crate::watch`]: the GIL released meanwhile); Ctrl-C asks the run to stop through
+//! `run::Control` (it ends after its current chunk of steps with its state in
+//! checkpoint_interrupted.json and raises KeyboardInterrupt), and its progress goes to the
 //! caller's function.
 
 use std::path::PathBuf;
-use std::sync::mpsc;
-use std::sync::{Arc, Mutex};
-use std::time::Duration;
+use std::sync::Arc;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -17,9 +14,7 @@ use repose::run::{self as runs, Backend, Control, Progress, RunOptions};
 
 use crate::errors;
 use crate::scene::Scene;
-
-/// How often the waiting thread looks at signals and progress.
-const WATCH_EVERY: Duration = Duration::from_millis(100);
+use crate::watch::{watch, Watched};
 
 fn backend(name: &str) -> PyResult<Backend> {
     match name {
@@ -65,49 +60,33 @@ pub fn run(
         stage_lines: bar,
         control: Some(control.clone()),
     };
-    let (tx, rx) = mpsc::channel();
-    let worker = std::thread::spawn(move || {
-        let r = runs::in_pool(threads, || {
+    let work = move || {
+        runs::in_pool(threads, || {
             let cost = repose::physics::cost::Cost::of(&params, rayon::current_num_threads());
             if let Some(why) = cost.refusal().filter(|_| !no_cost_limit) {
                 anyhow::bail!("{}: {why}", params.name);
             }
             runs::run(&sc, params, &opts)
-        });
-        let _ = tx.send(r.and_then(|r| r));
-    });
-    // (Behind a lock so that the released thread may wait on it.)
-    let rx = Mutex::new(rx);
-    let mut interrupted: Option<PyErr> = None;
-    let mut shown = Progress::default();
-    let result = loop {
-        match py.detach(|| {
-            rx.lock()
-                .map(|r| r.recv_timeout(WATCH_EVERY))
-                .map_err(|_| ())
-        }) {
-            Err(_) => break Err(anyhow::anyhow!("the run's channel was poisoned")),
-            Ok(got) => match got {
-                Ok(r) => break r,
-                Err(mpsc::RecvTimeoutError::Disconnected) => {
-                    break Err(anyhow::anyhow!("the run's thread ended without a result"))
-                }
-                Err(mpsc::RecvTimeoutError::Timeout) => {}
-            },
-        }
-        if interrupted.is_none() {
-            if let Err(e) = py.check_signals() {
-                control.stop();
-                interrupted = Some(e);
-            }
-        }
-        let now = control.progress();
-        if let Some(f) = on_progress.as_ref().filter(|_| now != shown) {
-            f.call1(py, (progress_dict(py, &now)?,))?;
-            shown = now;
-        }
+        })?
     };
-    let _ = py.detach(|| worker.join());
+    let mut shown = Progress::default();
+    let watched = watch(
+        py,
+        work,
+        || control.stop(),
+        |py| {
+            let now = control.progress();
+            if let Some(f) = on_progress.as_ref().filter(|_| now != shown) {
+                f.call1(py, (progress_dict(py, &now)?,))?;
+                shown = now;
+            }
+            Ok(())
+        },
+    )?;
+    let Watched {
+        result,
+        interrupted,
+    } = watched;
     match (result, interrupted) {
         (Ok(r), None) => {
             let text = serde_json::to_string(&r)

@@ -299,18 +299,7 @@ pub fn calibrate_cmd(a: CalibrateArgs) -> anyhow::Result<()> {
         "--seeds {}: 2 to {MAX_SEEDS} (their spread is the noise the search stops at)",
         a.seeds
     );
-    let stem = a
-        .tests
-        .first()
-        .unwrap_or(&a.scene.scene)
-        .file_stem()
-        .unwrap_or_default()
-        .to_string_lossy()
-        .into_owned();
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("renders").join(format!("calibrate-{stem}")));
+    let out = out_dir(&a);
     let vary = a
         .vary
         .iter()
@@ -475,4 +464,19 @@ fn report(
     );
     println!("{:<16} {}", "chart", out.join("calibration.png").display());
     Ok(())
+}
+
+/// The calibration's folder: `--out`, else renders/calibrate-<the first test's stem>/.
+pub fn out_dir(a: &CalibrateArgs) -> PathBuf {
+    let stem = a
+        .tests
+        .first()
+        .unwrap_or(&a.scene.scene)
+        .file_stem()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned();
+    a.out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("renders").join(format!("calibrate-{stem}")))
 }

@@ -2,7 +2,8 @@
 //! (stage, simulated time, steps) a few times a second and looks at the stop flag after
 //! every chunk of steps; a stopped run ends as a blow-up does, its state kept as
 //! `checkpoint_interrupted.json` and no result.json written. The Python package's `run`
-//! steps on a thread of its own and stops it this way on Ctrl-C.
+//! steps on a thread of its own and stops it this way on Ctrl-C; [`stop_all`] stops every
+//! run of the process (the commands that run many).
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -22,6 +23,24 @@ pub struct Progress {
     pub kinetic_energy_j: f64,
     /// Steps a second over the stage so far.
     pub steps_per_s: f64,
+}
+
+/// Every run of the process asked to stop (a sweep's, a calibration's, a tradeoff's: the
+/// Python package's Ctrl-C on a command that runs many); cleared by [`clear_stop_all`].
+static STOP_ALL: AtomicBool = AtomicBool::new(false);
+
+/// Ask every run under way to stop after its current chunk of steps, and every sweep to
+/// start no other; an interrupted run is not recorded as failed, so a resumed sweep runs it.
+pub fn stop_all() {
+    STOP_ALL.store(true, Ordering::Relaxed);
+}
+
+pub fn clear_stop_all() {
+    STOP_ALL.store(false, Ordering::Relaxed);
+}
+
+pub fn stopping_all() -> bool {
+    STOP_ALL.load(Ordering::Relaxed)
 }
 
 /// The stop flag and the last progress of one run (or of every run that shares it).

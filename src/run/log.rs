@@ -277,7 +277,7 @@ pub(super) fn advance_chunk(
         }
     }
     // Asked to stop: the run ends here as a blow-up would, its state kept (`finish`).
-    if log.control.as_ref().is_some_and(|c| c.stopped()) {
+    if log.control.as_ref().is_some_and(|c| c.stopped()) || super::control::stopping_all() {
         return Ok(Err(Interrupted {
             stage: stage.to_string(),
             time_s: s.time_s(),

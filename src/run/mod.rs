@@ -23,7 +23,9 @@ mod log;
 mod result;
 mod stages;
 pub use check::{check, Check};
-pub use control::{Control, Interrupted, Progress, INTERRUPTED_CHECKPOINT};
+pub use control::{
+    clear_stop_all, stop_all, stopping_all, Control, Interrupted, Progress, INTERRUPTED_CHECKPOINT,
+};
 pub use dem::Dem;
 pub use dem::{make_solver, Backend};
 pub use gpu_heap::GpuHeap;

@@ -182,7 +182,7 @@ pub fn run_runs(scene: &Path, runs: &[RunSpec], opts: &SweepOptions) -> anyhow::
                     }
                 };
                 loop {
-                    if first_error.lock().unwrap().is_some() {
+                    if first_error.lock().unwrap().is_some() || run::stopping_all() {
                         return;
                     }
                     let i = next.fetch_add(1, Ordering::SeqCst);
@@ -398,6 +398,11 @@ fn outcome(r: &RunSpec, dir: &Path, res: anyhow::Result<Option<f64>>) -> RunOutc
         // (resumed, it runs again) with the cause, which failed.txt could not hold anyway.
         Err(e) if is_output_failure(&e) => {
             Err(e.context(format!("run {}: its outputs could not be written", r.key)))
+        }
+        // Stopped (`run::stop_all`): not the run's failure; the sweep stops, and resumed
+        // runs it again.
+        Err(e) if e.chain().any(|c| c.is::<run::Interrupted>()) => {
+            Err(e.context(format!("run {}", r.key)))
         }
         Err(e) => match output::write_atomic(&dir.join(FAILED), format!("{e:#}\n").as_bytes()) {
             Ok(()) => Ok(Err(e)),
