@@ -196,12 +196,18 @@ class Result(_Record):
     ``angle_spread_deg``, ``wall_s``, ``stages``, ``drum``, ...), ``out`` (its folder),
     ``state(stage)`` and ``silhouettes()``."""
 
-    def __init__(self, fields: Dict[str, Any], out: Path) -> None:
+    def __init__(self, fields: Dict[str, Any], out: Path, last: Any = None) -> None:
         super().__init__(fields)
         self.__dict__["out"] = out
+        # The last stage's state as the run left it (a `_repose.Checkpoint`), so that
+        # state() needs no file read back.
+        self.__dict__["_last"] = last
 
     def state(self, stage: Optional[str] = None) -> State:
         """The state at the end of ``stage`` (default: the last stage that kept one)."""
+        last = self.__dict__["_last"]
+        if last is not None and stage in (None, last.stage):
+            return State(last.arrays(), self.out / f"checkpoint_{last.stage}.json")
         if stage is None:
             kept = [s["name"] for s in self._fields.get("stages", []) if s.get("kind") != "release"]
             kept = [n for n in kept if (self.out / f"checkpoint_{n}.json").exists()]
@@ -288,7 +294,7 @@ def run(
         if _in_notebook():
             callback = _progress_callback(scene.name)
         bar = callback is None and sys.stderr.isatty()
-    text, folder = _repose.run(
+    text, folder, last = _repose.run(
         scene._inner,
         backend=backend,
         threads=threads,
@@ -297,7 +303,7 @@ def run(
         on_progress=callback,
         no_cost_limit=no_cost_limit,
     )
-    return Result(json.loads(text), Path(folder))
+    return Result(json.loads(text), Path(folder), last)
 
 
 def measure(

@@ -24,7 +24,7 @@ fn matrix<'py, T: numpy::Element>(
 /// A checkpoint file read (`checkpoint_<stage>.json`), held in Rust until its arrays are
 /// asked for: reading (JSON) and handing over (numpy) are timed apart by the benchmark.
 #[pyclass(module = "repose._repose", name = "Checkpoint", frozen)]
-pub struct PyCheckpoint(Checkpoint);
+pub struct PyCheckpoint(pub Checkpoint);
 
 #[pyfunction]
 pub fn read_checkpoint(py: Python<'_>, path: PathBuf) -> PyResult<PyCheckpoint> {
@@ -36,6 +36,11 @@ pub fn read_checkpoint(py: Python<'_>, path: PathBuf) -> PyResult<PyCheckpoint> 
 
 #[pymethods]
 impl PyCheckpoint {
+    #[getter]
+    fn stage(&self) -> String {
+        self.0.stage.clone()
+    }
+
     #[getter]
     fn particles(&self) -> usize {
         self.0.particles.len()
@@ -56,9 +61,8 @@ impl PyCheckpoint {
             }
             v
         };
-        let column = |f: fn(&repose::physics::Particle) -> f64| -> Vec<f64> {
-            ps.iter().map(f).collect()
-        };
+        let column =
+            |f: fn(&repose::physics::Particle) -> f64| -> Vec<f64> { ps.iter().map(f).collect() };
         let d = PyDict::new(py);
         d.set_item("positions", matrix(py, vec3(|p| p.pos), 3)?)?;
         d.set_item("velocities", matrix(py, vec3(|p| p.vel), 3)?)?;

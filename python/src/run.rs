@@ -12,6 +12,7 @@ use pyo3::types::PyDict;
 
 use repose::run::{self as runs, Backend, Control, Progress, RunOptions};
 
+use crate::arrays::PyCheckpoint;
 use crate::errors;
 use crate::scene::Scene;
 use crate::watch::{watch, Watched};
@@ -28,7 +29,7 @@ fn backend(name: &str) -> PyResult<Backend> {
 }
 
 /// Run `scene` into `out` (default: renders/<the file's stem>/, as `repose run`); the result
-/// as result.json's text and the folder. `bar`: the crate's own progress bar on stderr (a
+/// as result.json's text, the folder and the last stage's state (held, not read back). `bar`: the crate's own progress bar on stderr (a
 /// terminal); `on_progress`: called with a dict of the run's progress a few times a second.
 #[pyfunction]
 #[allow(clippy::too_many_arguments)]
@@ -42,7 +43,7 @@ pub fn run(
     bar: bool,
     on_progress: Option<Py<PyAny>>,
     no_cost_limit: bool,
-) -> PyResult<(String, PathBuf)> {
+) -> PyResult<(String, PathBuf, Option<PyCheckpoint>)> {
     let backend = self::backend(backend)?;
     if threads == Some(0) {
         return Err(errors::ReposeError::new_err("--threads must be at least 1"));
@@ -52,7 +53,7 @@ pub fn run(
         Some(p) => runs::default_out_dir(p),
         None => PathBuf::from("renders").join(&params.name),
     });
-    let control = Arc::new(Control::default());
+    let control = Arc::new(Control::keeping_state());
     let opts = RunOptions {
         out_dir: out.clone(),
         backend,
@@ -91,7 +92,7 @@ pub fn run(
         (Ok(r), None) => {
             let text = serde_json::to_string(&r)
                 .map_err(|e| errors::ReposeError::new_err(e.to_string()))?;
-            Ok((text, out))
+            Ok((text, out, control.take_state().map(PyCheckpoint)))
         }
         // Stopped by Ctrl-C: the run's own message (where its state is) on the interrupt.
         (Err(e), Some(_)) => Err(errors::to_py(e)),

@@ -50,6 +50,10 @@ def test_the_state_is_the_checkpoint_as_arrays(tiny_run):
     assert np.array_equal(s.temperatures, np.array([p["temp"] for p in ps]))
     assert s.ids.dtype == np.uint32 and list(s.ids) == [p["id"] for p in ps]
     assert s.time_s == raw["time_s"] and s.steps == raw["steps"]
+    # The run's held last state (state() reads no file) is the file's, array for array.
+    f = repose.load_state(tiny_run.out / f"checkpoint_{last}.json")
+    for k in ("positions", "velocities", "spins", "radii", "masses", "ids", "materials"):
+        assert getattr(f, k).tobytes() == getattr(s, k).tobytes(), k
     # Every other stage's state too, and a stage that kept none is named.
     fill = tiny_run.state("fill")
     assert fill.stage == "fill" and len(fill) == tiny_run.particles_initial

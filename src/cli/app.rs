@@ -266,7 +266,11 @@ pub fn out_dir(c: &Command) -> anyhow::Result<Option<PathBuf>> {
         Command::Sweep(a) => Some(sweep_out(a, &sweep::Sweep::load(&a.sweep)?)),
         Command::Tradeoff(a) => Some(tradeoff_out(a)),
         Command::Calibrate(a) => Some(super::calibrate::out_dir(a)),
-        Command::Run(a) => Some(a.out.clone().unwrap_or_else(|| run::default_out_dir(&a.scene.scene))),
+        Command::Run(a) => Some(
+            a.out
+                .clone()
+                .unwrap_or_else(|| run::default_out_dir(&a.scene.scene)),
+        ),
         _ => None,
     })
 }

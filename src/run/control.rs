@@ -9,6 +9,8 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
+use crate::output::Checkpoint;
+
 /// Where a run is, as its progress bar says it.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Progress {
@@ -43,14 +45,38 @@ pub fn stopping_all() -> bool {
     STOP_ALL.load(Ordering::Relaxed)
 }
 
-/// The stop flag and the last progress of one run (or of every run that shares it).
-#[derive(Debug, Default)]
+/// The stop flag and the last progress of one run (or of every run that shares it), and
+/// the run's last state when asked to keep it (the Python package's `Result.state()`, which
+/// then needs no checkpoint file read back).
+#[derive(Default)]
 pub struct Control {
     stop: AtomicBool,
     progress: Mutex<Progress>,
+    keep_state: AtomicBool,
+    state: Mutex<Option<Checkpoint>>,
 }
 
 impl Control {
+    /// A control whose run leaves its last state here as well as in its checkpoint file.
+    pub fn keeping_state() -> Control {
+        let c = Control::default();
+        c.keep_state.store(true, Ordering::Relaxed);
+        c
+    }
+
+    pub(super) fn keeps_state(&self) -> bool {
+        self.keep_state.load(Ordering::Relaxed)
+    }
+
+    pub(super) fn keep(&self, state: Checkpoint) {
+        *self.state.lock().unwrap_or_else(|e| e.into_inner()) = Some(state);
+    }
+
+    /// The run's last state (its last stage's checkpoint), once it finished.
+    pub fn take_state(&self) -> Option<Checkpoint> {
+        self.state.lock().unwrap_or_else(|e| e.into_inner()).take()
+    }
+
     /// Ask the run to stop after its current chunk of steps.
     pub fn stop(&self) {
         self.stop.store(true, Ordering::Relaxed);

@@ -206,6 +206,11 @@ impl Running {
             s.checkpoint(stage)?.save(&out.join(file), &self.identity)?;
             return Err(e);
         }
+        if let Some(c) = log.control.as_ref().filter(|c| c.keeps_state()) {
+            // The state as the last stage's checkpoint holds it (nothing steps after it).
+            let last = self.stages.iter().rev().find(|st| st.kind != "release");
+            c.keep(s.checkpoint(last.map_or("final", |st| st.name.as_str()))?);
+        }
         let (renders, measured) = pictures_and_measurement(s, log, out)?;
         let drum = match &log.drum {
             Some(d) => Some(d.finish(out, s.params().gravity)?),
