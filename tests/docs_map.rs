@@ -1,5 +1,5 @@
 //! The map against the files (ARCHITECTURE.md, docs/layout.md): docs/layout.md names every
-//! file under src/ (`.rs`), shaders/ (`.wgsl`), tests/ (`.rs`) and scripts/, in backquotes,
+//! file under src/ (`.rs`), shaders/ (`.wgsl`), tests/ (`.rs`) and scripts/ (and python/'s `.rs`), in backquotes,
 //! by the page's convention (a file under src/ by its path below src/, which begins with its
 //! room: `physics/contact.rs`; every other file by its path from the repository root:
 //! `shaders/forces.wgsl`, `tests/physics.rs`, `scripts/run`); every source path either page
@@ -20,15 +20,18 @@ const PAGES: [&str; 2] = ["ARCHITECTURE.md", "docs/layout.md"];
 
 /// The folders whose files docs/layout.md must name, and the ending a file there must have
 /// to count ("" for every file).
-const MAPPED: [(&str, &str); 4] = [
+const MAPPED: [(&str, &str); 5] = [
     ("src", ".rs"),
     ("shaders", ".wgsl"),
     ("tests", ".rs"),
     ("scripts", ""),
+    ("python", ".rs"),
 ];
 
 /// Folders at the root a backquoted path may start with and must then exist under.
-const SOURCE_FOLDERS: [&str; 6] = ["src", "shaders", "tests", "scripts", "examples", "bench"];
+const SOURCE_FOLDERS: [&str; 7] = [
+    "src", "shaders", "tests", "scripts", "examples", "bench", "python",
+];
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
