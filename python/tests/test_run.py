@@ -125,3 +125,19 @@ def test_a_scene_from_text_runs_into_its_own_folder(tmp_path):
     r = repose.run(s, out=tmp_path / "t", progress=False)
     assert r.angle_deg is not None and r.out == tmp_path / "t"
     assert "[simulation]" in s.to_toml() and s.sets == ["render.video=[]"]
+
+
+def test_the_gpu_backend_is_the_command_lines_to_the_bit(tmp_path):
+    """The GPU solver (lavapipe where no GPU is) from Python: its angle and steps are
+    `repose run --backend gpu`'s; without an adapter it fails with the install hint, as the
+    command line does, never skipped."""
+    scene = repose.Scene.load(TINY).set("render.video", []).set("render.stills", [])
+    ours = repose.run(scene, backend="gpu", out=tmp_path / "py", progress=False)
+    o = cli("run", str(TINY), "--backend", "gpu", "--set", "render.video=[]",
+            "--set", "render.stills=[]", "--out", str(tmp_path / "cli"), "--quiet")
+    assert o.returncode == 0, o.stderr
+    theirs = json.loads((tmp_path / "cli" / "result.json").read_text())
+    assert ours.backend == theirs["backend"] and ours.backend.startswith("gpu")
+    assert ours.angle_deg == theirs["angle_deg"] and ours.steps == theirs["steps"]
+    assert ours.state().positions.tobytes() == repose.load_state(
+        tmp_path / "cli" / f"checkpoint_{ours.state().stage}.json").positions.tobytes()
