@@ -64,3 +64,33 @@ def test_a_tradeoff_is_a_record_per_variant(tmp_path):
     assert list(df["value"].round(3)) == [0.5, 0.7, 0.9]
     assert {"equal_area.error", "profile.error", "verdict"} <= set(df.columns)
     assert df.loc[0, "verdict"] == "accurate"
+
+
+def test_ctrl_c_stops_a_sweep_and_records_no_run_as_failed(tmp_path):
+    import os
+    import signal
+    import threading
+    import time
+
+    slow = tmp_path / "slow.toml"
+    slow.write_text(f"""name = "slow"
+scene = "{TINY}"
+set = ["render.stills=[]", "render.video=[]", "stages.2.max_time_s=50", "stages.2.min_time_s=40"]
+seeds = [1, 2, 3]
+
+[[parameters]]
+path = "materials.particle.sliding_friction"
+values = [0.3]
+""")
+    out = tmp_path / "s"
+    threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+    start = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt, match="interrupted in stage"):
+        repose.sweep(slow, out=out, jobs=2, progress=False)
+    assert time.perf_counter() - start < 15.0
+    runs = sorted((out / "runs").iterdir())
+    # The two runs under way stopped with their state; the third never started; none failed.
+    stopped = [r for r in runs if (r / "checkpoint_interrupted.json").exists()]
+    assert len(stopped) == 2, [list(r.iterdir()) for r in runs]
+    assert not any((r / "failed.txt").exists() for r in runs)
+    assert not any((r / "result.json").exists() for r in runs)

@@ -141,3 +141,16 @@ def test_the_gpu_backend_is_the_command_lines_to_the_bit(tmp_path):
     assert ours.angle_deg == theirs["angle_deg"] and ours.steps == theirs["steps"]
     assert ours.state().positions.tobytes() == repose.load_state(
         tmp_path / "cli" / f"checkpoint_{ours.state().stage}.json").positions.tobytes()
+
+
+def test_a_notebook_gets_a_tqdm_bar(tmp_path, monkeypatch, capsys):
+    """In a notebook (ipykernel loaded) with tqdm installed, progress=True feeds a tqdm bar
+    from the run's progress (outside a real notebook tqdm.auto draws its text bar)."""
+    import sys
+    import types
+
+    monkeypatch.setitem(sys.modules, "ipykernel", types.ModuleType("ipykernel"))
+    scene = repose.Scene.load(TINY).set("render.video", []).set("render.stills", [])
+    repose.run(scene, out=tmp_path / "n", progress=True)
+    err = capsys.readouterr().err
+    assert "tiny-heap" in err and "stage" in err and "steps/s" in err, err
