@@ -13,6 +13,16 @@ fn root() -> PathBuf {
 
 #[test]
 fn fuzz_findings_stay_fixed() {
+    // A file that is no scene (a sweep file) and a `--set` of the wrong type on a table it
+    // lacks: serde met the set's field first and the error named "(scene)"; now the set.
+    let sweep = std::fs::read_to_string(root().join("tests/data/tiny-sweep.toml")).unwrap();
+    let e = scene::load_str(&sweep, "f.toml", &["fill.count=0.0".into()]).unwrap_err();
+    assert_eq!(e.field, "fill.count", "{e}");
+    assert!(
+        e.message
+            .starts_with("--set fill.count=0.0: invalid type: floating point"),
+        "{e}"
+    );
     // A NUL in a comment: the TOML parser's message is empty.
     let e = scene::load_str("#\0 x\nname = \"a\"\n", "f.toml", &[]).unwrap_err();
     assert_eq!(

@@ -68,10 +68,18 @@ fn the_two_commands_are_scripts_run_and_scripts_test_and_ci_runs_the_test_comman
         ("scripts/test", "cargo test --release"),
     ] {
         assert!(
-            read(script)
-                .lines()
-                .any(|l| l.trim_start().starts_with(&format!("exec {cargo}"))),
+            read(script).lines().any(|l| {
+                let l = l.trim_start();
+                l.starts_with(&format!("exec {cargo}")) || l.starts_with(cargo)
+            }),
             "{script} no longer runs `{cargo}` as the README says"
         );
     }
+    // Then the Python package's tests, as the README's test command says.
+    assert!(
+        read("scripts/test")
+            .lines()
+            .any(|l| l.trim() == "scripts/python-test"),
+        "scripts/test no longer runs scripts/python-test"
+    );
 }

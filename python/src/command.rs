@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use clap::Parser;
 use pyo3::prelude::*;
 
-use repose::cli::{app, Cli};
+use repose::cli::{app, folders, Cli};
 
 use crate::errors;
 use crate::watch::{watch, Watched};
@@ -23,7 +23,7 @@ pub fn command(py: Python<'_>, args: Vec<String>) -> PyResult<Option<PathBuf>> {
     let cli = Cli::try_parse_from(std::iter::once("repose".to_string()).chain(args))
         .map_err(|e| errors::ReposeError::new_err(e.to_string().trim_end().to_string()))?;
     let out = match &cli.command {
-        Some(c) => app::out_dir(c).map_err(errors::to_py)?,
+        Some(c) => folders::out_dir(c).map_err(errors::to_py)?,
         None => None,
     };
     repose::run::clear_stop_all();

@@ -192,7 +192,7 @@ fn tradeoff_cmd(a: TradeoffArgs) -> anyhow::Result<()> {
     anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
     anyhow::ensure!(a.batch >= 1, "--batch must be at least 1");
     let plan = tradeoff::plan(&a.scene.scene, &a.scene.sets, a.seeds, &knobs)?;
-    let out = tradeoff_out(&a);
+    let out = super::folders::tradeoff_out(&a);
     let runs: usize = plan.sweeps.iter().map(|(_, s)| s.expand().len()).sum();
     eprintln!(
         "repose tradeoff: {} ({} variant sets, {runs} runs{}) -> {}, {jobs} at once",
@@ -259,45 +259,12 @@ fn tradeoff_cmd(a: TradeoffArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The folder a command writes its results into, as the command resolves it (None: a
-/// command with no such folder); what the Python package reads back.
-pub fn out_dir(c: &Command) -> anyhow::Result<Option<PathBuf>> {
-    Ok(match c {
-        Command::Sweep(a) => Some(sweep_out(a, &sweep::Sweep::load(&a.sweep)?)),
-        Command::Tradeoff(a) => Some(tradeoff_out(a)),
-        Command::Calibrate(a) => Some(super::calibrate::out_dir(a)),
-        Command::Run(a) => Some(
-            a.out
-                .clone()
-                .unwrap_or_else(|| run::default_out_dir(&a.scene.scene)),
-        ),
-        _ => None,
-    })
-}
-
-fn sweep_out(a: &SweepArgs, s: &sweep::Sweep) -> PathBuf {
-    a.out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("renders").join(s.name()))
-}
-
-fn tradeoff_out(a: &TradeoffArgs) -> PathBuf {
-    let stem = a
-        .scene
-        .scene
-        .file_stem()
-        .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
-    a.out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("renders").join(format!("tradeoff-{stem}")))
-}
-
 fn sweep_cmd(a: SweepArgs) -> anyhow::Result<()> {
     let s = sweep::Sweep::load(&a.sweep)?;
     let shard = a.shard.as_deref().map(sweep::parse_shard).transpose()?;
     let jobs = a.runs.jobs()?;
     anyhow::ensure!(a.batch >= 1, "--batch must be at least 1");
-    let out = sweep_out(&a, &s);
+    let out = super::folders::sweep_out(&a, &s);
     let n = s.expand().len();
     eprintln!(
         "repose sweep: {} ({} runs{}) -> {}, {jobs} at once, {} thread(s) each",

@@ -4,6 +4,7 @@ pub mod app;
 pub mod bench;
 pub mod calibrate;
 pub mod drum;
+pub mod folders;
 pub mod measure;
 
 use std::path::PathBuf;

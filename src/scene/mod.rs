@@ -184,17 +184,26 @@ fn one_of(field: &str) -> String {
     }
 }
 
-/// When the file alone reads as a scene and an override makes it fail: the first `--set`
-/// after which it fails and serde's message (the value and the type it expected). The file
+/// When an override makes the scene fail (or fail otherwise than the file alone does, when
+/// the file is no scene either: serde names the first bad field it meets): the first `--set`
+/// after which it does and serde's message (the value and the type it expected). The file
 /// is parsed again only on this error path.
 fn failing_set<'a>(text: &str, sets: &'a [String]) -> Option<(&'a str, String)> {
     let mut value: toml::Value = toml::from_str(text).ok()?;
-    value.clone().try_into::<Scene>().ok()?;
+    let why = |v: &toml::Value| {
+        v.clone()
+            .try_into::<Scene>()
+            .err()
+            .map(|e| e.message().to_string())
+    };
+    let mut before = why(&value);
     for s in sets {
         apply_set(&mut value, s).ok()?;
-        if let Err(e) = value.clone().try_into::<Scene>() {
-            return Some((s.as_str(), e.message().to_string()));
+        let now = why(&value);
+        if now.is_some() && now != before {
+            return now.map(|m| (s.as_str(), m));
         }
+        before = now;
     }
     None
 }
