@@ -64,7 +64,8 @@ def _toml_value(value: Any) -> str:
         if not math.isfinite(value):
             # TOML's own spellings, which the scene's range checks then refuse by name.
             return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
-        return repr(value)
+        # float(): a numpy float64 is a float whose repr is "np.float64(...)".
+        return repr(float(value))
     if isinstance(value, str):
         return json.dumps(value)
     if isinstance(value, (list, tuple)):

@@ -52,6 +52,56 @@ def _quiet(progress: bool) -> List[str]:
     return [] if progress else ["--quiet"]
 
 
+def _run(args: List[str], progress: bool, what: str) -> Path:
+    """The command, with a tqdm count of its finished runs in a notebook (the command line's
+    own bars draw only on a terminal)."""
+    tick = _notebook_counter(what) if progress else None
+    try:
+        folder = Path(_repose.command(args + _quiet(progress), tick))
+        if tick is not None:
+            tick(str(folder), force=True)
+        return folder
+    finally:
+        if tick is not None:
+            tick.close()
+
+
+class _Counter:
+    """Counts a command's finished runs (result.json or failed.txt under its folder) into a
+    tqdm bar, once a second."""
+
+    def __init__(self, bar: Any) -> None:
+        self.bar, self.last = bar, 0.0
+
+    def __call__(self, folder: str, force: bool = False) -> None:
+        import time
+
+        now = time.monotonic()
+        if now - self.last < 1.0 and not force:
+            return
+        self.last = now
+        root = Path(folder)
+        done = sum(1 for _ in root.glob("**/runs/*/result.json"))
+        done += sum(1 for _ in root.glob("**/runs/*/failed.txt"))
+        self.bar.n = done
+        self.bar.refresh()
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def _notebook_counter(what: str) -> Optional[_Counter]:
+    from . import _in_notebook
+
+    if not _in_notebook():
+        return None
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return None
+    return _Counter(tqdm(desc=what, unit="run"))
+
+
 def _read(path: Path) -> Any:
     with open(path, encoding="utf-8") as f:
         return json.load(f)
@@ -94,7 +144,7 @@ def sweep(
         shard=shard,
         no_cost_limit=no_cost_limit,
     )
-    folder = Path(_repose.command(args + _quiet(progress)))
+    folder = _run(args, progress, "sweep")
     return [flat(r) for r in _read(folder / "results.json")]
 
 
@@ -188,8 +238,7 @@ def calibrate(
         backend=backend,
         **flags,
     )
-    folder = Path(_repose.command(args + _quiet(progress)))
-    return Calibration(folder)
+    return Calibration(_run(args, progress, "calibrate"))
 
 
 def tradeoff(
@@ -216,5 +265,5 @@ def tradeoff(
         batch=batch,
         shard=shard,
     )
-    folder = Path(_repose.command(args + _quiet(progress)))
+    folder = _run(args, progress, "tradeoff")
     return [flat(r) for r in _read(folder / "results.json")]

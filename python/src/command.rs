@@ -17,9 +17,16 @@ use crate::errors;
 use crate::watch::{watch, Watched};
 
 /// Run `repose ARGS...` (ARGS without the program's name); the folder it wrote its results
-/// into (None: a command without one).
+/// into (None: a command without one). `on_tick`, when given, is called with that folder
+/// every tenth of a second while the command runs (the package's notebook progress counts
+/// the runs finished in it).
 #[pyfunction]
-pub fn command(py: Python<'_>, args: Vec<String>) -> PyResult<Option<PathBuf>> {
+#[pyo3(signature = (args, on_tick = None))]
+pub fn command(
+    py: Python<'_>,
+    args: Vec<String>,
+    on_tick: Option<Py<PyAny>>,
+) -> PyResult<Option<PathBuf>> {
     let cli = Cli::try_parse_from(std::iter::once("repose".to_string()).chain(args))
         .map_err(|e| errors::ReposeError::new_err(e.to_string().trim_end().to_string()))?;
     let out = match &cli.command {
@@ -34,7 +41,12 @@ pub fn command(py: Python<'_>, args: Vec<String>) -> PyResult<Option<PathBuf>> {
         py,
         move || app::main(cli),
         repose::run::stop_all,
-        |_| Ok(()),
+        |py| {
+            if let (Some(f), Some(dir)) = (on_tick.as_ref(), out.as_ref()) {
+                f.call1(py, (dir.clone(),))?;
+            }
+            Ok(())
+        },
     )?;
     repose::run::clear_stop_all();
     match (result, interrupted) {

@@ -94,3 +94,13 @@ values = [0.3]
     assert len(stopped) == 2, [list(r.iterdir()) for r in runs]
     assert not any((r / "failed.txt").exists() for r in runs)
     assert not any((r / "result.json").exists() for r in runs)
+
+
+def test_a_sweep_in_a_notebook_counts_its_runs_in_a_tqdm_bar(tmp_path, monkeypatch, capsys):
+    import sys
+    import types
+
+    monkeypatch.setitem(sys.modules, "ipykernel", types.ModuleType("ipykernel"))
+    repose.sweep(SWEEP, out=tmp_path / "s", jobs=2)
+    err = capsys.readouterr().err
+    assert "sweep: " in err and "4run" in err.replace(" ", ""), err

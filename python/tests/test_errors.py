@@ -25,6 +25,11 @@ def test_a_bad_set_is_the_command_lines_scene_error_and_is_not_kept():
         s.set("materials.particle.no_such_field", 1)
     with pytest.raises(TypeError):
         s.set("simulation.seed", object())
+    # numpy's scalars are numbers too (float64's repr is "np.float64(0.5)").
+    import numpy as np
+
+    s.set("materials.particle.sliding_friction", np.float64(0.5)).set("simulation.seed", np.int64(4))
+    assert s.sets == ["materials.particle.sliding_friction=0.5", "simulation.seed=4"]
 
 
 def test_a_missing_file_names_itself():

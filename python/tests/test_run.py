@@ -150,7 +150,10 @@ def test_a_notebook_gets_a_tqdm_bar(tmp_path, monkeypatch, capsys):
     import types
 
     monkeypatch.setitem(sys.modules, "ipykernel", types.ModuleType("ipykernel"))
+    # A run-off of at least 1.5 s simulated: seconds of wall time, so that the progress
+    # (published four times a second) reaches the bar.
     scene = repose.Scene.load(TINY).set("render.video", []).set("render.stills", [])
+    scene.set("stages.2.max_time_s", 2.0).set("stages.2.min_time_s", 1.5)
     repose.run(scene, out=tmp_path / "n", progress=True)
     err = capsys.readouterr().err
     assert "tiny-heap" in err and "stage" in err and "steps/s" in err, err
