@@ -92,7 +92,9 @@ def test_another_python_thread_runs_while_it_steps(tmp_path):
     timer = threading.Timer(1.5, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     with pytest.raises(KeyboardInterrupt):
-        repose.run(slow_scene(), out=tmp_path / "r", progress=False, on_progress=seen.append)
+        # One solver thread: a core is left for the counting thread on a 2-core machine.
+        repose.run(slow_scene(), threads=1, out=tmp_path / "r", progress=False,
+                   on_progress=seen.append)
     wall = time.perf_counter() - start
     done.set()
     t.join()
