@@ -29,7 +29,7 @@ from typing import Any, Callable, Dict, List, Optional, Union
 
 from . import _repose
 from ._repose import BlowUp, MeasureError, ReposeError, SceneError
-from .commands import Calibration, calibrate, sweep, tradeoff
+from .commands import Calibration, _path, calibrate, sweep, tradeoff
 
 __version__ = _repose.__version__
 
@@ -299,7 +299,7 @@ def run(
         scene._inner,
         backend=backend,
         threads=threads,
-        out=None if out is None else os.fspath(out),
+        out=_path(out),
         bar=bar,
         on_progress=callback,
         no_cost_limit=no_cost_limit,
@@ -320,8 +320,9 @@ def measure(
     heap_point: Optional[List[int]] = None,
     overlay: Optional[PathLike] = None,
 ) -> Measurement:
-    """Measure a picture of a heap as ``repose measure`` does: a path to an image file, or an
-    (height, width) uint8 array (the heap light on dark, or ``invert=True``). ``base_mm`` is
+    """Measure a picture of a heap as ``repose measure`` does: a path to an image file, or a
+    uint8 array, (height, width) grey or (height, width, 3 or 4) RGB(A) as imaging libraries
+    load a photo, or a bool mask (the heap True), measured as that image in a file would be. ``base_mm`` is
     the base's diameter; ``pixel_mm`` the pixel (default: from the base). The options are
     ``repose measure``'s flags. A refused picture raises ``MeasureError`` with the reason;
     the soft checks' warnings are in ``.warnings``."""
@@ -334,18 +335,23 @@ def measure(
         centre_col=None if centre_col is None else float(centre_col),
         roi=None if roi is None else list(roi),
         heap_point=None if heap_point is None else list(heap_point),
-        overlay_path=None if overlay is None else os.fspath(overlay),
+        overlay_path=_path(overlay),
     )
     if isinstance(image, (str, os.PathLike)):
         text, warnings = _repose.measure(os.fspath(image), **opts)
         return Measurement(json.loads(text), list(warnings))
     import numpy as np
 
-    a = np.ascontiguousarray(image)
-    if a.ndim != 2 or a.dtype != np.uint8:
-        raise MeasureError(f"an image array must be (height, width) uint8, not {a.shape} {a.dtype}")
+    a = np.asarray(image)
+    if a.dtype == np.bool_:
+        a = a.astype(np.uint8) * 255  # a mask: the heap True
+    if a.dtype != np.uint8:
+        raise MeasureError(
+            f"an image array must be uint8 (or a bool mask), (height, width) or (height, width, "
+            f"3 or 4), not {a.shape} {a.dtype}"
+        )
     with tempfile.TemporaryDirectory(prefix="repose-") as d:
         path = os.path.join(d, "array.png")
-        _repose.write_grey_png(path, a)
+        _repose.write_png_array(path, a)
         text, warnings = _repose.measure(path, **opts)
     return Measurement(json.loads(text), list(warnings))

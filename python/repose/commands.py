@@ -48,6 +48,10 @@ def _scene_args(scene: Any) -> List[str]:
     return [os.fspath(scene)]
 
 
+def _path(p: Optional[PathLike]) -> Optional[str]:
+    return None if p is None else os.fspath(p)
+
+
 def _quiet(progress: bool) -> List[str]:
     return [] if progress else ["--quiet"]
 
@@ -135,7 +139,7 @@ def sweep(
     per run (its swept values, seed, status, error and every result.json field), as the
     folder's results.json holds them."""
     args = ["sweep", os.fspath(sweep_file)] + _flags(
-        out=None if out is None else os.fspath(out),
+        out=_path(out),
         jobs=jobs,
         threads_per_job=threads_per_job,
         backend=backend,
@@ -223,17 +227,17 @@ def calibrate(
     as_list = lambda v: None if v is None else ([v] if isinstance(v, (int, float)) else list(v))
     args = ["calibrate"] + (_scene_args(scene) if scene is not None else [])
     args += _flags(
-        test=None if tests is None else [os.fspath(t) for t in tests],
+        test=None if tests is None else [_path(t) for t in tests],
         target_angle=as_list(target_angle),
-        photo=None if photo is None else os.fspath(photo),
+        photo=_path(photo),
         base_mm=base_mm,
         target_sd=as_list(target_sd),
         vary=fields,
         range=[_range(r) for r in ranges],
         seeds=seeds,
         max_runs=max_runs,
-        predict=None if predict is None else [os.fspath(p) for p in predict],
-        out=None if out is None else os.fspath(out),
+        predict=None if predict is None else [_path(p) for p in predict],
+        out=_path(out),
         jobs=jobs,
         backend=backend,
         **flags,
@@ -259,7 +263,7 @@ def tradeoff(
     args = ["tradeoff"] + _scene_args(scene) + _flags(
         seeds=seeds,
         knobs=knob_list,
-        out=None if out is None else os.fspath(out),
+        out=_path(out),
         jobs=jobs,
         backend=backend,
         batch=batch,

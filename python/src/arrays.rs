@@ -97,19 +97,46 @@ pub fn read_grey_png<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py,
     Ok(PyArray1::from_vec(py, grey).reshape([h, w])?.into_any())
 }
 
-/// Write an (height, width) uint8 array as a grey PNG (what `repose.measure` measures an
-/// array through).
+/// Write a uint8 array as a PNG: (height, width) grey, or (height, width, 3 or 4) RGB(A)
+/// (what `repose.measure` measures an array through, read back as a file is).
 #[pyfunction]
-pub fn write_grey_png(
+pub fn write_png_array(
     py: Python<'_>,
     path: PathBuf,
-    grey: numpy::PyReadonlyArray2<'_, u8>,
+    pixels: numpy::PyReadonlyArrayDyn<'_, u8>,
 ) -> PyResult<()> {
-    let a = grey.as_array();
-    let (h, w) = a.dim();
+    let a = pixels.as_array();
+    let shape = a.shape().to_vec();
     let data: Vec<u8> = a.iter().copied().collect();
+    let (h, w, channels) = match shape[..] {
+        [h, w] => (h, w, 1),
+        [h, w, c @ (3 | 4)] => (h, w, c),
+        _ => {
+            return Err(errors::MeasureError::new_err(format!(
+                "an image array must be (height, width) or (height, width, 3 or 4), not {shape:?}"
+            )))
+        }
+    };
     py.detach(|| -> anyhow::Result<()> {
-        let png = repose::image::png_io::encode_grey(w as u32, h as u32, &data)?;
+        let png = match channels {
+            1 => repose::image::png_io::encode_grey(w as u32, h as u32, &data)?,
+            c => {
+                let mut rgba = Vec::with_capacity(4 * w * h);
+                for px in data.chunks_exact(c) {
+                    rgba.extend_from_slice(&[
+                        px[0],
+                        px[1],
+                        px[2],
+                        if c == 4 { px[3] } else { 255 },
+                    ]);
+                }
+                repose::image::encode_png(&repose::image::Rgba {
+                    width: w as u32,
+                    height: h as u32,
+                    data: rgba,
+                })?
+            }
+        };
         Ok(repose::image::write_atomic(&path, &png)?)
     })
     .map_err(errors::to_py)

@@ -24,7 +24,7 @@ fn _repose(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<arrays::PyCheckpoint>()?;
     m.add_function(wrap_pyfunction!(arrays::read_checkpoint, m)?)?;
     m.add_function(wrap_pyfunction!(arrays::read_grey_png, m)?)?;
-    m.add_function(wrap_pyfunction!(arrays::write_grey_png, m)?)?;
+    m.add_function(wrap_pyfunction!(arrays::write_png_array, m)?)?;
     m.add_function(wrap_pyfunction!(measure::measure, m)?)?;
     m.add_function(wrap_pyfunction!(command::command, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

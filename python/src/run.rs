@@ -49,6 +49,10 @@ pub fn run(
         return Err(errors::ReposeError::new_err("--threads must be at least 1"));
     }
     let (sc, params) = scene.resolve().map_err(errors::scene)?;
+    // The cost refusal names the scene as `repose run` does: its file, else its name.
+    let label = scene
+        .file_path()
+        .map_or(params.name.clone(), |p| p.display().to_string());
     let out = out.unwrap_or_else(|| match scene.file_path() {
         Some(p) => runs::default_out_dir(p),
         None => PathBuf::from("renders").join(&params.name),
@@ -65,7 +69,7 @@ pub fn run(
         runs::in_pool(threads, || {
             let cost = repose::physics::cost::Cost::of(&params, rayon::current_num_threads());
             if let Some(why) = cost.refusal().filter(|_| !no_cost_limit) {
-                anyhow::bail!("{}: {why}", params.name);
+                anyhow::bail!("{label}: {why}");
             }
             runs::run(&sc, params, &opts)
         })?

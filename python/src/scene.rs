@@ -38,22 +38,16 @@ impl Scene {
     /// Read a scene file (TOML) and check it.
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Scene> {
-        let text = scene::read_bounded(&path, scene::MAX_SCENE_BYTES).map_err(|e| {
-            errors::scene(SceneError {
-                file: path.display().to_string(),
-                line: None,
-                field: "(file)".into(),
-                message: format!("cannot read: {e}"),
-            })
-        })?;
-        let s = Scene {
+        // `scene::load` reads and checks it, with its errors for a file it cannot read.
+        scene::load(&path, &[]).map_err(errors::scene)?;
+        let text = scene::read_bounded(&path, scene::MAX_SCENE_BYTES)
+            .map_err(|e| errors::ReposeError::new_err(format!("{}: {e}", path.display())))?;
+        Ok(Scene {
             text,
             file: path.display().to_string(),
             path: Some(path),
             sets: Vec::new(),
-        };
-        s.resolve().map_err(errors::scene)?;
-        Ok(s)
+        })
     }
 
     /// A scene from its TOML text; `name` is what its errors call it.

@@ -70,3 +70,12 @@ def test_a_bad_backend_or_thread_count_is_refused(tmp_path):
     with pytest.raises(repose.ReposeError, match="at least 1"):
         repose.run(s, threads=0, out=tmp_path / "x", progress=False)
     assert not (tmp_path / "x").exists()
+
+
+def test_the_cost_refusal_is_the_command_lines(tmp_path):
+    s = repose.Scene.load(TINY).set("stages.2.max_time_s", 1e7)
+    with pytest.raises(repose.ReposeError) as e:
+        repose.run(s, threads=1, out=tmp_path / "x", progress=False)
+    theirs = cli_error("run", str(TINY), "--threads", "1", "--set", "stages.2.max_time_s=1e7",
+                       "--out", str(tmp_path / "y"), "--quiet")
+    assert str(e.value) == theirs and "--no-cost-limit" in theirs
